@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.20)
+project(tidesph VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Cluster nodes differ from the login node, so the default binary targets the generic ISA.
+option(TIDESPH_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+option(TIDESPH_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(TIDESPH_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(MPI REQUIRED COMPONENTS C CXX)
+set(HDF5_PREFER_PARALLEL TRUE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+if(NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "tidesph needs the parallel (MPI) build of HDF5; found a serial one at ${HDF5_INCLUDE_DIRS}")
+endif()
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GSL REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(tidesph_warnings INTERFACE)
+target_compile_options(tidesph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(TIDESPH_NATIVE)
+  target_compile_options(tidesph_warnings INTERFACE -march=native)
+endif()
+if(TIDESPH_SANITIZE)
+  target_compile_options(tidesph_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(tidesph_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+
+if(TIDESPH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,28 @@
+#pragma once
+// The two failures a user must be able to tell apart by exit status.
+
+#include <stdexcept>
+#include <string>
+
+namespace tidesph {
+
+enum ExitStatus : int {
+  exit_ok = 0,
+  exit_internal = 1,
+  exit_bad_input = 2,  // scene file, key, value or command line
+  exit_numerical = 3,  // NaN, runaway, or dt under its floor
+};
+
+// Bad input: the message names the key (or file) and what was expected.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A numerical failure: the message names the particle and the quantity.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace tidesph

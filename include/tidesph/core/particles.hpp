@@ -1,0 +1,45 @@
+#pragma once
+// The particle store of one rank: local particles first, ghosts after (Cabana's layout).
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace tidesph {
+
+using Vec3 = Eigen::Vector3d;
+using ParticleId = std::uint64_t;
+
+// What a particle carries between steps. Everything else (h, accelerations, sound speed) is
+// derived at each force evaluation, so a checkpoint of these fields restarts a run exactly.
+struct Particles {
+  // Fields of local particles and, after a ghost exchange, of ghosts (indices >= n_local).
+  std::vector<ParticleId> id;
+  std::vector<Vec3> position;
+  std::vector<Vec3> velocity;
+  std::vector<double> mass;
+  std::vector<double> smoothing_length;
+
+  // Fields of local particles only.
+  // Density of the last force evaluation: SPEC 2 takes the next evaluation's h from it.
+  std::vector<double> density;
+  // Interactions counted at the last evaluation: the load-balance weight (never a timing).
+  std::vector<double> work;
+
+  std::size_t n_local = 0;
+
+  std::size_t n_total() const { return id.size(); }
+  std::size_t n_ghost() const { return id.size() - n_local; }
+
+  // Drops the ghosts, keeping the local particles.
+  void drop_ghosts();
+  // Appends one local particle (only valid while there are no ghosts).
+  void add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho, double w);
+  // Keeps the local particles for which keep[i] is true, in order.
+  void keep_local(const std::vector<bool>& keep);
+  // Orders local particles by id, so that rank-local reductions run in a reproducible order.
+  void sort_local_by_id();
+};
+
+}  // namespace tidesph

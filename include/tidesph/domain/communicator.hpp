@@ -1,0 +1,141 @@
+#pragma once
+// The one wrapper over MPI that the rest of the code sees. Physics modules receive a
+// Communicator when they need a global number; they never name MPI_COMM_WORLD.
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace tidesph::domain {
+
+// An MPI datatype of one record of `bytes` bytes, freed on destruction: counts then go in
+// records, not bytes, so 10^7 particles do not overflow an int.
+class RecordType {
+ public:
+  explicit RecordType(std::size_t bytes);
+  ~RecordType();
+  RecordType(const RecordType&) = delete;
+  RecordType& operator=(const RecordType&) = delete;
+  MPI_Datatype get() const { return type_; }
+
+ private:
+  MPI_Datatype type_;
+};
+
+class Communicator {
+ public:
+  explicit Communicator(MPI_Comm comm);
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool is_root() const { return rank_ == 0; }
+  MPI_Comm raw() const { return comm_; }
+
+  // In-place element-wise reductions over all ranks.
+  void sum(std::span<double> values) const;
+  void sum(std::span<std::uint64_t> values) const;
+  void min(std::span<double> values) const;
+  void max(std::span<double> values) const;
+  double sum(double value) const;
+  std::uint64_t sum(std::uint64_t value) const;
+  double max(double value) const;
+  double min(double value) const;
+  bool any(bool flag) const;
+
+  // The string of rank `root`, on every rank.
+  std::string broadcast(const std::string& text, int root = 0) const;
+  // The non-empty message of the lowest rank that has one, on every rank ("" if none has).
+  std::string first_message(const std::string& mine) const;
+  void barrier() const;
+
+  // Sends outgoing[r] to rank r and returns what arrived, grouped by source rank in ascending
+  // order. Counts go by MPI_Alltoall; the payload point to point, only between ranks that have
+  // something for each other.
+  template <class Record>
+  std::vector<Record> exchange(const std::vector<std::vector<Record>>& outgoing) const {
+    static_assert(std::is_trivially_copyable_v<Record>);
+    RecordType type(sizeof(Record));
+    return exchange_raw(outgoing, type.get());
+  }
+
+  // Every rank's records, concatenated in rank order.
+  template <class Record>
+  std::vector<Record> allgather(const std::vector<Record>& mine) const {
+    static_assert(std::is_trivially_copyable_v<Record>);
+    RecordType type(sizeof(Record));
+    std::vector<int> counts = allgather_counts(static_cast<int>(mine.size()));
+    std::vector<int> offsets(counts.size(), 0);
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      offsets[r] = static_cast<int>(total);
+      total += static_cast<std::size_t>(counts[r]);
+    }
+    std::vector<Record> all(total);
+    MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), type.get(), all.data(),
+                   counts.data(), offsets.data(), type.get(), comm_);
+    return all;
+  }
+
+  // Rank 0 receives every rank's record in rank order; other ranks get an empty vector.
+  template <class Record>
+  std::vector<Record> gather_to_root(const Record& mine) const {
+    static_assert(std::is_trivially_copyable_v<Record>);
+    RecordType type(sizeof(Record));
+    std::vector<Record> all(is_root() ? static_cast<std::size_t>(size_) : 0);
+    MPI_Gather(&mine, 1, type.get(), all.data(), 1, type.get(), 0, comm_);
+    return all;
+  }
+
+  // Rank 0's record, on every rank.
+  template <class Record>
+  void broadcast_record(Record& record) const {
+    static_assert(std::is_trivially_copyable_v<Record>);
+    MPI_Bcast(&record, static_cast<int>(sizeof(Record)), MPI_BYTE, 0, comm_);
+  }
+
+ private:
+  std::vector<int> allgather_counts(int mine) const;
+
+  template <class Record>
+  std::vector<Record> exchange_raw(const std::vector<std::vector<Record>>& outgoing,
+                                   MPI_Datatype type) const {
+    std::vector<int> send_counts(static_cast<std::size_t>(size_)), recv_counts(send_counts.size());
+    for (int r = 0; r < size_; ++r)
+      send_counts[static_cast<std::size_t>(r)] = static_cast<int>(outgoing[static_cast<std::size_t>(r)].size());
+    MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
+    std::vector<std::size_t> offsets(recv_counts.size() + 1, 0);
+    for (std::size_t r = 0; r < recv_counts.size(); ++r)
+      offsets[r + 1] = offsets[r] + static_cast<std::size_t>(recv_counts[r]);
+    std::vector<Record> incoming(offsets.back());
+    std::vector<MPI_Request> requests;
+    for (int r = 0; r < size_; ++r) {
+      const auto ur = static_cast<std::size_t>(r);
+      if (recv_counts[ur] > 0) {
+        requests.emplace_back();
+        MPI_Irecv(incoming.data() + offsets[ur], recv_counts[ur], type, r, exchange_tag, comm_,
+                  &requests.back());
+      }
+    }
+    for (int r = 0; r < size_; ++r) {
+      const auto ur = static_cast<std::size_t>(r);
+      if (send_counts[ur] > 0) {
+        requests.emplace_back();
+        MPI_Isend(outgoing[ur].data(), send_counts[ur], type, r, exchange_tag, comm_,
+                  &requests.back());
+      }
+    }
+    MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    return incoming;
+  }
+
+  static constexpr int exchange_tag = 7001;
+  MPI_Comm comm_;
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+}  // namespace tidesph::domain

@@ -1,0 +1,25 @@
+#pragma once
+// Direct O(N^2) self-gravity: every local target against every particle (SPEC 3). Pure: the
+// sources are whatever the caller gathered, in ascending id, so the sum order is the same on
+// every rank count.
+
+#include <span>
+
+#include "tidesph/core/particles.hpp"
+
+namespace tidesph::gravity {
+
+struct GravitySources {
+  std::span<const ParticleId> id;  // ascending
+  std::span<const Vec3> position;
+  std::span<const double> mass;
+  std::span<const double> smoothing_length;
+};
+
+// Adds the pull of every source except the target itself (matched by id) to `acceleration`.
+// When `potential` is not empty it receives phi_i = sum_{j != i} phi_j(x_i) (no self-energy).
+void add_direct_gravity(const GravitySources& sources, std::span<const ParticleId> target_id,
+                        std::span<const Vec3> target_position, double gravitational_constant,
+                        std::span<Vec3> acceleration, std::span<double> potential);
+
+}  // namespace tidesph::gravity

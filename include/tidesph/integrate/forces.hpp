@@ -1,0 +1,58 @@
+#pragma once
+// One force evaluation: the function that names every exchange (ghosts for the SPH sums, the
+// allgather for gravity) between the pure kernels.
+
+#include <vector>
+
+#include "tidesph/core/particles.hpp"
+#include "tidesph/domain/communicator.hpp"
+#include "tidesph/eos/polytropic.hpp"
+#include "tidesph/scene/scene.hpp"
+#include "tidesph/timestep/criteria.hpp"
+
+namespace tidesph::integrate {
+
+// The physics a scene switches on, resolved once from the scene.
+struct Physics {
+  bool hydro = true;        // pressure, rho-dot (SPEC 2); off: pure N-body (SPEC 5)
+  bool viscosity = true;    // the seed's viscosity (SPEC 4); needs hydro
+  bool self_gravity = true; // direct erf-softened sum (SPEC 3)
+  eos::Polytropic eos;
+  double gravitational_constant = seed_gravitational_constant;
+  double eta = 1.0;
+  double q_max = 4.0;
+  double h_max = 1.0;
+  double viscosity_softening = 0.1;
+  double pair_separation_floor = 0.3;
+  timestep::Constants step;
+
+  static Physics from_scene(const scene::Scene& scene);
+};
+
+// What one evaluation yields, per local particle.
+struct Evaluation {
+  std::vector<Vec3> acceleration;
+  std::vector<double> sound_speed;
+  std::vector<Vec3> density_gradient;
+  std::vector<double> density_rate;
+  // Filled only when asked for (the first evaluation of a step, which sets dt and diagnostics):
+  std::vector<double> potential;
+  std::vector<double> approach_time;
+  std::vector<double> separation;
+  std::size_t h_capped = 0;  // local particles whose h was capped at h_max
+  std::size_t ghosts = 0;
+};
+
+enum class Extras { none, step_bounds_and_potential };
+
+// Sets h from the previous density, exchanges ghosts, sums density (overwriting
+// particles.density) and accelerations. Throws NumericalError (on every rank) naming the first
+// particle with a non-finite density or acceleration.
+void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
+                     Particles& particles, Extras extras, Evaluation& out);
+
+// SPEC 2 at t = 0: `passes` rounds of h -> rho -> h from the starting density.
+void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,
+                              Particles& particles, int passes);
+
+}  // namespace tidesph::integrate

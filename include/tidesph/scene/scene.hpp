@@ -1,0 +1,103 @@
+#pragma once
+// A scene: the typed, validated form of a YAML scene file and its --set overrides. Each section
+// is its own struct with its defaults here and its checks in scene.cpp; unknown keys are errors.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tidesph/core/constants.hpp"
+
+namespace tidesph::scene {
+
+enum class HydroModel { sph, none };     // none: pure N-body (SPEC 5)
+enum class Viscosity { seed, none };     // SPEC 4
+enum class SelfGravity { direct, none }; // SPEC 3
+
+struct ParticlesSection {
+  std::uint64_t seed = 1;
+  std::optional<double> mass;  // default 4 pi / (3 N) (SPEC 1)
+};
+
+struct Body {
+  std::int64_t count = 0;
+  double radius = 1.0;
+  std::array<double, 3> center{0.0, 0.0, 0.0};
+  std::array<double, 3> velocity{0.0, 0.0, 0.0};
+};
+
+struct HydroSection {
+  HydroModel model = HydroModel::sph;
+  double gamma = 4.0 / 3.0;
+  // c_s0, which the seed never gives: 0.45 puts a uniform gamma = 4/3 sphere of density 1/2
+  // (each collision star) in virial equilibrium, 3 int P dV = -W (README).
+  double sound_speed = 0.45;
+  Viscosity viscosity = Viscosity::seed;
+  // s in (x.v) / (x^2 + s^2 h^2): 0 is the seed's exact, singular form (SPEC 6 regularisation).
+  double viscosity_softening = 0.1;
+};
+
+struct KernelSection {
+  double eta = 1.0;
+  double q_max = 4.0;
+  // Cap on h (SPEC 2): a particle with under ~5.6 neighbours has no finite h.
+  double h_max = 1.0;
+  int initial_passes = 4;  // h -> rho -> h fixed-point passes at t = 0 (SPEC 2)
+};
+
+struct GravitySection {
+  SelfGravity self = SelfGravity::direct;
+};
+
+struct TimeSection {
+  double end = 15.0;
+  double dt_initial = 0.01;
+  double fffl = 0.3;
+  double fhcc = 0.3;
+  double frcv = 0.3;
+  double fhcv = 0.3;
+  double dtgmax = 1.05;
+  // dT3 and dT4 separations floored at this times h (SPEC 6 regularisation; 0 = seed's form).
+  double pair_separation_floor = 0.3;
+  double dt_min = 1e-9;  // a step under this is a numerical failure (exit 3)
+};
+
+struct OutputSection {
+  std::string dir;            // default output/<scene name>
+  double progress_every = 10; // wall seconds between progress lines when not on a terminal
+};
+
+struct DomainSection {
+  double rebalance_threshold = 1.1;  // rebuild the decomposition when max/mean work exceeds it
+};
+
+struct Scene {
+  std::string name;
+  double gravitational_constant = seed_gravitational_constant;
+  ParticlesSection particles;
+  std::vector<Body> bodies;
+  HydroSection hydro;
+  KernelSection kernel;
+  GravitySection gravity;
+  TimeSection time;
+  OutputSection output;
+  DomainSection domain;
+
+  std::int64_t particle_count() const;
+  double particle_mass() const;
+};
+
+// Parses scene text; `source` names it in messages (a file name). Overrides are "a.b.c=value"
+// with a YAML value, applied before validation. Throws InputError naming the key.
+Scene parse_scene(const std::string& yaml_text, const std::string& source,
+                  const std::vector<std::string>& overrides = {});
+
+// Reads a file and parses it; a missing or unreadable file is an InputError.
+std::string read_scene_file(const std::string& path);
+
+// The scene with every default filled in, as YAML that parse_scene reads back to the same scene.
+std::string to_yaml(const Scene& scene);
+
+}  // namespace tidesph::scene

@@ -1,0 +1,68 @@
+#pragma once
+// The seed's global time step (SPEC 6, thesis 3.4.1-5):
+//   dT = min(dT1, dT2, dT3, dT4, DTGMAX * PDT)
+// Each rank proposes candidates from its own particles; rank 0 takes the minimum and applies the
+// growth cap (see domain::decide_step). Both halves are pure functions here.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string_view>
+
+#include "tidesph/core/particles.hpp"
+
+namespace tidesph::timestep {
+
+enum class Limiter : std::uint8_t { start, initial, dT1, dT2, dT3, dT4, cap, end };
+std::string_view limiter_name(Limiter limiter);
+
+inline constexpr ParticleId no_particle = std::numeric_limits<ParticleId>::max();
+
+struct Candidate {
+  double dt = std::numeric_limits<double>::infinity();
+  ParticleId particle = no_particle;  // the particle that set it, for diagnostics
+};
+
+// dT1..dT4 in that order.
+using Candidates = std::array<Candidate, 4>;
+
+// The minimum of two candidate sets, ties broken by the smaller id so the result does not
+// depend on the order of the ranks.
+Candidates combine(const Candidates& a, const Candidates& b);
+
+struct Constants {
+  double fffl = 0.3;
+  double fhcc = 0.3;
+  double frcv = 0.3;
+  double fhcv = 0.3;
+  double growth_cap = 1.05;  // DTGMAX
+  double initial = 0.01;     // first step's bound in place of DTGMAX * PDT
+};
+
+// Candidates from local particles. sound_speed all zero (N-body mode) gives dT2 and dT4 no
+// bound; zero relative speed gives dT3 none (SPEC 6 decisions). dT1 uses the local free-fall
+// time sqrt(3 pi / (32 G rho)), which is sqrt(rho0 / rho_max) when G = 3 pi / 32.
+struct LocalFields {
+  std::span<const ParticleId> id;
+  std::span<const double> density;
+  std::span<const double> smoothing_length;
+  std::span<const double> sound_speed;
+  std::span<const double> approach_time;  // from sph::pair_step_bounds
+  std::span<const double> separation;     // from sph::pair_step_bounds
+};
+Candidates local_candidates(const LocalFields& fields, const Constants& constants,
+                            double gravitational_constant);
+
+struct StepChoice {
+  double dt = 0.0;
+  Limiter limiter = Limiter::start;
+  ParticleId particle = no_particle;
+};
+
+// previous_dt <= 0 marks the first step, bounded by `initial`. The last step is shortened to
+// land exactly on end_time.
+StepChoice choose_step(const Candidates& global, const Constants& constants, double previous_dt,
+                       double time, double end_time);
+
+}  // namespace tidesph::timestep

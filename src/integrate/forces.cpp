@@ -1,0 +1,162 @@
+#include "tidesph/integrate/forces.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "tidesph/core/errors.hpp"
+#include "tidesph/domain/exchange.hpp"
+#include "tidesph/gravity/direct.hpp"
+#include "tidesph/sph/kernel.hpp"
+#include "tidesph/sph/sums.hpp"
+
+namespace tidesph::integrate {
+
+Physics Physics::from_scene(const scene::Scene& s) {
+  Physics p;
+  p.hydro = s.hydro.model == scene::HydroModel::sph;
+  p.viscosity = p.hydro && s.hydro.viscosity == scene::Viscosity::seed;
+  p.self_gravity = s.gravity.self == scene::SelfGravity::direct;
+  p.eos.gamma = s.hydro.gamma;
+  p.eos.reference_sound_speed = p.hydro ? s.hydro.sound_speed : 0.0;
+  p.gravitational_constant = s.gravitational_constant;
+  p.eta = s.kernel.eta;
+  p.q_max = s.kernel.q_max;
+  p.h_max = s.kernel.h_max;
+  p.viscosity_softening = s.hydro.viscosity_softening;
+  p.pair_separation_floor = s.time.pair_separation_floor;
+  p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial};
+  return p;
+}
+
+namespace {
+
+std::size_t set_smoothing_lengths(const Physics& physics, Particles& particles) {
+  std::size_t capped = 0;
+  for (std::size_t i = 0; i < particles.n_local; ++i) {
+    const double h = physics.eta * std::cbrt(particles.mass[i] / particles.density[i]);
+    capped += h > physics.h_max ? 1 : 0;
+    particles.smoothing_length[i] = sph::smoothing_length_from_density(
+        particles.mass[i], particles.density[i], physics.eta, physics.h_max);
+  }
+  return capped;
+}
+
+// Indices of local and ghost particles in ascending id: the order of every SPH sum.
+std::vector<std::uint32_t> id_order(const Particles& particles) {
+  std::vector<std::uint32_t> order(particles.n_total());
+  std::iota(order.begin(), order.end(), std::uint32_t{0});
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return particles.id[a] < particles.id[b]; });
+  return order;
+}
+
+sph::SourceView source_view(const Particles& p, const std::vector<std::uint32_t>& order) {
+  return {p.id, p.position, p.velocity, p.mass, p.smoothing_length, order, p.n_local};
+}
+
+// Every rank throws the same NumericalError: the one of the lowest rank that found a problem.
+void check_finite(const domain::Communicator& comm, const Particles& particles,
+                  const Evaluation& ev) {
+  std::string problem;
+  for (std::size_t i = 0; i < particles.n_local && problem.empty(); ++i) {
+    std::ostringstream msg;
+    msg.precision(17);
+    if (!std::isfinite(particles.density[i]) || !(particles.density[i] > 0.0))
+      msg << "density " << particles.density[i];
+    else if (!ev.acceleration[i].allFinite())
+      msg << "acceleration (" << ev.acceleration[i].transpose() << ")";
+    else if (!particles.position[i].allFinite() || !particles.velocity[i].allFinite())
+      msg << "position or velocity";
+    else
+      continue;
+    std::ostringstream where;
+    where.precision(6);
+    where << "particle " << particles.id[i] << " has a non-finite or invalid " << msg.str()
+          << " at position (" << particles.position[i].transpose() << "), h "
+          << particles.smoothing_length[i];
+    problem = where.str();
+  }
+  const std::string first = comm.first_message(problem);
+  if (!first.empty()) throw NumericalError(first);
+}
+
+}  // namespace
+
+void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,
+                              Particles& particles, int passes) {
+  std::vector<Vec3> unused_gradient(particles.n_local);
+  std::vector<double> unused_rate(particles.n_local);
+  for (int pass = 0; pass < passes; ++pass) {
+    set_smoothing_lengths(physics, particles);
+    domain::exchange_ghosts(comm, physics.q_max, particles);
+    const auto order = id_order(particles);
+    std::vector<double> density(particles.n_local);
+    sph::sum_density(source_view(particles, order), physics.q_max, false,
+                     {density, unused_gradient, unused_rate, particles.work});
+    std::copy(density.begin(), density.end(), particles.density.begin());
+  }
+  particles.drop_ghosts();
+}
+
+void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
+                     Particles& particles, Extras extras, Evaluation& out) {
+  const std::size_t n = particles.n_local;
+  out.acceleration.assign(n, Vec3::Zero());
+  out.sound_speed.assign(n, 0.0);
+  out.density_gradient.resize(n);
+  out.density_rate.resize(n);
+  const bool want_extras = extras == Extras::step_bounds_and_potential;
+
+  out.h_capped = set_smoothing_lengths(physics, particles);
+
+  // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below.
+  out.ghosts = domain::exchange_ghosts(comm, physics.q_max, particles);
+  const auto order = id_order(particles);
+  const sph::SourceView sources = source_view(particles, order);
+
+  std::vector<double> interactions(n, 0.0);
+  std::vector<double> density(n);
+  sph::sum_density(sources, physics.q_max, physics.hydro,
+                   {density, out.density_gradient, out.density_rate, interactions});
+
+  if (physics.hydro) {
+    for (std::size_t i = 0; i < n; ++i) {
+      // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
+      const double cs2 = physics.eos.sound_speed_squared(density[i]);
+      out.sound_speed[i] = std::sqrt(cs2);
+      out.acceleration[i] = -(cs2 / density[i]) * out.density_gradient[i];
+    }
+    if (physics.viscosity)
+      sph::add_seed_viscosity(sources, density, out.density_rate, physics.q_max,
+                              physics.viscosity_softening, out.acceleration, interactions);
+  }
+
+  if (want_extras) {
+    out.approach_time.resize(n);
+    out.separation.resize(n);
+    sph::pair_step_bounds(sources, physics.q_max, physics.pair_separation_floor,
+                          {out.approach_time, out.separation});
+  }
+
+  if (physics.self_gravity) {
+    // Exchange 2: every particle's position, mass and h, for the direct sum.
+    const domain::GatheredParticles all = domain::allgather_gravity_sources(comm, particles);
+    if (want_extras) out.potential.assign(n, 0.0);
+    gravity::add_direct_gravity({all.id, all.position, all.mass, all.smoothing_length},
+                                std::span<const ParticleId>(particles.id.data(), n),
+                                std::span<const Vec3>(particles.position.data(), n),
+                                physics.gravitational_constant, out.acceleration,
+                                want_extras ? std::span<double>(out.potential) : std::span<double>());
+  } else if (want_extras) {
+    out.potential.clear();
+  }
+
+  particles.drop_ghosts();
+  std::copy(density.begin(), density.end(), particles.density.begin());
+  for (std::size_t i = 0; i < n; ++i) particles.work[i] = 1.0 + interactions[i];
+  check_finite(comm, particles, out);
+}
+
+}  // namespace tidesph::integrate

@@ -1,0 +1,38 @@
+#include "tidesph/io/timeseries.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include "tidesph/core/errors.hpp"
+
+namespace tidesph::io {
+
+const char* TimeseriesWriter::header() {
+  return "step,time,dt,dt_limiter,n_gas,mass_gas,r80,e_kin,e_int,e_grav,e_tot,px,py,pz,n_h_capped";
+}
+
+TimeseriesWriter::TimeseriesWriter(const std::string& path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  std::fprintf(file_, "%s\n", header());
+  std::fflush(file_);
+}
+
+TimeseriesWriter::~TimeseriesWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void TimeseriesWriter::write(const TimeseriesRow& r) {
+  const auto& t = r.totals;
+  const std::string limiter(timestep::limiter_name(r.step_choice.limiter));
+  // %.17g: every double round-trips, so runs can be compared bit for bit.
+  std::fprintf(file_,
+               "%llu,%.17g,%.17g,%s,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu\n",
+               static_cast<unsigned long long>(r.step), r.time, r.step_choice.dt, limiter.c_str(),
+               static_cast<unsigned long long>(t.n_gas), t.mass_gas, t.r80, t.e_kin, t.e_int,
+               t.e_grav, t.e_tot(), t.momentum[0], t.momentum[1], t.momentum[2],
+               static_cast<unsigned long long>(r.h_capped));
+  std::fflush(file_);
+}
+
+}  // namespace tidesph::io

@@ -1,0 +1,406 @@
+#include "tidesph/scene/scene.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include "tidesph/core/errors.hpp"
+
+namespace tidesph::scene {
+
+namespace {
+
+std::string describe(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  return "a mapping";
+}
+
+// Full-string number: a decimal or a fraction p/q (so gamma: 4/3 reads as written).
+std::optional<double> parse_number(const std::string& text) {
+  auto whole = [](const std::string& s) -> std::optional<double> {
+    if (s.empty()) return std::nullopt;
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+    return v;
+  };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) return whole(text);
+  const auto p = whole(text.substr(0, slash));
+  const auto q = whole(text.substr(slash + 1));
+  if (!p || !q || *q == 0.0) return std::nullopt;
+  return *p / *q;
+}
+
+// Reads one mapping of the scene, remembering the keys it consumed so that every other key is
+// reported as unknown.
+class Section {
+ public:
+  Section(YAML::Node node, std::string path, const std::string& source)
+      : node_(std::move(node)), path_(std::move(path)), source_(source) {
+    if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
+      fail(path_, "expected a mapping of keys", node_);
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& expected,
+                         const YAML::Node& got) const {
+    throw InputError(source_ + ": " + key + ": expected " + expected + ", got " + describe(got));
+  }
+
+  std::string key_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  YAML::Node child(const std::string& key) {
+    used_.insert(key);
+    if (!node_.IsDefined() || node_.IsNull()) return YAML::Node();
+    const YAML::Node& view = node_;  // const lookup never inserts the key
+    return view[key];
+  }
+
+  double number(const std::string& key, double fallback, const std::function<bool(double)>& ok,
+                const std::string& expected) {
+    const YAML::Node n = child(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsScalar()) fail(key_path(key), expected, n);
+    const auto v = parse_number(n.Scalar());
+    if (!v || !ok(*v)) fail(key_path(key), expected, n);
+    return *v;
+  }
+
+  std::int64_t integer(const std::string& key, std::int64_t fallback,
+                       const std::function<bool(std::int64_t)>& ok, const std::string& expected) {
+    const YAML::Node n = child(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsScalar()) fail(key_path(key), expected, n);
+    const std::string& s = n.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(s.c_str(), &end, 10);
+    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !ok(v))
+      fail(key_path(key), expected, n);
+    return v;
+  }
+
+  std::string text(const std::string& key, const std::string& fallback) {
+    const YAML::Node n = child(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsScalar()) fail(key_path(key), "a string", n);
+    return n.Scalar();
+  }
+
+  template <class Enum>
+  Enum choice(const std::string& key, Enum fallback,
+              const std::vector<std::pair<std::string, Enum>>& options) {
+    const YAML::Node n = child(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    std::string expected = "one of";
+    for (std::size_t k = 0; k < options.size(); ++k)
+      expected += (k == 0 ? " " : " | ") + options[k].first;
+    if (!n.IsScalar()) fail(key_path(key), expected, n);
+    for (const auto& [name, value] : options)
+      if (n.Scalar() == name) return value;
+    fail(key_path(key), expected, n);
+  }
+
+  std::array<double, 3> vector3(const std::string& key, std::array<double, 3> fallback) {
+    const YAML::Node n = child(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    const std::string expected = "a list of 3 numbers [x, y, z]";
+    if (!n.IsSequence() || n.size() != 3) fail(key_path(key), expected, n);
+    std::array<double, 3> out{};
+    for (std::size_t d = 0; d < 3; ++d) {
+      const auto v = n[d].IsScalar() ? parse_number(n[d].Scalar()) : std::nullopt;
+      if (!v) fail(key_path(key) + "[" + std::to_string(d) + "]", "a number", n[d]);
+      out[d] = *v;
+    }
+    return out;
+  }
+
+  // Every key present but never asked for is a mistake (a misspelt key silently ignored is how
+  // runs are lost).
+  void finish() const {
+    if (!node_.IsDefined() || node_.IsNull()) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (!used_.count(key)) {
+        std::string known;
+        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+        throw InputError(source_ + ": " + key_path(key) + ": unknown key (known here: " + known +
+                         ")");
+      }
+    }
+  }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> used_;
+};
+
+bool positive(double v) { return v > 0.0; }
+bool non_negative(double v) { return v >= 0.0; }
+
+// "a.b.0.c=value": walks (creating) mappings and indexing sequences, then sets the YAML value.
+void apply_override(YAML::Node& root, const std::string& assignment, const std::string& source) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + assignment + ": expected KEY=VALUE, for example time.end=2.5");
+  const std::string path = assignment.substr(0, eq);
+  const std::string value_text = assignment.substr(eq + 1);
+  YAML::Node value;
+  try {
+    value = YAML::Load(value_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError("--set " + path + ": value '" + value_text + "' is not valid YAML");
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw InputError("--set " + path + ": empty key component");
+    parts.push_back(part);
+  }
+  // yaml-cpp nodes are handles: walking by reassignment would overwrite, so recurse.
+  std::function<void(YAML::Node, std::size_t)> set = [&](YAML::Node node, std::size_t k) {
+    const std::string& part = parts[k];
+    const bool last = k + 1 == parts.size();
+    if (node.IsSequence()) {
+      char* end = nullptr;
+      const long index = std::strtol(part.c_str(), &end, 10);
+      if (end != part.c_str() + part.size() || index < 0 ||
+          static_cast<std::size_t>(index) >= node.size())
+        throw InputError(source + ": --set " + path + ": '" + part +
+                         "' is not an index of the list (0.." + std::to_string(node.size()) + ")");
+      if (last)
+        node[static_cast<std::size_t>(index)] = value;
+      else
+        set(node[static_cast<std::size_t>(index)], k + 1);
+      return;
+    }
+    if (!node.IsMap() && !node.IsNull() && node.IsDefined())
+      throw InputError(source + ": --set " + path + ": '" + part + "' is under a value, not a section");
+    if (last) {
+      node[part] = value;
+    } else {
+      if (!node[part].IsDefined() || node[part].IsNull()) node[part] = YAML::Node(YAML::NodeType::Map);
+      set(node[part], k + 1);
+    }
+  };
+  set(root, 0);
+}
+
+}  // namespace
+
+std::int64_t Scene::particle_count() const {
+  std::int64_t n = 0;
+  for (const Body& b : bodies) n += b.count;
+  return n;
+}
+
+double Scene::particle_mass() const {
+  if (particles.mass) return *particles.mass;
+  return 4.0 * pi / (3.0 * static_cast<double>(particle_count()));
+}
+
+std::string read_scene_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path + ": no such scene file");
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read the scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Scene parse_scene(const std::string& yaml_text, const std::string& source,
+                  const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
+                     "): " + e.msg);
+  }
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw InputError(source + ": expected a mapping of sections at the top");
+  for (const std::string& assignment : overrides) apply_override(root, assignment, source);
+
+  Scene scene;
+  Section top(root, "", source);
+  std::string stem = std::filesystem::path(source).stem().string();
+  scene.name = top.text("name", stem.empty() ? "scene" : stem);
+
+  {
+    Section s(top.child("particles"), "particles", source);
+    scene.particles.seed = static_cast<std::uint64_t>(
+        s.integer("seed", 1, [](std::int64_t v) { return v >= 0; }, "a non-negative integer"));
+    const YAML::Node mass = s.child("mass");
+    if (mass.IsDefined() && !mass.IsNull() && !(mass.IsScalar() && mass.Scalar() == "auto")) {
+      const auto v = mass.IsScalar() ? parse_number(mass.Scalar()) : std::nullopt;
+      if (!v || *v <= 0.0) s.fail("particles.mass", "a positive number or auto", mass);
+      scene.particles.mass = *v;
+    }
+    s.finish();
+  }
+
+  {
+    const YAML::Node bodies = top.child("bodies");
+    if (!bodies.IsDefined() || !bodies.IsSequence() || bodies.size() == 0)
+      top.fail("bodies", "a non-empty list of bodies (count, radius, center, velocity)", bodies);
+    for (std::size_t k = 0; k < bodies.size(); ++k) {
+      Section s(bodies[k], "bodies." + std::to_string(k), source);
+      Body b;
+      b.count = s.integer("count", 0, [](std::int64_t v) { return v > 0; }, "a positive integer");
+      if (!bodies[k]["count"].IsDefined()) s.fail(s.key_path("count"), "a positive integer", YAML::Node());
+      b.radius = s.number("radius", 1.0, positive, "a positive number");
+      b.center = s.vector3("center", b.center);
+      b.velocity = s.vector3("velocity", b.velocity);
+      s.finish();
+      scene.bodies.push_back(b);
+    }
+  }
+
+  {
+    Section s(top.child("hydro"), "hydro", source);
+    auto& h = scene.hydro;
+    h.model = s.choice("model", h.model, {{"sph", HydroModel::sph}, {"none", HydroModel::none}});
+    h.gamma = s.number("gamma", h.gamma, [](double v) { return v >= 1.0; }, "a number >= 1");
+    h.sound_speed = s.number("sound_speed", h.sound_speed, non_negative, "a number >= 0");
+    h.viscosity = s.choice("viscosity", h.viscosity, {{"seed", Viscosity::seed}, {"none", Viscosity::none}});
+    h.viscosity_softening = s.number("viscosity_softening", h.viscosity_softening, non_negative,
+                                     "a number >= 0 (0: the seed's exact form)");
+    s.finish();
+  }
+
+  {
+    Section s(top.child("kernel"), "kernel", source);
+    auto& k = scene.kernel;
+    k.eta = s.number("eta", k.eta, positive, "a positive number");
+    k.q_max = s.number("q_max", k.q_max, positive, "a positive number");
+    k.h_max = s.number("h_max", k.h_max, positive, "a positive number");
+    k.initial_passes = static_cast<int>(s.integer("initial_passes", k.initial_passes,
+        [](std::int64_t v) { return v >= 0 && v <= 100; }, "an integer from 0 to 100"));
+    s.finish();
+  }
+
+  {
+    Section s(top.child("gravity"), "gravity", source);
+    scene.gravity.self = s.choice("self", scene.gravity.self,
+                                  {{"direct", SelfGravity::direct}, {"none", SelfGravity::none}});
+    s.finish();
+  }
+
+  {
+    Section s(top.child("time"), "time", source);
+    auto& t = scene.time;
+    t.end = s.number("end", t.end, positive, "a positive end time (runs start at t = 0)");
+    t.dt_initial = s.number("dt_initial", t.dt_initial, positive, "a positive number");
+    t.fffl = s.number("fffl", t.fffl, positive, "a positive number");
+    t.fhcc = s.number("fhcc", t.fhcc, positive, "a positive number");
+    t.frcv = s.number("frcv", t.frcv, positive, "a positive number");
+    t.fhcv = s.number("fhcv", t.fhcv, positive, "a positive number");
+    t.dtgmax = s.number("dtgmax", t.dtgmax, [](double v) { return v >= 1.0; }, "a number >= 1");
+    t.pair_separation_floor = s.number("pair_separation_floor", t.pair_separation_floor,
+                                       non_negative, "a number >= 0 (0: the seed's exact form)");
+    t.dt_min = s.number("dt_min", t.dt_min, positive, "a positive number");
+    if (t.dt_min >= t.dt_initial)
+      s.fail("time.dt_min", "a number below time.dt_initial (" + std::to_string(t.dt_initial) + ")",
+             root["time"]["dt_min"]);
+    s.finish();
+  }
+
+  {
+    Section s(top.child("output"), "output", source);
+    scene.output.dir = s.text("dir", "output/" + scene.name);
+    if (scene.output.dir.empty()) s.fail("output.dir", "a directory path", root["output"]["dir"]);
+    scene.output.progress_every = s.number("progress_every", scene.output.progress_every,
+                                           positive, "a positive number of seconds");
+    s.finish();
+  }
+
+  {
+    Section s(top.child("domain"), "domain", source);
+    scene.domain.rebalance_threshold = s.number("rebalance_threshold",
+        scene.domain.rebalance_threshold, [](double v) { return v >= 1.0; }, "a number >= 1");
+    s.finish();
+  }
+
+  top.finish();
+  return scene;
+}
+
+std::string to_yaml(const Scene& s) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  auto vec = [&](const std::array<double, 3>& v) {
+    out << YAML::Flow << YAML::BeginSeq << v[0] << v[1] << v[2] << YAML::EndSeq;
+  };
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "particles" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "seed" << YAML::Value << s.particles.seed;
+  out << YAML::Key << "mass" << YAML::Value << s.particle_mass();
+  out << YAML::EndMap;
+  out << YAML::Key << "bodies" << YAML::Value << YAML::BeginSeq;
+  for (const Body& b : s.bodies) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "count" << YAML::Value << b.count;
+    out << YAML::Key << "radius" << YAML::Value << b.radius;
+    out << YAML::Key << "center" << YAML::Value;
+    vec(b.center);
+    out << YAML::Key << "velocity" << YAML::Value;
+    vec(b.velocity);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "hydro" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "model" << YAML::Value << (s.hydro.model == HydroModel::sph ? "sph" : "none");
+  out << YAML::Key << "gamma" << YAML::Value << s.hydro.gamma;
+  out << YAML::Key << "sound_speed" << YAML::Value << s.hydro.sound_speed;
+  out << YAML::Key << "viscosity" << YAML::Value << (s.hydro.viscosity == Viscosity::seed ? "seed" : "none");
+  out << YAML::Key << "viscosity_softening" << YAML::Value << s.hydro.viscosity_softening;
+  out << YAML::EndMap;
+  out << YAML::Key << "kernel" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "eta" << YAML::Value << s.kernel.eta;
+  out << YAML::Key << "q_max" << YAML::Value << s.kernel.q_max;
+  out << YAML::Key << "h_max" << YAML::Value << s.kernel.h_max;
+  out << YAML::Key << "initial_passes" << YAML::Value << s.kernel.initial_passes;
+  out << YAML::EndMap;
+  out << YAML::Key << "gravity" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "self" << YAML::Value << (s.gravity.self == SelfGravity::direct ? "direct" : "none");
+  out << YAML::EndMap;
+  out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "end" << YAML::Value << s.time.end;
+  out << YAML::Key << "dt_initial" << YAML::Value << s.time.dt_initial;
+  out << YAML::Key << "fffl" << YAML::Value << s.time.fffl;
+  out << YAML::Key << "fhcc" << YAML::Value << s.time.fhcc;
+  out << YAML::Key << "frcv" << YAML::Value << s.time.frcv;
+  out << YAML::Key << "fhcv" << YAML::Value << s.time.fhcv;
+  out << YAML::Key << "dtgmax" << YAML::Value << s.time.dtgmax;
+  out << YAML::Key << "pair_separation_floor" << YAML::Value << s.time.pair_separation_floor;
+  out << YAML::Key << "dt_min" << YAML::Value << s.time.dt_min;
+  out << YAML::EndMap;
+  out << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "dir" << YAML::Value << s.output.dir;
+  out << YAML::Key << "progress_every" << YAML::Value << s.output.progress_every;
+  out << YAML::EndMap;
+  out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "rebalance_threshold" << YAML::Value << s.domain.rebalance_threshold;
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace tidesph::scene

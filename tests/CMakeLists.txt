@@ -1,0 +1,41 @@
+# Serial unit tests of the pure kernels, and MPI tests registered at 1 and 2 ranks.
+set(TIDESPH_MPIEXEC ${MPIEXEC_EXECUTABLE})
+set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+
+add_executable(tidesph_unit_tests
+  sph/test_kernel.cpp
+  sph/test_sums.cpp
+  gravity/test_softened_pair.cpp
+  timestep/test_criteria.cpp
+  scene/test_scene.cpp
+)
+target_link_libraries(tidesph_unit_tests PRIVATE tidesph_lib GTest::gtest GTest::gtest_main GSL::gsl tidesph_warnings)
+add_test(NAME unit COMMAND tidesph_unit_tests)
+
+add_library(tidesph_mpi_main STATIC mpi_main.cpp)
+target_link_libraries(tidesph_mpi_main PUBLIC tidesph_lib GTest::gtest)
+
+# An MPI test binary, registered once per rank count.
+function(tidesph_mpi_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tidesph_mpi_main tidesph_warnings)
+  foreach(ranks 1 2)
+    add_test(NAME ${name}_np${ranks}
+             COMMAND ${TIDESPH_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:${name}>)
+    set_tests_properties(${name}_np${ranks} PROPERTIES PROCESSORS ${ranks} ENVIRONMENT "${TIDESPH_TEST_ENV}")
+  endforeach()
+endfunction()
+
+tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange.cpp)
+tidesph_mpi_test(diagnostics_tests diagnostics/test_totals.cpp)
+tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp)
+
+# The command line: bad input exits 2 with one line naming the key, on 1 and 2 ranks.
+foreach(ranks 1 2)
+  add_test(NAME command_line_np${ranks}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/command_line.sh $<TARGET_FILE:tidesph>
+                   "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} ${ranks}" ${PROJECT_SOURCE_DIR}/run/scenes)
+  set_tests_properties(command_line_np${ranks} PROPERTIES PROCESSORS ${ranks} ENVIRONMENT "${TIDESPH_TEST_ENV}")
+endforeach()
+target_compile_definitions(tidesph_unit_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
+target_compile_definitions(physics_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Bad input exits 2 with one line naming what is wrong, leaves no output behind, and a
+# numerical failure exits 3 naming the particle. Usage: command_line.sh TIDESPH "MPIRUN -n P" SCENES
+set -u
+tidesph=$1
+read -r -a mpirun <<<"$2"
+scenes=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passed=0
+
+# expect STATUS PATTERN ARGS...: runs tidesph, checks the exit status, that stderr has exactly
+# one line and that it matches PATTERN, and that no output directory was made.
+expect() {
+  local status=$1 pattern=$2
+  shift 2
+  local out="$work/out"
+  rm -rf "$out"
+  "${mpirun[@]}" "$tidesph" "$@" --set "output.dir=$out" >"$work/stdout" 2>"$work/stderr"
+  local got=$?
+  local lines
+  lines=$(grep -c . "$work/stderr")
+  if [ "$got" -ne "$status" ] || ! grep -q -- "$pattern" "$work/stderr" || [ "$lines" -ne 1 ]; then
+    echo "FAIL: tidesph $* -> exit $got (wanted $status), stderr ($lines lines):"
+    sed 's/^/    /' "$work/stderr"
+    failures=$((failures + 1))
+    return
+  fi
+  if [ "$status" -eq 2 ] && [ -e "$out" ]; then
+    echo "FAIL: tidesph $* left $out behind"
+    failures=$((failures + 1))
+    return
+  fi
+  passed=$((passed + 1))
+}
+
+good=$scenes/collision-sph.yaml
+printf 'bodies: [\n' >"$work/malformed.yaml"
+printf 'bodies:\n  - {count: 10}\nhydro: {gama: 2}\n' >"$work/unknown.yaml"
+printf 'bodies:\n  - {count: 10}\nhydro: {gamma: fast}\n' >"$work/type.yaml"
+printf '%s\n' '- just' '- a list' >"$work/list.yaml"
+
+expect 2 "no-such.yaml: no such scene file" "$work/no-such.yaml"
+expect 2 "not valid YAML" "$work/malformed.yaml"
+expect 2 "hydro.gama: unknown key" "$work/unknown.yaml"
+expect 2 "hydro.gamma: expected a number >= 1, got 'fast'" "$work/type.yaml"
+expect 2 "expected a mapping of sections" "$work/list.yaml"
+expect 2 "bodies.0.count: expected a positive integer, got '0'" "$good" --set bodies.0.count=0
+expect 2 "bodies.1.count: expected a positive integer, got '-5'" "$good" --set bodies.1.count=-5
+expect 2 "hydro.gamma: expected a number >= 1, got '0.9'" "$good" --set hydro.gamma=0.9
+expect 2 "kernel.q_max: expected a positive number, got '0'" "$good" --set kernel.q_max=0
+expect 2 "time.end: expected a positive end time" "$good" --set time.end=-1
+expect 2 "hydro.viscosity: expected one of seed | none, got 'monaghan'" "$good" --set hydro.viscosity=monaghan
+expect 2 "expected KEY=VALUE" "$good" --set time.end
+expect 2 "tidesph --help" "$good" --no-such-flag
+expect 2 "tidesph --help" 
+# A numerical failure: a sound speed of 1e9 makes dT2 and dT4 ~ 1e-11, under time.dt_min = 1e-9.
+expect 3 "fell under time.dt_min = 1e-09, set by dT[0-9] at particle" "$good" --set hydro.sound_speed=1e9 --set time.end=0.1
+
+# --help works and exits 0.
+if "${mpirun[@]}" "$tidesph" --help | grep -q -- "--set"; then passed=$((passed + 1)); else
+  echo "FAIL: tidesph --help"; failures=$((failures + 1)); fi
+
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]

@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tidesph/app/simulation.hpp"
+
+namespace tidesph::app {
+namespace {
+
+scene::Scene shipped(const std::string& id, const std::vector<std::string>& sets) {
+  const std::string path = std::string(TIDESPH_SCENES_DIR) + "/" + id + ".yaml";
+  return scene::parse_scene(scene::read_scene_file(path), path, sets);
+}
+
+constexpr RunOptions in_memory{false, false, true};
+
+// Largest |P| over the run, relative to the momentum scale sqrt(2 M E_kin) >= sum m |v| / sqrt(N).
+double largest_relative_momentum(const RunResult& r) {
+  double worst = 0;
+  for (const auto& row : r.history) {
+    if (row.totals.e_kin == 0) continue;
+    worst = std::max(worst, row.totals.momentum.norm() / std::sqrt(2 * row.totals.mass_gas * row.totals.e_kin));
+  }
+  return worst;
+}
+
+TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
+  // Star B is the point reflection of star A, so the seed's forces, though not pairwise
+  // symmetric, cancel particle by particle: P stays at round-off. Round-off enters because
+  // mirror images sum their neighbours in different orders (~1e-16 per term) and the collision
+  // amplifies it; 1e-10 of the momentum scale leaves room for that and is 10^8 below what the
+  // same collision without the mirror shows.
+  const domain::Communicator comm(MPI_COMM_WORLD);
+  const scene::Scene s = shipped("collision-sph", {"time.end=2.5"});
+  std::vector<scene::InitialParticle> particles = scene::initial_particles(s);
+  const std::size_t half = particles.size() / 2;
+  for (std::size_t k = 0; k < half; ++k) {
+    particles[half + k].position = -particles[k].position;
+    particles[half + k].velocity = -particles[k].velocity;
+  }
+  const double mirrored = largest_relative_momentum(run_simulation(s, particles, comm, in_memory));
+  const double plain = largest_relative_momentum(run_simulation(s, comm, in_memory));
+  if (comm.is_root()) std::printf("largest |P| / sqrt(2 M E_kin): mirrored %.3e, plain %.3e\n", mirrored, plain);
+  EXPECT_LT(mirrored, 1e-10);
+  EXPECT_GT(plain, 1e-4);  // the seed's forms do not conserve momentum by themselves
+}
+
+TEST(Collision, OneAndTwoRanksAgree) {
+  // Every sum runs in global-id order over the same neighbours, and dt is a minimum, so the
+  // trajectories do not depend on the rank count: expected bit-identical, asserted to 1e-13
+  // (round-off of one operation on R0-sized numbers) over t = 1.5, the stars' first approach.
+  // The diagnostics add rank partial sums in a different order, so energies, and r80 (an exact
+  // order statistic about a centre of mass that is such a sum), agree to 1e-13 relative.
+  const domain::Communicator world(MPI_COMM_WORLD);
+  const domain::Communicator self(MPI_COMM_SELF);
+  const scene::Scene s = shipped("collision-sph", {"time.end=1.5"});
+  const RunResult many = run_simulation(s, world, in_memory);
+  const RunResult one = run_simulation(s, self, in_memory);
+  ASSERT_EQ(many.steps, one.steps);
+  double worst = 0;
+  for (std::size_t i = 0; i < many.particles.n_local; ++i) {
+    const ParticleId id = many.particles.id[i];
+    const auto it = std::lower_bound(one.particles.id.begin(), one.particles.id.end(), id);
+    const auto j = static_cast<std::size_t>(it - one.particles.id.begin());
+    ASSERT_EQ(one.particles.id[j], id);
+    worst = std::max({worst, (many.particles.position[i] - one.particles.position[j]).norm(),
+                      (many.particles.velocity[i] - one.particles.velocity[j]).norm()});
+  }
+  worst = world.max(worst);
+  if (world.is_root()) std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
+  EXPECT_LE(worst, 1e-13);
+  for (std::size_t k = 0; k < many.history.size(); ++k) {
+    EXPECT_EQ(many.history[k].step_choice.dt, one.history[k].step_choice.dt);
+    EXPECT_NEAR(many.history[k].totals.r80, one.history[k].totals.r80, 1e-13 * one.history[k].totals.r80);
+    EXPECT_NEAR(many.history[k].totals.e_tot(), one.history[k].totals.e_tot(), 1e-13 * std::abs(one.history[k].totals.e_tot()));
+  }
+}
+
+}  // namespace
+}  // namespace tidesph::app

@@ -1,0 +1,42 @@
+#include <gtest/gtest.h>
+
+#include "tidesph/diagnostics/totals.hpp"
+
+namespace tidesph::diagnostics {
+namespace {
+
+TEST(RadiusEnclosing, IsTheExactOrderStatisticOnAnyRankCount) {
+  const domain::Communicator world(MPI_COMM_WORLD);
+  // 1000 points at radii 0.001 k, k = 1..1000, in assorted directions: ceil(0.8 * 1000) = 800
+  // of them lie within 0.8, and the answer is that radius exactly (as sqrt(r^2) rounds).
+  std::vector<Vec3> mine;
+  for (int k = 1; k <= 1000; ++k) {
+    if (k % world.size() != world.rank()) continue;
+    const double r = 0.001 * k;
+    const Vec3 direction = Vec3(std::sin(k), std::cos(3.0 * k), 0.5).normalized();
+    mine.push_back(Vec3(2, 0, 0) + r * direction);
+  }
+  const double r80 = radius_enclosing(world, mine, Vec3(2, 0, 0), 0.8);
+  EXPECT_NEAR(r80, 0.8, 1e-15);
+  EXPECT_EQ(radius_enclosing(world, mine, Vec3(2, 0, 0), 1.0), radius_enclosing(world, mine, Vec3(2, 0, 0), 0.9995));
+}
+
+TEST(Totals, SumsOverRanks) {
+  const domain::Communicator world(MPI_COMM_WORLD);
+  Particles p;
+  // Rank r owns one particle of mass r+1 moving at speed 2 along x.
+  p.add_local(static_cast<ParticleId>(world.rank()), Vec3(world.rank(), 0, 0), Vec3(2, 0, 0),
+              world.rank() + 1.0, 1.0, 1.0);
+  const std::vector<double> u{0.5}, phi{-1.0};
+  const Totals t = measure_totals(world, p, u, phi);
+  const double mass = world.size() * (world.size() + 1) / 2.0;
+  EXPECT_EQ(t.n_gas, static_cast<std::uint64_t>(world.size()));
+  EXPECT_DOUBLE_EQ(t.mass_gas, mass);
+  EXPECT_DOUBLE_EQ(t.e_kin, 2.0 * mass);
+  EXPECT_DOUBLE_EQ(t.e_int, 0.5 * mass);
+  EXPECT_DOUBLE_EQ(t.e_grav, -0.5 * mass);
+  EXPECT_DOUBLE_EQ(t.momentum.x(), 2.0 * mass);
+}
+
+}  // namespace
+}  // namespace tidesph::diagnostics

@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tidesph/core/errors.hpp"
+#include "tidesph/scene/initial_conditions.hpp"
+#include "tidesph/scene/scene.hpp"
+
+namespace tidesph::scene {
+namespace {
+
+const std::string minimal = "bodies:\n  - {count: 10, radius: 2, center: [1, 2, 3]}\n";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_scene(text, "s.yaml", sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scene, DefaultsAndParticleMass) {
+  const Scene s = parse_scene(minimal, "dir/my-scene.yaml");
+  EXPECT_EQ(s.name, "my-scene");
+  EXPECT_EQ(s.output.dir, "output/my-scene");
+  EXPECT_EQ(s.particle_count(), 10);
+  EXPECT_DOUBLE_EQ(s.particle_mass(), 4 * pi / 30);  // SPEC 1: 4 pi / (3 N)
+  EXPECT_DOUBLE_EQ(s.kernel.q_max, 4.0);
+  EXPECT_DOUBLE_EQ(s.time.dtgmax, 1.05);
+  EXPECT_DOUBLE_EQ(s.gravitational_constant, 3 * pi / 32);
+}
+
+TEST(Scene, OverridesFractionsAndListIndices) {
+  const Scene s = parse_scene(minimal, "s.yaml",
+                              {"hydro.gamma=5/3", "time.end=2.5", "bodies.0.count=7", "kernel.q_max=3"});
+  EXPECT_DOUBLE_EQ(s.hydro.gamma, 5.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.time.end, 2.5);
+  EXPECT_EQ(s.bodies[0].count, 7);
+  EXPECT_DOUBLE_EQ(s.kernel.q_max, 3.0);
+}
+
+TEST(Scene, ResolvedYamlReadsBackToTheSameScene) {
+  const Scene a = parse_scene(minimal, "s.yaml", {"hydro.viscosity=none", "gravity.self=none"});
+  const Scene b = parse_scene(to_yaml(a), "resolved.yaml");
+  EXPECT_EQ(to_yaml(a), to_yaml(b));
+  EXPECT_EQ(b.hydro.viscosity, Viscosity::none);
+  EXPECT_DOUBLE_EQ(b.particle_mass(), a.particle_mass());
+}
+
+TEST(Scene, BadInputNamesTheKey) {
+  EXPECT_NE(error_of(minimal + "hydro: {gama: 2}\n").find("hydro.gama: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(minimal + "hydro: {gamma: 0.5}\n").find("hydro.gamma: expected a number >= 1"), std::string::npos);
+  EXPECT_NE(error_of(minimal + "hydro: {gamma: fast}\n").find("hydro.gamma"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"bodies.0.count=0"}).find("bodies.0.count"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"bodies.0.count=2.5"}).find("bodies.0.count"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"kernel.q_max=0"}).find("kernel.q_max"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"time.end=-1"}).find("time.end"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"bodies.3.count=1"}).find("not an index"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"time.end"}).find("KEY=VALUE"), std::string::npos);
+  EXPECT_NE(error_of("bodies: [\n").find("not valid YAML"), std::string::npos);
+  EXPECT_NE(error_of("hydro: {}\n").find("bodies"), std::string::npos);
+  EXPECT_NE(error_of(minimal + "typo_section: 1\n").find("typo_section: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("bodies:\n  - {count: 3, center: [1, 2]}\n").find("bodies.0.center"), std::string::npos);
+}
+
+TEST(Scene, EveryShippedSceneParses) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(TIDESPH_SCENES_DIR)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++count;
+    EXPECT_NO_THROW(parse_scene(read_scene_file(entry.path().string()), entry.path().string()))
+        << entry.path();
+    // The scene's name is its file's stem, as SPEC 8's ids.
+    EXPECT_EQ(parse_scene(read_scene_file(entry.path().string()), entry.path().string()).name,
+              entry.path().stem().string());
+  }
+  EXPECT_GE(count, 5);
+}
+
+TEST(InitialConditions, UniformInEachBodysSphereAndReproducible) {
+  const Scene s = parse_scene("bodies:\n  - {count: 20000, radius: 2, center: [1, 2, 3], velocity: [0, 1, 0]}\n", "s.yaml");
+  const auto a = initial_particles(s);
+  const auto b = initial_particles(s);
+  ASSERT_EQ(a.size(), 20000u);
+  double inner = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].position, b[i].position);
+    const double r = (a[i].position - Vec3(1, 2, 3)).norm();
+    ASSERT_LT(r, 2.0);
+    inner += r < 1.0 ? 1 : 0;
+    ASSERT_EQ(a[i].velocity, Vec3(0, 1, 0));
+  }
+  // Uniform: 1/8 of the particles inside half the radius; binomial sigma = sqrt(N p (1-p)) = 47,
+  // so 5 sigma is 234 particles.
+  EXPECT_NEAR(inner, 2500.0, 234.0);
+}
+
+}  // namespace
+}  // namespace tidesph::scene

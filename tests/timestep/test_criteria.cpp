@@ -1,0 +1,88 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tidesph/timestep/criteria.hpp"
+
+namespace tidesph::timestep {
+namespace {
+
+Candidates bounds(double t1, double t2, double t3, double t4) {
+  return {Candidate{t1, 1}, Candidate{t2, 2}, Candidate{t3, 3}, Candidate{t4, 4}};
+}
+
+TEST(TimeStep, SmallestCriterionWinsAndIsNamed) {
+  const Constants c;
+  const StepChoice s = choose_step(bounds(0.5, 0.2, 0.03, 0.04), c, 0.1, 0.0, 10.0);
+  EXPECT_EQ(s.dt, 0.03);
+  EXPECT_EQ(s.limiter, Limiter::dT3);
+  EXPECT_EQ(s.particle, 3u);
+}
+
+TEST(TimeStep, GrowthIsCappedAtDtgmaxTimesPreviousStep) {
+  const Constants c;  // DTGMAX = 1.05 (thesis 3.4.5)
+  const StepChoice s = choose_step(bounds(1, 1, 1, 1), c, 0.02, 0.0, 10.0);
+  EXPECT_DOUBLE_EQ(s.dt, 0.021);
+  EXPECT_EQ(s.limiter, Limiter::cap);
+}
+
+TEST(TimeStep, FirstStepIsBoundedByTheInitialStep) {
+  Constants c;
+  c.initial = 0.01;
+  EXPECT_EQ(choose_step(bounds(1, 1, 1, 1), c, 0.0, 0.0, 10.0).limiter, Limiter::initial);
+  EXPECT_EQ(choose_step(bounds(1, 1, 1, 1), c, 0.0, 0.0, 10.0).dt, 0.01);
+  EXPECT_EQ(choose_step(bounds(1, 0.004, 1, 1), c, 0.0, 0.0, 10.0).dt, 0.004);
+}
+
+TEST(TimeStep, LastStepLandsOnTheEndTime) {
+  const Constants c;
+  const StepChoice s = choose_step(bounds(1, 1, 1, 1), c, 0.1, 9.95, 10.0);
+  EXPECT_EQ(s.limiter, Limiter::end);
+  EXPECT_DOUBLE_EQ(9.95 + s.dt, 10.0);
+}
+
+TEST(TimeStep, LocalCandidatesFollowSpecSix) {
+  Constants c;
+  c.fffl = 0.3;
+  c.fhcc = 0.2;
+  c.frcv = 0.1;
+  c.fhcv = 0.4;
+  const std::vector<ParticleId> id{7, 8};
+  const std::vector<double> rho{4.0, 1.0}, h{0.2, 0.3}, cs{0.5, 2.0}, approach{0.7, 0.9}, sep{0.05, 0.1};
+  const double G = 3 * M_PI / 32;
+  const Candidates k = local_candidates({id, rho, h, cs, approach, sep}, c, G);
+  // dT1 = FFFL sqrt(rho0 / rho_max) when G = 3 pi / 32.
+  EXPECT_NEAR(k[0].dt, 0.3 * std::sqrt(1.0 / 4.0), 1e-15);
+  EXPECT_EQ(k[0].particle, 7u);
+  EXPECT_NEAR(k[1].dt, 0.2 * 0.3 / 2.0, 1e-15);  // min h / c_s is particle 8's
+  EXPECT_EQ(k[1].particle, 8u);
+  EXPECT_NEAR(k[2].dt, 0.1 * 0.7, 1e-15);
+  // dT4 = FHCV separation / c_s: 0.4 * 0.05 / 0.5 = 0.04 for 7, 0.4 * 0.1 / 2 = 0.02 for 8.
+  EXPECT_NEAR(k[3].dt, 0.02, 1e-15);
+  EXPECT_EQ(k[3].particle, 8u);
+}
+
+TEST(TimeStep, NbodyModeHasNoSoundSpeedBounds) {
+  const Constants c;
+  const std::vector<ParticleId> id{1};
+  const std::vector<double> rho{1.0}, h{0.2}, cs{0.0}, approach{std::numeric_limits<double>::infinity()}, sep{0.01};
+  const Candidates k = local_candidates({id, rho, h, cs, approach, sep}, c, 1.0);
+  EXPECT_TRUE(std::isinf(k[1].dt));
+  EXPECT_TRUE(std::isinf(k[2].dt));
+  EXPECT_TRUE(std::isinf(k[3].dt));
+  EXPECT_TRUE(std::isfinite(k[0].dt));
+}
+
+TEST(TimeStep, CombineTakesTheMinimumAndBreaksTiesBySmallerId) {
+  Candidates a = bounds(1, 2, 3, 4), b = bounds(1, 1, 5, 4);
+  b[0].particle = 0;
+  const Candidates c = combine(a, b);
+  EXPECT_EQ(c[0].particle, 0u);
+  EXPECT_EQ(c[1].dt, 1.0);
+  EXPECT_EQ(c[2].dt, 3.0);
+  EXPECT_EQ(combine(b, a)[0].particle, 0u);
+}
+
+}  // namespace
+}  // namespace tidesph::timestep
