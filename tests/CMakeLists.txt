@@ -39,3 +39,10 @@ foreach(ranks 1 2)
 endforeach()
 target_compile_definitions(tidesph_unit_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 target_compile_definitions(physics_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
+
+# The seed's outcomes: long runs, on 2 ranks only.
+add_executable(outcome_tests app/test_outcomes.cpp)
+target_link_libraries(outcome_tests PRIVATE tidesph_mpi_main tidesph_warnings)
+target_compile_definitions(outcome_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
+add_test(NAME outcome_tests_np2 COMMAND ${TIDESPH_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:outcome_tests>)
+set_tests_properties(outcome_tests_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")

@@ -40,14 +40,14 @@ def run(tag, sets):
                 steps=len(rows) - 1, wall=wall, smallest_dt=dts.min() if len(dts) else 0.0)
 
 
-def constants(scale, floor=0.3, softening=0.1):
+def constants(scale, floor=1.0, softening=0.1):
     c = 0.3 * scale
     return [f"time.fffl={c}", f"time.fhcc={c}", f"time.frcv={c}", f"time.fhcv={c}",
             f"time.pair_separation_floor={floor}", f"hydro.viscosity_softening={softening}"]
 
 
 cases = [(f"scale{s:g}", constants(s)) for s in (4, 2, 1, 0.5, 0.25)]
-cases += [(f"floor{f:g}", constants(1, floor=f)) for f in (0.0, 0.1, 1.0)]
+cases += [(f"floor{f:g}", constants(1, floor=f)) for f in (0.0, 0.1, 0.3)]
 cases += [("seed-exact", constants(1, floor=0.0, softening=0.0))]
 results = [run(tag, sets) for tag, sets in cases]
 reference = next(r for r in results if r["tag"] == "scale0.25")

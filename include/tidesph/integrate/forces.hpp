@@ -23,7 +23,7 @@ struct Physics {
   double q_max = 4.0;
   double h_max = 1.0;
   double viscosity_softening = 0.1;
-  double pair_separation_floor = 0.3;
+  double pair_separation_floor = 1.0;
   timestep::Constants step;
 
   static Physics from_scene(const scene::Scene& scene);

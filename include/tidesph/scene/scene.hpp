@@ -60,7 +60,7 @@ struct TimeSection {
   double fhcv = 0.3;
   double dtgmax = 1.05;
   // dT3 and dT4 separations floored at this times h (SPEC 6 regularisation; 0 = seed's form).
-  double pair_separation_floor = 0.3;
+  double pair_separation_floor = 1.0;
   double dt_min = 1e-9;  // a step under this is a numerical failure (exit 3)
 };
 
