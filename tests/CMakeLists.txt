@@ -8,6 +8,7 @@ add_executable(tidesph_unit_tests
   gravity/test_softened_pair.cpp
   timestep/test_criteria.cpp
   scene/test_scene.cpp
+  external/test_point_mass.cpp
 )
 target_link_libraries(tidesph_unit_tests PRIVATE tidesph_lib GTest::gtest GTest::gtest_main GSL::gsl tidesph_warnings)
 add_test(NAME unit COMMAND tidesph_unit_tests)
@@ -28,7 +29,7 @@ endfunction()
 
 tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange.cpp)
 tidesph_mpi_test(diagnostics_tests diagnostics/test_totals.cpp)
-tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp)
+tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp external/test_orbits.cpp)
 
 # The command line: bad input exits 2 with one line naming the key, on 1 and 2 ranks.
 foreach(ranks 1 2)

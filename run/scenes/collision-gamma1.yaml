@@ -7,6 +7,11 @@ particles:
 bodies:
   - {count: 200, radius: 1.0, center: [1.5, 0, 0], velocity: [-0.5, 0, 0]}
   - {count: 200, radius: 1.0, center: [-1.5, 0, 0], velocity: [0.5, 0, 0]}
+kernel:
+  # Isothermal pressure cannot halt the clump's collapse once h follows its density: with the
+  # seed's form dT1 fell to 9e-7 by t = 2.9 (rho_max ~ 1e11). The floor, as in collision-nbody,
+  # sets the size of the point-like clump; 0 restores the seed's form (README).
+  h_min: 0.05
 hydro:
   model: sph
   gamma: 1

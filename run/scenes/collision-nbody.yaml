@@ -9,5 +9,10 @@ bodies:
   - {count: 200, radius: 1.0, center: [-1.5, 0, 0], velocity: [0, 0, 0]}
 hydro:
   model: none
+kernel:
+  # Without pressure a cold clump's softening follows its density and it collapses without
+  # limit (SPEC 8's note): dt fell to 5e-6 by t = 3.8. A floor at a quarter of the starting
+  # h (0.22) ends that; 0 restores the seed's form (README).
+  h_min: 0.05
 time:
   end: 15

@@ -57,7 +57,7 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
                 comm.size() == 1 ? "" : "s", scene.time.end, scene.output.dir.c_str());
   std::fflush(stdout);
   const tidesph::app::RunResult r =
-      tidesph::app::run_simulation(scene, comm, {true, !cl.quiet, false});
+      tidesph::app::run_simulation(scene, comm, {true, !cl.quiet, false, {}});
   if (comm.is_root()) {
     const double per_step = r.steps ? r.wall_seconds / static_cast<double>(r.steps) : 0.0;
     const double per_particle_step =

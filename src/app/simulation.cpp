@@ -1,5 +1,6 @@
 #include "tidesph/app/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +86,63 @@ void rebalance_and_migrate(const domain::Communicator& comm, double threshold,
   }
 }
 
+// Removes the particles inside the point mass's Schwarzschild radius (SPEC 7) on whichever rank
+// owns them, adds their mass to M, logs them, and re-evaluates the forces without them. The
+// whole change of e_tot and lz that the event causes goes into the accretion totals, so that
+// e_tot + e_absorbed is the conserved figure. Returns the number absorbed on all ranks.
+std::uint64_t absorb_particles(const domain::Communicator& comm, integrate::Physics& physics,
+                               Particles& particles, integrate::Evaluation& first, double time,
+                               io::AccretionTotals& accretion, io::AccretionLog* log,
+                               std::vector<io::AccretionEvent>& record) {
+  const double radius = physics.black_hole.schwarzschild_radius;
+  std::vector<bool> keep(particles.n_local, true);
+  std::vector<io::AccretionEvent> mine;
+  const std::vector<double> u = specific_internal_energies(physics, particles);
+  for (std::size_t i = 0; i < particles.n_local; ++i) {
+    const Vec3& x = particles.position[i];
+    if (!(x.norm() < radius)) continue;
+    keep[i] = false;
+    const double m = particles.mass[i];
+    io::AccretionEvent e{};
+    e.id = particles.id[i];
+    e.time = time;
+    e.mass = m;
+    e.energy = 0.5 * m * particles.velocity[i].squaredNorm() + (u.empty() ? 0.0 : m * u[i]) +
+               (first.potential.empty() ? 0.0 : m * first.potential[i]) +
+               m * first.external_potential[i];
+    e.lz = m * (x.x() * particles.velocity[i].y() - x.y() * particles.velocity[i].x());
+    for (int d = 0; d < 3; ++d) e.position[d] = x[d];
+    e.rank = comm.rank();
+    mine.push_back(e);
+  }
+  const std::uint64_t count = comm.sum(static_cast<std::uint64_t>(mine.size()));
+  if (count == 0) return 0;
+
+  const diagnostics::Totals before =
+      diagnostics::measure_totals(comm, particles, u, first.potential, first.external_potential);
+  std::vector<io::AccretionEvent> events = comm.allgather(mine);
+  std::sort(events.begin(), events.end(),
+            [](const io::AccretionEvent& a, const io::AccretionEvent& b) { return a.id < b.id; });
+  double absorbed_mass = 0.0;
+  for (const auto& e : events) {
+    absorbed_mass += e.mass;
+    if (log) log->write(e);
+    record.push_back(e);
+  }
+  particles.keep_local(keep);
+  physics.black_hole.mass += absorbed_mass;
+  integrate::evaluate_forces(comm, physics, particles,
+                             integrate::Extras::step_bounds_and_potential, first);
+  const diagnostics::Totals after = diagnostics::measure_totals(
+      comm, particles, specific_internal_energies(physics, particles), first.potential,
+      first.external_potential);
+  accretion.mass_bh = physics.black_hole.mass;
+  accretion.n_accreted += count;
+  accretion.e_absorbed += before.e_tot() - after.e_tot();
+  accretion.lz_absorbed += before.lz - after.lz;
+  return count;
+}
+
 std::string describe_small_step(const timestep::StepChoice& c, double dt_min) {
   std::ostringstream msg;
   msg.precision(6);
@@ -105,13 +163,20 @@ RunResult run_simulation(const scene::Scene& scene,
                          const std::vector<scene::InitialParticle>& initial,
                          const domain::Communicator& comm, const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const integrate::Physics physics = integrate::Physics::from_scene(scene);
+  double gas_mass = 0.0;
+  for (const auto& p : initial) gas_mass += p.mass;
+  integrate::Physics physics = integrate::Physics::from_scene(scene, gas_mass);
   const double end_time = scene.time.end;
 
   if (options.write_output) prepare_output(comm, scene);
   std::unique_ptr<io::TimeseriesWriter> timeseries;
   if (options.write_output && comm.is_root())
     timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv");
+  std::unique_ptr<io::AccretionLog> accretion_log;
+  if (options.write_output && comm.is_root() && physics.absorb)
+    accretion_log = std::make_unique<io::AccretionLog>(scene.output.dir + "/accretion.csv");
+  io::AccretionTotals accretion;
+  accretion.mass_bh = physics.black_hole.mass;
 
   RunResult result;
   Particles& particles = result.particles;
@@ -137,22 +202,33 @@ RunResult run_simulation(const scene::Scene& scene,
     integrate::evaluate_forces(comm, physics, particles,
                                integrate::Extras::step_bounds_and_potential, first);
     ++result.evaluations;
+    if (physics.absorb &&
+        absorb_particles(comm, physics, particles, first, time, accretion, accretion_log.get(),
+                         result.absorbed) > 0)
+      ++result.evaluations;
     const std::vector<double> u = specific_internal_energies(physics, particles);
     io::TimeseriesRow row;
     row.step = step;
     row.time = time;
     row.step_choice = last_step;
-    row.totals = diagnostics::measure_totals(comm, particles, u, first.potential);
+    row.totals = diagnostics::measure_totals(comm, particles, u, first.potential,
+                                             first.external_potential);
     row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
+    row.accretion = accretion;
     if (timeseries) timeseries->write(row);
     if (options.keep_history) result.history.push_back(row);
+    if (options.on_row) options.on_row(time, particles);
     progress.update(step, time, last_step.dt, std::string(timestep::limiter_name(last_step.limiter)));
     if (last_step.limiter == timestep::Limiter::end) break;
+    if (row.totals.n_gas == 0) {  // the point mass took everything: nothing left to integrate
+      result.all_absorbed = true;
+      break;
+    }
 
     // After an evaluation the store holds local particles only.
     const timestep::Candidates mine = timestep::local_candidates(
         {particles.id, particles.density, particles.smoothing_length, first.sound_speed,
-         first.approach_time, first.separation},
+         first.approach_time, first.separation, first.external_step},
         physics.step, physics.gravitational_constant);
     const timestep::StepChoice choice =
         decide_step(comm, mine, physics.step, last_step.dt, time, end_time);
@@ -172,7 +248,7 @@ RunResult run_simulation(const scene::Scene& scene,
   result.steps = step;
   result.time = time;
   result.smallest_dt = smallest_dt;
-  result.particle_count = comm.sum(static_cast<std::uint64_t>(particles.n_local));
+  result.particle_count = initial.size();
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

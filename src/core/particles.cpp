@@ -42,10 +42,7 @@ void apply_order(std::vector<T>& field, const std::vector<std::size_t>& order) {
 }
 }  // namespace
 
-void Particles::keep_local(const std::vector<bool>& keep) {
-  std::vector<std::size_t> order;
-  for (std::size_t i = 0; i < n_local; ++i)
-    if (keep[i]) order.push_back(i);
+void Particles::reorder_local(const std::vector<std::size_t>& order) {
   drop_ghosts();
   apply_order(id, order);
   apply_order(position, order);
@@ -57,18 +54,18 @@ void Particles::keep_local(const std::vector<bool>& keep) {
   n_local = order.size();
 }
 
+void Particles::keep_local(const std::vector<bool>& keep) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < n_local; ++i)
+    if (keep[i]) order.push_back(i);
+  reorder_local(order);
+}
+
 void Particles::sort_local_by_id() {
-  drop_ghosts();
   std::vector<std::size_t> order(n_local);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
-  apply_order(id, order);
-  apply_order(position, order);
-  apply_order(velocity, order);
-  apply_order(mass, order);
-  apply_order(smoothing_length, order);
-  apply_order(density, order);
-  apply_order(work, order);
+  reorder_local(order);
 }
 
 }  // namespace tidesph

@@ -36,9 +36,10 @@ double radius_enclosing(const domain::Communicator& comm, std::span<const Vec3> 
 
 Totals measure_totals(const domain::Communicator& comm, const Particles& p,
                       std::span<const double> specific_internal_energy,
-                      std::span<const double> potential) {
-  // mass, m x (3), e_kin, e_int, e_grav, p (3)
-  std::vector<double> sums(10, 0.0);
+                      std::span<const double> potential,
+                      std::span<const double> external_potential) {
+  // mass, m x (3), e_kin, e_int, e_grav, p (3), e_ext, lz
+  std::vector<double> sums(12, 0.0);
   for (std::size_t i = 0; i < p.n_local; ++i) {
     const double m = p.mass[i];
     sums[0] += m;
@@ -47,6 +48,8 @@ Totals measure_totals(const domain::Communicator& comm, const Particles& p,
     if (!specific_internal_energy.empty()) sums[5] += m * specific_internal_energy[i];
     if (!potential.empty()) sums[6] += 0.5 * m * potential[i];
     for (int d = 0; d < 3; ++d) sums[7 + d] += m * p.velocity[i][d];
+    if (!external_potential.empty()) sums[10] += m * external_potential[i];
+    sums[11] += m * (p.position[i].x() * p.velocity[i].y() - p.position[i].y() * p.velocity[i].x());
   }
   comm.sum(sums);
   Totals t;
@@ -57,6 +60,8 @@ Totals measure_totals(const domain::Communicator& comm, const Particles& p,
   t.e_int = sums[5];
   t.e_grav = sums[6];
   t.momentum = Vec3(sums[7], sums[8], sums[9]);
+  t.e_ext = sums[10];
+  t.lz = sums[11];
   t.r80 = radius_enclosing(comm, std::span<const Vec3>(p.position.data(), p.n_local),
                            t.center_of_mass, 0.8);
   return t;

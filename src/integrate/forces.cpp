@@ -13,7 +13,7 @@
 
 namespace tidesph::integrate {
 
-Physics Physics::from_scene(const scene::Scene& s) {
+Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   Physics p;
   p.hydro = s.hydro.model == scene::HydroModel::sph;
   p.viscosity = p.hydro && s.hydro.viscosity == scene::Viscosity::seed;
@@ -23,10 +23,24 @@ Physics Physics::from_scene(const scene::Scene& s) {
   p.gravitational_constant = s.gravitational_constant;
   p.eta = s.kernel.eta;
   p.q_max = s.kernel.q_max;
+  p.h_min = s.kernel.h_min;
   p.h_max = s.kernel.h_max;
   p.viscosity_softening = s.hydro.viscosity_softening;
   p.pair_separation_floor = s.time.pair_separation_floor;
-  p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial};
+  p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial,
+            s.time.fext};
+  switch (s.black_hole.potential) {
+    case scene::BlackHolePotential::none: p.black_hole.potential = external::Potential::none; break;
+    case scene::BlackHolePotential::newtonian: p.black_hole.potential = external::Potential::newtonian; break;
+    case scene::BlackHolePotential::paczynski_wiita:
+      p.black_hole.potential = external::Potential::paczynski_wiita;
+      break;
+  }
+  p.black_hole.gravitational_constant = s.gravitational_constant;
+  p.black_hole.mass = p.black_hole.active() ? s.black_hole.mass_ratio * gas_mass : 0.0;
+  p.black_hole.schwarzschild_radius = s.black_hole.schwarzschild_radius;
+  p.absorb = p.black_hole.active() && s.black_hole.absorb;
+  p.black_hole.absorbing = p.absorb;
   return p;
 }
 
@@ -38,7 +52,7 @@ std::size_t set_smoothing_lengths(const Physics& physics, Particles& particles) 
     const double h = physics.eta * std::cbrt(particles.mass[i] / particles.density[i]);
     capped += h > physics.h_max ? 1 : 0;
     particles.smoothing_length[i] = sph::smoothing_length_from_density(
-        particles.mass[i], particles.density[i], physics.eta, physics.h_max);
+        particles.mass[i], particles.density[i], physics.eta, physics.h_min, physics.h_max);
   }
   return capped;
 }
@@ -151,6 +165,24 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                                 want_extras ? std::span<double>(out.potential) : std::span<double>());
   } else if (want_extras) {
     out.potential.clear();
+  }
+
+  if (physics.black_hole.active()) {
+    if (want_extras) {
+      out.external_potential.resize(n);
+      out.external_step.resize(n);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = particles.position[i];
+      out.acceleration[i] += physics.black_hole.acceleration(x);
+      if (want_extras) {
+        out.external_potential[i] = physics.black_hole.potential_at(x.norm());
+        out.external_step[i] = physics.black_hole.step_bound(x);
+      }
+    }
+  } else {
+    out.external_potential.clear();
+    out.external_step.clear();
   }
 
   particles.drop_ghosts();

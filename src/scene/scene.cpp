@@ -290,6 +290,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     k.eta = s.number("eta", k.eta, positive, "a positive number");
     k.q_max = s.number("q_max", k.q_max, positive, "a positive number");
     k.h_max = s.number("h_max", k.h_max, positive, "a positive number");
+    k.h_min = s.number("h_min", k.h_min, non_negative, "a number >= 0 (0: no floor, the seed)");
+    if (k.h_min >= k.h_max)
+      s.fail("kernel.h_min", "a number below kernel.h_max", root["kernel"]["h_min"]);
     k.initial_passes = static_cast<int>(s.integer("initial_passes", k.initial_passes,
         [](std::int64_t v) { return v >= 0 && v <= 100; }, "an integer from 0 to 100"));
     s.finish();
@@ -299,6 +302,23 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     Section s(top.child("gravity"), "gravity", source);
     scene.gravity.self = s.choice("self", scene.gravity.self,
                                   {{"direct", SelfGravity::direct}, {"none", SelfGravity::none}});
+    s.finish();
+  }
+
+  {
+    Section s(top.child("black_hole"), "black_hole", source);
+    auto& b = scene.black_hole;
+    b.potential = s.choice("potential", b.potential,
+                           {{"none", BlackHolePotential::none},
+                            {"newtonian", BlackHolePotential::newtonian},
+                            {"paczynski_wiita", BlackHolePotential::paczynski_wiita}});
+    b.mass_ratio = s.number("mass_ratio", b.mass_ratio, positive, "a positive number");
+    b.schwarzschild_radius = s.number("schwarzschild_radius", b.schwarzschild_radius, non_negative,
+                                      "a number >= 0");
+    if (b.potential == BlackHolePotential::paczynski_wiita && !(b.schwarzschild_radius > 0.0))
+      s.fail("black_hole.schwarzschild_radius", "a positive number with paczynski_wiita",
+             root["black_hole"]["schwarzschild_radius"]);
+    b.absorb = s.choice("absorb", b.absorb, {{"true", true}, {"false", false}});
     s.finish();
   }
 
@@ -315,6 +335,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     t.pair_separation_floor = s.number("pair_separation_floor", t.pair_separation_floor,
                                        non_negative, "a number >= 0 (0: the seed's exact form)");
     t.dt_min = s.number("dt_min", t.dt_min, positive, "a positive number");
+    t.fext = s.number("fext", t.fext, non_negative, "a number >= 0 (0: no external-force criterion)");
     if (t.dt_min >= t.dt_initial)
       s.fail("time.dt_min", "a number below time.dt_initial (" + std::to_string(t.dt_initial) + ")",
              root["time"]["dt_min"]);
@@ -376,10 +397,18 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "eta" << YAML::Value << s.kernel.eta;
   out << YAML::Key << "q_max" << YAML::Value << s.kernel.q_max;
   out << YAML::Key << "h_max" << YAML::Value << s.kernel.h_max;
+  out << YAML::Key << "h_min" << YAML::Value << s.kernel.h_min;
   out << YAML::Key << "initial_passes" << YAML::Value << s.kernel.initial_passes;
   out << YAML::EndMap;
   out << YAML::Key << "gravity" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "self" << YAML::Value << (s.gravity.self == SelfGravity::direct ? "direct" : "none");
+  out << YAML::EndMap;
+  out << YAML::Key << "black_hole" << YAML::Value << YAML::BeginMap;
+  const char* potential_names[] = {"none", "newtonian", "paczynski_wiita"};
+  out << YAML::Key << "potential" << YAML::Value << potential_names[static_cast<int>(s.black_hole.potential)];
+  out << YAML::Key << "mass_ratio" << YAML::Value << s.black_hole.mass_ratio;
+  out << YAML::Key << "schwarzschild_radius" << YAML::Value << s.black_hole.schwarzschild_radius;
+  out << YAML::Key << "absorb" << YAML::Value << (s.black_hole.absorb ? "true" : "false");
   out << YAML::EndMap;
   out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "end" << YAML::Value << s.time.end;
@@ -391,6 +420,7 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "dtgmax" << YAML::Value << s.time.dtgmax;
   out << YAML::Key << "pair_separation_floor" << YAML::Value << s.time.pair_separation_floor;
   out << YAML::Key << "dt_min" << YAML::Value << s.time.dt_min;
+  out << YAML::Key << "fext" << YAML::Value << s.time.fext;
   out << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "dir" << YAML::Value << s.output.dir;

@@ -14,6 +14,7 @@ std::string_view limiter_name(Limiter limiter) {
     case Limiter::dT2: return "dT2";
     case Limiter::dT3: return "dT3";
     case Limiter::dT4: return "dT4";
+    case Limiter::ext: return "ext";
     case Limiter::cap: return "cap";
     case Limiter::end: return "end";
   }
@@ -43,6 +44,7 @@ Candidates local_candidates(const LocalFields& f, const Constants& c, double gra
       lower(out[3], c.fhcv * f.separation[i] / cs, pid);
     }
     lower(out[2], c.frcv * f.approach_time[i], pid);
+    if (c.fext > 0.0 && !f.external_step.empty()) lower(out[4], c.fext * f.external_step[i], pid);
   }
   return out;
 }
@@ -55,7 +57,7 @@ StepChoice choose_step(const Candidates& global, const Constants& c, double prev
   } else {
     choice = {c.initial, Limiter::initial, no_particle};
   }
-  constexpr Limiter names[4] = {Limiter::dT1, Limiter::dT2, Limiter::dT3, Limiter::dT4};
+  constexpr Limiter names[5] = {Limiter::dT1, Limiter::dT2, Limiter::dT3, Limiter::dT4, Limiter::ext};
   for (std::size_t k = 0; k < global.size(); ++k)
     if (global[k].dt < choice.dt) choice = {global[k].dt, names[k], global[k].particle};
   // Land on end_time; a sliver of under 1e-9 of a step left over is folded into this one.

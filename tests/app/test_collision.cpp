@@ -3,17 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
 
 namespace tidesph::app {
 namespace {
 
-scene::Scene shipped(const std::string& id, const std::vector<std::string>& sets) {
-  const std::string path = std::string(TIDESPH_SCENES_DIR) + "/" + id + ".yaml";
-  return scene::parse_scene(scene::read_scene_file(path), path, sets);
-}
+using tidesph::testing::shipped_scene;
 
-constexpr RunOptions in_memory{false, false, true};
+const RunOptions in_memory{false, false, true, {}};
 
 // Largest |P| over the run, relative to the momentum scale sqrt(2 M E_kin) >= sum m |v| / sqrt(N).
 double largest_relative_momentum(const RunResult& r) {
@@ -32,7 +30,7 @@ TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
   // amplifies it; 1e-10 of the momentum scale leaves room for that and is 10^8 below what the
   // same collision without the mirror shows.
   const domain::Communicator comm(MPI_COMM_WORLD);
-  const scene::Scene s = shipped("collision-sph", {"time.end=2.5"});
+  const scene::Scene s = shipped_scene("collision-sph", {"time.end=2.5"});
   std::vector<scene::InitialParticle> particles = scene::initial_particles(s);
   const std::size_t half = particles.size() / 2;
   for (std::size_t k = 0; k < half; ++k) {
@@ -54,7 +52,7 @@ TEST(Collision, OneAndTwoRanksAgree) {
   // order statistic about a centre of mass that is such a sum), agree to 1e-13 relative.
   const domain::Communicator world(MPI_COMM_WORLD);
   const domain::Communicator self(MPI_COMM_SELF);
-  const scene::Scene s = shipped("collision-sph", {"time.end=1.5"});
+  const scene::Scene s = shipped_scene("collision-sph", {"time.end=1.5"});
   const RunResult many = run_simulation(s, world, in_memory);
   const RunResult one = run_simulation(s, self, in_memory);
   ASSERT_EQ(many.steps, one.steps);

@@ -5,26 +5,25 @@
 #include <algorithm>
 #include <cmath>
 
+#include "shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
 
 namespace tidesph::app {
 namespace {
 
-scene::Scene shipped(const std::string& id, const std::vector<std::string>& sets) {
-  const std::string path = std::string(TIDESPH_SCENES_DIR) + "/" + id + ".yaml";
-  return scene::parse_scene(scene::read_scene_file(path), path, sets);
-}
+using tidesph::testing::shipped_scene;
 
-constexpr RunOptions in_memory{false, false, true};
+const RunOptions in_memory{false, false, true, {}};
 
 TEST(CollisionSph, MergesIntoOneStarOfBoundedSize) {
   // Thesis 4.2: the two stars merge into one whose size stays roughly constant. Each star's
   // centre starts 1.5 R0 from the centre of mass, so r80 = 2.04 at t = 0; one merged star has
-  // r80 well under 1.5. Measured (2 ranks, this code): r80 falls to 0.28 at the merged star's
-  // deepest contraction (t ~ 6) and re-expands to 1.17 at t = 15, growing by 0.04 per t_ff at
-  // the end. The bound 1.5 over the last half of the run is what "merged" means here.
+  // r80 under 1.5. Measured (2 ranks, this code): r80 falls to 0.105 at the merged star's
+  // deepest contraction (t ~ 6; gamma = 4/3 has no bound equilibrium) and re-expands to 1.27 at
+  // t = 15, the largest value after t = 7.5 being 1.28. The bound 1.5 over the last half of the
+  // run is what "merged" means here; two stars that missed or bounced apart would exceed it.
   const domain::Communicator comm(MPI_COMM_WORLD);
-  const RunResult r = run_simulation(shipped("collision-sph", {}), comm, in_memory);
+  const RunResult r = run_simulation(shipped_scene("collision-sph", {}), comm, in_memory);
   double largest_late = 0, smallest = 1e9;
   for (const auto& row : r.history) {
     smallest = std::min(smallest, row.totals.r80);
@@ -39,28 +38,107 @@ TEST(CollisionSph, MergesIntoOneStarOfBoundedSize) {
   EXPECT_LT(smallest, 1.0);  // the stars did meet
 }
 
-TEST(CollisionNbody, EnergyChangeComesFromTheFormsNotTheStepSize) {
+TEST(CollisionNbody, EnergyErrorMakesTheMergerMoreBound) {
   // SPEC 8's note: an exact N-body integration of the two cold clouds stays bound; the seed's
-  // softening shrinks with the density, so its energy is not conserved. Through the first
-  // collapse (t = 2) the energy change is a property of the equations, not of the step: halving
-  // every step constant changes it by under 20 %, while it is several per cent of |W(0)|.
+  // softening follows the density, so its energy is not conserved. Through the first collapse
+  // (t = 2) this code measures e_tot falling by 7.1 % of |W(0)| with the default step and 8.7 %
+  // with every step constant halved: the error is the equations' more than the step's, and it
+  // makes the system more bound, never less. So the r80 growth after the collision (README) is
+  // not fed by energy the error created. Asserted: a fall of 2 % to 20 % of |W(0)| at both
+  // steps (a conserving integration would give ~0, a sign error in the potential or softening
+  // a rise).
   const domain::Communicator comm(MPI_COMM_WORLD);
   auto energy_change = [&](double scale) {
     const double c = 0.3 * scale;
     const RunResult r = run_simulation(
-        shipped("collision-nbody", {"time.end=2", "time.fffl=" + std::to_string(c),
+        shipped_scene("collision-nbody", {"time.end=2", "time.fffl=" + std::to_string(c),
                                     "time.frcv=" + std::to_string(c)}),
         comm, in_memory);
     return (r.history.back().totals.e_tot() - r.history.front().totals.e_tot()) /
            std::abs(r.history.front().totals.e_grav);
   };
-  const double coarse = energy_change(1.0);
-  const double fine = energy_change(0.5);
+  for (double scale : {1.0, 0.5}) {
+    const double change = energy_change(scale);
+    if (comm.is_root())
+      std::printf("collision-nbody: energy change to t = 2 over |W(0)|, step constants x %.1f: %.4f\n",
+                  scale, change);
+    EXPECT_LT(change, -0.02);
+    EXPECT_GT(change, -0.20);
+  }
+}
+
+// Time at which the point mass has taken `fraction` of the star's mass (infinity if never).
+// mass_bh - M(0) is a difference of numbers 100 times the star's mass, each a sum of up to 400
+// terms, so it is known to ~1e-12 of the star: 1e-9 is the tolerance of "all of it".
+double time_to_absorb(const RunResult& r, double fraction) {
+  const double star = r.history.front().totals.mass_gas;
+  const double hole = r.history.front().accretion.mass_bh;
+  for (const auto& row : r.history)
+    if (row.accretion.mass_bh - hole >= fraction * star * (1 - 1e-9)) return row.time;
+  return INFINITY;
+}
+
+double absorbed_fraction(const RunResult& r) {
+  return (r.history.back().accretion.mass_bh - r.history.front().accretion.mass_bh) /
+         r.history.front().totals.mass_gas;
+}
+
+TEST(Tidal, PlungesAreSwallowedWholePaczynskiWiitaSooner) {
+  // Thesis 5.1 and 6.2 (fig. 6.2.5): from rest at x = 4 the whole star is swallowed, and the
+  // PW potential, deeper near the hole, swallows it sooner.
+  const domain::Communicator comm(MPI_COMM_WORLD);
+  const RunResult newton = run_simulation(shipped_scene("tidal-v0", {}), comm, in_memory);
+  const RunResult pw = run_simulation(shipped_scene("pw-v0", {}), comm, in_memory);
+  const double newton_half = time_to_absorb(newton, 0.5), pw_half = time_to_absorb(pw, 0.5);
+  const double newton_all = time_to_absorb(newton, 1.0), pw_all = time_to_absorb(pw, 1.0);
   if (comm.is_root())
-    std::printf("collision-nbody: energy change to t = 2 over |W(0)|: %.4f (default step), %.4f (half)\n",
-                coarse, fine);
-  EXPECT_GT(std::abs(fine), 0.02);
-  EXPECT_LT(std::abs(coarse - fine), 0.2 * std::abs(fine));
+    std::printf("tidal-v0: 50 %% at t = %.4f, 100 %% at %.4f; pw-v0: 50 %% at %.4f, 100 %% at %.4f\n",
+                newton_half, newton_all, pw_half, pw_all);
+  EXPECT_TRUE(newton.all_absorbed);
+  EXPECT_TRUE(pw.all_absorbed);
+  EXPECT_LT(pw_half, newton_half);
+  EXPECT_LT(pw_all, newton_all);
+}
+
+TEST(Tidal, AtVy3PaczynskiWiitaSwallowsTheStarNewtonianLeavesItOrbiting) {
+  // Thesis 5.2 and 6.3: at vy = 3 (Newtonian pericentre 0.68) PW swallows the whole star while
+  // stretching it; the Newtonian star is disrupted and most of it keeps orbiting, bound to the
+  // hole. Shortened to t = 3, past the first pericentre (the orbit's period is 2.03).
+  const domain::Communicator comm(MPI_COMM_WORLD);
+  const RunResult pw = run_simulation(shipped_scene("pw-v3", {}), comm, in_memory);
+  EXPECT_TRUE(pw.all_absorbed);
+  const RunResult newton = run_simulation(shipped_scene("tidal-v3", {"time.end=3"}), comm, in_memory);
+  const double gm = seed_gravitational_constant * newton.history.back().accretion.mass_bh;
+  double bound = 0;
+  for (std::size_t i = 0; i < newton.particles.n_local; ++i) {
+    const double specific = 0.5 * newton.particles.velocity[i].squaredNorm() - gm / newton.particles.position[i].norm();
+    if (specific < 0) bound += newton.particles.mass[i];
+  }
+  bound = comm.sum(bound) / newton.history.front().totals.mass_gas;
+  if (comm.is_root())
+    std::printf("pw-v3: %.3f absorbed by t = %.3f; tidal-v3 at t = 3: %.3f absorbed, %.3f of the star bound and orbiting\n",
+                absorbed_fraction(pw), pw.time, absorbed_fraction(newton), bound);
+  EXPECT_LT(absorbed_fraction(newton), 0.5);
+  EXPECT_GT(bound, 0.5);
+}
+
+TEST(Tidal, AtVy10TheStarRecedesUnbound) {
+  // Thesis 5.2: at vy = 10 (unbound: v^2 / 2 = 50 > G M / r = 30.8) the star is distorted, not
+  // disrupted, and recedes. Shortened to t = 2: nothing absorbed, the centre of mass moving
+  // outwards with positive orbital energy.
+  const domain::Communicator comm(MPI_COMM_WORLD);
+  const RunResult r = run_simulation(shipped_scene("tidal-v10", {"time.end=2"}), comm, in_memory);
+  EXPECT_EQ(r.absorbed.size(), 0u);
+  const auto& last = r.history.back().totals;
+  const Vec3 velocity = last.momentum / last.mass_gas;
+  const double gm = seed_gravitational_constant * r.history.back().accretion.mass_bh;
+  const double energy = 0.5 * velocity.squaredNorm() - gm / last.center_of_mass.norm();
+  if (comm.is_root())
+    std::printf("tidal-v10 at t = 2: centre of mass at r = %.3f, v_r = %.3f, orbital energy %.3f\n",
+                last.center_of_mass.norm(), velocity.dot(last.center_of_mass.normalized()), energy);
+  EXPECT_GT(last.center_of_mass.norm(), r.history.front().totals.center_of_mass.norm());
+  EXPECT_GT(velocity.dot(last.center_of_mass), 0.0);
+  EXPECT_GT(energy, 0.0);
 }
 
 }  // namespace

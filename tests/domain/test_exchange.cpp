@@ -52,7 +52,9 @@ TEST(GhostExchange, EveryParticleInReachArrivesOnce) {
     }
   }
   // On 2 ranks the stars touch the cut, so ghosts are really exchanged.
-  if (comm.size() > 1) EXPECT_GT(needed, 10u);
+  if (comm.size() > 1) {
+    EXPECT_GT(needed, 10u);
+  }
   // And the ghosts carry their owner's data.
   for (std::size_t g = p.n_local; g < p.n_total(); ++g) {
     const auto it = std::lower_bound(everyone.id.begin(), everyone.id.end(), p.id[g]);

@@ -66,9 +66,10 @@ TEST(GaussianKernel, TruncatedMassFractionMatchesSpecTableAndQuadrature) {
 
 TEST(GaussianKernel, SmoothingLengthFollowsDensityAndIsCapped) {
   // h = eta (m / rho)^(1/3), exact up to cbrt's rounding.
-  EXPECT_NEAR(smoothing_length_from_density(8.0, 1.0, 1.0, 10.0), 2.0, 1e-15);
-  EXPECT_NEAR(smoothing_length_from_density(1.0, 27.0, 1.5, 10.0), 0.5, 1e-15);
-  EXPECT_EQ(smoothing_length_from_density(1.0, 1e-9, 1.0, 3.0), 3.0);
+  EXPECT_NEAR(smoothing_length_from_density(8.0, 1.0, 1.0, 0.0, 10.0), 2.0, 1e-15);
+  EXPECT_NEAR(smoothing_length_from_density(1.0, 27.0, 1.5, 0.0, 10.0), 0.5, 1e-15);
+  EXPECT_EQ(smoothing_length_from_density(1.0, 1e-9, 1.0, 0.0, 3.0), 3.0);
+  EXPECT_EQ(smoothing_length_from_density(1.0, 1e9, 1.0, 0.05, 3.0), 0.05);
 }
 
 }  // namespace

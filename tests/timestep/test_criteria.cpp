@@ -9,7 +9,7 @@ namespace tidesph::timestep {
 namespace {
 
 Candidates bounds(double t1, double t2, double t3, double t4) {
-  return {Candidate{t1, 1}, Candidate{t2, 2}, Candidate{t3, 3}, Candidate{t4, 4}};
+  return {Candidate{t1, 1}, Candidate{t2, 2}, Candidate{t3, 3}, Candidate{t4, 4}, Candidate{}};
 }
 
 TEST(TimeStep, SmallestCriterionWinsAndIsNamed) {

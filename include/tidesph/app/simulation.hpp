@@ -3,6 +3,7 @@
 // Run control (time, dt history, output) lives here; particles, physics and the domain are
 // separate types it holds.
 
+#include <functional>
 #include <vector>
 
 #include "tidesph/core/particles.hpp"
@@ -17,6 +18,8 @@ struct RunOptions {
   bool write_output = true;   // output.dir with timeseries.csv and the resolved scene
   bool show_progress = true;  // rank 0's progress line on stderr
   bool keep_history = false;  // keep every time-series row in the result (tests)
+  // Called on every rank after each row, with that rank's particles (tests follow orbits).
+  std::function<void(double time, const Particles& particles)> on_row;
 };
 
 struct RunResult {
@@ -25,7 +28,9 @@ struct RunResult {
   double time = 0.0;
   double wall_seconds = 0.0;
   double smallest_dt = 0.0;
-  std::uint64_t particle_count = 0;
+  std::uint64_t particle_count = 0;          // at the start
+  std::vector<io::AccretionEvent> absorbed;  // every absorption, on every rank
+  bool all_absorbed = false;                // the run stopped early: no gas left
   Particles particles;                      // this rank's particles at the end
   std::vector<io::TimeseriesRow> history;   // with keep_history (identical on every rank)
 };

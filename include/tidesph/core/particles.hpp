@@ -40,6 +40,10 @@ struct Particles {
   void keep_local(const std::vector<bool>& keep);
   // Orders local particles by id, so that rank-local reductions run in a reproducible order.
   void sort_local_by_id();
+
+ private:
+  // Local particles become those at `order` (indices of local particles), in that order.
+  void reorder_local(const std::vector<std::size_t>& order);
 };
 
 }  // namespace tidesph

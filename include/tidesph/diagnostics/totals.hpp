@@ -17,16 +17,19 @@ struct Totals {
   double e_kin = 0.0;    // sum m v^2 / 2
   double e_int = 0.0;    // sum m u(rho) (SPEC 2)
   double e_grav = 0.0;   // (1/2) sum_i m_i phi_i, no self-energy (SPEC 3)
+  double e_ext = 0.0;    // sum m psi(x_i) in the point mass's potential (SPEC 7)
   Vec3 momentum = Vec3::Zero();
+  double lz = 0.0;       // sum m (x v_y - y v_x), about the point mass at the origin
   Vec3 center_of_mass = Vec3::Zero();
-  double e_tot() const { return e_kin + e_int + e_grav; }
+  double e_tot() const { return e_kin + e_int + e_grav + e_ext; }
 };
 
-// `specific_internal_energy` and `potential` are per local particle; an empty span means the
-// module is off and contributes zero.
+// `specific_internal_energy`, `potential` (self-gravity) and `external_potential` are per local
+// particle; an empty span means the module is off and contributes zero.
 Totals measure_totals(const domain::Communicator& comm, const Particles& particles,
                       std::span<const double> specific_internal_energy,
-                      std::span<const double> potential);
+                      std::span<const double> potential,
+                      std::span<const double> external_potential = {});
 
 // The smallest radius about `center` within which at least ceil(fraction * n) particles lie.
 // Found by bisection on the bits of the squared distance with integer counts, so it is exact

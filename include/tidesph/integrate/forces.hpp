@@ -7,6 +7,7 @@
 #include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/eos/polytropic.hpp"
+#include "tidesph/external/point_mass.hpp"
 #include "tidesph/scene/scene.hpp"
 #include "tidesph/timestep/criteria.hpp"
 
@@ -21,12 +22,17 @@ struct Physics {
   double gravitational_constant = seed_gravitational_constant;
   double eta = 1.0;
   double q_max = 4.0;
+  double h_min = 0.0;
   double h_max = 1.0;
   double viscosity_softening = 0.1;
   double pair_separation_floor = 1.0;
   timestep::Constants step;
+  // The point mass (SPEC 7); its mass is run state, raised by the run loop as it absorbs.
+  external::PointMass black_hole;
+  bool absorb = false;
 
-  static Physics from_scene(const scene::Scene& scene);
+  // The black hole's mass is mass_ratio times `gas_mass`, the gas mass at the start.
+  static Physics from_scene(const scene::Scene& scene, double gas_mass);
 };
 
 // What one evaluation yields, per local particle.
@@ -39,6 +45,8 @@ struct Evaluation {
   std::vector<double> potential;
   std::vector<double> approach_time;
   std::vector<double> separation;
+  std::vector<double> external_potential;  // psi(x_i), only with a point mass
+  std::vector<double> external_step;       // PointMass::step_bound(x_i), only with a point mass
   std::size_t h_capped = 0;  // local particles whose h was capped at h_max
   std::size_t ghosts = 0;
 };

@@ -15,6 +15,7 @@ namespace tidesph::scene {
 enum class HydroModel { sph, none };     // none: pure N-body (SPEC 5)
 enum class Viscosity { seed, none };     // SPEC 4
 enum class SelfGravity { direct, none }; // SPEC 3
+enum class BlackHolePotential { none, newtonian, paczynski_wiita };  // SPEC 7
 
 struct ParticlesSection {
   std::uint64_t seed = 1;
@@ -44,11 +45,22 @@ struct KernelSection {
   double q_max = 4.0;
   // Cap on h (SPEC 2): a particle with under ~5.6 neighbours has no finite h.
   double h_max = 1.0;
+  // Floor on h, 0 (the seed: none). In pure N-body mode h is only the gravitational softening,
+  // and a cold clump whose softening follows its density collapses without limit (SPEC 8's
+  // note); a floor ends that singularity (README).
+  double h_min = 0.0;
   int initial_passes = 4;  // h -> rho -> h fixed-point passes at t = 0 (SPEC 2)
 };
 
 struct GravitySection {
   SelfGravity self = SelfGravity::direct;
+};
+
+struct BlackHoleSection {
+  BlackHolePotential potential = BlackHolePotential::none;
+  double mass_ratio = 100.0;           // M over the gas mass at the start (the seed's 100 : 1)
+  double schwarzschild_radius = 0.3;   // a, in R0 (SPEC 7 explains the choice)
+  bool absorb = true;                  // particles inside r < a are removed, their mass added to M
 };
 
 struct TimeSection {
@@ -62,6 +74,8 @@ struct TimeSection {
   // dT3 and dT4 separations floored at this times h (SPEC 6 regularisation; 0 = seed's form).
   double pair_separation_floor = 1.0;
   double dt_min = 1e-9;  // a step under this is a numerical failure (exit 3)
+  // External-force criterion dt_ext = fext * sqrt(d / |a_ext|) (our addition; 0 = off, the seed).
+  double fext = 0.05;
 };
 
 struct OutputSection {
@@ -81,6 +95,7 @@ struct Scene {
   HydroSection hydro;
   KernelSection kernel;
   GravitySection gravity;
+  BlackHoleSection black_hole;
   TimeSection time;
   OutputSection output;
   DomainSection domain;

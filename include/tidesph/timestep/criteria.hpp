@@ -14,7 +14,7 @@
 
 namespace tidesph::timestep {
 
-enum class Limiter : std::uint8_t { start, initial, dT1, dT2, dT3, dT4, cap, end };
+enum class Limiter : std::uint8_t { start, initial, dT1, dT2, dT3, dT4, ext, cap, end };
 std::string_view limiter_name(Limiter limiter);
 
 inline constexpr ParticleId no_particle = std::numeric_limits<ParticleId>::max();
@@ -24,8 +24,8 @@ struct Candidate {
   ParticleId particle = no_particle;  // the particle that set it, for diagnostics
 };
 
-// dT1..dT4 in that order.
-using Candidates = std::array<Candidate, 4>;
+// dT1..dT4, then ext (the external-force criterion, our addition), in that order.
+using Candidates = std::array<Candidate, 5>;
 
 // The minimum of two candidate sets, ties broken by the smaller id so the result does not
 // depend on the order of the ranks.
@@ -38,6 +38,7 @@ struct Constants {
   double fhcv = 0.3;
   double growth_cap = 1.05;  // DTGMAX
   double initial = 0.01;     // first step's bound in place of DTGMAX * PDT
+  double fext = 0.0;         // ext = fext * external step bound; 0 turns it off
 };
 
 // Candidates from local particles. sound_speed all zero (N-body mode) gives dT2 and dT4 no
@@ -50,6 +51,7 @@ struct LocalFields {
   std::span<const double> sound_speed;
   std::span<const double> approach_time;  // from sph::pair_step_bounds
   std::span<const double> separation;     // from sph::pair_step_bounds
+  std::span<const double> external_step;  // external::PointMass::step_bound; empty when off
 };
 Candidates local_candidates(const LocalFields& fields, const Constants& constants,
                             double gravitational_constant);

@@ -1,0 +1,21 @@
+# SPEC 8 tidal-v10 (thesis 5.1-5.2): a star of 399 particles (radius 1, mean density 1) at x = 4 with
+# vy = 10, around a point mass 100 times heavier at the origin, newtonian potential, drawn and
+# absorbing at a = 0.3 R0 (SPEC 7). Thesis: distorted, not disrupted; recedes and becomes round again.
+name: tidal-v10
+particles:
+  seed: 1
+bodies:
+  - {count: 399, radius: 1.0, center: [4, 0, 0], velocity: [0, 10, 0]}
+hydro:
+  model: sph
+  gamma: 4/3
+  sound_speed: 0.45
+  viscosity: seed
+black_hole:
+  potential: newtonian
+  mass_ratio: 100
+  schwarzschild_radius: 0.3
+  absorb: true
+time:
+  end: 10
+  fext: 0.05    # the external-force criterion (ours; 0 is the seed's choice)
