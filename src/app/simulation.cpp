@@ -24,20 +24,35 @@ namespace {
 
 // Rank 0 creates the output directory and writes the resolved scene; every rank learns whether
 // that worked, so a failure is the same InputError everywhere.
-void prepare_output(const domain::Communicator& comm, const scene::Scene& scene) {
+// Rank 0 also opens the time series and, with absorption, the accretion log; a file that cannot
+// be opened is reported on every rank before anything else is written.
+struct OutputFiles {
+  std::unique_ptr<io::TimeseriesWriter> timeseries;
+  std::unique_ptr<io::AccretionLog> accretion;
+};
+
+OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene& scene,
+                           bool with_accretion_log) {
+  OutputFiles files;
   std::string problem;
   if (comm.is_root()) {
     try {
       std::filesystem::create_directories(scene.output.dir);
+      files.timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv");
+      if (with_accretion_log)
+        files.accretion = std::make_unique<io::AccretionLog>(scene.output.dir + "/accretion.csv");
       std::ofstream out(std::filesystem::path(scene.output.dir) / "scene.yaml");
       out << scene::to_yaml(scene);
       if (!out) problem = "output.dir: cannot write " + scene.output.dir + "/scene.yaml";
     } catch (const std::filesystem::filesystem_error& e) {
       problem = "output.dir: cannot create '" + scene.output.dir + "' (" + e.code().message() + ")";
+    } catch (const InputError& e) {
+      problem = std::string("output.dir: ") + e.what();
     }
   }
   problem = comm.broadcast(problem);
   if (!problem.empty()) throw InputError(problem);
+  return files;
 }
 
 Particles initial_local_particles(const std::vector<scene::InitialParticle>& all,
@@ -132,7 +147,8 @@ std::uint64_t absorb_particles(const domain::Communicator& comm, integrate::Phys
   particles.keep_local(keep);
   physics.black_hole.mass += absorbed_mass;
   integrate::evaluate_forces(comm, physics, particles,
-                             integrate::Extras::step_bounds_and_potential, first);
+                             integrate::Extras::step_bounds_and_potential, first,
+                             integrate::SmoothingLengths::keep);
   const diagnostics::Totals after = diagnostics::measure_totals(
       comm, particles, specific_internal_energies(physics, particles), first.potential,
       first.external_potential);
@@ -168,13 +184,10 @@ RunResult run_simulation(const scene::Scene& scene,
   integrate::Physics physics = integrate::Physics::from_scene(scene, gas_mass);
   const double end_time = scene.time.end;
 
-  if (options.write_output) prepare_output(comm, scene);
-  std::unique_ptr<io::TimeseriesWriter> timeseries;
-  if (options.write_output && comm.is_root())
-    timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv");
-  std::unique_ptr<io::AccretionLog> accretion_log;
-  if (options.write_output && comm.is_root() && physics.absorb)
-    accretion_log = std::make_unique<io::AccretionLog>(scene.output.dir + "/accretion.csv");
+  OutputFiles files;
+  if (options.write_output) files = prepare_output(comm, scene, physics.absorb);
+  io::TimeseriesWriter* timeseries = files.timeseries.get();
+  io::AccretionLog* accretion_log = files.accretion.get();
   io::AccretionTotals accretion;
   accretion.mass_bh = physics.black_hole.mass;
 
@@ -203,7 +216,7 @@ RunResult run_simulation(const scene::Scene& scene,
                                integrate::Extras::step_bounds_and_potential, first);
     ++result.evaluations;
     if (physics.absorb &&
-        absorb_particles(comm, physics, particles, first, time, accretion, accretion_log.get(),
+        absorb_particles(comm, physics, particles, first, time, accretion, accretion_log,
                          result.absorbed) > 0)
       ++result.evaluations;
     const std::vector<double> u = specific_internal_energies(physics, particles);

@@ -115,7 +115,8 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
 }
 
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
-                     Particles& particles, Extras extras, Evaluation& out) {
+                     Particles& particles, Extras extras, Evaluation& out,
+                     SmoothingLengths smoothing) {
   const std::size_t n = particles.n_local;
   out.acceleration.assign(n, Vec3::Zero());
   out.sound_speed.assign(n, 0.0);
@@ -123,7 +124,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   out.density_rate.resize(n);
   const bool want_extras = extras == Extras::step_bounds_and_potential;
 
-  out.h_capped = set_smoothing_lengths(physics, particles);
+  if (smoothing == SmoothingLengths::update) out.h_capped = set_smoothing_lengths(physics, particles);
 
   // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below.
   out.ghosts = domain::exchange_ghosts(comm, physics.q_max, particles);

@@ -38,7 +38,7 @@ std::optional<double> parse_number(const std::string& text) {
   if (slash == std::string::npos) return whole(text);
   const auto p = whole(text.substr(0, slash));
   const auto q = whole(text.substr(slash + 1));
-  if (!p || !q || *q == 0.0) return std::nullopt;
+  if (!p || !q || *q == 0.0 || !std::isfinite(*p / *q)) return std::nullopt;
   return *p / *q;
 }
 
@@ -131,8 +131,13 @@ class Section {
   // runs are lost).
   void finish() const {
     if (!node_.IsDefined() || node_.IsNull()) return;
+    std::set<std::string> seen;
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) throw InputError(source_ + ": " + path_ + ": a key that is not a plain name");
+      const std::string key = kv.first.Scalar();
+      // yaml-cpp keeps a repeated key and reads the first: say so rather than drop the other.
+      if (!seen.insert(key).second)
+        throw InputError(source_ + ": " + key_path(key) + ": given twice");
       if (!used_.count(key)) {
         std::string known;
         for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
@@ -262,7 +267,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     for (std::size_t k = 0; k < bodies.size(); ++k) {
       Section s(bodies[k], "bodies." + std::to_string(k), source);
       Body b;
-      b.count = s.integer("count", 0, [](std::int64_t v) { return v > 0; }, "a positive integer");
+      // 2^40 particles is far beyond any machine; the bound keeps N's sum and its memory finite.
+      b.count = s.integer("count", 0, [](std::int64_t v) { return v > 0 && v <= (std::int64_t{1} << 40); },
+                          "a positive integer (at most 2^40)");
       if (!bodies[k]["count"].IsDefined()) s.fail(s.key_path("count"), "a positive integer", YAML::Node());
       b.radius = s.number("radius", 1.0, positive, "a positive number");
       b.center = s.vector3("center", b.center);
@@ -337,7 +344,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     t.dt_min = s.number("dt_min", t.dt_min, positive, "a positive number");
     t.fext = s.number("fext", t.fext, non_negative, "a number >= 0 (0: no external-force criterion)");
     if (t.dt_min >= t.dt_initial)
-      s.fail("time.dt_min", "a number below time.dt_initial (" + std::to_string(t.dt_initial) + ")",
+      s.fail("time.dt_min", "a number below time.dt_initial",
              root["time"]["dt_min"]);
     s.finish();
   }

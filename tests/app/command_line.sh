@@ -40,14 +40,17 @@ printf 'bodies: [\n' >"$work/malformed.yaml"
 printf 'bodies:\n  - {count: 10}\nhydro: {gama: 2}\n' >"$work/unknown.yaml"
 printf 'bodies:\n  - {count: 10}\nhydro: {gamma: fast}\n' >"$work/type.yaml"
 printf '%s\n' '- just' '- a list' >"$work/list.yaml"
+printf 'bodies:\n  - {count: 10}\ntime: {end: 1, end: 2}\n' >"$work/twice.yaml"
 
 expect 2 "no-such.yaml: no such scene file" "$work/no-such.yaml"
 expect 2 "not valid YAML" "$work/malformed.yaml"
 expect 2 "hydro.gama: unknown key" "$work/unknown.yaml"
 expect 2 "hydro.gamma: expected a number >= 1, got 'fast'" "$work/type.yaml"
 expect 2 "expected a mapping of sections" "$work/list.yaml"
-expect 2 "bodies.0.count: expected a positive integer, got '0'" "$good" --set bodies.0.count=0
-expect 2 "bodies.1.count: expected a positive integer, got '-5'" "$good" --set bodies.1.count=-5
+expect 2 "time.end: given twice" "$work/twice.yaml"
+expect 2 "time.end: expected a positive end time" "$good" --set time.end=1e300/1e-300
+expect 2 "bodies.0.count: expected a positive integer" "$good" --set bodies.0.count=0
+expect 2 "bodies.1.count: expected a positive integer (at most 2^40), got '-5'" "$good" --set bodies.1.count=-5
 expect 2 "hydro.gamma: expected a number >= 1, got '0.9'" "$good" --set hydro.gamma=0.9
 expect 2 "kernel.q_max: expected a positive number, got '0'" "$good" --set kernel.q_max=0
 expect 2 "time.end: expected a positive end time" "$good" --set time.end=-1

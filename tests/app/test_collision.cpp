@@ -46,8 +46,8 @@ TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
 
 TEST(Collision, OneAndTwoRanksAgree) {
   // Every sum runs in global-id order over the same neighbours, and dt is a minimum, so the
-  // trajectories do not depend on the rank count: expected bit-identical, asserted to 1e-13
-  // (round-off of one operation on R0-sized numbers) over t = 1.5, the stars' first approach.
+  // trajectories do not depend on the rank count: bit-identical, asserted exactly, over t = 1.5,
+  // the stars' first approach. (Registered at 1 rank too, where it compares a run with itself.)
   // The diagnostics add rank partial sums in a different order, so energies, and r80 (an exact
   // order statistic about a centre of mass that is such a sum), agree to 1e-13 relative.
   const domain::Communicator world(MPI_COMM_WORLD);
@@ -67,7 +67,7 @@ TEST(Collision, OneAndTwoRanksAgree) {
   }
   worst = world.max(worst);
   if (world.is_root()) std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
-  EXPECT_LE(worst, 1e-13);
+  EXPECT_EQ(worst, 0.0);
   for (std::size_t k = 0; k < many.history.size(); ++k) {
     EXPECT_EQ(many.history[k].step_choice.dt, one.history[k].step_choice.dt);
     EXPECT_NEAR(many.history[k].totals.r80, one.history[k].totals.r80, 1e-13 * one.history[k].totals.r80);

@@ -56,6 +56,25 @@ TEST(SphSums, LatticeDensityRateAndGradientMatchTheContinuum) {
   EXPECT_EQ(pairs, static_cast<double>(inside));
 }
 
+TEST(SphSums, DensityUsesTheSourcesSmoothingLength) {
+  // rho_i = sum_j m_j W(x_ij, h_j) (thesis 3.3.13): with h_0 = 0.3, h_1 = 0.6 at distance 0.4,
+  // particle 0's density is m W(0, 0.3) + m W(0.4, 0.6); with h_i in place of h_j it would be
+  // m W(0, 0.3) + m W(0.4, 0.3), 40 % less.
+  std::vector<ParticleId> id{0, 1};
+  std::vector<Vec3> x{Vec3::Zero(), Vec3(0.4, 0, 0)}, v{Vec3::Zero(), Vec3::Zero()};
+  std::vector<double> m{2.0, 2.0}, h{0.3, 0.6};
+  std::vector<std::uint32_t> order{0, 1};
+  const SourceView view{id, x, v, m, h, order, 2};
+  std::vector<double> rho(2), rate(2), pairs(2);
+  std::vector<Vec3> grad(2);
+  sum_density(view, 4.0, true, {rho, grad, rate, pairs});
+  EXPECT_NEAR(rho[0], 2.0 * (gaussian_kernel(0, 0.3) + gaussian_kernel(0.16, 0.6)), 1e-13);
+  EXPECT_NEAR(rho[1], 2.0 * (gaussian_kernel(0, 0.6) + gaussian_kernel(0.16, 0.3)), 1e-13);
+  // grad rho_0 = m grad_0 W(x_01, h_1) points towards particle 1 (+x).
+  EXPECT_NEAR(grad[0].x(), 2.0 * gaussian_kernel_gradient(Vec3(-0.4, 0, 0), 0.6).x(), 1e-12);
+  EXPECT_GT(grad[0].x(), 0.0);
+}
+
 TEST(SphSums, SeedViscosityOfAnApproachingPair) {
   // Two particles on the x axis closing at 2u; the target is particle 0. With softening s:
   // q = [((x_ji . v_ji) / (r^2 + s^2 h^2))^2 - rhodot/(3 rho)] exp(-r^2/h^2), a_0 = -x_ji q.

@@ -52,12 +52,16 @@ struct Evaluation {
 };
 
 enum class Extras { none, step_bounds_and_potential };
+// `keep` reuses the h of the evaluation before (after an absorption, the same state minus the
+// absorbed particles must not take an extra h -> rho -> h step).
+enum class SmoothingLengths { update, keep };
 
 // Sets h from the previous density, exchanges ghosts, sums density (overwriting
 // particles.density) and accelerations. Throws NumericalError (on every rank) naming the first
 // particle with a non-finite density or acceleration.
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
-                     Particles& particles, Extras extras, Evaluation& out);
+                     Particles& particles, Extras extras, Evaluation& out,
+                     SmoothingLengths smoothing = SmoothingLengths::update);
 
 // SPEC 2 at t = 0: `passes` rounds of h -> rho -> h from the starting density.
 void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,

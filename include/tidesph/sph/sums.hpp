@@ -46,6 +46,9 @@ void add_seed_viscosity(const SourceView& sources, std::span<const double> densi
 
 // Per-particle bounds for the pair time-step criteria dT3 and dT4 (SPEC 6 decisions): over
 // ordered neighbour pairs (i, j) with x_ij < q_max h_i, separations floored at floor * h_i.
+// Particle i's bounds take both the pairs (i, j) inside its own cut and the pairs (j, i) inside
+// j's, each floored with its own h, so that the minimum over particles is the minimum over all
+// ordered pairs however they are spread over ranks.
 struct PairStepBounds {
   // min over pairs containing i of floored separation / |v_ij|  (dT3 / FRCV)
   std::span<double> approach_time;
