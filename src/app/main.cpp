@@ -58,6 +58,8 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
   std::fflush(stdout);
   const tidesph::app::RunResult r =
       tidesph::app::run_simulation(scene, comm, {true, !cl.quiet, false, {}});
+  if (comm.is_root() && r.all_absorbed)
+    std::printf("tidesph: the point mass absorbed all the gas at t = %g; the run stops there\n", r.time);
   if (comm.is_root()) {
     const double per_step = r.steps ? r.wall_seconds / static_cast<double>(r.steps) : 0.0;
     const double per_particle_step =
