@@ -29,13 +29,7 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   p.pair_separation_floor = s.time.pair_separation_floor;
   p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial,
             s.time.fext};
-  switch (s.black_hole.potential) {
-    case scene::BlackHolePotential::none: p.black_hole.potential = external::Potential::none; break;
-    case scene::BlackHolePotential::newtonian: p.black_hole.potential = external::Potential::newtonian; break;
-    case scene::BlackHolePotential::paczynski_wiita:
-      p.black_hole.potential = external::Potential::paczynski_wiita;
-      break;
-  }
+  p.black_hole.potential = s.black_hole.potential;
   p.black_hole.gravitational_constant = s.gravitational_constant;
   p.black_hole.mass = p.black_hole.active() ? s.black_hole.mass_ratio * gas_mass : 0.0;
   p.black_hole.schwarzschild_radius = s.black_hole.schwarzschild_radius;

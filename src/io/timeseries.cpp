@@ -12,14 +12,14 @@ const char* TimeseriesWriter::header() {
          "mass_bh,n_accreted,e_ext,e_absorbed,lz,lz_absorbed";
 }
 
-TimeseriesWriter::TimeseriesWriter(const std::string& path) {
+CsvFile::CsvFile(const std::string& path, const char* header) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
-  std::fprintf(file_, "%s\n", header());
+  std::fprintf(file_, "%s\n", header);
   std::fflush(file_);
 }
 
-TimeseriesWriter::~TimeseriesWriter() {
+CsvFile::~CsvFile() {
   if (file_) std::fclose(file_);
 }
 
@@ -27,7 +27,7 @@ void TimeseriesWriter::write(const TimeseriesRow& r) {
   const auto& t = r.totals;
   const std::string limiter(timestep::limiter_name(r.step_choice.limiter));
   // %.17g: every double round-trips, so runs can be compared bit for bit.
-  std::fprintf(file_,
+  std::fprintf(file_.get(),
                "%llu,%.17g,%.17g,%s,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,"
                "%.17g,%llu,%.17g,%.17g,%.17g,%.17g\n",
                static_cast<unsigned long long>(r.step), r.time, r.step_choice.dt, limiter.c_str(),
@@ -36,25 +36,16 @@ void TimeseriesWriter::write(const TimeseriesRow& r) {
                static_cast<unsigned long long>(r.h_capped), r.accretion.mass_bh,
                static_cast<unsigned long long>(r.accretion.n_accreted), t.e_ext,
                r.accretion.e_absorbed, t.lz, r.accretion.lz_absorbed);
-  std::fflush(file_);
+  std::fflush(file_.get());
 }
 
-AccretionLog::AccretionLog(const std::string& path) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
-  std::fprintf(file_, "time,id,mass,energy,lz,x,y,z\n");
-  std::fflush(file_);
-}
-
-AccretionLog::~AccretionLog() {
-  if (file_) std::fclose(file_);
-}
+const char* AccretionLog::header() { return "time,id,mass,energy,lz,x,y,z"; }
 
 void AccretionLog::write(const AccretionEvent& e) {
-  std::fprintf(file_, "%.17g,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", e.time,
+  std::fprintf(file_.get(), "%.17g,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", e.time,
                static_cast<unsigned long long>(e.id), e.mass, e.energy, e.lz, e.position[0],
                e.position[1], e.position[2]);
-  std::fflush(file_);
+  std::fflush(file_.get());
 }
 
 }  // namespace tidesph::io

@@ -316,13 +316,13 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     Section s(top.child("black_hole"), "black_hole", source);
     auto& b = scene.black_hole;
     b.potential = s.choice("potential", b.potential,
-                           {{"none", BlackHolePotential::none},
-                            {"newtonian", BlackHolePotential::newtonian},
-                            {"paczynski_wiita", BlackHolePotential::paczynski_wiita}});
+                           {{"none", external::Potential::none},
+                            {"newtonian", external::Potential::newtonian},
+                            {"paczynski_wiita", external::Potential::paczynski_wiita}});
     b.mass_ratio = s.number("mass_ratio", b.mass_ratio, positive, "a positive number");
     b.schwarzschild_radius = s.number("schwarzschild_radius", b.schwarzschild_radius, non_negative,
                                       "a number >= 0");
-    if (b.potential == BlackHolePotential::paczynski_wiita && !(b.schwarzschild_radius > 0.0))
+    if (b.potential == external::Potential::paczynski_wiita && !(b.schwarzschild_radius > 0.0))
       s.fail("black_hole.schwarzschild_radius", "a positive number with paczynski_wiita",
              root["black_hole"]["schwarzschild_radius"]);
     b.absorb = s.choice("absorb", b.absorb, {{"true", true}, {"false", false}});

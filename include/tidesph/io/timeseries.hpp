@@ -38,32 +38,37 @@ struct AccretionEvent {
   int rank;  // the rank that owned it
 };
 
-class AccretionLog {
+// A CSV file opened (truncating) with its header line; rows are flushed as written.
+class CsvFile {
  public:
-  explicit AccretionLog(const std::string& path);
-  ~AccretionLog();
-  AccretionLog(const AccretionLog&) = delete;
-  AccretionLog& operator=(const AccretionLog&) = delete;
-  void write(const AccretionEvent& event);
+  CsvFile(const std::string& path, const char* header);  // InputError if it cannot be opened
+  ~CsvFile();
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  std::FILE* get() const { return file_; }
 
  private:
   std::FILE* file_ = nullptr;
 };
 
-class TimeseriesWriter {
+class AccretionLog {
  public:
-  // Opens (truncating) the file and writes the header.
-  explicit TimeseriesWriter(const std::string& path);
-  ~TimeseriesWriter();
-  TimeseriesWriter(const TimeseriesWriter&) = delete;
-  TimeseriesWriter& operator=(const TimeseriesWriter&) = delete;
-
-  void write(const TimeseriesRow& row);
-
+  explicit AccretionLog(const std::string& path) : file_(path, header()) {}
+  void write(const AccretionEvent& event);
   static const char* header();
 
  private:
-  std::FILE* file_ = nullptr;
+  CsvFile file_;
+};
+
+class TimeseriesWriter {
+ public:
+  explicit TimeseriesWriter(const std::string& path) : file_(path, header()) {}
+  void write(const TimeseriesRow& row);
+  static const char* header();
+
+ private:
+  CsvFile file_;
 };
 
 }  // namespace tidesph::io

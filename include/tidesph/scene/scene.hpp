@@ -9,13 +9,13 @@
 #include <vector>
 
 #include "tidesph/core/constants.hpp"
+#include "tidesph/external/point_mass.hpp"
 
 namespace tidesph::scene {
 
 enum class HydroModel { sph, none };     // none: pure N-body (SPEC 5)
 enum class Viscosity { seed, none };     // SPEC 4
 enum class SelfGravity { direct, none }; // SPEC 3
-enum class BlackHolePotential { none, newtonian, paczynski_wiita };  // SPEC 7
 
 struct ParticlesSection {
   std::uint64_t seed = 1;
@@ -57,7 +57,7 @@ struct GravitySection {
 };
 
 struct BlackHoleSection {
-  BlackHolePotential potential = BlackHolePotential::none;
+  external::Potential potential = external::Potential::none;  // SPEC 7
   double mass_ratio = 100.0;           // M over the gas mass at the start (the seed's 100 : 1)
   double schwarzschild_radius = 0.3;   // a, in R0 (SPEC 7 explains the choice)
   bool absorb = true;                  // particles inside r < a are removed, their mass added to M
