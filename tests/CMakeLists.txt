@@ -30,6 +30,27 @@ endfunction()
 tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange.cpp)
 tidesph_mpi_test(diagnostics_tests diagnostics/test_totals.cpp)
 tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp external/test_orbits.cpp)
+tidesph_mpi_test(io_tests io/test_snapshot.cpp)
+target_compile_definitions(io_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
+
+# Checkpoint and restart through the command line: on P ranks, restarted on the other count.
+find_program(TIDESPH_H5DIFF h5diff REQUIRED)
+set(TIDESPH_PYTHON /usr/bin/python3)
+foreach(ranks 1 2)
+  math(EXPR other "3 - ${ranks}")
+  add_test(NAME restart_np${ranks}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/restart.sh $<TARGET_FILE:tidesph>
+                   "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} ${ranks}"
+                   "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} ${other}"
+                   ${PROJECT_SOURCE_DIR}/run/scenes ${TIDESPH_PYTHON})
+  set_tests_properties(restart_np${ranks} PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+endforeach()
+
+# A snapshot read with h5py the way GADGET-format readers read it, and its XDMF file.
+add_test(NAME snapshot_python
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/gadget_reader.sh $<TARGET_FILE:tidesph>
+                 "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} 2" ${PROJECT_SOURCE_DIR}/run/scenes ${TIDESPH_PYTHON})
+set_tests_properties(snapshot_python PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
 # The command line: bad input exits 2 with one line naming the key, on 1 and 2 ranks.
 foreach(ranks 1 2)

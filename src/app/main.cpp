@@ -1,13 +1,20 @@
 // tidesph: mpirun -np P tidesph SCENE.yaml [--set key=value ...]
-// Exit status: 0 done, 2 bad input, 3 numerical failure, 1 anything else (see core/errors.hpp).
+//          mpirun -np P tidesph --restart DIR_OR_CHECKPOINT [SCENE.yaml] [--set key=value ...]
+// Exit status: 0 done (or stopped with a checkpoint), 2 bad input, 3 numerical failure,
+// 4 output not written, 1 anything else (see core/errors.hpp).
 
 #include <mpi.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <csignal>
+#include <filesystem>
 #include <iostream>
+#include <limits>
 
+#include "tidesph/app/checkpoint.hpp"
 #include "tidesph/app/simulation.hpp"
+#include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/scene/scene.hpp"
@@ -17,14 +24,19 @@ namespace {
 struct CommandLine {
   std::string scene_path;
   std::vector<std::string> overrides;
+  std::string restart;
+  double stop_at = std::numeric_limits<double>::infinity();
   bool quiet = false;
   bool print_scene = false;
+  std::string program;
 };
 
 constexpr const char* description =
     "tidesph: SPH with self-gravity for stellar collisions and tidal disruptions.\n"
     "Runs SCENE.yaml (see run/scenes/ and docs/scene-keys.md) and writes output.dir.\n"
-    "Exit status: 0 done, 2 bad input, 3 numerical failure.";
+    "SIGTERM or SIGUSR1: checkpoint at the end of the step, then exit 0; --restart resumes.\n"
+    "Exit status: 0 done or stopped with a checkpoint, 2 bad input, 3 numerical failure,\n"
+    "4 output could not be written.";
 
 // Rank 0 reads the file and every rank parses the same text, so every rank reaches the same
 // verdict on bad input.
@@ -45,7 +57,141 @@ tidesph::scene::Scene load_scene(const tidesph::domain::Communicator& comm,
   return tidesph::scene::parse_scene(text, cl.scene_path, cl.overrides);
 }
 
+// Keys read only to draw the initial conditions: a restart does not redraw them, so changing
+// one there would do nothing and is refused rather than silently ignored.
+bool sets_initial_conditions(const std::string& key) {
+  for (const char* prefix : {"particles.", "bodies.", "kernel.initial_passes ", "black_hole.mass_ratio ",
+                             "time.dt_initial ", "name "})
+    if (key.rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+struct Restart {
+  std::string checkpoint;
+  tidesph::scene::Scene scene;
+};
+
+// Rank 0 finds and checks the checkpoint; every rank then builds the same scene: the
+// checkpoint's, with the --set overrides. A scene file given too must match it except where
+// --set says otherwise, and output goes to the checkpoint's directory unless output.dir is set.
+Restart prepare_restart(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
+  namespace fs = std::filesystem;
+  std::string problem, path, stored;
+  if (comm.is_root()) {
+    try {
+      std::vector<std::string> skipped;
+      path = tidesph::app::locate_checkpoint(cl.restart, skipped);
+      for (const auto& s : skipped) std::fprintf(stderr, "tidesph: warning: skipping %s\n", s.c_str());
+      stored = tidesph::app::checkpoint_scene(path);
+    } catch (const tidesph::InputError& e) {
+      problem = e.what();
+    } catch (const tidesph::IoError& e) {
+      problem = cl.restart + ": " + e.what();
+    }
+  }
+  problem = comm.broadcast(problem);
+  if (!problem.empty()) throw tidesph::InputError(problem);
+  path = comm.broadcast(path);
+  stored = comm.broadcast(stored);
+
+  const tidesph::scene::Scene original = tidesph::scene::parse_scene(stored, path + " (its scene)");
+  Restart r{path, tidesph::scene::parse_scene(stored, path + " (its scene)", cl.overrides)};
+  bool dir_set = false;
+  for (const auto& o : cl.overrides) dir_set = dir_set || o.rfind("output.dir=", 0) == 0;
+  if (!dir_set) r.scene.output.dir = fs::path(path).parent_path().string();
+  if (r.scene.output.dir.empty()) r.scene.output.dir = ".";
+
+  auto ignoring_dir = [](std::vector<std::string> keys) {
+    std::erase_if(keys, [](const std::string& k) { return k.rfind("output.dir ", 0) == 0; });
+    return keys;
+  };
+  if (!cl.scene_path.empty()) {
+    tidesph::scene::Scene given = load_scene(comm, cl);
+    given.output.dir = r.scene.output.dir;
+    const auto differ = ignoring_dir(tidesph::scene::differing_keys(r.scene, given));
+    if (!differ.empty())
+      throw tidesph::InputError(cl.scene_path + " differs from the scene of " + path + " in " + join(differ) +
+                                " (checkpoint vs file); to change a key on purpose, restart with --set KEY=VALUE");
+  }
+  const auto changed = ignoring_dir(tidesph::scene::differing_keys(original, r.scene));
+  std::vector<std::string> refused;
+  for (const auto& k : changed)
+    if (sets_initial_conditions(k)) refused.push_back(k);
+  if (!refused.empty())
+    throw tidesph::InputError("--set " + join(refused) +
+                              ": these keys only set the initial conditions, which a restart does not draw again");
+  if (comm.is_root() && !changed.empty())
+    std::printf("tidesph: restarting with changed keys: %s (checkpoint vs now)\n", join(changed).c_str());
+  return r;
+}
+
+void report_end(const tidesph::domain::Communicator& comm, const tidesph::scene::Scene& scene,
+                const tidesph::app::RunResult& r, const CommandLine& cl) {
+  if (!comm.is_root()) return;
+  using tidesph::app::Ending;
+  if (r.ending == Ending::stop_requested || r.ending == Ending::stop_time) {
+    const char* why = r.ending == Ending::stop_time ? "--stop-at reached"
+                      : r.stop_signal == SIGTERM   ? "SIGTERM received"
+                                                   : "SIGUSR1 received";
+    std::printf("tidesph: %s: stopped at t = %.17g after step %llu with checkpoint %s\n"
+                "tidesph: resume with: mpirun -np %d %s --restart %s\n",
+                why, r.time, static_cast<unsigned long long>(r.steps), r.last_checkpoint.c_str(),
+                comm.size(), cl.program.c_str(), scene.output.dir.c_str());
+    return;
+  }
+  if (r.all_absorbed)
+    std::printf("tidesph: the point mass absorbed all the gas at t = %g; the run stops there\n", r.time);
+  // Cost figures cover the steps this process ran (after a restart, those since it).
+  const std::uint64_t ran = r.steps - r.first_step;
+  const double per_step = ran ? r.wall_seconds / static_cast<double>(ran) : 0.0;
+  const double per_particle_step =
+      r.particle_count ? per_step / static_cast<double>(r.particle_count) : 0.0;
+  const std::string since =
+      r.first_step ? " (" + std::to_string(ran) + " since the restart)" : std::string();
+  std::printf(
+      "tidesph: done, t = %g in %llu steps%s (%llu force evaluations), smallest dt %.3e, "
+      "wall %.3f s, %.4g ms/step, %.4g us/particle-step; output in %s\n",
+      r.time, static_cast<unsigned long long>(r.steps), since.c_str(),
+      static_cast<unsigned long long>(r.evaluations), r.smallest_dt, r.wall_seconds,
+      per_step * 1e3, per_particle_step * 1e6, scene.output.dir.c_str());
+}
+
 int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
+  tidesph::app::RunOptions options;
+  options.show_progress = !cl.quiet;
+  options.stop_at = cl.stop_at;
+  options.stop_on_signal = true;
+  if (!cl.restart.empty()) {
+    const Restart r = prepare_restart(comm, cl);
+    if (cl.print_scene) {
+      if (comm.is_root()) std::cout << tidesph::scene::to_yaml(r.scene);
+      return tidesph::exit_ok;
+    }
+    tidesph::app::RunState state = tidesph::app::read_checkpoint(comm, r.checkpoint);
+    if (state.time >= r.scene.time.end) {
+      if (comm.is_root())
+        std::printf("tidesph: %s is at t = %.17g, already at time.end = %g: nothing to do "
+                    "(to go on, restart with --set time.end=LATER)\n",
+                    r.checkpoint.c_str(), state.time, r.scene.time.end);
+      return tidesph::exit_ok;
+    }
+    if (comm.is_root())
+      std::printf("tidesph: %s, restarting from %s at t = %.17g (step %llu) on %d rank%s, to t = %g; output in %s\n",
+                  r.scene.name.c_str(), r.checkpoint.c_str(), state.time,
+                  static_cast<unsigned long long>(state.step), comm.size(), comm.size() == 1 ? "" : "s",
+                  r.scene.time.end, r.scene.output.dir.c_str());
+    std::fflush(stdout);
+    const auto result = tidesph::app::resume_simulation(r.scene, std::move(state), comm, options);
+    report_end(comm, r.scene, result, cl);
+    return tidesph::exit_ok;
+  }
+  if (cl.scene_path.empty()) throw tidesph::InputError("no scene given (tidesph SCENE.yaml, or --restart DIR; see --help)");
   const tidesph::scene::Scene scene = load_scene(comm, cl);
   if (cl.print_scene) {
     if (comm.is_root()) std::cout << tidesph::scene::to_yaml(scene);
@@ -56,21 +202,8 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
                 scene.name.c_str(), static_cast<long long>(scene.particle_count()), comm.size(),
                 comm.size() == 1 ? "" : "s", scene.time.end, scene.output.dir.c_str());
   std::fflush(stdout);
-  const tidesph::app::RunResult r =
-      tidesph::app::run_simulation(scene, comm, {true, !cl.quiet, false, {}});
-  if (comm.is_root() && r.all_absorbed)
-    std::printf("tidesph: the point mass absorbed all the gas at t = %g; the run stops there\n", r.time);
-  if (comm.is_root()) {
-    const double per_step = r.steps ? r.wall_seconds / static_cast<double>(r.steps) : 0.0;
-    const double per_particle_step =
-        r.particle_count ? per_step / static_cast<double>(r.particle_count) : 0.0;
-    std::printf(
-        "tidesph: done, t = %g in %llu steps (%llu force evaluations), smallest dt %.3e, "
-        "wall %.3f s, %.4g ms/step, %.4g us/particle-step; output in %s\n",
-        r.time, static_cast<unsigned long long>(r.steps),
-        static_cast<unsigned long long>(r.evaluations), r.smallest_dt, r.wall_seconds,
-        per_step * 1e3, per_particle_step * 1e6, scene.output.dir.c_str());
-  }
+  const auto result = tidesph::app::run_simulation(scene, comm, options);
+  report_end(comm, scene, result, cl);
   return tidesph::exit_ok;
 }
 
@@ -83,7 +216,12 @@ int main(int argc, char** argv) {
     const tidesph::domain::Communicator comm(MPI_COMM_WORLD);
     CLI::App cli(description, "tidesph");
     CommandLine cl;
-    cli.add_option("scene", cl.scene_path, "scene file (YAML)")->required();
+    cl.program = argv[0];
+    cli.add_option("scene", cl.scene_path, "scene file (YAML); with --restart, checked against the checkpoint's");
+    cli.add_option("--restart", cl.restart,
+                   "resume from a checkpoint file, or from the newest valid checkpoint in a directory");
+    cli.add_option("--stop-at", cl.stop_at,
+                   "write a checkpoint at the first step end at or after this time, and stop");
     cli.add_option("--set", cl.overrides, "override a scene key, e.g. --set time.end=2.5 (repeatable)")
         ->take_all();
     cli.add_flag("-q,--quiet", cl.quiet, "no progress line");
@@ -100,6 +238,7 @@ int main(int argc, char** argv) {
       MPI_Finalize();
       return tidesph::exit_bad_input;
     }
+    tidesph::app::install_stop_handlers();
     try {
       status = run(comm, cl);
     } catch (const tidesph::InputError& e) {
@@ -108,6 +247,9 @@ int main(int argc, char** argv) {
     } catch (const tidesph::NumericalError& e) {
       if (comm.is_root()) std::cerr << "tidesph: numerical failure: " << e.what() << "\n";
       status = tidesph::exit_numerical;
+    } catch (const tidesph::IoError& e) {
+      if (comm.is_root()) std::cerr << "tidesph: output failure: " << e.what() << "\n";
+      status = tidesph::exit_io;
     } catch (const std::exception& e) {
       // Not collective: one rank alone may be here, so stop them all.
       std::cerr << "tidesph: internal error on rank " << comm.rank() << ": " << e.what() << "\n";

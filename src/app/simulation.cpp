@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
+#include "tidesph/app/checkpoint.hpp"
 #include "tidesph/app/progress.hpp"
+#include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/diagnostics/totals.hpp"
 #include "tidesph/domain/decomposition.hpp"
@@ -15,6 +19,7 @@
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/integrate/forces.hpp"
 #include "tidesph/integrate/rk4.hpp"
+#include "tidesph/io/snapshot.hpp"
 #include "tidesph/scene/initial_conditions.hpp"
 #include "tidesph/timestep/criteria.hpp"
 
@@ -25,22 +30,32 @@ namespace {
 // Rank 0 creates the output directory and writes the resolved scene; every rank learns whether
 // that worked, so a failure is the same InputError everywhere.
 // Rank 0 also opens the time series and, with absorption, the accretion log; a file that cannot
-// be opened is reported on every rank before anything else is written.
+// be opened is reported on every rank before anything else is written. A resumed run keeps
+// the time series' rows before its checkpoint's step and rewrites the accretion log from the
+// checkpoint's record.
 struct OutputFiles {
   std::unique_ptr<io::TimeseriesWriter> timeseries;
   std::unique_ptr<io::AccretionLog> accretion;
+  bool failed() const {
+    return (timeseries && timeseries->failed()) || (accretion && accretion->failed());
+  }
 };
 
 OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene& scene,
-                           bool with_accretion_log) {
+                           bool with_accretion_log, const RunState* resumed) {
   OutputFiles files;
   std::string problem;
   if (comm.is_root()) {
     try {
       std::filesystem::create_directories(scene.output.dir);
-      files.timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv");
-      if (with_accretion_log)
+      std::optional<std::uint64_t> keep_before;
+      if (resumed) keep_before = resumed->step;
+      files.timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv", keep_before);
+      if (with_accretion_log) {
         files.accretion = std::make_unique<io::AccretionLog>(scene.output.dir + "/accretion.csv");
+        if (resumed)
+          for (const auto& e : resumed->absorbed) files.accretion->write(e);
+      }
       std::ofstream out(std::filesystem::path(scene.output.dir) / "scene.yaml");
       out << scene::to_yaml(scene);
       if (!out) problem = "output.dir: cannot write " + scene.output.dir + "/scene.yaml";
@@ -168,6 +183,211 @@ std::string describe_small_step(const timestep::StepChoice& c, double dt_min) {
   return msg.str();
 }
 
+// The gas columns of a snapshot from the particles and the evaluation at their state.
+void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& scene,
+                       const std::string& scene_yaml, const integrate::Physics& physics,
+                       const RunState& state, const integrate::Evaluation& forces) {
+  const Particles& p = state.particles;
+  const std::size_t n = p.n_local;
+  std::vector<double> u(n, 0.0), pressure(n, 0.0), potential(n, 0.0);
+  if (physics.hydro) {
+    u = specific_internal_energies(physics, p);
+    for (std::size_t i = 0; i < n; ++i)  // c_s^2 = gamma P / rho for P = K rho^gamma
+      pressure[i] = p.density[i] * forces.sound_speed[i] * forces.sound_speed[i] / physics.eos.gamma;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!forces.potential.empty()) potential[i] += forces.potential[i];
+    if (!forces.external_potential.empty()) potential[i] += forces.external_potential[i];
+  }
+  io::SnapshotHeader header;
+  header.time = state.time;
+  header.step = state.step;
+  header.scene = &scene;
+  header.scene_yaml = scene_yaml;
+  header.point_mass = physics.black_hole.active();
+  header.point_mass_mass = physics.black_hole.mass;
+  header.point_mass_id = state.initial_particle_count;  // one past the gas ids
+  io::GasColumns gas;
+  gas.id = std::span<const ParticleId>(p.id.data(), n);
+  gas.position = std::span<const Vec3>(p.position.data(), n);
+  gas.velocity = std::span<const Vec3>(p.velocity.data(), n);
+  gas.acceleration = forces.acceleration;
+  gas.mass = std::span<const double>(p.mass.data(), n);
+  gas.density = std::span<const double>(p.density.data(), n);
+  gas.smoothing_length = std::span<const double>(p.smoothing_length.data(), n);
+  gas.internal_energy = u;
+  gas.sound_speed = forces.sound_speed;
+  gas.pressure = pressure;
+  gas.potential = potential;
+  io::write_snapshot(comm, io::snapshot_path(scene.output.dir, state.snapshots_written), header, gas);
+}
+
+// The first slot k with k * every > time: what comes due next once `time` has been served.
+std::uint64_t next_slot(double time, double every) {
+  auto k = static_cast<std::uint64_t>(std::floor(time / every)) + 1;
+  while (static_cast<double>(k) * every <= time) ++k;
+  while (k > 1 && static_cast<double>(k - 1) * every > time) --k;
+  return k;
+}
+
+bool slot_due(double time, double every, std::uint64_t slot) {
+  return every > 0.0 && time >= static_cast<double>(slot) * every;
+}
+
+RunState fresh_state(const scene::Scene& scene, const std::vector<scene::InitialParticle>& initial,
+                     const domain::Communicator& comm) {
+  RunState state;
+  state.initial_particle_count = initial.size();
+  for (const auto& p : initial) state.initial_gas_mass += p.mass;
+  const integrate::Physics physics = integrate::Physics::from_scene(scene, state.initial_gas_mass);
+  state.accretion.mass_bh = physics.black_hole.mass;
+  state.particles = initial_local_particles(initial, comm);
+  if (comm.size() > 1) {
+    state.decomposition = domain::build_decomposition(
+        comm, std::span<const Vec3>(state.particles.position.data(), state.particles.n_local),
+        state.particles.work);
+    domain::migrate_particles(comm, state.decomposition, state.particles);
+  }
+  state.decomposition_valid = true;
+  integrate::settle_smoothing_lengths(comm, physics, state.particles, scene.kernel.initial_passes);
+  return state;
+}
+
+RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
+                  const RunOptions& options, bool resumed) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall_start = Clock::now();
+  integrate::Physics physics = integrate::Physics::from_scene(scene, state.initial_gas_mass);
+  physics.black_hole.mass = state.accretion.mass_bh;
+  const double end_time = scene.time.end;
+  const std::string scene_yaml = scene::to_yaml(scene);
+  const auto& out = scene.output;
+
+  if (!state.decomposition_valid) {  // a checkpoint from another rank count
+    state.decomposition = domain::Decomposition();
+    if (comm.size() > 1) {
+      state.decomposition = domain::build_decomposition(
+          comm, std::span<const Vec3>(state.particles.position.data(), state.particles.n_local),
+          state.particles.work);
+      domain::migrate_particles(comm, state.decomposition, state.particles);
+    }
+    state.decomposition_valid = true;
+  }
+
+  OutputFiles files;
+  if (options.write_output) files = prepare_output(comm, scene, physics.absorb, resumed ? &state : nullptr);
+
+  RunResult result;
+  result.first_step = state.step;
+  Particles& particles = state.particles;
+  Progress progress(end_time, out.progress_every, options.show_progress && comm.is_root());
+  integrate::Evaluation first;
+  integrate::Evaluation scratch;
+  auto last_checkpoint_wall = Clock::now();
+  bool after_step = false;  // the loop's first pass is at a state already checkpointed (or t = 0)
+
+  while (true) {
+    const bool at_end = state.time >= end_time;
+    if (after_step) {
+      // One reduction a step makes every rank agree on what rank 0 or any rank saw: a stop
+      // signal, the wall-clock checkpoint interval, a failed time-series write.
+      double flags[3] = {0.0, 0.0, 0.0};
+      if (options.stop_on_signal) flags[0] = static_cast<double>(stop_signal());
+      if (comm.is_root() && out.checkpoint_wall > 0.0 &&
+          std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count() >= out.checkpoint_wall)
+        flags[1] = 1.0;
+      if (files.failed()) flags[2] = 1.0;
+      comm.max(std::span<double>(flags, 3));
+      if (flags[2] > 0.0)
+        throw IoError(out.dir + "/timeseries.csv or accretion.csv: cannot write (is the disk full?)");
+      const bool signalled = flags[0] > 0.0;
+      const bool stop_time = !at_end && state.time >= options.stop_at;
+      const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
+      if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
+      if (options.write_output && (by_time || flags[1] > 0.0 || at_end || signalled || stop_time)) {
+        result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
+        last_checkpoint_wall = Clock::now();
+      }
+      if (!at_end && (signalled || stop_time)) {
+        result.ending = signalled ? Ending::stop_requested : Ending::stop_time;
+        result.stop_signal = static_cast<int>(flags[0]);
+        break;
+      }
+    }
+    after_step = true;
+
+    // The first evaluation at this state gives the row's diagnostics and the next step's dt.
+    integrate::evaluate_forces(comm, physics, particles,
+                               integrate::Extras::step_bounds_and_potential, first);
+    ++state.evaluations;
+    if (physics.absorb &&
+        absorb_particles(comm, physics, particles, first, state.time, state.accretion,
+                         files.accretion.get(), state.absorbed) > 0)
+      ++state.evaluations;
+    const std::vector<double> u = specific_internal_energies(physics, particles);
+    io::TimeseriesRow row;
+    row.step = state.step;
+    row.time = state.time;
+    row.step_choice = state.last_step;
+    row.totals = diagnostics::measure_totals(comm, particles, u, first.potential,
+                                             first.external_potential);
+    row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
+    row.accretion = state.accretion;
+    if (files.timeseries) files.timeseries->write(row);
+    if (options.keep_history) result.history.push_back(row);
+    if (options.on_row) options.on_row(state.time, particles);
+    if (options.on_evaluation) options.on_evaluation(state.time, particles, first);
+    progress.update(state.step, state.time, state.last_step.dt,
+                    std::string(timestep::limiter_name(state.last_step.limiter)));
+
+    const bool none_left = row.totals.n_gas == 0;  // the point mass took everything
+    const bool final = at_end || none_left;
+    if (options.write_output &&
+        (state.snapshots_written == 0 || final ||
+         slot_due(state.time, out.snapshot_every, state.next_snapshot_slot))) {
+      write_snapshot_of(comm, scene, scene_yaml, physics, state, first);
+      ++state.snapshots_written;
+      ++result.snapshots;
+      if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
+    }
+    if (at_end) break;
+    if (none_left) {
+      result.all_absorbed = true;
+      result.ending = Ending::all_absorbed;
+      break;
+    }
+
+    // After an evaluation the store holds local particles only.
+    const timestep::Candidates mine = timestep::local_candidates(
+        {particles.id, particles.density, particles.smoothing_length, first.sound_speed,
+         first.approach_time, first.separation, first.external_step},
+        physics.step, physics.gravitational_constant);
+    const timestep::StepChoice choice =
+        decide_step(comm, mine, physics.step, state.last_step.dt, state.time, end_time);
+    if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
+      throw NumericalError(describe_small_step(choice, scene.time.dt_min));
+
+    integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
+    state.evaluations += 3;
+    state.time = choice.limiter == timestep::Limiter::end ? end_time : state.time + choice.dt;
+    ++state.step;
+    if (choice.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, choice.dt);
+    state.last_step = choice;
+    rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, particles);
+  }
+  progress.finish();
+
+  result.steps = state.step;
+  result.evaluations = state.evaluations;
+  result.time = state.time;
+  result.smallest_dt = state.smallest_dt;
+  result.particle_count = state.initial_particle_count;
+  result.absorbed = state.absorbed;
+  result.particles = std::move(state.particles);
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return result;
+}
+
 }  // namespace
 
 RunResult run_simulation(const scene::Scene& scene, const domain::Communicator& comm,
@@ -178,93 +398,12 @@ RunResult run_simulation(const scene::Scene& scene, const domain::Communicator& 
 RunResult run_simulation(const scene::Scene& scene,
                          const std::vector<scene::InitialParticle>& initial,
                          const domain::Communicator& comm, const RunOptions& options) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  double gas_mass = 0.0;
-  for (const auto& p : initial) gas_mass += p.mass;
-  integrate::Physics physics = integrate::Physics::from_scene(scene, gas_mass);
-  const double end_time = scene.time.end;
+  return advance(scene, fresh_state(scene, initial, comm), comm, options, false);
+}
 
-  OutputFiles files;
-  if (options.write_output) files = prepare_output(comm, scene, physics.absorb);
-  io::TimeseriesWriter* timeseries = files.timeseries.get();
-  io::AccretionLog* accretion_log = files.accretion.get();
-  io::AccretionTotals accretion;
-  accretion.mass_bh = physics.black_hole.mass;
-
-  RunResult result;
-  Particles& particles = result.particles;
-  particles = initial_local_particles(initial, comm);
-  domain::Decomposition decomposition;
-  if (comm.size() > 1) {
-    decomposition = domain::build_decomposition(
-        comm, std::span<const Vec3>(particles.position.data(), particles.n_local), particles.work);
-    domain::migrate_particles(comm, decomposition, particles);
-  }
-  integrate::settle_smoothing_lengths(comm, physics, particles, scene.kernel.initial_passes);
-
-  Progress progress(end_time, scene.output.progress_every, options.show_progress && comm.is_root());
-  integrate::Evaluation first;
-  integrate::Evaluation scratch;
-  double time = 0.0;
-  std::uint64_t step = 0;
-  timestep::StepChoice last_step;  // Limiter::start for the initial row
-  double smallest_dt = std::numeric_limits<double>::infinity();
-
-  while (true) {
-    // The first evaluation at this state gives the row's diagnostics and the next step's dt.
-    integrate::evaluate_forces(comm, physics, particles,
-                               integrate::Extras::step_bounds_and_potential, first);
-    ++result.evaluations;
-    if (physics.absorb &&
-        absorb_particles(comm, physics, particles, first, time, accretion, accretion_log,
-                         result.absorbed) > 0)
-      ++result.evaluations;
-    const std::vector<double> u = specific_internal_energies(physics, particles);
-    io::TimeseriesRow row;
-    row.step = step;
-    row.time = time;
-    row.step_choice = last_step;
-    row.totals = diagnostics::measure_totals(comm, particles, u, first.potential,
-                                             first.external_potential);
-    row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
-    row.accretion = accretion;
-    if (timeseries) timeseries->write(row);
-    if (options.keep_history) result.history.push_back(row);
-    if (options.on_row) options.on_row(time, particles);
-    progress.update(step, time, last_step.dt, std::string(timestep::limiter_name(last_step.limiter)));
-    if (last_step.limiter == timestep::Limiter::end) break;
-    if (row.totals.n_gas == 0) {  // the point mass took everything: nothing left to integrate
-      result.all_absorbed = true;
-      break;
-    }
-
-    // After an evaluation the store holds local particles only.
-    const timestep::Candidates mine = timestep::local_candidates(
-        {particles.id, particles.density, particles.smoothing_length, first.sound_speed,
-         first.approach_time, first.separation, first.external_step},
-        physics.step, physics.gravitational_constant);
-    const timestep::StepChoice choice =
-        decide_step(comm, mine, physics.step, last_step.dt, time, end_time);
-    if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
-      throw NumericalError(describe_small_step(choice, scene.time.dt_min));
-
-    integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
-    result.evaluations += 3;
-    time = choice.limiter == timestep::Limiter::end ? end_time : time + choice.dt;
-    ++step;
-    if (choice.limiter != timestep::Limiter::end) smallest_dt = std::min(smallest_dt, choice.dt);
-    last_step = choice;
-    rebalance_and_migrate(comm, scene.domain.rebalance_threshold, decomposition, particles);
-  }
-  progress.finish();
-
-  result.steps = step;
-  result.time = time;
-  result.smallest_dt = smallest_dt;
-  result.particle_count = initial.size();
-  result.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  return result;
+RunResult resume_simulation(const scene::Scene& scene, RunState state,
+                            const domain::Communicator& comm, const RunOptions& options) {
+  return advance(scene, std::move(state), comm, options, true);
 }
 
 }  // namespace tidesph::app

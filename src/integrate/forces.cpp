@@ -20,7 +20,7 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   p.self_gravity = s.gravity.self == scene::SelfGravity::direct;
   p.eos.gamma = s.hydro.gamma;
   p.eos.reference_sound_speed = p.hydro ? s.hydro.sound_speed : 0.0;
-  p.gravitational_constant = s.gravitational_constant;
+  p.gravitational_constant = s.units.G;
   p.eta = s.kernel.eta;
   p.q_max = s.kernel.q_max;
   p.h_min = s.kernel.h_min;
@@ -30,7 +30,7 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial,
             s.time.fext};
   p.black_hole.potential = s.black_hole.potential;
-  p.black_hole.gravitational_constant = s.gravitational_constant;
+  p.black_hole.gravitational_constant = s.units.G;
   p.black_hole.mass = p.black_hole.active() ? s.black_hole.mass_ratio * gas_mass : 0.0;
   p.black_hole.schwarzschild_radius = s.black_hole.schwarzschild_radius;
   p.absorb = p.black_hole.active() && s.black_hole.absorb;

@@ -1,7 +1,10 @@
 #include "tidesph/io/timeseries.hpp"
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <vector>
 
 #include "tidesph/core/errors.hpp"
 
@@ -12,11 +15,40 @@ const char* TimeseriesWriter::header() {
          "mass_bh,n_accreted,e_ext,e_absorbed,lz,lz_absorbed";
 }
 
-CsvFile::CsvFile(const std::string& path, const char* header) {
-  file_ = std::fopen(path.c_str(), "w");
+CsvFile::CsvFile(const std::string& path, const char* header,
+                 std::optional<std::uint64_t> resume_before) {
+  std::vector<std::string> kept;
+  if (resume_before) {
+    // The rows a restarted run will write again (from its checkpoint's step on) are dropped.
+    std::ifstream in(path);
+    std::string line;
+    bool first = true;
+    while (std::getline(in, line)) {
+      if (first) {
+        first = false;
+        if (line != header) break;  // another layout: start afresh
+        continue;
+      }
+      char* end = nullptr;
+      const unsigned long long step = std::strtoull(line.c_str(), &end, 10);
+      if (end == line.c_str() || *end != ',' || step >= *resume_before) break;
+      kept.push_back(line);
+    }
+  }
+  const std::string temporary = path + ".tmp";
+  std::FILE* out = std::fopen(temporary.c_str(), "w");
+  if (!out) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  std::fprintf(out, "%s\n", header);
+  for (const auto& line : kept) std::fprintf(out, "%s\n", line.c_str());
+  const bool written = std::fflush(out) == 0 && std::fclose(out) == 0;
+  if (!written || std::rename(temporary.c_str(), path.c_str()) != 0)
+    throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+  file_ = std::fopen(path.c_str(), "a");
   if (!file_) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
-  std::fprintf(file_, "%s\n", header);
-  std::fflush(file_);
+}
+
+void CsvFile::check() {
+  if (std::fflush(file_) != 0 || std::ferror(file_)) failed_ = true;
 }
 
 CsvFile::~CsvFile() {
@@ -36,7 +68,7 @@ void TimeseriesWriter::write(const TimeseriesRow& r) {
                static_cast<unsigned long long>(r.h_capped), r.accretion.mass_bh,
                static_cast<unsigned long long>(r.accretion.n_accreted), t.e_ext,
                r.accretion.e_absorbed, t.lz, r.accretion.lz_absorbed);
-  std::fflush(file_.get());
+  file_.check();
 }
 
 const char* AccretionLog::header() { return "time,id,mass,energy,lz,x,y,z"; }
@@ -45,7 +77,7 @@ void AccretionLog::write(const AccretionEvent& e) {
   std::fprintf(file_.get(), "%.17g,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", e.time,
                static_cast<unsigned long long>(e.id), e.mass, e.energy, e.lz, e.position[0],
                e.position[1], e.position[2]);
-  std::fflush(file_.get());
+  file_.check();
 }
 
 }  // namespace tidesph::io

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -248,6 +249,15 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
   scene.name = top.text("name", stem.empty() ? "scene" : stem);
 
   {
+    Section s(top.child("units"), "units", source);
+    auto& u = scene.units;
+    u.G = s.number("G", u.G, positive, "a positive number");
+    u.length_in_cm = s.number("length_in_cm", u.length_in_cm, positive, "a positive number");
+    u.mass_in_g = s.number("mass_in_g", u.mass_in_g, positive, "a positive number");
+    s.finish();
+  }
+
+  {
     Section s(top.child("particles"), "particles", source);
     scene.particles.seed = static_cast<std::uint64_t>(
         s.integer("seed", 1, [](std::int64_t v) { return v >= 0; }, "a non-negative integer"));
@@ -355,6 +365,16 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     if (scene.output.dir.empty()) s.fail("output.dir", "a directory path", root["output"]["dir"]);
     scene.output.progress_every = s.number("progress_every", scene.output.progress_every,
                                            positive, "a positive number of seconds");
+    auto& o = scene.output;
+    o.snapshot_every = s.number("snapshot_every", o.snapshot_every, non_negative,
+                                "a number >= 0 (0: only the first and last snapshot)");
+    o.checkpoint_every = s.number("checkpoint_every", o.checkpoint_every, non_negative,
+                                  "a number >= 0 (0: none by simulated time)");
+    o.checkpoint_wall = s.number("checkpoint_wall", o.checkpoint_wall, non_negative,
+                                 "a number of seconds >= 0 (0: none by wall time)");
+    o.checkpoint_keep = s.integer("checkpoint_keep", o.checkpoint_keep,
+                                  [](std::int64_t v) { return v >= 1 && v <= 1000; },
+                                  "an integer from 1 to 1000");
     s.finish();
   }
 
@@ -377,6 +397,11 @@ std::string to_yaml(const Scene& s) {
   };
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "units" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "G" << YAML::Value << s.units.G;
+  out << YAML::Key << "length_in_cm" << YAML::Value << s.units.length_in_cm;
+  out << YAML::Key << "mass_in_g" << YAML::Value << s.units.mass_in_g;
+  out << YAML::EndMap;
   out << YAML::Key << "particles" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "seed" << YAML::Value << s.particles.seed;
   out << YAML::Key << "mass" << YAML::Value << s.particle_mass();
@@ -432,12 +457,57 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "dir" << YAML::Value << s.output.dir;
   out << YAML::Key << "progress_every" << YAML::Value << s.output.progress_every;
+  out << YAML::Key << "snapshot_every" << YAML::Value << s.output.snapshot_every;
+  out << YAML::Key << "checkpoint_every" << YAML::Value << s.output.checkpoint_every;
+  out << YAML::Key << "checkpoint_wall" << YAML::Value << s.output.checkpoint_wall;
+  out << YAML::Key << "checkpoint_keep" << YAML::Value << s.output.checkpoint_keep;
   out << YAML::EndMap;
   out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "rebalance_threshold" << YAML::Value << s.domain.rebalance_threshold;
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+namespace {
+
+// Every scalar of a YAML tree under its dotted path.
+void flatten(const YAML::Node& node, const std::string& path,
+             std::vector<std::pair<std::string, std::string>>& out) {
+  if (node.IsMap()) {
+    for (const auto& kv : node)
+      flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+  } else if (node.IsSequence()) {
+    for (std::size_t k = 0; k < node.size(); ++k) flatten(node[k], path + "." + std::to_string(k), out);
+    if (node.size() == 0) out.emplace_back(path, "[]");
+  } else {
+    out.emplace_back(path, node.IsScalar() ? node.Scalar() : "");
+  }
+}
+
+}  // namespace
+
+double UnitsSection::time_in_s() const {
+  return std::sqrt(G * length_in_cm * length_in_cm * length_in_cm /
+                   (gravitational_constant_cgs * mass_in_g));
+}
+
+double UnitsSection::velocity_in_cm_per_s() const { return length_in_cm / time_in_s(); }
+
+std::vector<std::string> differing_keys(const Scene& a, const Scene& b) {
+  std::vector<std::pair<std::string, std::string>> fa, fb;
+  flatten(YAML::Load(to_yaml(a)), "", fa);
+  flatten(YAML::Load(to_yaml(b)), "", fb);
+  std::map<std::string, std::pair<std::string, std::string>> both;
+  for (const auto& [k, v] : fa) both[k].first = v;
+  for (const auto& [k, v] : fb) both[k].second = v;
+  std::vector<std::string> out;
+  for (const auto& [k, v] : both) {
+    if (v.first == v.second) continue;
+    out.push_back(k + " (" + (v.first.empty() ? "absent" : v.first) + " vs " +
+                  (v.second.empty() ? "absent" : v.second) + ")");
+  }
+  return out;
 }
 
 }  // namespace tidesph::scene

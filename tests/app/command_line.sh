@@ -57,7 +57,7 @@ expect 2 "time.end: expected a positive end time" "$good" --set time.end=-1
 expect 2 "hydro.viscosity: expected one of seed | none, got 'monaghan'" "$good" --set hydro.viscosity=monaghan
 expect 2 "expected KEY=VALUE" "$good" --set time.end
 expect 2 "tidesph --help" "$good" --no-such-flag
-expect 2 "tidesph --help" 
+expect 2 "no scene given"
 # A numerical failure: a sound speed of 1e9 makes dT2 and dT4 ~ 1e-11, under time.dt_min = 1e-9.
 expect 3 "fell under time.dt_min = 1e-09, set by dT[0-9] at particle" "$good" --set hydro.sound_speed=1e9 --set time.end=0.1
 

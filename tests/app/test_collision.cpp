@@ -11,7 +11,7 @@ namespace {
 
 using tidesph::testing::shipped_scene;
 
-const RunOptions in_memory{false, false, true, {}};
+const RunOptions in_memory = RunOptions::in_memory();
 
 // Largest |P| over the run, relative to the momentum scale sqrt(2 M E_kin) >= sum m |v| / sqrt(N).
 double largest_relative_momentum(const RunResult& r) {

@@ -33,7 +33,7 @@ TEST(FreeFall, ColdSphereFollowsTheCycloid) {
   const domain::Communicator comm(MPI_COMM_WORLD);
   const scene::Scene s = scene::parse_scene(
       "bodies:\n  - {count: 1000, radius: 1}\nhydro: {model: none}\ntime: {end: 0.5}\n", "cold.yaml");
-  const RunResult r = run_simulation(s, comm, {false, false, true, {}});
+  const RunResult r = run_simulation(s, comm, RunOptions::in_memory());
   ASSERT_DOUBLE_EQ(r.time, 0.5);
   const double ratio = r.history.back().totals.r80 / r.history.front().totals.r80;
   const double expected = cycloid_radius_ratio(0.5);

@@ -13,7 +13,7 @@ namespace {
 
 using tidesph::testing::shipped_scene;
 
-const RunOptions in_memory{false, false, true, {}};
+const RunOptions in_memory = RunOptions::in_memory();
 
 TEST(CollisionSph, MergesIntoOneStarOfBoundedSize) {
   // Thesis 4.2: the two stars merge into one whose size stays roughly constant. Each star's

@@ -28,7 +28,7 @@ TEST(Scene, DefaultsAndParticleMass) {
   EXPECT_DOUBLE_EQ(s.particle_mass(), 4 * pi / 30);  // SPEC 1: 4 pi / (3 N)
   EXPECT_DOUBLE_EQ(s.kernel.q_max, 4.0);
   EXPECT_DOUBLE_EQ(s.time.dtgmax, 1.05);
-  EXPECT_DOUBLE_EQ(s.gravitational_constant, 3 * pi / 32);
+  EXPECT_DOUBLE_EQ(s.units.G, 3 * pi / 32);
 }
 
 TEST(Scene, OverridesFractionsAndListIndices) {

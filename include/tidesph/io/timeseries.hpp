@@ -3,6 +3,7 @@
 // loses nothing already computed.
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "tidesph/diagnostics/totals.hpp"
@@ -38,23 +39,31 @@ struct AccretionEvent {
   int rank;  // the rank that owned it
 };
 
-// A CSV file opened (truncating) with its header line; rows are flushed as written.
+// A CSV file with its header line; rows are flushed as written. Opened fresh (truncating), or
+// to resume a run: keeping the rows whose first column (the step) is below `resume_before`.
 class CsvFile {
  public:
-  CsvFile(const std::string& path, const char* header);  // InputError if it cannot be opened
+  // InputError if it cannot be opened.
+  CsvFile(const std::string& path, const char* header, std::optional<std::uint64_t> resume_before = {});
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
   std::FILE* get() const { return file_; }
+  // Flushes the rows written; a failed write (a full disk) is remembered, not thrown, because
+  // only rank 0 writes: the run loop asks failed() once a step on every rank together.
+  void check();
+  bool failed() const { return failed_; }
 
  private:
   std::FILE* file_ = nullptr;
+  bool failed_ = false;
 };
 
 class AccretionLog {
  public:
   explicit AccretionLog(const std::string& path) : file_(path, header()) {}
   void write(const AccretionEvent& event);
+  bool failed() const { return file_.failed(); }
   static const char* header();
 
  private:
@@ -63,8 +72,11 @@ class AccretionLog {
 
 class TimeseriesWriter {
  public:
-  explicit TimeseriesWriter(const std::string& path) : file_(path, header()) {}
+  explicit TimeseriesWriter(const std::string& path,
+                            std::optional<std::uint64_t> resume_before_step = {})
+      : file_(path, header(), resume_before_step) {}
   void write(const TimeseriesRow& row);
+  bool failed() const { return file_.failed(); }
   static const char* header();
 
  private:

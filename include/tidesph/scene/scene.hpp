@@ -78,9 +78,29 @@ struct TimeSection {
   double fext = 0.05;
 };
 
+// The code's units. G sets the physics; the physical scale (what one code length and one code
+// mass are in cgs) only labels the snapshots so that yt and friends show physical quantities.
+struct UnitsSection {
+  double G = seed_gravitational_constant;
+  double length_in_cm = 1.0;
+  double mass_in_g = 1.0;
+  // Derived: the time unit that makes G_code = G_cgs M T^2 / L^3, and L / T.
+  double time_in_s() const;
+  double velocity_in_cm_per_s() const;
+};
+
+inline constexpr double gravitational_constant_cgs = 6.67430e-8;  // CODATA 2018
+
 struct OutputSection {
   std::string dir;            // default output/<scene name>
   double progress_every = 10; // wall seconds between progress lines when not on a terminal
+  // Snapshots at t = 0, every snapshot_every of simulated time (0: none between) and at the end.
+  double snapshot_every = 0.5;
+  // Checkpoints every checkpoint_every of simulated time and/or every checkpoint_wall seconds
+  // of wall time (0 turns either off), and at the end; the newest checkpoint_keep are kept.
+  double checkpoint_every = 0.0;
+  double checkpoint_wall = 1800.0;
+  std::int64_t checkpoint_keep = 2;
 };
 
 struct DomainSection {
@@ -89,7 +109,7 @@ struct DomainSection {
 
 struct Scene {
   std::string name;
-  double gravitational_constant = seed_gravitational_constant;
+  UnitsSection units;
   ParticlesSection particles;
   std::vector<Body> bodies;
   HydroSection hydro;
@@ -114,5 +134,9 @@ std::string read_scene_file(const std::string& path);
 
 // The scene with every default filled in, as YAML that parse_scene reads back to the same scene.
 std::string to_yaml(const Scene& scene);
+
+// The keys (as "a.b.c", list entries by index) whose values differ between two scenes, each
+// with both values: "time.end (15 vs 20)". Empty when the scenes are the same.
+std::vector<std::string> differing_keys(const Scene& a, const Scene& b);
 
 }  // namespace tidesph::scene

@@ -1,0 +1,41 @@
+#pragma once
+// Checkpoints: a run's whole state (app::RunState) and its resolved scene in one HDF5 file,
+// written collectively into a temporary file, flushed and renamed into place, so a crash while
+// writing never damages the checkpoint before it. Every dataset carries a checksum that does
+// not depend on the rank count, so a truncated or damaged file is found before it is used.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tidesph/app/run_state.hpp"
+#include "tidesph/domain/communicator.hpp"
+
+namespace tidesph::app {
+
+inline constexpr std::int64_t checkpoint_format_version = 1;
+
+// Writes DIR/checkpoint_<step>.h5 and removes the oldest beyond `keep` (of those at or before
+// this step). Collective; returns the path. Throws IoError.
+std::string write_checkpoint(const domain::Communicator& comm, const std::string& directory,
+                             const std::string& scene_yaml, const RunState& state,
+                             std::int64_t keep);
+
+// One process alone: "" if `path` is a complete checkpoint this build can read, else what is
+// wrong with it (one line).
+std::string check_checkpoint(const std::string& path);
+
+// One process alone: `path` itself if it is a file, else the newest valid checkpoint_*.h5 in
+// the directory `path`; each newer file that failed the check is added to `skipped` with why.
+// Throws InputError when there is none.
+std::string locate_checkpoint(const std::string& path, std::vector<std::string>& skipped);
+
+// One process alone: the scene text stored in a checked checkpoint.
+std::string checkpoint_scene(const std::string& path);
+
+// Collective: the state in a checked checkpoint. On the rank count that wrote it every rank
+// takes back its own particles and the decomposition; on another, an even share of them
+// (decomposition_valid false: the caller rebuilds it).
+RunState read_checkpoint(const domain::Communicator& comm, const std::string& path);
+
+}  // namespace tidesph::app

@@ -1,0 +1,38 @@
+#pragma once
+// Everything a run carries from one step to the next: what a checkpoint holds, so a run
+// restarted from it goes on as if it had never stopped.
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "tidesph/core/particles.hpp"
+#include "tidesph/domain/decomposition.hpp"
+#include "tidesph/io/timeseries.hpp"
+#include "tidesph/timestep/criteria.hpp"
+
+namespace tidesph::app {
+
+struct RunState {
+  Particles particles;  // this rank's local particles (no ghosts between steps)
+  domain::Decomposition decomposition;
+  bool decomposition_valid = false;  // false: rebuild it from the particles (new rank count)
+
+  double time = 0.0;
+  std::uint64_t step = 0;
+  timestep::StepChoice last_step;  // its dt is the growth cap's previous dt
+  double smallest_dt = std::numeric_limits<double>::infinity();
+  std::uint64_t evaluations = 0;
+
+  std::uint64_t initial_particle_count = 0;
+  double initial_gas_mass = 0.0;  // sets the point mass's starting mass
+  io::AccretionTotals accretion;  // mass_bh is the point mass's current mass
+  std::vector<io::AccretionEvent> absorbed;  // every absorption so far, on every rank
+
+  // Output schedule: written "at the first step end at or after" slot * every.
+  std::uint64_t snapshots_written = 0;  // also the next snapshot's number
+  std::uint64_t next_snapshot_slot = 1;
+  std::uint64_t next_checkpoint_slot = 1;
+};
+
+}  // namespace tidesph::app

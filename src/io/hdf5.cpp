@@ -1,0 +1,363 @@
+#include "tidesph/io/hdf5.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+namespace tidesph::io::h5 {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw IoError(what); }
+
+hid_t checked(hid_t id, const std::string& what) {
+  if (id < 0) fail(what);
+  return id;
+}
+
+void checked_status(herr_t status, const std::string& what) {
+  if (status < 0) fail(what);
+}
+
+Handle property_list(hid_t cls) { return Handle(checked(H5Pcreate(cls), "HDF5: property list"), H5Pclose); }
+
+Handle scalar_space() { return Handle(checked(H5Screate(H5S_SCALAR), "HDF5: dataspace"), H5Sclose); }
+
+Handle simple_space(std::initializer_list<hsize_t> dims) {
+  std::vector<hsize_t> d(dims);
+  return Handle(checked(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), "HDF5: dataspace"),
+                H5Sclose);
+}
+
+Handle string_type(std::size_t length) {
+  Handle type(checked(H5Tcopy(H5T_C_S1), "HDF5: string type"), H5Tclose);
+  checked_status(H5Tset_size(type.get(), std::max<std::size_t>(length, 1)), "HDF5: string type");
+  checked_status(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "HDF5: string type");
+  checked_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "HDF5: string type");
+  return type;
+}
+
+void write_attribute_raw(hid_t location, const std::string& name, hid_t file_type,
+                         hid_t memory_type, const Handle& space, const void* data) {
+  const std::string what = "HDF5: cannot write attribute '" + name + "'";
+  if (H5Aexists(location, name.c_str()) > 0) checked_status(H5Adelete(location, name.c_str()), what);
+  Handle attribute(checked(H5Acreate2(location, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                      H5P_DEFAULT), what),
+                   H5Aclose);
+  checked_status(H5Awrite(attribute.get(), memory_type, data), what);
+}
+
+template <class T>
+void write_scalar(hid_t location, const std::string& name, hid_t type, T value) {
+  write_attribute_raw(location, name, type, type, scalar_space(), &value);
+}
+
+template <class T>
+void write_array(hid_t location, const std::string& name, hid_t type, std::span<const T> values) {
+  write_attribute_raw(location, name, type, type, simple_space({values.size()}), values.data());
+}
+
+template <class T>
+T read_scalar(hid_t location, const std::string& name, hid_t type) {
+  const std::string what = "attribute '" + name + "' is missing or not a number";
+  Handle attribute(checked(H5Aopen(location, name.c_str(), H5P_DEFAULT), what), H5Aclose);
+  Handle space(checked(H5Aget_space(attribute.get()), what), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) fail(what);
+  T value{};
+  checked_status(H5Aread(attribute.get(), type, &value), what);
+  return value;
+}
+
+std::string read_fixed_string(hid_t object, bool is_dataset, const std::string& name) {
+  const std::string what = "'" + name + "' is missing or not a string";
+  Handle type(checked(is_dataset ? H5Dget_type(object) : H5Aget_type(object), what), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0) fail(what);
+  const std::size_t size = H5Tget_size(type.get());
+  std::string text(size, '\0');
+  Handle memory = string_type(size);
+  if (is_dataset)
+    checked_status(H5Dread(object, memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), what);
+  else
+    checked_status(H5Aread(object, memory.get(), text.data()), what);
+  const auto end = text.find('\0');
+  if (end != std::string::npos) text.resize(end);
+  return text;
+}
+
+// splitmix64's finaliser: a strong, cheap mix of 64 bits.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+Handle& Handle::operator=(Handle&& other) noexcept {
+  if (this != &other) {
+    reset();
+    id_ = other.id_;
+    close_ = other.close_;
+    other.id_ = -1;
+  }
+  return *this;
+}
+
+void Handle::reset() {
+  if (id_ >= 0 && close_) close_(id_);
+  id_ = -1;
+}
+
+void quiet_errors() {
+  // TIDESPH_HDF5_ERRORS=1 keeps HDF5's error stack printing, to debug a file system problem.
+  const char* keep = std::getenv("TIDESPH_HDF5_ERRORS");
+  if (!keep || std::string(keep) != "1") H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+Handle create_parallel(const std::string& path, MPI_Comm comm) {
+  quiet_errors();
+  Handle access = property_list(H5P_FILE_ACCESS);
+  checked_status(H5Pset_fapl_mpio(access.get(), comm, MPI_INFO_NULL), path + ": HDF5 MPI-IO driver");
+  return Handle(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
+                        path + ": cannot create the file"),
+                H5Fclose);
+}
+
+Handle open_parallel(const std::string& path, MPI_Comm comm) {
+  quiet_errors();
+  Handle access = property_list(H5P_FILE_ACCESS);
+  checked_status(H5Pset_fapl_mpio(access.get(), comm, MPI_INFO_NULL), path + ": HDF5 MPI-IO driver");
+  return Handle(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()),
+                        path + ": cannot open the file"),
+                H5Fclose);
+}
+
+Handle open_serial(const std::string& path) {
+  quiet_errors();
+  return Handle(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path + ": not a readable HDF5 file"),
+                H5Fclose);
+}
+
+void close_file(Handle& file, const std::string& path) {
+  const hid_t id = file.release();  // closed here, once, with its status
+  if (id >= 0) checked_status(H5Fclose(id), path + ": cannot finish writing the file");
+}
+
+Handle create_group(hid_t location, const std::string& name) {
+  return Handle(checked(H5Gcreate2(location, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                        "HDF5: cannot create group '" + name + "'"),
+                H5Gclose);
+}
+
+Handle open_group(hid_t location, const std::string& name) {
+  return Handle(checked(H5Gopen2(location, name.c_str(), H5P_DEFAULT), "group '" + name + "' is missing"),
+                H5Gclose);
+}
+
+bool has_link(hid_t location, const std::string& name) {
+  return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+void write_attribute(hid_t location, const std::string& name, double value) {
+  write_scalar(location, name, H5T_NATIVE_DOUBLE, value);
+}
+void write_attribute(hid_t location, const std::string& name, std::int64_t value) {
+  write_scalar(location, name, H5T_NATIVE_INT64, value);
+}
+void write_attribute(hid_t location, const std::string& name, std::uint64_t value) {
+  write_scalar(location, name, H5T_NATIVE_UINT64, value);
+}
+void write_attribute(hid_t location, const std::string& name, std::int32_t value) {
+  write_scalar(location, name, H5T_NATIVE_INT32, value);
+}
+void write_attribute(hid_t location, const std::string& name, const std::string& value) {
+  Handle type = string_type(value.size());
+  std::string padded = value;
+  padded.resize(std::max<std::size_t>(value.size(), 1), '\0');
+  write_attribute_raw(location, name, type.get(), type.get(), scalar_space(), padded.data());
+}
+void write_attribute(hid_t location, const std::string& name, std::span<const double> values) {
+  write_array(location, name, H5T_NATIVE_DOUBLE, values);
+}
+void write_attribute(hid_t location, const std::string& name, std::span<const std::int32_t> values) {
+  write_array(location, name, H5T_NATIVE_INT32, values);
+}
+void write_attribute(hid_t location, const std::string& name, std::span<const std::uint32_t> values) {
+  write_array(location, name, H5T_NATIVE_UINT32, values);
+}
+void write_attribute(hid_t location, const std::string& name, std::span<const std::uint64_t> values) {
+  write_array(location, name, H5T_NATIVE_UINT64, values);
+}
+
+bool has_attribute(hid_t location, const std::string& name) {
+  return H5Aexists(location, name.c_str()) > 0;
+}
+double read_double(hid_t location, const std::string& name) {
+  return read_scalar<double>(location, name, H5T_NATIVE_DOUBLE);
+}
+std::int64_t read_int64(hid_t location, const std::string& name) {
+  return read_scalar<std::int64_t>(location, name, H5T_NATIVE_INT64);
+}
+std::uint64_t read_uint64(hid_t location, const std::string& name) {
+  return read_scalar<std::uint64_t>(location, name, H5T_NATIVE_UINT64);
+}
+std::string read_string(hid_t location, const std::string& name) {
+  Handle attribute(checked(H5Aopen(location, name.c_str(), H5P_DEFAULT),
+                           "attribute '" + name + "' is missing"),
+                   H5Aclose);
+  return read_fixed_string(attribute.get(), false, name);
+}
+
+void write_text(hid_t location, const std::string& name, const std::string& text) {
+  const std::string what = "HDF5: cannot write dataset '" + name + "'";
+  Handle type = string_type(text.size());
+  Handle space = scalar_space();
+  Handle dataset(checked(H5Dcreate2(location, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                    H5P_DEFAULT, H5P_DEFAULT), what),
+                 H5Dclose);
+  std::string padded = text;
+  padded.resize(std::max<std::size_t>(text.size(), 1), '\0');
+  // Every rank writes the same bytes: with the MPI-IO driver a dataset write is collective.
+  checked_status(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()), what);
+}
+
+std::string read_text(hid_t location, const std::string& name) {
+  Handle dataset(checked(H5Dopen2(location, name.c_str(), H5P_DEFAULT), "dataset '" + name + "' is missing"),
+                 H5Dclose);
+  return read_fixed_string(dataset.get(), true, name);
+}
+
+RowBlock rank_block(MPI_Comm comm, std::uint64_t local_rows) {
+  RowBlock block;
+  block.rows = local_rows;
+  std::uint64_t before = 0;
+  MPI_Exscan(&local_rows, &before, 1, MPI_UINT64_T, MPI_SUM, comm);
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  block.first_row = rank == 0 ? 0 : before;  // MPI_Exscan leaves rank 0's result undefined
+  MPI_Allreduce(&local_rows, &block.total_rows, 1, MPI_UINT64_T, MPI_SUM, comm);
+  return block;
+}
+
+void write_rows(hid_t location, const std::string& name, const RowBlock& block, int columns,
+                hid_t memory_type, const void* values) {
+  const std::string what = "HDF5: cannot write dataset '" + name + "'";
+  const auto cols = static_cast<hsize_t>(columns);
+  Handle file_space = columns == 1 ? simple_space({block.total_rows})
+                                   : simple_space({block.total_rows, cols});
+  Handle dataset(checked(H5Dcreate2(location, name.c_str(), memory_type, file_space.get(),
+                                    H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what),
+                 H5Dclose);
+  // An empty dataset has no storage: a collective write to it fails at an undefined address.
+  // total_rows is the same on every rank, so all skip together.
+  if (block.total_rows == 0) return;
+  Handle memory_space = simple_space({block.rows * cols});
+  if (block.rows == 0) {
+    checked_status(H5Sselect_none(file_space.get()), what);
+    checked_status(H5Sselect_none(memory_space.get()), what);
+  } else {
+    const hsize_t start[2] = {block.first_row, 0};
+    const hsize_t count[2] = {block.rows, cols};
+    checked_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), what);
+  }
+  Handle transfer = property_list(H5P_DATASET_XFER);
+  checked_status(H5Pset_dxpl_mpio(transfer.get(), H5FD_MPIO_COLLECTIVE), what);
+  static const double nothing[3] = {0, 0, 0};  // HDF5 wants a buffer even for no rows
+  checked_status(H5Dwrite(dataset.get(), memory_type, memory_space.get(), file_space.get(),
+                          transfer.get(), values ? values : nothing),
+                 what);
+}
+
+Shape dataset_shape(hid_t location, const std::string& name) {
+  const std::string what = "dataset '" + name + "' is missing or malformed";
+  Handle dataset(checked(H5Dopen2(location, name.c_str(), H5P_DEFAULT), what), H5Dclose);
+  Handle space(checked(H5Dget_space(dataset.get()), what), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 1 || rank > 2) fail(what);
+  hsize_t dims[2] = {0, 1};
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  return {dims[0], rank == 2 ? dims[1] : 1};
+}
+
+void read_rows(hid_t location, const std::string& name, std::uint64_t first_row,
+               std::uint64_t rows, int columns, hid_t memory_type, void* values, bool collective) {
+  const std::string what = "dataset '" + name + "' cannot be read";
+  Handle dataset(checked(H5Dopen2(location, name.c_str(), H5P_DEFAULT), what), H5Dclose);
+  Handle file_space(checked(H5Dget_space(dataset.get()), what), H5Sclose);
+  if (H5Sget_simple_extent_npoints(file_space.get()) == 0) {  // no storage to read (see write_rows)
+    if (rows != 0) fail(what + " (it is empty)");
+    return;
+  }
+  const auto cols = static_cast<hsize_t>(columns);
+  Handle memory_space = simple_space({rows * cols});
+  if (rows == 0) {
+    checked_status(H5Sselect_none(file_space.get()), what);
+    checked_status(H5Sselect_none(memory_space.get()), what);
+  } else {
+    const int rank = H5Sget_simple_extent_ndims(file_space.get());
+    const hsize_t start[2] = {first_row, 0};
+    const hsize_t count[2] = {rows, cols};
+    if (rank != (columns == 1 ? 1 : 2)) fail(what + " (wrong shape)");
+    checked_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), what);
+  }
+  Handle transfer = property_list(H5P_DATASET_XFER);
+  if (collective) checked_status(H5Pset_dxpl_mpio(transfer.get(), H5FD_MPIO_COLLECTIVE), what);
+  double nothing[3];
+  checked_status(H5Dread(dataset.get(), memory_type, memory_space.get(), file_space.get(),
+                         transfer.get(), values ? values : nothing),
+                 what);
+}
+
+std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::size_t row_bytes,
+                           const void* values) {
+  const auto* bytes = static_cast<const unsigned char*>(values);
+  std::uint64_t sum = 0;
+  for (std::uint64_t r = 0; r < rows; ++r) {
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the row's bytes
+    for (std::size_t b = 0; b < row_bytes; ++b) {
+      h ^= bytes[r * row_bytes + b];
+      h *= 1099511628211ULL;
+    }
+    sum += mix(h ^ mix(first_row + r));
+  }
+  return sum;
+}
+
+void publish(MPI_Comm comm, const std::string& temporary, const std::string& final_path) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  // Every rank has closed the file before this: the data is in the file system.
+  MPI_Barrier(comm);
+  char problem[512] = {0};
+  if (rank == 0) {
+    auto report = [&](const char* step, const std::string& path) {
+      std::snprintf(problem, sizeof problem, "%s: cannot %s (%s)", path.c_str(), step, std::strerror(errno));
+    };
+    const int fd = ::open(temporary.c_str(), O_RDONLY);
+    if (fd < 0 || ::fsync(fd) != 0) {
+      report("flush to disk", temporary);
+    } else if (std::rename(temporary.c_str(), final_path.c_str()) != 0) {
+      report("rename into place", final_path);
+    } else {
+      // The rename itself is durable once the directory is flushed.
+      const std::string directory = std::filesystem::path(final_path).parent_path().string();
+      const int dfd = ::open(directory.empty() ? "." : directory.c_str(), O_RDONLY);
+      if (dfd >= 0) {
+        ::fsync(dfd);
+        ::close(dfd);
+      }
+    }
+    if (fd >= 0) ::close(fd);
+    if (problem[0]) std::remove(temporary.c_str());
+  }
+  MPI_Bcast(problem, sizeof problem, MPI_CHAR, 0, comm);
+  if (problem[0]) fail(problem);
+}
+
+}  // namespace tidesph::io::h5

@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# Checkpoint and restart through the command line, on P ranks (and on another rank count):
+#  - a run stopped twice (--stop-at) and restarted ends bit-identical to the run never stopped:
+#    every snapshot dataset and the time series equal byte for byte (h5diff, cmp);
+#  - restarted on another rank count it agrees to round-off (compared by particle id);
+#  - SIGUSR1 to mpirun, or SIGTERM to one rank, checkpoints at the step end and exits 0 with
+#    the line that says how to resume; the checkpoint equals the one --stop-at writes there;
+#  - only checkpoint_keep checkpoints stay, and no temporary file;
+#  - a missing, foreign, snapshot, truncated or damaged file, or a scene that differs, is
+#    refused with one line and exit 2; a damaged newest checkpoint in a directory is skipped.
+# Usage: restart.sh TIDESPH "MPIRUN -n P" "MPIRUN -n Q" SCENES PYTHON
+set -u
+tidesph=$1
+read -r -a mpirun <<<"$2"
+read -r -a other <<<"$3"
+scenes=$4
+python=$5
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passed=0
+pass() { passed=$((passed + 1)); }
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+scene=$scenes/collision-sph.yaml
+# 200 particles to t = 1: 37 steps, several snapshots and checkpoints, a second of work.
+small=(-q --set bodies.0.count=100 bodies.1.count=100 time.end=1 output.snapshot_every=0.25 output.checkpoint_every=0.2)
+# The scene text records output.dir, which differs between the runs compared.
+same_h5() { h5diff --exclude-path /Code "$1" "$2" >/dev/null 2>&1; }
+
+# --- never stopped, and stopped twice -------------------------------------------------------
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/full" output.checkpoint_keep=100 >"$work/full.log" 2>&1 \
+  || fail "the uninterrupted run: $(cat "$work/full.log")"
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/parts" --stop-at 0.3 >"$work/p1.log" 2>&1 \
+  && grep -q "stopped at t = .* with checkpoint" "$work/p1.log" && grep -q "resume with: mpirun" "$work/p1.log" \
+  && pass || fail "--stop-at 0.3: $(cat "$work/p1.log")"
+"${mpirun[@]}" "$tidesph" -q --restart "$work/parts" --stop-at 0.6 >"$work/p2.log" 2>&1 && pass || fail "restart 1: $(cat "$work/p2.log")"
+"${mpirun[@]}" "$tidesph" --restart "$work/parts" -q >"$work/p3.log" 2>&1 && pass || fail "restart 2: $(cat "$work/p3.log")"
+count=0
+for f in "$work"/full/snapshot_*.h5; do
+  count=$((count + 1))
+  same_h5 "$f" "$work/parts/$(basename "$f")" || fail "$(basename "$f") differs after two restarts"
+done
+[ "$count" -eq 5 ] && pass || fail "expected 5 snapshots (t = 0, 0.25, 0.5, 0.75, 1), found $count"
+cmp -s "$work/full/timeseries.csv" "$work/parts/timeseries.csv" && pass || fail "timeseries.csv differs after two restarts"
+last=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
+same_h5 "$last" "$work/parts/$(basename "$last")" && pass || fail "the final checkpoints differ"
+
+# --- kept checkpoints: 2 by default, no temporary left ----------------------------------------
+kept=$(ls "$work"/parts/checkpoint_*.h5 | wc -l)
+[ "$kept" -eq 2 ] && pass || fail "checkpoint_keep 2 left $kept checkpoints"
+ls "$work"/parts/*.tmp >/dev/null 2>&1 && fail "a temporary file was left behind" || pass
+
+# --- another rank count, from a checkpoint in the middle --------------------------------------
+middle=$(ls "$work"/full/checkpoint_*.h5 | sed -n 2p)
+mkdir -p "$work/moved" && cp "$middle" "$work/moved/"
+"${other[@]}" "$tidesph" --restart "$work/moved/$(basename "$middle")" -q >"$work/o.log" 2>&1 \
+  && pass || fail "restart on another rank count: $(cat "$work/o.log")"
+"$python" - "$work/full/snapshot_0004.h5" "$work/moved/snapshot_0004.h5" <<'PY' && pass || fail "another rank count disagrees"
+import sys, h5py, numpy as np
+# The sums run in particle-id order, so the rank count should not change a bit; 1e-12 of each
+# field's scale is the round-off the issue allows.
+a, b = (h5py.File(p, "r")["PartType0"] for p in sys.argv[1:3])
+oa, ob = np.argsort(a["ParticleIDs"][:]), np.argsort(b["ParticleIDs"][:])
+worst = 0.0
+for k in a:
+    x, y = a[k][:][oa].astype(float), b[k][:][ob].astype(float)
+    worst = max(worst, float(np.max(np.abs(x - y)) / max(np.max(np.abs(x)), 1e-300)))
+print("largest relative difference", worst)
+sys.exit(0 if worst <= 1e-12 else 1)
+PY
+
+# --- signals ------------------------------------------------------------------------------------
+# Runs to t = 50 (minutes) unless signalled; waits for the first snapshot after t = 0.
+signal_run() {  # signal_run NAME HOW
+  local dir=$work/$1 how=$2
+  "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" time.end=50 output.dir="$dir" >"$dir.log" 2>&1 &
+  local pid=$!
+  for _ in $(seq 1 600); do [ -e "$dir/snapshot_0001.h5" ] || ! kill -0 "$pid" 2>/dev/null && break; sleep 0.05; done
+  if [ "$how" = usr1-mpirun ]; then kill -USR1 "$pid"; else pkill -TERM -n -f "$tidesph $scene"; fi
+  wait "$pid"
+  local status=$?
+  [ "$status" -eq 0 ] && grep -q "received: stopped at t = .* with checkpoint" "$dir.log" \
+    && grep -q "resume with: mpirun" "$dir.log" && pass || { fail "$how: exit $status: $(cat "$dir.log")"; return; }
+  # The same stop by --stop-at at that time writes the same checkpoint.
+  local stopped ck
+  stopped=$(sed -n 's/.*stopped at t = \([^ ]*\) .*/\1/p' "$dir.log")
+  ck=$(ls "$dir"/checkpoint_*.h5 | tail -1)
+  "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" time.end=50 output.dir="$dir-stop" --stop-at "$stopped" >/dev/null 2>&1
+  same_h5 "$ck" "$dir-stop/$(basename "$ck")" && pass || fail "$how: checkpoint differs from --stop-at $stopped"
+}
+signal_run usr1 usr1-mpirun
+signal_run term term-one-rank
+
+# --- bad restarts: one line, exit 2 -------------------------------------------------------------
+expect() {  # expect STATUS PATTERN ARGS...
+  local status=$1 pattern=$2
+  shift 2
+  "${mpirun[@]}" "$tidesph" -q "$@" >"$work/stdout" 2>"$work/stderr"
+  local got=$? lines
+  lines=$(grep -c . "$work/stderr")
+  if [ "$got" -ne "$status" ] || ! grep -q -- "$pattern" "$work/stderr" || [ "$lines" -ne 1 ]; then
+    fail "tidesph $* -> exit $got (wanted $status), stderr: $(cat "$work/stderr")"
+  else pass; fi
+}
+good=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
+echo "not a checkpoint" >"$work/foreign.h5"
+head -c 20000 "$good" >"$work/truncated.h5"
+cp "$good" "$work/damaged.h5"
+# Overwrite bytes inside the particle data (past the metadata at the start of the file).
+size=$(stat -c %s "$good")
+printf 'XXXXXXXX' | dd of="$work/damaged.h5" bs=1 seek=$((size / 2)) conv=notrunc status=none
+mkdir -p "$work/empty"
+expect 2 "no such file or directory" --restart "$work/no-such"
+expect 2 "not an HDF5 file" --restart "$work/foreign.h5"
+expect 2 "a snapshot, not a checkpoint" --restart "$work/full/snapshot_0001.h5"
+expect 2 "truncated\|not an HDF5 file" --restart "$work/truncated.h5"
+expect 2 "damaged" --restart "$work/damaged.h5"
+expect 2 "no valid checkpoint" --restart "$work/empty"
+expect 2 "differs from the scene of .* in bodies.0.count (100 vs 200)" --restart "$good" "$scene"
+expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.count=5
+# A damaged newest checkpoint in a directory is skipped with a warning; the one before is used.
+mkdir -p "$work/skip"
+cp "$(ls "$work"/full/checkpoint_*.h5 | tail -2 | head -1)" "$work/skip/"
+cp "$work/damaged.h5" "$work/skip/checkpoint_9999999999.h5"
+"${mpirun[@]}" "$tidesph" --restart "$work/skip" -q >"$work/skip.log" 2>&1 \
+  && grep -q "warning: skipping .*checkpoint_9999999999.h5" "$work/skip.log" && pass \
+  || fail "a damaged newest checkpoint was not skipped: $(cat "$work/skip.log")"
+# At time.end already: nothing to do, exit 0, and it says how to go on.
+"${mpirun[@]}" "$tidesph" --restart "$good" -q 2>&1 | grep -q "nothing to do" && pass || fail "restart at time.end"
+
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
