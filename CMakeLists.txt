@@ -37,6 +37,7 @@ if(TIDESPH_SANITIZE)
 endif()
 
 add_subdirectory(src)
+add_subdirectory(bench)
 
 if(TIDESPH_BUILD_TESTS)
   enable_testing()

@@ -9,6 +9,7 @@ add_executable(tidesph_unit_tests
   timestep/test_criteria.cpp
   scene/test_scene.cpp
   external/test_point_mass.cpp
+  io/test_hdf5.cpp
 )
 target_link_libraries(tidesph_unit_tests PRIVATE tidesph_lib GTest::gtest GTest::gtest_main GSL::gsl tidesph_warnings)
 add_test(NAME unit COMMAND tidesph_unit_tests)

@@ -64,6 +64,28 @@ TEST(Scene, BadInputNamesTheKey) {
   EXPECT_NE(error_of("bodies:\n  - {count: 3, center: [1, 2]}\n").find("bodies.0.center"), std::string::npos);
 }
 
+TEST(Scene, DifferingKeysNameEachChangeWithBothValues) {
+  const Scene a = parse_scene(minimal, "s.yaml");
+  EXPECT_TRUE(differing_keys(a, a).empty());
+  const Scene b = parse_scene(minimal, "s.yaml", {"time.end=20", "bodies.0.center.2=4"});
+  const auto keys = differing_keys(a, b);
+  ASSERT_EQ(keys.size(), 2u);
+  EXPECT_EQ(keys[0], "bodies.0.center.2 (3 vs 4)");
+  EXPECT_EQ(keys[1], "time.end (15 vs 20)");
+}
+
+TEST(Scene, UnitsGiveTheTimeThatMakesGConsistent) {
+  // The Sun as the unit: L = R_sun, M = M_sun. With G = 1 the time unit is sqrt(R^3 / (G M)),
+  // 1593 s for these values (computed by hand: sqrt(6.957e10^3 / (6.6743e-8 * 1.989e33))).
+  const Scene s = parse_scene(minimal, "s.yaml", {"units.G=1", "units.length_in_cm=6.957e10", "units.mass_in_g=1.989e33"});
+  EXPECT_NEAR(s.units.time_in_s(), 1593.0, 1.0);
+  const double L = s.units.length_in_cm, M = s.units.mass_in_g, T = s.units.time_in_s();
+  EXPECT_NEAR(gravitational_constant_cgs * M * T * T / (L * L * L), 1.0, 1e-12);
+  EXPECT_NEAR(s.units.velocity_in_cm_per_s(), L / T, 1e-9 * L / T);
+  EXPECT_NE(error_of(minimal, {"units.mass_in_g=0"}).find("units.mass_in_g: expected a positive number"),
+            std::string::npos);
+}
+
 TEST(Scene, EveryShippedSceneParses) {
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(TIDESPH_SCENES_DIR)) {
