@@ -1,6 +1,9 @@
 #include "tidesph/app/checkpoint.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstring>
+#include <iterator>
 #include <cstdio>
 #include <filesystem>
 #include <regex>
@@ -43,6 +46,80 @@ const DatasetSpec datasets[] = {
     {"Domain/Cuts", f64, 8, 5, ""},                     // axis, position, lower, upper, rank
     {"Domain/RankCounts", u64, 8, 1, ""},
 };
+
+// The run state's scalars: attributes of the file's root, in this order, covered by one
+// checksum ("StateChecksum") as each dataset is by its own.
+const char* const double_names[] = {"Time", "PreviousDt", "PreviousProposedDt", "SmallestDt",
+                                    "InitialGasMass", "PointMassMass", "AbsorbedEnergy",
+                                    "AbsorbedLz", "SnapshotEvery", "CheckpointEvery"};
+const char* const count_names[] = {"Step", "PreviousLimitingParticle", "Evaluations",
+                                   "InitialParticleCount", "AccretedCount", "SnapshotsWritten",
+                                   "NextSnapshotSlot", "NextCheckpointSlot"};
+const char* const signed_names[] = {"FormatVersion", "PreviousLimiter", "Ranks"};
+constexpr std::size_t n_doubles = std::size(double_names);
+constexpr std::size_t n_counts = std::size(count_names);
+constexpr std::size_t n_signed = std::size(signed_names);
+
+struct Scalars {
+  std::array<double, n_doubles> doubles{};
+  std::array<std::uint64_t, n_counts> counts{};
+  std::array<std::int64_t, n_signed> signed_values{};
+
+  std::uint64_t checksum() const {
+    std::vector<unsigned char> bytes(sizeof doubles + sizeof counts + sizeof signed_values);
+    std::memcpy(bytes.data(), doubles.data(), sizeof doubles);
+    std::memcpy(bytes.data() + sizeof doubles, counts.data(), sizeof counts);
+    std::memcpy(bytes.data() + sizeof doubles + sizeof counts, signed_values.data(), sizeof signed_values);
+    return io::h5::row_checksum(0, 1, bytes.size(), bytes.data());
+  }
+  void write(hid_t f) const {
+    for (std::size_t k = 0; k < n_doubles; ++k) io::h5::write_attribute(f, double_names[k], doubles[k]);
+    for (std::size_t k = 0; k < n_counts; ++k) io::h5::write_attribute(f, count_names[k], counts[k]);
+    for (std::size_t k = 0; k < n_signed; ++k) io::h5::write_attribute(f, signed_names[k], signed_values[k]);
+    io::h5::write_attribute(f, "StateChecksum", checksum());
+  }
+  static Scalars read(hid_t f) {
+    Scalars s;
+    for (std::size_t k = 0; k < n_doubles; ++k) s.doubles[k] = io::h5::read_double(f, double_names[k]);
+    for (std::size_t k = 0; k < n_counts; ++k) s.counts[k] = io::h5::read_uint64(f, count_names[k]);
+    for (std::size_t k = 0; k < n_signed; ++k) s.signed_values[k] = io::h5::read_int64(f, signed_names[k]);
+    return s;
+  }
+};
+
+Scalars scalars_of(const RunState& s, int ranks) {
+  Scalars out;
+  out.doubles = {s.time, s.last_step.dt, s.last_step.proposed, s.smallest_dt, s.initial_gas_mass,
+                 s.accretion.mass_bh, s.accretion.e_absorbed, s.accretion.lz_absorbed,
+                 s.snapshot_every, s.checkpoint_every};
+  out.counts = {s.step, s.last_step.particle, s.evaluations, s.initial_particle_count,
+                s.accretion.n_accreted, s.snapshots_written, s.next_snapshot_slot,
+                s.next_checkpoint_slot};
+  out.signed_values = {checkpoint_format_version, static_cast<std::int64_t>(s.last_step.limiter), ranks};
+  return out;
+}
+
+void apply_scalars(const Scalars& in, RunState& s) {
+  s.time = in.doubles[0];
+  s.last_step.dt = in.doubles[1];
+  s.last_step.proposed = in.doubles[2];
+  s.smallest_dt = in.doubles[3];
+  s.initial_gas_mass = in.doubles[4];
+  s.accretion.mass_bh = in.doubles[5];
+  s.accretion.e_absorbed = in.doubles[6];
+  s.accretion.lz_absorbed = in.doubles[7];
+  s.snapshot_every = in.doubles[8];
+  s.checkpoint_every = in.doubles[9];
+  s.step = in.counts[0];
+  s.last_step.particle = in.counts[1];
+  s.evaluations = in.counts[2];
+  s.initial_particle_count = in.counts[3];
+  s.accretion.n_accreted = in.counts[4];
+  s.snapshots_written = in.counts[5];
+  s.next_snapshot_slot = in.counts[6];
+  s.next_checkpoint_slot = in.counts[7];
+  s.last_step.limiter = static_cast<timestep::Limiter>(in.signed_values[1]);
+}
 
 template <class T>
 void write_checked(const domain::Communicator& comm, hid_t file, const std::string& name,
@@ -100,32 +177,15 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
     {  // every group and dataset handle is closed before the file (MPI-IO closes "semi")
     const hid_t f = file.get();
     h5::write_attribute(f, "Format", std::string(format_name));
-    h5::write_attribute(f, "FormatVersion", checkpoint_format_version);
     h5::write_attribute(f, "Version", std::string(version()));
-    h5::write_attribute(f, "Time", state.time);
-    h5::write_attribute(f, "Step", state.step);
-    h5::write_attribute(f, "PreviousDt", state.last_step.dt);
-    h5::write_attribute(f, "PreviousLimiter", static_cast<std::int64_t>(state.last_step.limiter));
-    h5::write_attribute(f, "PreviousLimitingParticle", state.last_step.particle);
-    h5::write_attribute(f, "SmallestDt", state.smallest_dt);
-    h5::write_attribute(f, "Evaluations", state.evaluations);
-    h5::write_attribute(f, "InitialParticleCount", state.initial_particle_count);
-    h5::write_attribute(f, "InitialGasMass", state.initial_gas_mass);
-    h5::write_attribute(f, "PointMassMass", state.accretion.mass_bh);
-    h5::write_attribute(f, "AccretedCount", state.accretion.n_accreted);
-    h5::write_attribute(f, "AbsorbedEnergy", state.accretion.e_absorbed);
-    h5::write_attribute(f, "AbsorbedLz", state.accretion.lz_absorbed);
-    h5::write_attribute(f, "SnapshotsWritten", state.snapshots_written);
-    h5::write_attribute(f, "NextSnapshotSlot", state.next_snapshot_slot);
-    h5::write_attribute(f, "NextCheckpointSlot", state.next_checkpoint_slot);
-    h5::write_attribute(f, "Ranks", static_cast<std::int64_t>(comm.size()));
+    scalars_of(state, comm.size()).write(f);
     // The generator draws only the initial positions (scene/initial_conditions.cpp); its seed
     // is in the scene and nothing after t = 0 is random.
     h5::write_attribute(f, "RandomGenerator",
                         std::string("GSL mt19937, seeded by particles.seed; used only for t = 0"));
 
     h5::Handle code = h5::create_group(f, "Code");
-    h5::write_text(code.get(), "Scene", scene_yaml);
+    h5::write_text(code.get(), "Scene", scene_yaml, comm.raw());
     h5::Handle scene_text(H5Dopen2(code.get(), "Scene", H5P_DEFAULT), H5Dclose);
     h5::write_attribute(scene_text.get(), "Checksum", text_checksum(scene_yaml));
 
@@ -151,7 +211,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
       for (double v : {e.time, e.mass, e.energy, e.lz, e.position[0], e.position[1], e.position[2]})
         event_values.push_back(v);
     }
-    const h5::RowBlock events{n_events, 0, comm.is_root() ? n_events : 0};
+    const h5::RowBlock events{n_events, 0, comm.is_root() ? n_events : 0, comm.raw()};
     write_checked(comm, f, "Accretion/ID", events, 1, event_id.data());
     write_checked(comm, f, "Accretion/Rank", events, 1, event_rank.data());
     write_checked(comm, f, "Accretion/Values", events, 7, event_values.data());
@@ -163,13 +223,13 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
                        static_cast<double>(c.upper), static_cast<double>(c.rank)})
         cuts.push_back(v);
     const std::size_t n_cuts = state.decomposition.nodes().size();
-    write_checked(comm, f, "Domain/Cuts", h5::RowBlock{n_cuts, 0, comm.is_root() ? n_cuts : 0}, 5, cuts.data());
+    write_checked(comm, f, "Domain/Cuts", h5::RowBlock{n_cuts, 0, comm.is_root() ? n_cuts : 0, comm.raw()}, 5, cuts.data());
     const std::uint64_t mine = p.n_local;
     write_checked(comm, f, "Domain/RankCounts",
-                  h5::RowBlock{static_cast<std::uint64_t>(comm.size()), static_cast<std::uint64_t>(comm.rank()), 1},
+                  h5::RowBlock{static_cast<std::uint64_t>(comm.size()), static_cast<std::uint64_t>(comm.rank()), 1, comm.raw()},
                   1, &mine);
     }
-    h5::close_file(file, temporary);
+    h5::close_file(file, temporary, comm.raw());
   } catch (const IoError& e) {
     problem = e.what();
   }
@@ -202,15 +262,14 @@ std::string check_checkpoint(const std::string& path) {
     if (format != checkpoint_format_version)
       return "checkpoint format version " + std::to_string(format) + "; this build reads version " +
              std::to_string(checkpoint_format_version);
-    for (const char* a : {"Time", "PreviousDt", "SmallestDt", "InitialGasMass", "PointMassMass",
-                          "AbsorbedEnergy", "AbsorbedLz"})
-      h5::read_double(f, a);
-    for (const char* a : {"Step", "PreviousLimitingParticle", "Evaluations", "InitialParticleCount",
-                          "AccretedCount", "SnapshotsWritten", "NextSnapshotSlot", "NextCheckpointSlot"})
-      h5::read_uint64(f, a);
-    const std::int64_t limiter = h5::read_int64(f, "PreviousLimiter");
+    const Scalars scalars = Scalars::read(f);
+    if (scalars.checksum() != h5::read_uint64(f, "StateChecksum"))
+      return "the run state's attributes do not match their checksum: the file is damaged";
+    const std::int64_t limiter = scalars.signed_values[1];
     if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::end)) return "PreviousLimiter out of range";
-    const std::int64_t ranks = h5::read_int64(f, "Ranks");
+    const std::int64_t ranks = scalars.signed_values[2];
+    const std::uint64_t particles = scalars.counts[3];  // InitialParticleCount
+    if (ranks < 1 || ranks > (std::int64_t{1} << 24)) return "Ranks out of range";
 
     const std::string scene = h5::read_text(f, "Code/Scene");
     h5::Handle scene_text(H5Dopen2(f, "Code/Scene", H5P_DEFAULT), H5Dclose);
@@ -220,6 +279,13 @@ std::string check_checkpoint(const std::string& path) {
     for (const DatasetSpec& d : datasets) {
       const h5::Shape shape = h5::dataset_shape(f, d.name);
       if (shape.columns != static_cast<std::uint64_t>(d.columns)) return std::string(d.name) + " has the wrong shape";
+      // Bounds before anything is allocated: no array is longer than the particles at t = 0
+      // (the decomposition's tree has 2 ranks - 1 nodes, the counts one per rank).
+      const std::string name = d.name;
+      const std::uint64_t most = name == "Domain/Cuts" || name == "Domain/RankCounts"
+                                     ? 2 * static_cast<std::uint64_t>(ranks)
+                                     : particles;
+      if (shape.rows > most) return name + " is longer than the run has particles or ranks";
       if (*d.rows_of && shape.rows != h5::dataset_shape(f, d.rows_of).rows)
         return std::string(d.name) + " and " + d.rows_of + " differ in length";
       std::vector<unsigned char> bytes(shape.rows * shape.columns * d.element_bytes);
@@ -235,8 +301,23 @@ std::string check_checkpoint(const std::string& path) {
     std::uint64_t total = 0;
     for (auto c : per_rank) total += c;
     if (total != h5::dataset_shape(f, "Particles/ID").rows) return "Domain/RankCounts does not add up to the particles";
+    // The decomposition's tree must lead every point to a rank: leaves name a rank, inner
+    // nodes an axis and two later nodes (so a walk down it ends).
+    const std::uint64_t n_cuts = h5::dataset_shape(f, "Domain/Cuts").rows;
+    const auto cuts = h5::read_rows<double>(f, "Domain/Cuts", 0, n_cuts, 5, false);
+    if (n_cuts == 0) return "Domain/Cuts is empty";
+    for (std::uint64_t k = 0; k < n_cuts; ++k) {
+      const double* c = &cuts[5 * k];
+      const bool leaf = c[4] >= 0;
+      const bool ok = leaf ? c[4] < static_cast<double>(ranks)
+                           : (c[0] >= 0 && c[0] <= 2 && c[2] > static_cast<double>(k) && c[3] > static_cast<double>(k) &&
+                              c[2] < static_cast<double>(n_cuts) && c[3] < static_cast<double>(n_cuts));
+      if (!ok) return "Domain/Cuts is not a valid decomposition";
+    }
   } catch (const IoError& e) {
     return std::string("truncated or damaged: ") + e.what();
+  } catch (const std::exception& e) {
+    return std::string("cannot be read: ") + e.what();
   }
   return "";
 }
@@ -273,25 +354,13 @@ std::string checkpoint_scene(const std::string& path) {
 RunState read_checkpoint(const domain::Communicator& comm, const std::string& path) {
   namespace h5 = io::h5;
   RunState s;
+  std::string problem;
+  try {  // a failure on one rank is reported on all (h5::agree below), never left waiting
   h5::Handle file = h5::open_parallel(path, comm.raw());
   const hid_t f = file.get();
-  s.time = h5::read_double(f, "Time");
-  s.step = h5::read_uint64(f, "Step");
-  s.last_step.dt = h5::read_double(f, "PreviousDt");
-  s.last_step.limiter = static_cast<timestep::Limiter>(h5::read_int64(f, "PreviousLimiter"));
-  s.last_step.particle = h5::read_uint64(f, "PreviousLimitingParticle");
-  s.smallest_dt = h5::read_double(f, "SmallestDt");
-  s.evaluations = h5::read_uint64(f, "Evaluations");
-  s.initial_particle_count = h5::read_uint64(f, "InitialParticleCount");
-  s.initial_gas_mass = h5::read_double(f, "InitialGasMass");
-  s.accretion.mass_bh = h5::read_double(f, "PointMassMass");
-  s.accretion.n_accreted = h5::read_uint64(f, "AccretedCount");
-  s.accretion.e_absorbed = h5::read_double(f, "AbsorbedEnergy");
-  s.accretion.lz_absorbed = h5::read_double(f, "AbsorbedLz");
-  s.snapshots_written = h5::read_uint64(f, "SnapshotsWritten");
-  s.next_snapshot_slot = h5::read_uint64(f, "NextSnapshotSlot");
-  s.next_checkpoint_slot = h5::read_uint64(f, "NextCheckpointSlot");
-  const std::int64_t ranks = h5::read_int64(f, "Ranks");
+  const Scalars scalars = Scalars::read(f);
+  apply_scalars(scalars, s);
+  const std::int64_t ranks = scalars.signed_values[2];
 
   const std::uint64_t n = h5::dataset_shape(f, "Particles/ID").rows;
   std::uint64_t first = 0, count = 0;
@@ -343,6 +412,10 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
     for (int d = 0; d < 3; ++d) event.position[d] = e[4 + d];
     s.absorbed.push_back(event);
   }
+  } catch (const IoError& e) {
+    problem = e.what();
+  }
+  h5::agree(comm.raw(), problem);
   return s;
 }
 

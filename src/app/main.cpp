@@ -15,6 +15,7 @@
 #include "tidesph/app/checkpoint.hpp"
 #include "tidesph/app/simulation.hpp"
 #include "tidesph/app/stop_request.hpp"
+#include "tidesph/io/hdf5.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/scene/scene.hpp"
@@ -34,7 +35,8 @@ struct CommandLine {
 constexpr const char* description =
     "tidesph: SPH with self-gravity for stellar collisions and tidal disruptions.\n"
     "Runs SCENE.yaml (see run/scenes/ and docs/scene-keys.md) and writes output.dir.\n"
-    "SIGTERM or SIGUSR1: checkpoint at the end of the step, then exit 0; --restart resumes.\n"
+    "SIGTERM or SIGUSR1 to the ranks, or SIGUSR1 to mpirun: checkpoint at the end of the\n"
+    "step, then exit 0; --restart resumes (docs/output.md).\n"
     "Exit status: 0 done or stopped with a checkpoint, 2 bad input, 3 numerical failure,\n"
     "4 output could not be written.";
 
@@ -173,7 +175,12 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
       if (comm.is_root()) std::cout << tidesph::scene::to_yaml(r.scene);
       return tidesph::exit_ok;
     }
-    tidesph::app::RunState state = tidesph::app::read_checkpoint(comm, r.checkpoint);
+    tidesph::app::RunState state;
+    try {
+      state = tidesph::app::read_checkpoint(comm, r.checkpoint);
+    } catch (const tidesph::IoError& e) {  // a file that cannot be used is bad input
+      throw tidesph::InputError(r.checkpoint + ": cannot restart from it: " + e.what());
+    }
     if (state.time >= r.scene.time.end) {
       if (comm.is_root())
         std::printf("tidesph: %s is at t = %.17g, already at time.end = %g: nothing to do "
@@ -250,6 +257,11 @@ int main(int argc, char** argv) {
     } catch (const tidesph::IoError& e) {
       if (comm.is_root()) std::cerr << "tidesph: output failure: " << e.what() << "\n";
       status = tidesph::exit_io;
+      if (tidesph::io::h5::a_file_failed_to_close()) {
+        // HDF5 would crash finalizing a half-closed file: end here, with the same status.
+        std::cerr << std::flush;
+        MPI_Abort(MPI_COMM_WORLD, tidesph::exit_io);
+      }
     } catch (const std::exception& e) {
       // Not collective: one rank alone may be here, so stop them all.
       std::cerr << "tidesph: internal error on rank " << comm.rank() << ": " << e.what() << "\n";

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <regex>
 #include <sstream>
 
 #include "tidesph/app/checkpoint.hpp"
@@ -41,6 +43,30 @@ struct OutputFiles {
   }
 };
 
+// Snapshots and checkpoints that this run will not write but an earlier run in the same
+// directory did: all of them for a fresh run; for a restart, those after its checkpoint (a
+// future being rewritten). Left in place they would mix two runs, and --restart DIR, which
+// takes the highest step, would go on from the wrong one. Returns how many were removed.
+std::size_t remove_other_runs_files(const std::string& directory, const RunState* resumed) {
+  namespace fs = std::filesystem;
+  static const std::regex snapshot(R"(snapshot_([0-9]+)\.(h5|xmf))");
+  static const std::regex checkpoint(R"(checkpoint_([0-9]{10})\.h5)");
+  static const std::regex temporary(R"((snapshot|checkpoint)_.*\.tmp)");
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(directory, ec)) {
+    const std::string name = entry.path().filename().string();
+    std::smatch m;
+    bool stale = std::regex_match(name, temporary);
+    if (std::regex_match(name, m, snapshot))
+      stale = !resumed || std::stoull(m[1].str()) >= resumed->snapshots_written;
+    else if (std::regex_match(name, m, checkpoint))
+      stale = !resumed || std::stoull(m[1].str()) > resumed->step;
+    if (stale && fs::remove(entry.path(), ec)) ++removed;
+  }
+  return removed;
+}
+
 OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene& scene,
                            bool with_accretion_log, const RunState* resumed) {
   OutputFiles files;
@@ -48,6 +74,9 @@ OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene&
   if (comm.is_root()) {
     try {
       std::filesystem::create_directories(scene.output.dir);
+      if (const std::size_t removed = remove_other_runs_files(scene.output.dir, resumed))
+        std::printf("tidesph: removed %zu snapshot/checkpoint files of %s from %s\n", removed,
+                    resumed ? "steps after the checkpoint" : "an earlier run", scene.output.dir.c_str());
       std::optional<std::uint64_t> keep_before;
       if (resumed) keep_before = resumed->step;
       files.timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv", keep_before);
@@ -222,8 +251,9 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   io::write_snapshot(comm, io::snapshot_path(scene.output.dir, state.snapshots_written), header, gas);
 }
 
-// The first slot k with k * every > time: what comes due next once `time` has been served.
+// The first slot k >= 1 with k * every > time: what comes due next once `time` has been served.
 std::uint64_t next_slot(double time, double every) {
+  if (time < 0.0) return 1;
   auto k = static_cast<std::uint64_t>(std::floor(time / every)) + 1;
   while (static_cast<double>(k) * every <= time) ++k;
   while (k > 1 && static_cast<double>(k - 1) * every > time) --k;
@@ -272,6 +302,18 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       domain::migrate_particles(comm, state.decomposition, state.particles);
     }
     state.decomposition_valid = true;
+  }
+
+  // The slots count in the intervals the run had; new intervals (a restart with --set) count
+  // from the step before this state, so an output due now is still written now.
+  const double previous_time = state.step > 0 ? state.time - state.last_step.dt : -1.0;
+  if (state.snapshot_every != out.snapshot_every) {
+    if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(previous_time, out.snapshot_every);
+    state.snapshot_every = out.snapshot_every;
+  }
+  if (state.checkpoint_every != out.checkpoint_every) {
+    if (out.checkpoint_every > 0.0) state.next_checkpoint_slot = next_slot(previous_time, out.checkpoint_every);
+    state.checkpoint_every = out.checkpoint_every;
   }
 
   OutputFiles files;
@@ -363,7 +405,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
          first.approach_time, first.separation, first.external_step},
         physics.step, physics.gravitational_constant);
     const timestep::StepChoice choice =
-        decide_step(comm, mine, physics.step, state.last_step.dt, state.time, end_time);
+        decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
     if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
       throw NumericalError(describe_small_step(choice, scene.time.dt_min));
 

@@ -8,10 +8,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 namespace tidesph::io::h5 {
 
 namespace {
+
+bool failed_close = false;
 
 [[noreturn]] void fail(const std::string& what) { throw IoError(what); }
 
@@ -110,8 +113,25 @@ Handle& Handle::operator=(Handle&& other) noexcept {
 }
 
 void Handle::reset() {
-  if (id_ >= 0 && close_) close_(id_);
+  if (id_ >= 0 && close_ && close_(id_) < 0 && close_ == &H5Fclose) failed_close = true;
   id_ = -1;
+}
+
+bool a_file_failed_to_close() { return failed_close; }
+
+void agree(MPI_Comm comm, const std::string& problem) {
+  int failed = problem.empty() ? 0 : 1;
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
+  if (!failed) return;
+  // The lowest failing rank's message, on every rank.
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  int first = problem.empty() ? std::numeric_limits<int>::max() : rank;
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm);
+  char message[512] = {0};
+  if (rank == first) std::snprintf(message, sizeof message, "%s", problem.c_str());
+  MPI_Bcast(message, sizeof message, MPI_CHAR, first, comm);
+  throw IoError(message);
 }
 
 void quiet_errors() {
@@ -144,9 +164,14 @@ Handle open_serial(const std::string& path) {
                 H5Fclose);
 }
 
-void close_file(Handle& file, const std::string& path) {
+void close_file(Handle& file, const std::string& path, MPI_Comm comm) {
+  // H5F_SCOPE_GLOBAL syncs the MPI-IO file on every rank, so what each rank wrote is on
+  // storage before rank 0 renames the file into place (publish).
+  agree(comm, H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0 ? path + ": cannot flush the file" : "");
   const hid_t id = file.release();  // closed here, once, with its status
-  if (id >= 0) checked_status(H5Fclose(id), path + ": cannot finish writing the file");
+  const bool closed = H5Fclose(id) >= 0;
+  if (!closed) failed_close = true;
+  agree(comm, closed ? "" : path + ": cannot finish writing the file");
 }
 
 Handle create_group(hid_t location, const std::string& name) {
@@ -214,17 +239,17 @@ std::string read_string(hid_t location, const std::string& name) {
   return read_fixed_string(attribute.get(), false, name);
 }
 
-void write_text(hid_t location, const std::string& name, const std::string& text) {
+void write_text(hid_t location, const std::string& name, const std::string& text, MPI_Comm comm) {
   const std::string what = "HDF5: cannot write dataset '" + name + "'";
   Handle type = string_type(text.size());
   Handle space = scalar_space();
-  Handle dataset(checked(H5Dcreate2(location, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                                    H5P_DEFAULT, H5P_DEFAULT), what),
-                 H5Dclose);
+  const hid_t id = H5Dcreate2(location, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  agree(comm, id < 0 ? what : "");
+  Handle dataset(id, H5Dclose);
   std::string padded = text;
   padded.resize(std::max<std::size_t>(text.size(), 1), '\0');
-  // Every rank writes the same bytes: with the MPI-IO driver a dataset write is collective.
-  checked_status(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()), what);
+  // Every rank writes the same bytes (independent I/O to the same place).
+  agree(comm, H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()) < 0 ? what : "");
 }
 
 std::string read_text(hid_t location, const std::string& name) {
@@ -242,6 +267,7 @@ RowBlock rank_block(MPI_Comm comm, std::uint64_t local_rows) {
   MPI_Comm_rank(comm, &rank);
   block.first_row = rank == 0 ? 0 : before;  // MPI_Exscan leaves rank 0's result undefined
   MPI_Allreduce(&local_rows, &block.total_rows, 1, MPI_UINT64_T, MPI_SUM, comm);
+  block.comm = comm;
   return block;
 }
 
@@ -251,9 +277,10 @@ void write_rows(hid_t location, const std::string& name, const RowBlock& block, 
   const auto cols = static_cast<hsize_t>(columns);
   Handle file_space = columns == 1 ? simple_space({block.total_rows})
                                    : simple_space({block.total_rows, cols});
-  Handle dataset(checked(H5Dcreate2(location, name.c_str(), memory_type, file_space.get(),
-                                    H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what),
-                 H5Dclose);
+  const hid_t id = H5Dcreate2(location, name.c_str(), memory_type, file_space.get(), H5P_DEFAULT,
+                              H5P_DEFAULT, H5P_DEFAULT);
+  agree(block.comm, id < 0 ? what : "");
+  Handle dataset(id, H5Dclose);
   // An empty dataset has no storage: a collective write to it fails at an undefined address.
   // total_rows is the same on every rank, so all skip together.
   if (block.total_rows == 0) return;
@@ -269,9 +296,9 @@ void write_rows(hid_t location, const std::string& name, const RowBlock& block, 
   Handle transfer = property_list(H5P_DATASET_XFER);
   checked_status(H5Pset_dxpl_mpio(transfer.get(), H5FD_MPIO_COLLECTIVE), what);
   static const double nothing[3] = {0, 0, 0};  // HDF5 wants a buffer even for no rows
-  checked_status(H5Dwrite(dataset.get(), memory_type, memory_space.get(), file_space.get(),
-                          transfer.get(), values ? values : nothing),
-                 what);
+  const herr_t written = H5Dwrite(dataset.get(), memory_type, memory_space.get(), file_space.get(),
+                                  transfer.get(), values ? values : nothing);
+  agree(block.comm, written < 0 ? what : "");
 }
 
 Shape dataset_shape(hid_t location, const std::string& name) {

@@ -92,18 +92,18 @@ void write_header(hid_t file, const SnapshotHeader& h, std::uint64_t n_gas) {
   h5::write_attribute(g, "SchwarzschildRadius", s.black_hole.schwarzschild_radius);
 }
 
-void write_code(hid_t file, const SnapshotHeader& h) {
+void write_code(const domain::Communicator& comm, hid_t file, const SnapshotHeader& h) {
   h5::Handle code = h5::create_group(file, "Code");
   h5::write_attribute(code.get(), "Code", std::string("tidesph"));
   h5::write_attribute(code.get(), "Version", std::string(version()));
   h5::write_attribute(code.get(), "Scene", h.scene->name);
-  h5::write_text(code.get(), "SceneYAML", h.scene_yaml);
+  h5::write_text(code.get(), "SceneYAML", h.scene_yaml, comm.raw());
 }
 
 // The point mass: rank 0 holds its one row, the others none (the writes are collective).
 void write_point_mass(const domain::Communicator& comm, hid_t file, const SnapshotHeader& h) {
   h5::Handle group = h5::create_group(file, "PartType5");
-  h5::RowBlock block{1, 0, comm.is_root() ? 1u : 0u};
+  h5::RowBlock block{1, 0, comm.is_root() ? 1u : 0u, comm.raw()};
   const double zero[3] = {0, 0, 0};
   const double mass = h.point_mass_mass;
   const std::uint64_t id = h.point_mass_id;
@@ -202,14 +202,14 @@ void write_snapshot(const domain::Communicator& comm, const std::string& path,
     h5::Handle file = h5::create_parallel(temporary, comm.raw());
     write_header(file.get(), header, block.total_rows);
     write_units(file.get(), header.scene->units);
-    write_code(file.get(), header);
+    write_code(comm, file.get(), header);
     write_gas(file.get(), block, gas);
     if (header.point_mass) write_point_mass(comm, file.get(), header);
-    h5::close_file(file, temporary);
+    h5::close_file(file, temporary, comm.raw());
   } catch (const IoError& e) {
     problem = e.what();
   }
-  // A failure on one rank must not leave the others waiting in a collective call.
+  // Every collective step agrees on failure (h5::agree), so all ranks are here together.
   problem = comm.first_message(problem);
   if (!problem.empty()) {
     if (comm.is_root()) std::remove(temporary.c_str());

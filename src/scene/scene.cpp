@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -372,6 +373,12 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
                                   "a number >= 0 (0: none by simulated time)");
     o.checkpoint_wall = s.number("checkpoint_wall", o.checkpoint_wall, non_negative,
                                  "a number of seconds >= 0 (0: none by wall time)");
+    // Intervals so short that a run would hold more than 10^9 outputs are a mistake (and would
+    // overflow the output counters).
+    if (o.snapshot_every > 0.0 && o.snapshot_every < 1e-9 * scene.time.end)
+      s.fail("output.snapshot_every", "0 or at least time.end / 10^9", root["output"]["snapshot_every"]);
+    if (o.checkpoint_every > 0.0 && o.checkpoint_every < 1e-9 * scene.time.end)
+      s.fail("output.checkpoint_every", "0 or at least time.end / 10^9", root["output"]["checkpoint_every"]);
     o.checkpoint_keep = s.integer("checkpoint_keep", o.checkpoint_keep,
                                   [](std::int64_t v) { return v >= 1 && v <= 1000; },
                                   "an integer from 1 to 1000");
@@ -501,11 +508,19 @@ std::vector<std::string> differing_keys(const Scene& a, const Scene& b) {
   std::map<std::string, std::pair<std::string, std::string>> both;
   for (const auto& [k, v] : fa) both[k].first = v;
   for (const auto& [k, v] : fb) both[k].second = v;
+  // Numbers as the shortest text that reads back to them (0.1, not 0.10000000000000001).
+  auto shown = [](const std::string& v) {
+    if (v.empty()) return std::string("absent");
+    const auto number = parse_number(v);
+    if (!number) return v;
+    char text[32];
+    const auto [end, ec] = std::to_chars(text, text + sizeof text, *number);
+    return ec == std::errc() ? std::string(text, end) : v;
+  };
   std::vector<std::string> out;
   for (const auto& [k, v] : both) {
     if (v.first == v.second) continue;
-    out.push_back(k + " (" + (v.first.empty() ? "absent" : v.first) + " vs " +
-                  (v.second.empty() ? "absent" : v.second) + ")");
+    out.push_back(k + " (" + shown(v.first) + " vs " + shown(v.second) + ")");
   }
   return out;
 }

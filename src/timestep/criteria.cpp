@@ -53,16 +53,17 @@ StepChoice choose_step(const Candidates& global, const Constants& c, double prev
                        double time, double end_time) {
   StepChoice choice;
   if (previous_dt > 0.0) {
-    choice = {c.growth_cap * previous_dt, Limiter::cap, no_particle};
+    choice = {c.growth_cap * previous_dt, Limiter::cap, no_particle, 0.0};
   } else {
-    choice = {c.initial, Limiter::initial, no_particle};
+    choice = {c.initial, Limiter::initial, no_particle, 0.0};
   }
   constexpr Limiter names[5] = {Limiter::dT1, Limiter::dT2, Limiter::dT3, Limiter::dT4, Limiter::ext};
   for (std::size_t k = 0; k < global.size(); ++k)
-    if (global[k].dt < choice.dt) choice = {global[k].dt, names[k], global[k].particle};
+    if (global[k].dt < choice.dt) choice = {global[k].dt, names[k], global[k].particle, 0.0};
   // Land on end_time; a sliver of under 1e-9 of a step left over is folded into this one.
   const double remaining = end_time - time;
-  if (choice.dt >= remaining * (1.0 - 1e-9)) choice = {remaining, Limiter::end, no_particle};
+  choice.proposed = choice.dt;
+  if (choice.dt >= remaining * (1.0 - 1e-9)) choice = {remaining, Limiter::end, no_particle, choice.dt};
   return choice;
 }
 

@@ -46,6 +46,40 @@ cmp -s "$work/full/timeseries.csv" "$work/parts/timeseries.csv" && pass || fail 
 last=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
 same_h5 "$last" "$work/parts/$(basename "$last")" && pass || fail "the final checkpoints differ"
 
+# --- output never changes the physics: no snapshots or checkpoints between, the same rows --------
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/bare" output.snapshot_every=0 output.checkpoint_every=0 >/dev/null 2>&1
+cmp -s "$work/full/timeseries.csv" "$work/bare/timeseries.csv" && pass || fail "output settings changed the time series"
+[ "$(ls "$work"/bare/snapshot_*.h5 | wc -l)" -eq 2 ] && pass || fail "snapshot_every=0 should write only the first and last snapshot"
+
+# --- the wall-clock interval: 1e-9 s makes every step end write one -----------------------------
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" time.end=0.2 output.dir="$work/wall" output.checkpoint_every=0 \
+  output.checkpoint_wall=1e-9 output.checkpoint_keep=1000 >/dev/null 2>&1
+steps=$(($(wc -l <"$work/wall/timeseries.csv") - 2))  # the header and the row at t = 0
+[ "$(ls "$work"/wall/checkpoint_*.h5 | wc -l)" -eq "$steps" ] && pass || fail "checkpoint_wall: not one checkpoint per step ($steps steps)"
+
+# --- a fresh run into a directory of an earlier, longer run removes that run's checkpoints, so
+# --restart DIR cannot go on from the other run --------------------------------------------------
+cp -r "$work/full" "$work/reused"
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/reused" time.end=5 --stop-at 0.3 >"$work/reused.log" 2>&1
+[ "$(ls "$work"/reused/checkpoint_*.h5 | tail -1)" = "$work/reused/checkpoint_0000000019.h5" ] && grep -q "removed .* of an earlier run" "$work/reused.log" \
+  && pass || fail "an earlier run's checkpoints stayed: $(ls "$work/reused")"
+
+# --- new output intervals on restart count from there; an extended end grows from the step
+# the criteria chose, not from the sliver that landed on the old end ---------------------------
+"${mpirun[@]}" "$tidesph" -q --restart "$work/reused" --set output.snapshot_every=0.5 time.end=1.6 >/dev/null 2>&1
+"$python" - "$work/reused" <<'PY' && pass || fail "snapshot times after changing snapshot_every"
+import glob, sys, h5py
+t = [float(h5py.File(f, "r")["Header"].attrs["Time"]) for f in sorted(glob.glob(sys.argv[1] + "/snapshot_*.h5"))]
+# 0.25 until the stop at 0.31, then every 0.5: the first step ends at or after 0.5, 1.0, 1.5, and the end.
+want = [0, 0.25, 0.5, 1.0, 1.5, 1.6]
+ok = len(t) == len(want) and all(w <= x < w + 0.05 for x, w in zip(t, want))
+print(t)
+sys.exit(0 if ok else 1)
+PY
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/sliver" time.end=0.9583632272943727 >/dev/null 2>&1
+"${mpirun[@]}" "$tidesph" -q --restart "$work/sliver" --set time.end=2 >"$work/sliver.log" 2>&1 && pass \
+  || fail "extending a run that landed with a tiny last step: $(cat "$work/sliver.log")"
+
 # --- kept checkpoints: 2 by default, no temporary left ----------------------------------------
 kept=$(ls "$work"/parts/checkpoint_*.h5 | wc -l)
 [ "$kept" -eq 2 ] && pass || fail "checkpoint_keep 2 left $kept checkpoints"
@@ -116,6 +150,9 @@ expect 2 "not an HDF5 file" --restart "$work/foreign.h5"
 expect 2 "a snapshot, not a checkpoint" --restart "$work/full/snapshot_0001.h5"
 expect 2 "truncated\|not an HDF5 file" --restart "$work/truncated.h5"
 expect 2 "damaged" --restart "$work/damaged.h5"
+# An attribute of the run state changed (as a stray byte or a hand edit would): refused.
+"$python" -c "import h5py, shutil, sys; shutil.copy(sys.argv[1], sys.argv[2]); h5py.File(sys.argv[2], 'r+').attrs['Time'] = 0.25" "$good" "$work/edited.h5"
+expect 2 "attributes do not match their checksum" --restart "$work/edited.h5"
 expect 2 "no valid checkpoint" --restart "$work/empty"
 expect 2 "differs from the scene of .* in bodies.0.count (100 vs 200)" --restart "$good" "$scene"
 expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.count=5
@@ -123,6 +160,8 @@ expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.coun
 mkdir -p "$work/skip"
 cp "$(ls "$work"/full/checkpoint_*.h5 | tail -2 | head -1)" "$work/skip/"
 cp "$work/damaged.h5" "$work/skip/checkpoint_9999999999.h5"
+# What a crash while writing leaves: a partial temporary file, never taken for a checkpoint.
+head -c 5000 "$good" >"$work/skip/checkpoint_9999999999.h5.tmp"
 "${mpirun[@]}" "$tidesph" --restart "$work/skip" -q >"$work/skip.log" 2>&1 \
   && grep -q "warning: skipping .*checkpoint_9999999999.h5" "$work/skip.log" && pass \
   || fail "a damaged newest checkpoint was not skipped: $(cat "$work/skip.log")"

@@ -40,6 +40,10 @@ TEST(TimeStep, LastStepLandsOnTheEndTime) {
   const StepChoice s = choose_step(bounds(1, 1, 1, 1), c, 0.1, 9.95, 10.0);
   EXPECT_EQ(s.limiter, Limiter::end);
   EXPECT_DOUBLE_EQ(9.95 + s.dt, 10.0);
+  // What the criteria chose before landing (the cap, 1.05 * 0.1) is kept: a run extended past
+  // this end grows from it, not from the landing sliver.
+  EXPECT_DOUBLE_EQ(s.proposed, 0.105);
+  EXPECT_EQ(choose_step(bounds(1, 1, 1, 1), c, 0.1, 0.0, 10.0).proposed, 0.1 * 1.05);
 }
 
 TEST(TimeStep, LocalCandidatesFollowSpecSix) {
@@ -51,7 +55,7 @@ TEST(TimeStep, LocalCandidatesFollowSpecSix) {
   const std::vector<ParticleId> id{7, 8};
   const std::vector<double> rho{4.0, 1.0}, h{0.2, 0.3}, cs{0.5, 2.0}, approach{0.7, 0.9}, sep{0.05, 0.1};
   const double G = 3 * M_PI / 32;
-  const Candidates k = local_candidates({id, rho, h, cs, approach, sep}, c, G);
+  const Candidates k = local_candidates({id, rho, h, cs, approach, sep, {}}, c, G);
   // dT1 = FFFL sqrt(rho0 / rho_max) when G = 3 pi / 32.
   EXPECT_NEAR(k[0].dt, 0.3 * std::sqrt(1.0 / 4.0), 1e-15);
   EXPECT_EQ(k[0].particle, 7u);
@@ -67,7 +71,7 @@ TEST(TimeStep, NbodyModeHasNoSoundSpeedBounds) {
   const Constants c;
   const std::vector<ParticleId> id{1};
   const std::vector<double> rho{1.0}, h{0.2}, cs{0.0}, approach{std::numeric_limits<double>::infinity()}, sep{0.01};
-  const Candidates k = local_candidates({id, rho, h, cs, approach, sep}, c, 1.0);
+  const Candidates k = local_candidates({id, rho, h, cs, approach, sep, {}}, c, 1.0);
   EXPECT_TRUE(std::isinf(k[1].dt));
   EXPECT_TRUE(std::isinf(k[2].dt));
   EXPECT_TRUE(std::isinf(k[3].dt));

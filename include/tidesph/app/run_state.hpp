@@ -33,6 +33,9 @@ struct RunState {
   std::uint64_t snapshots_written = 0;  // also the next snapshot's number
   std::uint64_t next_snapshot_slot = 1;
   std::uint64_t next_checkpoint_slot = 1;
+  // The intervals the slots count in: a restart that changes one (--set) starts counting anew.
+  double snapshot_every = 0.0;
+  double checkpoint_every = 0.0;
 };
 
 }  // namespace tidesph::app

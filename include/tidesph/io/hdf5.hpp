@@ -49,8 +49,17 @@ Handle create_parallel(const std::string& path, MPI_Comm comm);
 Handle open_parallel(const std::string& path, MPI_Comm comm);
 // One process alone, read-only (rank 0 checks a checkpoint before the others open it).
 Handle open_serial(const std::string& path);
-// Closes a file, reporting failure (a destructor cannot).
-void close_file(Handle& file, const std::string& path);
+// Collective: flushes a parallel file's data to storage on every rank (MPI_File_sync), then
+// closes it; every rank learns of a failure on any.
+void close_file(Handle& file, const std::string& path, MPI_Comm comm);
+// True once closing a file has failed: HDF5 then keeps it half open, and its shutdown in
+// MPI_Finalize would crash, so the program must end with MPI_Abort instead.
+bool a_file_failed_to_close();
+
+// Collective: throws IoError on every rank if `problem` is not empty on any (the first rank's
+// message where it has one). Every collective step of a write ends with it, so a failure on one
+// rank never leaves the others waiting in the next collective call.
+void agree(MPI_Comm comm, const std::string& problem);
 
 Handle create_group(hid_t location, const std::string& name);
 Handle open_group(hid_t location, const std::string& name);
@@ -75,7 +84,8 @@ std::uint64_t read_uint64(hid_t location, const std::string& name);
 std::string read_string(hid_t location, const std::string& name);
 
 // A one-element string dataset (for text longer than an attribute should hold: the scene).
-void write_text(hid_t location, const std::string& name, const std::string& text);
+// Collective over comm.
+void write_text(hid_t location, const std::string& name, const std::string& text, MPI_Comm comm);
 std::string read_text(hid_t location, const std::string& name);
 
 // Element types of row datasets.
@@ -90,6 +100,7 @@ struct RowBlock {
   std::uint64_t total_rows = 0;
   std::uint64_t first_row = 0;
   std::uint64_t rows = 0;
+  MPI_Comm comm = MPI_COMM_NULL;  // the ranks writing together
 };
 // Collective: every rank's block of `local_rows`, in rank order (an exclusive prefix sum).
 RowBlock rank_block(MPI_Comm comm, std::uint64_t local_rows);

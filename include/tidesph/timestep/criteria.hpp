@@ -60,6 +60,10 @@ struct StepChoice {
   double dt = 0.0;
   Limiter limiter = Limiter::start;
   ParticleId particle = no_particle;
+  // The step the criteria chose before it was shortened to land on end_time (= dt otherwise):
+  // the growth cap's base when a finished run is extended (--restart --set time.end=LATER),
+  // so that the sliver of a landing step does not throttle the steps after it.
+  double proposed = 0.0;
 };
 
 // previous_dt <= 0 marks the first step, bounded by `initial`. The last step is shortened to
