@@ -54,7 +54,7 @@ const char* const double_names[] = {"Time", "PreviousDt", "PreviousProposedDt", 
                                     "AbsorbedLz", "SnapshotEvery", "CheckpointEvery"};
 const char* const count_names[] = {"Step", "PreviousLimitingParticle", "Evaluations",
                                    "InitialParticleCount", "AccretedCount", "SnapshotsWritten",
-                                   "NextSnapshotSlot", "NextCheckpointSlot"};
+                                   "NextSnapshotSlot", "NextCheckpointSlot", "RandomDraws"};
 const char* const signed_names[] = {"FormatVersion", "PreviousLimiter", "Ranks"};
 constexpr std::size_t n_doubles = std::size(double_names);
 constexpr std::size_t n_counts = std::size(count_names);
@@ -94,7 +94,7 @@ Scalars scalars_of(const RunState& s, int ranks) {
                  s.snapshot_every, s.checkpoint_every};
   out.counts = {s.step, s.last_step.particle, s.evaluations, s.initial_particle_count,
                 s.accretion.n_accreted, s.snapshots_written, s.next_snapshot_slot,
-                s.next_checkpoint_slot};
+                s.next_checkpoint_slot, s.random_draws};
   out.signed_values = {checkpoint_format_version, static_cast<std::int64_t>(s.last_step.limiter), ranks};
   return out;
 }
@@ -118,6 +118,7 @@ void apply_scalars(const Scalars& in, RunState& s) {
   s.snapshots_written = in.counts[5];
   s.next_snapshot_slot = in.counts[6];
   s.next_checkpoint_slot = in.counts[7];
+  s.random_draws = in.counts[8];
   s.last_step.limiter = static_cast<timestep::Limiter>(in.signed_values[1]);
 }
 
@@ -179,10 +180,10 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
     h5::write_attribute(f, "Format", std::string(format_name));
     h5::write_attribute(f, "Version", std::string(version()));
     scalars_of(state, comm.size()).write(f);
-    // The generator draws only the initial positions (scene/initial_conditions.cpp); its seed
-    // is in the scene and nothing after t = 0 is random.
+    // The generator's state is its seed (in the scene) and RandomDraws; today only the initial
+    // positions draw from it (scene/initial_conditions.cpp).
     h5::write_attribute(f, "RandomGenerator",
-                        std::string("GSL mt19937, seeded by particles.seed; used only for t = 0"));
+                        std::string("GSL mt19937 seeded by particles.seed, advanced by RandomDraws numbers"));
 
     h5::Handle code = h5::create_group(f, "Code");
     h5::write_text(code.get(), "Scene", scene_yaml, comm.raw());

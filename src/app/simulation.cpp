@@ -434,7 +434,11 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
 
 RunResult run_simulation(const scene::Scene& scene, const domain::Communicator& comm,
                          const RunOptions& options) {
-  return run_simulation(scene, scene::initial_particles(scene), comm, options);
+  std::uint64_t draws = 0;
+  const auto initial = scene::initial_particles(scene, &draws);
+  RunState state = fresh_state(scene, initial, comm);
+  state.random_draws = draws;
+  return advance(scene, std::move(state), comm, options, false);
 }
 
 RunResult run_simulation(const scene::Scene& scene,

@@ -6,7 +6,8 @@
 
 namespace tidesph::scene {
 
-std::vector<InitialParticle> initial_particles(const Scene& scene) {
+std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t* draws) {
+  std::uint64_t drawn = 0;
   std::unique_ptr<gsl_rng, decltype(&gsl_rng_free)> rng(gsl_rng_alloc(gsl_rng_mt19937),
                                                          &gsl_rng_free);
   gsl_rng_set(rng.get(), static_cast<unsigned long>(scene.particles.seed));
@@ -23,10 +24,12 @@ std::vector<InitialParticle> initial_particles(const Scene& scene) {
       Vec3 u;
       do {  // rejection from the cube: uniform in the unit ball
         for (int d = 0; d < 3; ++d) u[d] = 2.0 * gsl_rng_uniform(rng.get()) - 1.0;
+        drawn += 3;
       } while (u.squaredNorm() >= 1.0);
       out.push_back({next++, center + body.radius * u, velocity, mass, mean_density});
     }
   }
+  if (draws) *draws = drawn;
   return out;
 }
 

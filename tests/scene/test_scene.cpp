@@ -116,6 +116,13 @@ TEST(InitialConditions, UniformInEachBodysSphereAndReproducible) {
   // Uniform: 1/8 of the particles inside half the radius; binomial sigma = sqrt(N p (1-p)) = 47,
   // so 5 sigma is 234 particles.
   EXPECT_NEAR(inner, 2500.0, 234.0);
+  // The generator's state a checkpoint keeps: 3 numbers per try, and a try lands in the ball
+  // with probability p = pi / 6, so 3 N / p = 114592 draws expected; the tries are negative
+  // binomial with sigma sqrt(N (1 - p)) / p = 186, so 5 sigma is 2800 draws.
+  std::uint64_t draws = 0;
+  initial_particles(s, &draws);
+  EXPECT_EQ(draws % 3, 0u);
+  EXPECT_NEAR(static_cast<double>(draws), 3 * 20000 * 6 / pi, 2800.0);
 }
 
 }  // namespace

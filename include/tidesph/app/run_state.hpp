@@ -25,6 +25,9 @@ struct RunState {
   std::uint64_t evaluations = 0;
 
   std::uint64_t initial_particle_count = 0;
+  // The random generator (GSL mt19937 seeded by particles.seed): numbers drawn so far, which
+  // with the seed is its whole state. Only the initial conditions draw (0 for given particles).
+  std::uint64_t random_draws = 0;
   double initial_gas_mass = 0.0;  // sets the point mass's starting mass
   io::AccretionTotals accretion;  // mass_bh is the point mass's current mass
   std::vector<io::AccretionEvent> absorbed;  // every absorption so far, on every rank

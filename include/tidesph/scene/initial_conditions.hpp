@@ -17,8 +17,9 @@ struct InitialParticle {
   double density;  // the body's mean density: where SPEC 2's h starts
 };
 
-// Every particle of the scene, ids 0..N-1 in body order.
-std::vector<InitialParticle> initial_particles(const Scene& scene);
+// Every particle of the scene, ids 0..N-1 in body order. `draws`, if given, receives how many
+// numbers the generator gave: with the seed, its whole state (a checkpoint keeps both).
+std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t* draws = nullptr);
 
 // The block of ids [first, last) that rank `rank` of `ranks` starts with.
 std::pair<std::size_t, std::size_t> initial_block(std::size_t count, int rank, int ranks);
