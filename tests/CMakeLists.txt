@@ -47,6 +47,11 @@ foreach(ranks 1 2)
   set_tests_properties(restart_np${ranks} PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 endforeach()
 
+# run/plot on a small real run: the pictures exist, at their sizes, not blank.
+add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot.sh $<TARGET_FILE:tidesph>
+                           "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} 2" ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+
 # A snapshot read with h5py the way GADGET-format readers read it, and its XDMF file.
 add_test(NAME snapshot_python
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/gadget_reader.sh $<TARGET_FILE:tidesph>
