@@ -167,9 +167,10 @@ def draw_particles(s, name, box, out):
     plt.close(fig)
 
 
-def draw_sequence(snapshots, name, box, out, dpi=80):
+def draw_sequence(snapshots, name, box, out, dpi=80, follow=False):
     """The seed's three panels (3-D, X-Y, X-Z) for several times, one row each: the
-    reproduction's figures."""
+    reproduction's figures. With `follow`, each row is centred on the gas's median position
+    (a star that travels far), else on the origin."""
     rows = len(snapshots)
     fig = plt.figure(figsize=(11, 3.4 * rows + 0.5))
     height = 3.4 * rows + 0.5
@@ -177,7 +178,8 @@ def draw_sequence(snapshots, name, box, out, dpi=80):
     grid = fig.add_gridspec(rows, 3, left=0.02, right=0.98, bottom=0.3 / height, top=1 - 0.55 / height,
                             wspace=0.3, hspace=0.35)
     for r, s in enumerate(snapshots):
-        x = s["x"]
+        centre = np.median(s["x"], axis=0) if follow and len(s["x"]) else np.zeros(3)
+        x = s["x"] - centre
         colour = np.log10(np.maximum(s["rho"], 1e-300)) if len(x) else []
         ax3 = fig.add_subplot(grid[r, 0], projection="3d")
         if len(x):
@@ -197,12 +199,14 @@ def draw_sequence(snapshots, name, box, out, dpi=80):
             if len(x):
                 ax.scatter(x[:, i], x[:, j], c=colour, s=2, cmap="viridis", linewidths=0)
             if s["hole"]:
-                ax.add_patch(Circle((0, 0), s["hole"][1], color="black", zorder=3))
+                ax.add_patch(Circle((-centre[i], -centre[j]), s["hole"][1], color="black", zorder=3))
             ax.set_xlim(-box, box)
             ax.set_ylim(-box, box)
             ax.set_aspect("equal")
-            ax.set_xlabel("xyz"[i] + " " + R, fontsize=8)
-            ax.set_ylabel("xyz"[j] + " " + R, fontsize=8)
+            def shifted(axis):
+                return "%s %s %.1f" % ("xyz"[axis], "-" if centre[axis] >= 0 else "+", abs(centre[axis])) if follow else "xyz"[axis]
+            ax.set_xlabel(shifted(i) + " " + R, fontsize=8)
+            ax.set_ylabel(shifted(j) + " " + R, fontsize=8)
             ax.tick_params(labelsize=7)
             ax.set_title(("X-Y" if k == 0 else "X-Z") + " projection" +
                          (" (black: r < a)" if s["hole"] and k == 0 else ""), fontsize=9)

@@ -95,21 +95,47 @@ def bound_fraction(s):
 
 
 def ring_eccentricity(x, bound):
-    """Shape of debris spread along an orbit about the origin: (r_apo - r_peri) / (r_apo +
-    r_peri) from the 95th and 5th percentiles of r of the bound particles (0 for a circle, a
-    Kepler orbit's e when the debris covers it)."""
-    r = np.linalg.norm(x[bound], axis=1)
-    if len(r) < 10:
+    """Ellipticity of the debris in the orbital (x-y) plane from its second moments:
+    sqrt(1 - lambda_min / lambda_max) of the covariance of the bound particles' x, y. A circular
+    ring or annulus gives 0; points spread evenly in eccentric anomaly along an ellipse of
+    eccentricity e give e exactly (var x = a^2 / 2, var y = b^2 / 2)."""
+    xy = x[bound][:, :2]
+    if len(xy) < 10:
         return float("nan")
-    lo, hi = np.percentile(r, [5, 95])
-    return float((hi - lo) / (hi + lo))
+    w = np.linalg.eigvalsh(np.cov(xy.T))
+    return float(math.sqrt(max(0.0, 1.0 - w[0] / w[1])))
+
+
+def circle_noise(n):
+    """What a perfectly circular ring of n particles at random azimuths reads as ellipticity,
+    95th percentile (sampling alone: 0.43 for 257 particles, 0.27 for 2000). An ellipticity
+    under it cannot be told from a circle."""
+    rng = np.random.default_rng(12345)
+    values = []
+    for _ in range(400):
+        phi = rng.uniform(0, 2 * math.pi, n)
+        values.append(ring_eccentricity(np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=1), np.ones(n, bool)))
+    return float(np.percentile(values, 95))
+
+
+def ring_coverage(x, bound):
+    """How evenly the debris goes round the point mass: the fraction of 36 sectors of azimuth
+    holding at least a quarter of the mean count (1 for a closed ring, ~0.3 for an arc)."""
+    phi = np.arctan2(x[bound][:, 1], x[bound][:, 0])
+    if len(phi) < 36:
+        return float("nan")
+    counts, _ = np.histogram(phi, bins=36, range=(-math.pi, math.pi))
+    return float(np.mean(counts >= 0.25 * len(phi) / 36))
 
 
 def axis_ratio(x):
-    """Shortest over longest axis of the particles nearest their centre (80 %): 1 is round."""
-    c = x.mean(axis=0)
+    """Shortest over longest axis of the star's core: the half of the particles nearest their
+    median position (without the halo and tails a passage throws out), from its second
+    moments. The spherical selection reads a flattened core rounder than it is (a 1 : 1 : 0.3
+    ellipsoid reads 0.5), so the claims compare it with itself over time, not with a number."""
+    c = np.median(x, axis=0)
     d = np.linalg.norm(x - c, axis=1)
-    inner = x[d <= np.percentile(d, 80)] - c
+    inner = x[d <= np.percentile(d, 50)] - c
     w = np.linalg.eigvalsh(inner.T @ inner / len(inner))
     return float(math.sqrt(max(w[0], 0) / w[-1]))
 
@@ -131,9 +157,15 @@ def measure(ident, directory):
     if len(s["x"]):
         e = 0.5 * np.sum(s["v"] ** 2, axis=1) + s["phi"]
         m["ring_e"] = ring_eccentricity(s["x"], e < 0)
+        m["ring_cover"] = ring_coverage(s["x"], e < 0)
+        m["ring_floor"] = circle_noise(int(np.sum(e < 0))) if np.sum(e < 0) >= 10 else float("nan")
         densest = s["x"][np.argmax(s["rho"])]
         m["core"] = float(np.mean(np.linalg.norm(s["x"] - densest, axis=1) < 0.5))
         m["axis_ratio"] = axis_ratio(s["x"])
+        m["remnant"] = float(np.mean(np.linalg.norm(s["x"] - np.median(s["x"], axis=0), axis=1) < 2.0))
+        if ident == "tidal-v10":  # "distorted, then round again": the core's shape over time
+            ratios = [axis_ratio(plot.read_snapshot(f)["x"]) for f in plot.snapshot_files(directory)]
+            m["axis_ratio_0"], m["axis_ratio_min"] = ratios[0], min(ratios)
         centre = s["x"].mean(axis=0)
         m["distance"] = float(np.linalg.norm(centre))
         m["radial_velocity"] = float(np.dot(s["v"].mean(axis=0), centre) / max(np.linalg.norm(centre), 1e-300))
@@ -141,48 +173,60 @@ def measure(ident, directory):
 
 
 def verdicts(m, spread):
-    """The measured figure that tests each claim, and whether it holds."""
+    """The measured figure that tests each claim, and whether it holds: "yes", "partly" (the
+    claim has two parts and one holds) or "no"."""
+    def status(*parts):
+        return "yes" if all(parts) else ("partly" if any(parts) else "no")
+
     r = {}
     a = m["collision-sph"]
     flat = (a["r80_late_max"] - a["r80_late_min"]) / a["r80_late_max"]
     r["collision-sph"] = ("r80 at t = %.3g: %.2f (from %.2f); over its second half between %.2f and %.2f (%.0f %% variation)"
                           % (a["t_end"], a["r80_end"], a["r80_0"], a["r80_late_min"], a["r80_late_max"], 100 * flat),
-                          a["r80_late_max"] < 1.5 and flat < 0.3)
+                          status(a["r80_late_max"] < 1.5, flat < 0.3))
     a = m["collision-nbody"]
     r["collision-nbody"] = ("r80 %.2f -> %.2f; energy change %.3f |W(0)|; bound %.2f"
                             % (a["r80_0"], a["r80_end"], a["energy_change"], a["bound"]),
-                            a["r80_end"] > 2 * a["r80_0"])
+                            status(a["r80_end"] > 2 * a["r80_0"]))
     a = m["collision-gamma1"]
     r["collision-gamma1"] = ("r80 at t = %.3g: %.2f; fraction within 0.5 R0 of the densest particle %.2f"
-                             % (a["t_end"], a["r80_end"], a["core"]), a["core"] > 0.5)
+                             % (a["t_end"], a["r80_end"], a["core"]), status(a["core"] > 0.5))
     a, b = m["collision-gamma5-3"], m["collision-sph"]
     r["collision-gamma5-3"] = ("r80 at t = %.3g: %.2f (gamma 4/3: %.2f); bound %.2f" % (a["t_end"], a["r80_end"], b["r80_end"], a["bound"]),
-                               a["r80_end"] < 1.5 and a["r80_end"] > b["r80_end"])
+                               status(a["r80_end"] < 1.5, a["r80_end"] > b["r80_end"]))
     a = m["collision-gamma2"]
     r["collision-gamma2"] = ("r80 at t = %.3g: %.2f (gamma 4/3: %.2f); unbound fraction %.2f" % (a["t_end"], a["r80_end"], b["r80_end"], 1 - a["bound"]),
-                             a["r80_end"] > b["r80_end"] or 1 - a["bound"] > 0.2)
+                             status(a["r80_end"] > b["r80_end"] or 1 - a["bound"] > 0.2))
     a = m["tidal-v0"]
-    r["tidal-v0"] = ("absorbed %.3f by t = %.2f; half by t = %.3f" % (a["absorbed"], a["t_end"], a["t_half"]), a["absorbed"] > 0.99)
+    r["tidal-v0"] = ("absorbed %.3f by t = %.2f; half by t = %.3f" % (a["absorbed"], a["t_end"], a["t_half"]), status(a["absorbed"] > 0.99))
+    def ring(a):
+        return ("debris ellipticity %.2f (a circle of as many random particles reads up to %.2f), "
+                "round %.0f %% of the azimuths" % (a["ring_e"], a["ring_floor"], 100 * a["ring_cover"]))
+
     a = m["tidal-v3"]
-    r["tidal-v3"] = ("absorbed %.3f; of the rest %.2f bound; ring eccentricity %.2f" % (a["absorbed"], a["bound"], a["ring_e"]),
-                     a["absorbed"] < 0.99 and a["bound"] > 0.5 and a["ring_e"] > 0.3)
+    r["tidal-v3"] = ("absorbed %.3f; of the rest %.2f bound; %s" % (a["absorbed"], a["bound"], ring(a)),
+                     status(a["absorbed"] < 0.99 and a["bound"] > 0.5,
+                            a["ring_cover"] > 0.8 and a["ring_e"] > a["ring_floor"]))
     a = m["tidal-v6"]
-    r["tidal-v6"] = ("absorbed %.3f; r80 at t = %.3g: %.2f; of the rest %.2f bound; ring eccentricity %.2f"
-                     % (a["absorbed"], a["t_end"], a["r80_end"], a["bound"], a["ring_e"]), a["r80_end"] > 3 and a["bound"] > 0.5)
+    r["tidal-v6"] = ("absorbed %.3f; r80 at t = %.3g: %.2f; of the rest %.2f bound; %s"
+                     % (a["absorbed"], a["t_end"], a["r80_end"], a["bound"], ring(a)),
+                     status(a["r80_end"] > 3, a["bound"] > 0.5))
     a = m["tidal-v10"]
-    r["tidal-v10"] = ("absorbed %.3f; r80 at t = %.3g: %.2f (from %.2f); axis ratio %.2f; at r = %.1f, moving out at %.2f"
-                      % (a["absorbed"], a["t_end"], a["r80_end"], a["r80_0"], a["axis_ratio"], a["distance"], a["radial_velocity"]),
-                      a["absorbed"] == 0 and a["r80_end"] < 1.5 and a["radial_velocity"] > 0 and a["axis_ratio"] > 0.7)
+    r["tidal-v10"] = ("absorbed %.3f; %.2f of the particles within 2 R0 of the star's median at t = %.3g; at r = %.1f, "
+                      "moving out at %.2f; core axis ratio %.2f at t = 0, %.2f at its most distorted, %.2f at the end"
+                      % (a["absorbed"], a["remnant"], a["t_end"], a["distance"], a["radial_velocity"],
+                         a["axis_ratio_0"], a["axis_ratio_min"], a["axis_ratio"]),
+                      status(a["absorbed"] == 0 and a["remnant"] > 0.7 and a["radial_velocity"] > 0,
+                             a["axis_ratio"] > 0.9 * a["axis_ratio_0"]))
     a, b = m["pw-v0"], m["tidal-v0"]
     r["pw-v0"] = ("half absorbed at t = %.3f (Newtonian %.3f); all (%.3f) by t = %.2f (Newtonian %.2f)"
-                  % (a["t_half"], b["t_half"], a["absorbed"], a["t_end"], b["t_end"]), a["t_half"] < b["t_half"])
+                  % (a["t_half"], b["t_half"], a["absorbed"], a["t_end"], b["t_end"]), status(a["t_half"] < b["t_half"]))
     a = m["pw-v3"]
     r["pw-v3"] = ("absorbed %.3f by t = %.2f (Newtonian tidal-v3: %.3f by t = %.3g)" % (a["absorbed"], a["t_end"], m["tidal-v3"]["absorbed"], m["tidal-v3"]["t_end"]),
-                  a["absorbed"] > 0.99)
+                  status(a["absorbed"] > 0.99))
     a = m["pw-v6"]
-    r["pw-v6"] = ("absorbed %.3f; of the rest %.2f bound; ring eccentricity %.2f (Newtonian tidal-v3: %.2f)"
-                  % (a["absorbed"], a["bound"], a["ring_e"], m["tidal-v3"]["ring_e"]),
-                  a["ring_e"] < 0.3 and a["ring_e"] < m["tidal-v3"]["ring_e"])
+    r["pw-v6"] = ("absorbed %.3f; of the rest %.2f bound; %s" % (a["absorbed"], a["bound"], ring(a)),
+                  status(a["ring_cover"] > 0.8, a["ring_e"] <= a["ring_floor"]))
     for ident in COLLISIONS:
         values = [spread[ident][s]["r80_end"] for s in sorted(spread[ident])]
         text, ok = r[ident]
@@ -192,20 +236,36 @@ def verdicts(m, spread):
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
 DIFFERENCES = {
+    "collision-sph": "The stars merge (r80 falls from 2.04 to about 1.3 and stays there on every seed), but the "
+    "merger is not of constant size: it overshoots into a dense core at t ~ 5.5 (r80 0.1-0.5) and re-expands over the "
+    "next 10 t_ff (fig. r80-gamma). With c_s0 = 0.45, chosen to put each star in virial equilibrium (README; the thesis "
+    "does not give c_s0), the pressure of the merged star at density ~1 is too weak to stop the infall at once, and "
+    "the seed's viscosity, with the barotropic EOS, removes the infall's energy without heating the gas. The merged "
+    "star also drifts, to x ~ -4.5 by t = 15: the seed's force forms do not conserve momentum (|P| reaches ~1.1; "
+    "the conservative formulation is issue 7).",
     "collision-gamma1": "An isothermal gas (gamma = 1) has a pressure that does not stiffen as it is compressed, so the "
     "merger collapses; with c_s0 = 0.45 (the thesis never gives c_s0) the collision throws out about half the particles "
-    "before the rest collapse, and `kernel.h_min` = 0.05 (needed: without a floor the clump's dT1 falls to 1e-6 by t = 3) "
-    "stops the core at a finite size. The core is point-like at the 0.5 R0 scale; r80 counts the ejected particles.",
-    "collision-gamma5-3": "Here gamma = 5/3 ends more compact than 4/3, against the thesis. With one c_s0 for every gamma "
-    "(0.45 at rho0 = 1) the stiffer EOS is weaker below rho0 and stronger above it; the stars are at density 1/2, so "
-    "gamma = 5/3 starts with less pressure support than 4/3 and collapses further. The thesis does not give its c_s0; "
-    "the spread over seeds shows the ordering is not random.",
-    "collision-gamma2": "As for gamma = 5/3: at the stars' density 1/2 a gamma = 2 gas with the same c_s0 has the least "
-    "pressure of the sweep, so it merges more tightly, not more loosely. A c_s0 chosen per gamma for equal initial "
-    "support would be the fair comparison; SPEC.md leaves c_s0 open.",
+    "(r80 ~ 6 on all three seeds) before the rest collapse, and `kernel.h_min` = 0.05 (without a floor the clump's dT1 "
+    "falls to 1e-6 by t = 3) keeps the core at a finite size: 36 % of the particles lie within 0.5 R0 of the densest one.",
+    "collision-gamma5-3": "The merger is bound, but more compact than gamma = 4/3 (r80 0.41 against ~1.2 on every seed), "
+    "against the thesis. With one c_s0 for every gamma (0.45 at rho0 = 1), c_s^2 = c_s0^2 rho^(gamma-1) is lower below "
+    "rho0 for a stiffer gas: the stars, at density 1/2, start with less pressure support at gamma = 5/3 than at 4/3 and "
+    "fall further. The three seeds agree to 0.01, so the order is not chance; a c_s0 chosen per gamma for the same "
+    "initial support would be the fair comparison, and SPEC.md leaves c_s0 open.",
+    "collision-gamma2": "As for gamma = 5/3, and more so: at density 1/2 the gamma = 2 gas with the same c_s0 has the "
+    "least pressure of the sweep, so the merger is compact (r80 0.61 on all seeds) and nothing escapes.",
     "collision-nbody": "The growth is real but not for the seed's reason: the energy is conserved to the figure shown, "
     "so the growing r80 is particles escaping through close encounters in the collapsed core (with h_min = 0.05), not an "
     "energy error (SPEC 8's note).",
+    "tidal-v3": "The star is disrupted and 77 % of what the point mass does not take stays bound to it, but at t = 25 "
+    "the debris is a long eccentric stream (ellipticity 0.93) filling 28 % of the azimuths, not yet a closed ring: its "
+    "orbits reach r ~ 30, and their periods are longer than the run. The thesis's ring at 20 t_ff needs the debris more "
+    "bound than ours; the energy the seed's viscosity removes (README: e_tot + e_absorbed falls by ~46 |W(0)|) and the "
+    "unspecified a and c_s0 both change how bound it is.",
+    "tidal-v10": "The star passes, is stretched (core axis ratio 0.85 -> 0.44) and recedes intact, but its core is "
+    "still flattened at t = 10 (0.59): it has not become round again by then. A tidal passage spins a star up and a "
+    "rotating star settles flattened; whether that or a slow relaxation is what we see, a longer run or a measurement "
+    "of the remnant's spin would tell.",
 }
 
 
@@ -251,7 +311,6 @@ def main():
     mpirun = shlex.split(os.environ.get("TIDESPH_MPIRUN", "mpirun -np 2"))
     out_root = os.path.join(ROOT, "output", "reproduce-quick" if args.quick else "reproduce")
     scale = 0.1 if args.quick else 1.0
-    started = time.time()
     dirs, walls, commands, measured, series = {}, {}, {}, {}, {}
     for ident, _, end, _, _ in EXPERIMENTS:
         d, w, c = run(args.binary, mpirun, out_root, ident, end * scale, 1, args.reuse)
@@ -264,7 +323,8 @@ def main():
             d, w, c = run(args.binary, mpirun, out_root, ident, 15 * scale, seed, args.reuse)
             walls[ident + "-seed%d" % seed] = w
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
-    total = time.time() - started
+    # The runs' own wall times (read back with --reuse), so a redraw reports the real cost.
+    total = sum(walls.values())
     results = verdicts(measured, spread)
 
     figures = FIGURES if not args.quick else os.path.join(out_root, "figures")
@@ -273,7 +333,10 @@ def main():
     for ident, _, end, times, _ in EXPERIMENTS:
         shots = nearest_snapshots(dirs[ident], [t * scale for t in times])
         path = os.path.join(figures, ident + ".png")
-        plot.draw_sequence(shots, ident, plot.half_width(shots), path)
+        if ident == "tidal-v10":  # the star recedes to r ~ 70: follow it
+            plot.draw_sequence(shots, ident + " (each row centred on the star)", 4.0, path, follow=True)
+        else:
+            plot.draw_sequence(shots, ident, plot.half_width(shots), path)
         images[ident] = path
     colours = {"collision-sph": "tab:blue", "collision-nbody": "tab:red", "collision-gamma1": "tab:purple",
                "collision-gamma5-3": "tab:green", "collision-gamma2": "tab:orange"}
@@ -289,16 +352,25 @@ def main():
             curves.append((ts["time"], ts["r80"], "_", {"color": colours[ident], "alpha": 0.35, "linewidth": 0.8}))
     line_figure(curves, "r80 [R0]", "r80 over the gamma sweep; thin: seeds 2, 3 (thesis fig. 4.3.1.4)",
                 os.path.join(figures, "r80-gamma.png"), 0)
-    curves = []
-    for ident, label, style in (("tidal-v0", "Newtonian, vy = 0", {"color": "tab:blue"}),
-                                ("pw-v0", "Paczynski-Wiita, vy = 0", {"color": "tab:red"}),
-                                ("tidal-v3", "Newtonian, vy = 3", {"color": "tab:blue", "linestyle": "--"}),
-                                ("pw-v3", "Paczynski-Wiita, vy = 3", {"color": "tab:red", "linestyle": "--"})):
-        ts = series[ident]
-        curves.append((ts["time"], (ts["mass_bh"] - ts["mass_bh"][0]) / ts["mass_gas"][0], label, style))
-    line_figure(curves, "absorbed / gas mass at t = 0", "mass taken by the point mass (thesis fig. 6.2.5)",
-                os.path.join(figures, "mass-newton-vs-pw.png"))
-    import matplotlib.pyplot as plt2  # noqa: F401  (the figure above closed its own)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, (lo, hi) in zip(axes, ((0, 1.6), (0, 25))):
+        for ident, label, style in (("tidal-v0", "Newtonian, vy = 0", {"color": "tab:blue"}),
+                                    ("pw-v0", "Paczynski-Wiita, vy = 0", {"color": "tab:red"}),
+                                    ("tidal-v3", "Newtonian, vy = 3", {"color": "tab:blue", "linestyle": "--"}),
+                                    ("pw-v3", "Paczynski-Wiita, vy = 3", {"color": "tab:red", "linestyle": "--"})):
+            ts = series[ident]
+            ax.plot(ts["time"], (ts["mass_bh"] - ts["mass_bh"][0]) / ts["mass_gas"][0], label=label, **style)
+        ax.set_xlim(lo, hi * scale if hi > 2 else hi)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_xlabel(plot.T)
+        ax.set_ylabel("absorbed / gas mass at t = 0")
+    axes[0].set_title("the plunges (vy = 0) and pw-v3, to t = 1.6")
+    axes[1].set_title("the whole runs")
+    axes[1].legend(fontsize=8)
+    fig.suptitle("mass taken by the point mass (thesis fig. 6.2.5)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(figures, "mass-newton-vs-pw.png"), dpi=90)
+    plt.close(fig)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for ident, style in (("tidal-v3", {"color": "tab:blue"}), ("pw-v6", {"color": "tab:red"})):
         ts = series[ident]
@@ -311,22 +383,38 @@ def main():
     fig.savefig(os.path.join(figures, "r80-rings.png"), dpi=90)
     plt.close(fig)
 
-    write_report(args, results, walls, commands, total, figures)
-    print("run/reproduce: %d of %d claims hold; report %s (%.0f s)" % (
-        sum(ok for _, ok in results.values()), len(results), REPORT if not args.quick else figures, total))
+    write_report(args, results, walls, commands, total, figures, dirs)
+    count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
+    print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (%.0f s)" % (
+        len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total))
 
 
-def write_report(args, results, walls, commands, total, figures):
+def run_version(directory):
+    """The tidesph version that made a run: the Version its first snapshot records."""
+    import h5py
+    with h5py.File(plot.snapshot_files(directory)[0], "r") as f:
+        return f["Code"].attrs["Version"].decode()
+
+
+def shown(command):
+    """A command as a reader would type it from the repository's top folder."""
+    return " ".join(shlex.quote(part.replace(ROOT + os.sep, "")) for part in command)
+
+
+def write_report(args, results, walls, commands, total, figures, dirs):
     rel = os.path.relpath(figures, os.path.dirname(REPORT))
+    versions = sorted({run_version(d) for d in dirs.values()})
     lines = ["# Reproduction of the thesis (SPEC.md section 8)", ""]
     if args.quick:
         lines += ["**--quick: every run cut to a tenth of its time; this is not the reproduction.**", ""]
     lines += [
-        "Written by `run/reproduce` (%s, version `%s`, %s on %s, %d cores): every experiment on 2 ranks "
-        "with the shipped scene (`run/scenes/ID.yaml`, N = 400 or 399), seed 1; the collisions again with seeds 2 and 3. "
-        "Total wall time %.0f s. Each claim is tested by the figure in the third column; the rules are in "
-        "`run/lib/reproduce.py` (`verdicts`)." % (datetime.date.today().isoformat(), git_describe(), platform.node(),
-                                                 platform.machine(), os.cpu_count() or 0, total),
+        "Written by `run/reproduce` on %s (report drawn at version `%s`; the runs by tidesph `%s`, the Version their "
+        "snapshots record) on %s, %s, %d cores: every experiment on 2 ranks with the shipped scene "
+        "(`run/scenes/ID.yaml`, N = 400 or 399), seed 1; the collisions again with seeds 2 and 3. The runs took %.0f s "
+        "of wall time in all. Each claim is tested by the figure in the column \"measured\"; the rules are in "
+        "`run/lib/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds."
+        % (datetime.date.today().isoformat(), git_describe(), ", ".join(versions), platform.node(),
+           platform.machine(), os.cpu_count() or 0, total),
         "",
         "| experiment | thesis | claim | measured | holds | wall |",
         "|---|---|---|---|---|---|",
@@ -335,18 +423,18 @@ def write_report(args, results, walls, commands, total, figures):
         text, ok = results[ident]
         wall = walls[ident]
         lines.append("| [%s](#%s) | %s | %s | %s | %s | %.0f s |" % (ident, ident, section, claim, text,
-                                                                 "yes" if ok else "**no**", wall))
+                                                                 ok if ok == "yes" else "**%s**" % ok, wall))
     lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k) + ".", ""]
     lines += ["## Where the result differs, and why", ""]
     for ident, _, _, _, _ in EXPERIMENTS:
-        if ident in DIFFERENCES and (not results[ident][1] or ident == "collision-nbody"):
+        if ident in DIFFERENCES and (results[ident][1] != "yes" or ident == "collision-nbody"):
             lines += ["- **%s**: %s" % (ident, DIFFERENCES[ident])]
     lines += ["", "## Figures", ""]
     lines += ["![r80 SPH vs N-body](%s/r80-sph-vs-nbody.png) ![r80 gamma sweep](%s/r80-gamma.png)" % (rel, rel), "",
               "![M(t) Newtonian vs PW](%s/mass-newton-vs-pw.png) ![r80 of the rings](%s/r80-rings.png)" % (rel, rel), ""]
     for ident, section, end, times, claim in EXPERIMENTS:
         lines += ["### %s" % ident, "",
-                  "Thesis %s: %s. Command: `%s`." % (section, claim, " ".join(shlex.quote(os.path.relpath(c, ROOT)) if os.path.isabs(c) else c for c in commands[ident])),
+                  "Thesis %s: %s. Command: `%s`." % (section, claim, shown(commands[ident])),
                   "", "![%s](%s/%s.png)" % (ident, rel, ident), ""]
     target = REPORT if not args.quick else os.path.join(figures, "reproduction.md")
     with open(target, "w") as f:
