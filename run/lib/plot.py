@@ -105,14 +105,14 @@ def chosen(files, spec):
     return [files[round(k * (len(files) - 1) / 3)] for k in range(4)]
 
 
-def half_width(snapshots):
+def half_width(snapshots, percent=95):
     """One box for every picture of a run, about the origin (where the point mass sits and the
-    collisions meet): what holds 95 % of the particles of the widest snapshot drawn (the title
-    counts those outside)."""
+    collisions meet): what holds `percent` of the particles of the widest snapshot drawn (the
+    title counts those outside)."""
     widest = 2.0
     for s in snapshots:
         if len(s["x"]):
-            widest = max(widest, 1.1 * float(np.percentile(np.abs(s["x"]).max(axis=1), 95)))
+            widest = max(widest, 1.1 * float(np.percentile(np.abs(s["x"]).max(axis=1), percent)))
     return widest
 
 

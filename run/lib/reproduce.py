@@ -336,7 +336,11 @@ def main():
         if ident == "tidal-v10":  # the star recedes to r ~ 70: follow it
             plot.draw_sequence(shots, ident + " (each row centred on the star)", 4.0, path, follow=True)
         else:
-            plot.draw_sequence(shots, ident, plot.half_width(shots), path)
+            # 80 %: the long tails of the debris would shrink the star to a dot (they are counted
+            # in each row's title).
+            # The whole initial state is always in the box.
+            box = max(plot.half_width(shots, 80), 1.1 * float(np.abs(shots[0]["x"]).max()))
+            plot.draw_sequence(shots, ident, box, path)
         images[ident] = path
     colours = {"collision-sph": "tab:blue", "collision-nbody": "tab:red", "collision-gamma1": "tab:purple",
                "collision-gamma5-3": "tab:green", "collision-gamma2": "tab:orange"}
