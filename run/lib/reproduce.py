@@ -426,6 +426,7 @@ def write_report(args, results, walls, commands, total, figures, dirs):
     for ident, section, end, _, claim in EXPERIMENTS:
         text, ok = results[ident]
         wall = walls[ident]
+        text = text.replace("|", "\\|")  # a table cell: |W(0)| must not end it
         lines.append("| [%s](#%s) | %s | %s | %s | %s | %.0f s |" % (ident, ident, section, claim, text,
                                                                  ok if ok == "yes" else "**%s**" % ok, wall))
     lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k) + ".", ""]
