@@ -52,6 +52,9 @@ add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot.sh $<TARGE
                            "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} 2" ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
+# The measures run/reproduce tests the thesis's claims with, on shapes with known answers.
+add_test(NAME reproduce_measures COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_reproduce_metrics.py)
+
 # A snapshot read with h5py the way GADGET-format readers read it, and its XDMF file.
 add_test(NAME snapshot_python
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/io/gadget_reader.sh $<TARGET_FILE:tidesph>
