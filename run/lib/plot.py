@@ -175,7 +175,7 @@ def draw_sequence(snapshots, name, box, out, dpi=80, follow=False):
     fig = plt.figure(figsize=(11, 3.4 * rows + 0.5))
     height = 3.4 * rows + 0.5
     fig.suptitle(name, y=1 - 0.12 / height, fontsize=12)
-    grid = fig.add_gridspec(rows, 3, left=0.02, right=0.98, bottom=0.3 / height, top=1 - 0.55 / height,
+    grid = fig.add_gridspec(rows, 3, left=0.02, right=0.98, bottom=0.6 / height, top=1 - 0.55 / height,
                             wspace=0.3, hspace=0.35)
     for r, s in enumerate(snapshots):
         centre = np.median(s["x"], axis=0) if follow and len(s["x"]) else np.zeros(3)

@@ -36,10 +36,10 @@ EXPERIMENTS = [
     ("collision-gamma1", "4.3.1, fig. 4.3.1.1", 15, [0, 4, 15], "collapses to a tiny, point-like clump"),
     ("collision-gamma5-3", "4.3.1, fig. 4.3.1.2", 15, [0, 4, 15], "merges, less tightly bound than gamma = 4/3"),
     ("collision-gamma2", "4.3.1, fig. 4.3.1.3", 15, [0, 4, 15], "both stars and the merger loosely bound, many particles escape"),
-    ("tidal-v0", "5.1, fig. 5.1.2-5.1.x", 3, [0, 0.5, 0.8, 3], "the whole star is swallowed, stretched on the way in"),
-    ("tidal-v3", "5.2, fig. 5.2.1.x", 25, [0, 2, 10, 20], "disrupted; the debris keeps orbiting; after 20 t_ff an elliptical ring"),
-    ("tidal-v6", "5.2, fig. 5.2.1.x", 25, [0, 5, 15, 25], "disrupted on a wider orbit; the debris orbits"),
-    ("tidal-v10", "5.2, fig. 5.2.1.15", 10, [0, 1, 5, 10], "distorted, not disrupted; recedes and becomes round again"),
+    ("tidal-v0", "5.1", 3, [0, 0.5, 0.8, 3], "the whole star is swallowed, stretched on the way in"),
+    ("tidal-v3", "5.2", 25, [0, 2, 10, 20], "disrupted; the debris keeps orbiting; after 20 t_ff an elliptical ring"),
+    ("tidal-v6", "5.2", 25, [0, 5, 15, 25], "disrupted on a wider orbit; the debris orbits"),
+    ("tidal-v10", "5.2", 10, [0, 1, 5, 10], "distorted, not disrupted; recedes and becomes round again"),
     ("pw-v0", "6.2, fig. 6.2.2-6.2.4", 3, [0, 0.5, 0.8, 3], "swallowed faster than with the Newtonian potential"),
     ("pw-v3", "6.3, fig. 6.3.1-6.3.4", 10, [0, 0.5, 1.0, 10], "the whole star is swallowed while being stretched (Newtonian: a ring)"),
     ("pw-v6", "6.3, fig. 6.3.5-6.3.9", 45, [0, 10, 25, 40], "disrupted; after 40 t_ff a circular (not elliptical) ring"),
@@ -146,6 +146,9 @@ def measure(ident, directory):
     m = {"t_end": float(ts["time"][-1]), "r80_0": float(ts["r80"][0]), "r80_end": float(ts["r80"][-1])}
     conserved = ts["e_tot"] + ts["e_absorbed"]
     m["energy_change"] = float((conserved[-1] - conserved[0]) / abs(ts["e_grav"][0]))
+    # How bound the gas is at the end: e_kin + e_int + e_grav per unit mass (no point mass here).
+    m["binding"] = float((ts["e_kin"][-1] + ts["e_int"][-1] + ts["e_grav"][-1]) / ts["mass_gas"][-1]) if ts["mass_gas"][-1] else float("nan")
+    m["r80_min"], m["t_r80_min"] = float(ts["r80"].min()), float(ts["time"][int(np.argmin(ts["r80"]))])
     gas0 = ts["mass_gas"][0]
     absorbed = (ts["mass_bh"] - ts["mass_bh"][0]) / gas0 if ts["mass_bh"][0] else np.zeros_like(ts["time"])
     m["absorbed"] = float(absorbed[-1])
@@ -185,18 +188,24 @@ def verdicts(m, spread):
                           % (a["t_end"], a["r80_end"], a["r80_0"], a["r80_late_min"], a["r80_late_max"], 100 * flat),
                           status(a["r80_late_max"] < 1.5, flat < 0.3))
     a = m["collision-nbody"]
-    r["collision-nbody"] = ("r80 %.2f -> %.2f; energy change %.3f |W(0)|; bound %.2f"
+    # "Without bound" needs the particles unbound: r80 cannot grow for ever while over 80 % are bound.
+    r["collision-nbody"] = ("r80 %.2f -> %.2f; energy change %.3f |W(0)|; %.2f of the particles bound (unbound "
+                            "needed over 0.2 for r80 to grow without bound)"
                             % (a["r80_0"], a["r80_end"], a["energy_change"], a["bound"]),
-                            status(a["r80_end"] > 2 * a["r80_0"]))
+                            status(a["r80_end"] > 2 * a["r80_0"], a["bound"] < 0.8))
     a = m["collision-gamma1"]
-    r["collision-gamma1"] = ("r80 at t = %.3g: %.2f; fraction within 0.5 R0 of the densest particle %.2f"
-                             % (a["t_end"], a["r80_end"], a["core"]), status(a["core"] > 0.5))
+    r["collision-gamma1"] = ("r80 at t = %.3g: %.2f; fraction within 0.5 R0 of the densest particle %.2f "
+                             "(point-like: over half)" % (a["t_end"], a["r80_end"], a["core"]), status(a["core"] > 0.5))
     a, b = m["collision-gamma5-3"], m["collision-sph"]
-    r["collision-gamma5-3"] = ("r80 at t = %.3g: %.2f (gamma 4/3: %.2f); bound %.2f" % (a["t_end"], a["r80_end"], b["r80_end"], a["bound"]),
-                               status(a["r80_end"] < 1.5, a["r80_end"] > b["r80_end"]))
+    r["collision-gamma5-3"] = ("r80 at t = %.3g: %.2f (gamma 4/3: %.2f); bound %.2f; energy per unit mass %.3f "
+                               "(gamma 4/3: %.3f; less negative is less tightly bound)"
+                               % (a["t_end"], a["r80_end"], b["r80_end"], a["bound"], a["binding"], b["binding"]),
+                               status(a["r80_end"] < 1.5 and a["bound"] > 0.9, a["binding"] > b["binding"]))
     a = m["collision-gamma2"]
-    r["collision-gamma2"] = ("r80 at t = %.3g: %.2f (gamma 4/3: %.2f); unbound fraction %.2f" % (a["t_end"], a["r80_end"], b["r80_end"], 1 - a["bound"]),
-                             status(a["r80_end"] > b["r80_end"] or 1 - a["bound"] > 0.2))
+    r["collision-gamma2"] = ("r80 at t = %.3g: %.2f (gamma 4/3: %.2f); unbound fraction %.2f (many escape: over 0.2); "
+                             "energy per unit mass %.3f (gamma 4/3: %.3f)"
+                             % (a["t_end"], a["r80_end"], b["r80_end"], 1 - a["bound"], a["binding"], b["binding"]),
+                             status(a["binding"] > b["binding"], 1 - a["bound"] > 0.2))
     a = m["tidal-v0"]
     r["tidal-v0"] = ("absorbed %.3f by t = %.2f; half by t = %.3f" % (a["absorbed"], a["t_end"], a["t_half"]), status(a["absorbed"] > 0.99))
     def ring(a):
@@ -224,9 +233,14 @@ def verdicts(m, spread):
     a = m["pw-v3"]
     r["pw-v3"] = ("absorbed %.3f by t = %.2f (Newtonian tidal-v3: %.3f by t = %.3g)" % (a["absorbed"], a["t_end"], m["tidal-v3"]["absorbed"], m["tidal-v3"]["t_end"]),
                   status(a["absorbed"] > 0.99))
-    a = m["pw-v6"]
-    r["pw-v6"] = ("absorbed %.3f; of the rest %.2f bound; %s" % (a["absorbed"], a["bound"], ring(a)),
-                  status(a["ring_cover"] > 0.8, a["ring_e"] <= a["ring_floor"]))
+    a, b = m["pw-v6"], m["tidal-v6"]
+    # Circular "not elliptical" is decided only if the Newtonian ring of the same orbit reads
+    # elliptical beyond the noise while this one does not.
+    decided = b["ring_e"] > b["ring_floor"]
+    r["pw-v6"] = ("absorbed %.3f; of the rest %.2f bound; %s; Newtonian tidal-v6 reads %.2f (floor %.2f)%s"
+                  % (a["absorbed"], a["bound"], ring(a), b["ring_e"], b["ring_floor"],
+                     "" if decided else ": at N = 400 the two cannot be told apart"),
+                  status(a["ring_cover"] > 0.8, decided and a["ring_e"] <= a["ring_floor"]))
     for ident in COLLISIONS:
         values = [spread[ident][s]["r80_end"] for s in sorted(spread[ident])]
         text, ok = r[ident]
@@ -235,38 +249,61 @@ def verdicts(m, spread):
 
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
-DIFFERENCES = {
-    "collision-sph": "The stars merge (r80 falls from 2.04 to about 1.3 and stays there on every seed), but the "
-    "merger is not of constant size: it overshoots into a dense core at t ~ 5.5 (r80 0.1-0.5) and re-expands over the "
-    "next 10 t_ff (fig. r80-gamma). With c_s0 = 0.45, chosen to put each star in virial equilibrium (README; the thesis "
-    "does not give c_s0), the pressure of the merged star at density ~1 is too weak to stop the infall at once, and "
-    "the seed's viscosity, with the barotropic EOS, removes the infall's energy without heating the gas. The merged "
-    "star also drifts, to x ~ -4.5 by t = 15: the seed's force forms do not conserve momentum (|P| reaches ~1.1; "
-    "the conservative formulation is issue 7).",
-    "collision-gamma1": "An isothermal gas (gamma = 1) has a pressure that does not stiffen as it is compressed, so the "
-    "merger collapses; with c_s0 = 0.45 (the thesis never gives c_s0) the collision throws out about half the particles "
-    "(r80 ~ 6 on all three seeds) before the rest collapse, and `kernel.h_min` = 0.05 (without a floor the clump's dT1 "
-    "falls to 1e-6 by t = 3) keeps the core at a finite size: 36 % of the particles lie within 0.5 R0 of the densest one.",
-    "collision-gamma5-3": "The merger is bound, but more compact than gamma = 4/3 (r80 0.41 against ~1.2 on every seed), "
-    "against the thesis. With one c_s0 for every gamma (0.45 at rho0 = 1), c_s^2 = c_s0^2 rho^(gamma-1) is lower below "
-    "rho0 for a stiffer gas: the stars, at density 1/2, start with less pressure support at gamma = 5/3 than at 4/3 and "
-    "fall further. The three seeds agree to 0.01, so the order is not chance; a c_s0 chosen per gamma for the same "
-    "initial support would be the fair comparison, and SPEC.md leaves c_s0 open.",
-    "collision-gamma2": "As for gamma = 5/3, and more so: at density 1/2 the gamma = 2 gas with the same c_s0 has the "
-    "least pressure of the sweep, so the merger is compact (r80 0.61 on all seeds) and nothing escapes.",
-    "collision-nbody": "The growth is real but not for the seed's reason: the energy is conserved to the figure shown, "
-    "so the growing r80 is particles escaping through close encounters in the collapsed core (with h_min = 0.05), not an "
-    "energy error (SPEC 8's note).",
-    "tidal-v3": "The star is disrupted and 77 % of what the point mass does not take stays bound to it, but at t = 25 "
-    "the debris is a long eccentric stream (ellipticity 0.93) filling 28 % of the azimuths, not yet a closed ring: its "
-    "orbits reach r ~ 30, and their periods are longer than the run. The thesis's ring at 20 t_ff needs the debris more "
-    "bound than ours; the energy the seed's viscosity removes (README: e_tot + e_absorbed falls by ~46 |W(0)|) and the "
-    "unspecified a and c_s0 both change how bound it is.",
-    "tidal-v10": "The star passes, is stretched (core axis ratio 0.85 -> 0.44) and recedes intact, but its core is "
-    "still flattened at t = 10 (0.59): it has not become round again by then. A tidal passage spins a star up and a "
-    "rotating star settles flattened; whether that or a slow relaxation is what we see, a longer run or a measurement "
-    "of the remnant's spin would tell.",
-}
+def differences(m, spread):
+    """Why each result that differs from the thesis does, built from the measurements."""
+    seeds = {i: ", ".join("%.2f" % spread[i][k]["r80_end"] for k in sorted(spread[i])) for i in COLLISIONS}
+    sph, nb, g1, g53, g2 = (m[i] for i in COLLISIONS)
+    t3, t6, t10, p6 = m["tidal-v3"], m["tidal-v6"], m["tidal-v10"], m["pw-v6"]
+    return {
+        "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
+        "size: it falls into a dense core (r80 %.2f at t = %.1f) and re-expands for the rest of the run, still growing at "
+        "t = 15 (fig. r80-gamma). With c_s0 = 0.45, chosen to put each star in virial equilibrium (README; the thesis does "
+        "not give c_s0), the merged star's pressure does not stop the infall at once, and the seed's viscosity with the "
+        "barotropic EOS removes energy without heating the gas. The merged star also drifts (to x ~ -4.5 by t = 15, so the "
+        "figure follows it): the seed's force forms do not conserve momentum (|P| reaches ~1.1; the conservative "
+        "formulation is issue 7)." % (sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"]),
+        "collision-nbody": "r80 grows (to %.2f, and %s over seeds 1-3) with the energy kept to %.3f |W(0)|, but %.0f %% of the "
+        "particles are bound at t = 15: what SPEC 8's note expects of an exact integration, a bound, virialising merger "
+        "that loses some particles. r80 keeps growing over the run because the bound halo is still moving out and the "
+        "unbound %.0f %% leave; it cannot grow without bound. (With `kernel.h_min` = 0.05: without it the cold collapse is "
+        "singular, README.)" % (nb["r80_end"], seeds["collision-nbody"], nb["energy_change"], 100 * nb["bound"],
+                                 100 * (1 - nb["bound"])),
+        "collision-gamma1": "Its scene differs from the other gammas besides gamma: the stars approach at vx = -+0.5 and "
+        "`kernel.h_min` = 0.05 (without a floor the isothermal clump's dT1 falls to 1e-6 by t = 3). An isothermal gas's "
+        "pressure does not stiffen as it is compressed, so the merger collapses; with c_s0 = 0.45 (the thesis gives none) "
+        "the collision throws out much of the gas first (r80 %s over seeds 1-3) and the floor keeps the core finite: "
+        "%.0f %% of the particles lie within 0.5 R0 of the densest one at t = 15." % (seeds["collision-gamma1"], 100 * g1["core"]),
+        "collision-gamma5-3": "The merger is bound, but more tightly than at gamma = 4/3 (energy per unit mass %.3f against "
+        "%.3f; r80 %s against %s over seeds 1-3). The stiffer gas falls less deep at first (smallest r80 %.2f against "
+        "%.2f) and so does not rebound: the gamma = 4/3 merger re-expands after its deeper collapse while this one "
+        "settles; and its run loses %.2f |W(0)| of energy to the seed's viscosity, which with a barotropic EOS heats "
+        "nothing (gamma 4/3: %+.2f). With one c_s0 for every gamma (0.45 at rho0 = 1), c_s^2 = c_s0^2 rho^(gamma-1) is lower below rho0 for "
+        "a stiffer gas, so at the stars' density 1/2 the stiffer stars start with less pressure support; a c_s0 chosen "
+        "per gamma for the same initial support would be the fair comparison, and SPEC.md leaves c_s0 open. The three "
+        "seeds agree, so the order is not chance." % (g53["binding"], sph["binding"], seeds["collision-gamma5-3"],
+                                                       seeds["collision-sph"], g53["r80_min"], sph["r80_min"],
+                                                       -g53["energy_change"], sph["energy_change"]),
+        "collision-gamma2": "As for gamma = 5/3: energy per unit mass %.3f (gamma 4/3: %.3f), r80 %s over seeds 1-3, "
+        "smallest r80 %.2f, %.2f |W(0)| of energy lost, and %.0f %% unbound: the merger is compact and nothing escapes."
+        % (g2["binding"], sph["binding"], seeds["collision-gamma2"], g2["r80_min"], -g2["energy_change"],
+           100 * (1 - g2["bound"])),
+        "tidal-v3": "The star is disrupted and %.0f %% of what the point mass does not take stays bound to it, but at "
+        "t = 25 the debris is a long eccentric stream (ellipticity %.2f) over %.0f %% of the azimuths, not yet a closed "
+        "ring: its orbits reach r ~ 30, with periods longer than the run. The thesis's ring at 20 t_ff needs the debris "
+        "on shorter orbits than ours; the unspecified a and c_s0 change how much orbital energy the passage gives it, and "
+        "we have not found which makes the difference." % (100 * t3["bound"], t3["ring_e"], 100 * t3["ring_cover"]),
+        "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes intact (%.0f %% within 2 R0 "
+        "of its centre), but its core is still flattened at t = 10 (%.2f): it has not become round again by then. A tidal "
+        "passage spins a star up and a rotating star settles flattened; whether that or a slow relaxation is what we see, "
+        "a longer run or a measurement of the remnant's spin would tell."
+        % (t10["axis_ratio_0"], t10["axis_ratio_min"], 100 * t10["remnant"], t10["axis_ratio"]),
+        "pw-v6": "The debris fills all azimuths round the point mass (%.0f %%) with an ellipticity of %.2f, under what a "
+        "circle of as many random particles reads (%.2f): a ring, round within the noise. But the Newtonian tidal-v6 "
+        "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (SPEC 7): with 400 "
+        "particles the measure cannot tell the circular ring of PW from the Newtonian one, so the claim's \"not "
+        "elliptical\" is not decided here. It is measured at t = 45, the run's end (SPEC: 40 t_ff)."
+        % (100 * p6["ring_cover"], p6["ring_e"], p6["ring_floor"], t6["ring_e"], t6["ring_floor"]),
+    }
 
 
 def nearest_snapshots(directory, times):
@@ -308,6 +345,7 @@ def main():
     args = parser.parse_args()
     import matplotlib.pyplot as plt
     plt.rcParams.update(plot.STYLE)
+    version = git_describe()  # before this run rewrites the figures in the work tree
     mpirun = shlex.split(os.environ.get("TIDESPH_MPIRUN", "mpirun -np 2"))
     out_root = os.path.join(ROOT, "output", "reproduce-quick" if args.quick else "reproduce")
     scale = 0.1 if args.quick else 1.0
@@ -331,10 +369,15 @@ def main():
     os.makedirs(figures, exist_ok=True)
     images = {}
     for ident, _, end, times, _ in EXPERIMENTS:
-        shots = nearest_snapshots(dirs[ident], [t * scale for t in times])
+        wanted = [t * scale for t in times]
+        if measured[ident]["absorbed"] > 0.99:  # all gone by the end: show the half-way moment instead
+            wanted = sorted([t for t in wanted if t < measured[ident]["t_half"]] + [measured[ident]["t_half"]])
+        shots = nearest_snapshots(dirs[ident], wanted)
         path = os.path.join(figures, ident + ".png")
         if ident == "tidal-v10":  # the star recedes to r ~ 70: follow it
             plot.draw_sequence(shots, ident + " (each row centred on the star)", 4.0, path, follow=True)
+        elif ident == "collision-sph":  # the merger drifts to x ~ -4.5 (momentum, issue 7): follow it
+            plot.draw_sequence(shots, ident + " (each row centred on the gas)", 3.5, path, follow=True)
         else:
             # 80 %: the long tails of the debris would shrink the star to a dot (they are counted
             # in each row's title).
@@ -353,41 +396,47 @@ def main():
         curves.append((series[ident]["time"], series[ident]["r80"], label + " (seed 1)", {"color": colours[ident]}))
         for seed in SPREAD_SEEDS:
             ts = spread_series[ident][seed]
-            curves.append((ts["time"], ts["r80"], "_", {"color": colours[ident], "alpha": 0.35, "linewidth": 0.8}))
-    line_figure(curves, "r80 [R0]", "r80 over the gamma sweep; thin: seeds 2, 3 (thesis fig. 4.3.1.4)",
+            curves.append((ts["time"], ts["r80"], "_", {"color": colours[ident], "alpha": 0.6, "linewidth": 1.0,
+                                                         "linestyle": ":"}))
+    line_figure(curves, "r80 [R0]", "r80 over the gamma sweep; dotted: seeds 2, 3 (thesis fig. 4.3.1.4)",
                 os.path.join(figures, "r80-gamma.png"), 0)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ax, (lo, hi) in zip(axes, ((0, 1.6), (0, 25))):
+    for k, ax in enumerate(axes):
         for ident, label, style in (("tidal-v0", "Newtonian, vy = 0", {"color": "tab:blue"}),
                                     ("pw-v0", "Paczynski-Wiita, vy = 0", {"color": "tab:red"}),
                                     ("tidal-v3", "Newtonian, vy = 3", {"color": "tab:blue", "linestyle": "--"}),
-                                    ("pw-v3", "Paczynski-Wiita, vy = 3", {"color": "tab:red", "linestyle": "--"})):
+                                    ("pw-v3", "Paczynski-Wiita, vy = 3", {"color": "tab:red", "linestyle": "--"}),
+                                    ("tidal-v6", "Newtonian, vy = 6", {"color": "tab:blue", "linestyle": ":"}),
+                                    ("pw-v6", "Paczynski-Wiita, vy = 6", {"color": "tab:red", "linestyle": ":"})):
             ts = series[ident]
             ax.plot(ts["time"], (ts["mass_bh"] - ts["mass_bh"][0]) / ts["mass_gas"][0], label=label, **style)
-        ax.set_xlim(lo, hi * scale if hi > 2 else hi)
         ax.set_ylim(-0.02, 1.02)
-        ax.set_xlabel(plot.T)
+        ax.set_xlabel(plot.T + (" (log)" if k else ""))
         ax.set_ylabel("absorbed / gas mass at t = 0")
-    axes[0].set_title("the plunges (vy = 0) and pw-v3, to t = 1.6")
-    axes[1].set_title("the whole runs")
-    axes[1].legend(fontsize=8)
+        ax.legend(fontsize=7, loc="upper left" if k == 0 else "lower right")
+    axes[0].set_xlim(0, 1.6 * (1 if scale == 1 else scale))
+    axes[1].set_xscale("log")
+    axes[1].set_xlim(0.3 * scale, 45 * scale)
+    axes[0].set_title("to t = 1.6: the plunges and pw-v3")
+    axes[1].set_title("the whole runs, log time")
     fig.suptitle("mass taken by the point mass (thesis fig. 6.2.5)")
     fig.tight_layout()
     fig.savefig(os.path.join(figures, "mass-newton-vs-pw.png"), dpi=90)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for ident, style in (("tidal-v3", {"color": "tab:blue"}), ("pw-v6", {"color": "tab:red"})):
+    for ident, style in (("tidal-v6", {"color": "tab:blue"}), ("pw-v6", {"color": "tab:red"}),
+                         ("tidal-v3", {"color": "tab:blue", "linestyle": "--"})):
         ts = series[ident]
         ax.plot(ts["time"], ts["r80"], label=ident, **style)
     ax.set_xlabel(plot.T)
     ax.set_ylabel("r80 [R0]")
-    ax.set_title("r80 of the debris: the rings of tidal-v3 and pw-v6")
+    ax.set_title("r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3")
     ax.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(figures, "r80-rings.png"), dpi=90)
     plt.close(fig)
 
-    write_report(args, results, walls, commands, total, figures, dirs)
+    write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread), version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
     print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (%.0f s)" % (
         len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total))
@@ -405,20 +454,24 @@ def shown(command):
     return " ".join(shlex.quote(part.replace(ROOT + os.sep, "")) for part in command)
 
 
-def write_report(args, results, walls, commands, total, figures, dirs):
+def write_report(args, results, walls, commands, total, figures, dirs, notes, version):
     rel = os.path.relpath(figures, os.path.dirname(REPORT))
     versions = sorted({run_version(d) for d in dirs.values()})
     lines = ["# Reproduction of the thesis (SPEC.md section 8)", ""]
     if args.quick:
         lines += ["**--quick: every run cut to a tenth of its time; this is not the reproduction.**", ""]
     lines += [
-        "Written by `run/reproduce` on %s (report drawn at version `%s`; the runs by tidesph `%s`, the Version their "
-        "snapshots record) on %s, %s, %d cores: every experiment on 2 ranks with the shipped scene "
-        "(`run/scenes/ID.yaml`, N = 400 or 399), seed 1; the collisions again with seeds 2 and 3. The runs took %.0f s "
-        "of wall time in all. Each claim is tested by the figure in the column \"measured\"; the rules are in "
-        "`run/lib/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds."
-        % (datetime.date.today().isoformat(), git_describe(), ", ".join(versions), platform.node(),
-           platform.machine(), os.cpu_count() or 0, total),
+        "Written by `run/reproduce` (after `run/sim` or `run/tests` has built `build/tidesph`, Release) on %s: the "
+        "report drawn at version `%s`, the runs made by tidesph `%s` (the `Version` attribute their snapshots record; "
+        "a `-dirty` there came from uncommitted Python files, the C++ was as committed), on %s, %s, %d cores, "
+        "Python %s, numpy %s. Every experiment runs on 2 ranks with its shipped scene (`run/scenes/ID.yaml`: N = 400 "
+        "for the collisions, 399 for the tidal runs, as in the thesis, where the heavy star was the 400th body), "
+        "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise). The runs took %.0f s "
+        "of wall time in all. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
+        "`run/lib/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
+        "figures are coloured by log10 density."
+        % (datetime.date.today().isoformat(), version, ", ".join(versions), platform.node(), platform.machine(),
+           os.cpu_count() or 0, platform.python_version(), np.__version__, total),
         "",
         "| experiment | thesis | claim | measured | holds | wall |",
         "|---|---|---|---|---|---|",
@@ -432,8 +485,8 @@ def write_report(args, results, walls, commands, total, figures, dirs):
     lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k) + ".", ""]
     lines += ["## Where the result differs, and why", ""]
     for ident, _, _, _, _ in EXPERIMENTS:
-        if ident in DIFFERENCES and (results[ident][1] != "yes" or ident == "collision-nbody"):
-            lines += ["- **%s**: %s" % (ident, DIFFERENCES[ident])]
+        if ident in notes and results[ident][1] != "yes":
+            lines += ["- **%s**: %s" % (ident, notes[ident])]
     lines += ["", "## Figures", ""]
     lines += ["![r80 SPH vs N-body](%s/r80-sph-vs-nbody.png) ![r80 gamma sweep](%s/r80-gamma.png)" % (rel, rel), "",
               "![M(t) Newtonian vs PW](%s/mass-newton-vs-pw.png) ![r80 of the rings](%s/r80-rings.png)" % (rel, rel), ""]

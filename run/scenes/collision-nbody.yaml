@@ -1,6 +1,6 @@
 # SPEC 8 collision-nbody (thesis 4.2): collision-sph with gravity only (no pressure, no
 # viscosity). Thesis: after the collision the particles fly apart and r80 grows without bound.
-# SPEC's note and README say what that growth is (energy error, not physics).
+# README says what that growth is: the energy is kept; a bound merger ejects ~18 % of its particles.
 name: collision-nbody
 particles:
   seed: 1
