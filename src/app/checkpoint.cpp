@@ -234,12 +234,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
   } catch (const IoError& e) {
     problem = e.what();
   }
-  problem = comm.first_message(problem);
-  if (!problem.empty()) {
-    if (comm.is_root()) std::remove(temporary.c_str());
-    throw IoError(path + ": " + problem);
-  }
-  h5::publish(comm.raw(), temporary, path);
+  h5::finish_or_discard(comm.raw(), problem, temporary, path);
   if (comm.is_root()) remove_old_checkpoints(directory, state.step, keep);
   return path;
 }

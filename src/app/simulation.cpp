@@ -264,6 +264,18 @@ bool slot_due(double time, double every, std::uint64_t slot) {
   return every > 0.0 && time >= static_cast<double>(slot) * every;
 }
 
+// Domains from the particles as they are, and each particle moved to its owner.
+void decompose(const domain::Communicator& comm, RunState& state) {
+  state.decomposition = domain::Decomposition();
+  if (comm.size() > 1) {
+    state.decomposition = domain::build_decomposition(
+        comm, std::span<const Vec3>(state.particles.position.data(), state.particles.n_local),
+        state.particles.work);
+    domain::migrate_particles(comm, state.decomposition, state.particles);
+  }
+  state.decomposition_valid = true;
+}
+
 RunState fresh_state(const scene::Scene& scene, const std::vector<scene::InitialParticle>& initial,
                      const domain::Communicator& comm) {
   RunState state;
@@ -272,13 +284,7 @@ RunState fresh_state(const scene::Scene& scene, const std::vector<scene::Initial
   const integrate::Physics physics = integrate::Physics::from_scene(scene, state.initial_gas_mass);
   state.accretion.mass_bh = physics.black_hole.mass;
   state.particles = initial_local_particles(initial, comm);
-  if (comm.size() > 1) {
-    state.decomposition = domain::build_decomposition(
-        comm, std::span<const Vec3>(state.particles.position.data(), state.particles.n_local),
-        state.particles.work);
-    domain::migrate_particles(comm, state.decomposition, state.particles);
-  }
-  state.decomposition_valid = true;
+  decompose(comm, state);
   integrate::settle_smoothing_lengths(comm, physics, state.particles, scene.kernel.initial_passes);
   return state;
 }
@@ -293,16 +299,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
   const std::string scene_yaml = scene::to_yaml(scene);
   const auto& out = scene.output;
 
-  if (!state.decomposition_valid) {  // a checkpoint from another rank count
-    state.decomposition = domain::Decomposition();
-    if (comm.size() > 1) {
-      state.decomposition = domain::build_decomposition(
-          comm, std::span<const Vec3>(state.particles.position.data(), state.particles.n_local),
-          state.particles.work);
-      domain::migrate_particles(comm, state.decomposition, state.particles);
-    }
-    state.decomposition_valid = true;
-  }
+  if (!state.decomposition_valid) decompose(comm, state);  // a checkpoint from another rank count
 
   // The slots count in the intervals the run had; new intervals (a restart with --set) count
   // from the step before this state, so an output due now is still written now.

@@ -356,6 +356,19 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
   return sum;
 }
 
+void finish_or_discard(MPI_Comm comm, const std::string& problem, const std::string& temporary,
+                       const std::string& final_path) {
+  try {
+    agree(comm, problem);
+  } catch (const IoError& e) {
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    if (rank == 0) std::remove(temporary.c_str());
+    throw IoError(final_path + ": " + e.what());
+  }
+  publish(comm, temporary, final_path);
+}
+
 void publish(MPI_Comm comm, const std::string& temporary, const std::string& final_path) {
   int rank = 0;
   MPI_Comm_rank(comm, &rank);

@@ -210,12 +210,7 @@ void write_snapshot(const domain::Communicator& comm, const std::string& path,
     problem = e.what();
   }
   // Every collective step agrees on failure (h5::agree), so all ranks are here together.
-  problem = comm.first_message(problem);
-  if (!problem.empty()) {
-    if (comm.is_root()) std::remove(temporary.c_str());
-    throw IoError(path + ": " + problem);
-  }
-  h5::publish(comm.raw(), temporary, path);
+  h5::finish_or_discard(comm.raw(), problem, temporary, path);
   problem.clear();
   if (comm.is_root()) {
     try {

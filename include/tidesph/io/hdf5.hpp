@@ -143,4 +143,10 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
 // IoError on every rank if it fails.
 void publish(MPI_Comm comm, const std::string& temporary, const std::string& final_path);
 
+// The end of writing a file through a temporary: if `problem` (what writing it threw, "" if
+// nothing) is set on any rank, removes the temporary and throws IoError naming `final_path` on
+// every rank; otherwise publishes it. Collective.
+void finish_or_discard(MPI_Comm comm, const std::string& problem, const std::string& temporary,
+                       const std::string& final_path);
+
 }  // namespace tidesph::io::h5
