@@ -27,16 +27,16 @@ target_link_libraries(tidesph_lib
   PRIVATE tidesph_warnings)
 target_compile_features(tidesph_lib PUBLIC cxx_std_20)
 
-# The version that snapshots and checkpoints record, taken when CMake configures.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE TIDESPH_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                RESULT_VARIABLE git_status ERROR_QUIET)
-if(NOT git_status EQUAL 0 OR TIDESPH_GIT_VERSION STREQUAL "")
-  set(TIDESPH_GIT_VERSION "${PROJECT_VERSION}")
-endif()
-set_source_files_properties(core/version.cpp PROPERTIES
-  COMPILE_DEFINITIONS "TIDESPH_VERSION=\"${TIDESPH_GIT_VERSION}\"")
+# The version that snapshots and checkpoints record: git describe, refreshed at every build
+# (cmake/version.cmake rewrites the header only when the version changed).
+set(TIDESPH_VERSION_HEADER ${PROJECT_BINARY_DIR}/generated/tidesph_version.h)
+add_custom_target(tidesph_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${TIDESPH_VERSION_HEADER}
+          -DFALLBACK=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${TIDESPH_VERSION_HEADER}
+  COMMENT "tidesph version")
+add_dependencies(tidesph_lib tidesph_version)
+target_include_directories(tidesph_lib PRIVATE ${PROJECT_BINARY_DIR}/generated)
 
 add_executable(tidesph app/main.cpp)
 target_link_libraries(tidesph PRIVATE tidesph_lib CLI11::CLI11 tidesph_warnings)

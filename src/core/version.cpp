@@ -1,8 +1,6 @@
 #include "tidesph/core/version.hpp"
 
-#ifndef TIDESPH_VERSION
-#define TIDESPH_VERSION "unknown"
-#endif
+#include "tidesph_version.h"  // generated at build time (cmake/version.cmake)
 
 namespace tidesph {
 const char* version() { return TIDESPH_VERSION; }

@@ -1,5 +1,5 @@
 #pragma once
-// The version of this build: `git describe --always --dirty` when CMake configured it.
+// The version of this build: `git describe --always --dirty --tags` of the tree it was built from.
 
 namespace tidesph {
 const char* version();
