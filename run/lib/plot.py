@@ -116,48 +116,69 @@ def half_width(snapshots, percent=95):
     return widest
 
 
-def draw_particles(s, name, box, out):
-    x = s["x"]
+def draw_panels(fig, cells, s, box, centre=None, small=False):
+    """The seed's three panels of one snapshot into three grid cells: a 3-D view and the X-Y and
+    X-Z projections, coloured by log density, the point mass a black sphere and disc of radius
+    a, to scale. `centre` (default the origin) is subtracted from every position and named in
+    the axis labels. Returns the 3-D axes, the scatter (for a colour bar; None when empty) and
+    how many particles fall outside the box."""
+    follow = centre is not None
+    centre = np.zeros(3) if centre is None else centre
+    x = s["x"] - centre
     colour = np.log10(np.maximum(s["rho"], 1e-300)) if len(x) else []
+    dot, label_size, tick_size = (2, 8, 7) if small else (3, None, None)
+    ax3 = fig.add_subplot(cells[0], projection="3d")
+    scatter = None
+    if len(x):
+        scatter = ax3.scatter(x[:, 0], x[:, 1], x[:, 2], c=colour, s=dot, cmap="viridis", depthshade=False)
+    for set_limit in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
+        set_limit(-box, box)
+    ax3.set_box_aspect((1, 1, 1))
+    ax3.tick_params(labelsize=6 if small else 7, pad=0)
+    for set_label, axis in ((ax3.set_xlabel, "x"), (ax3.set_ylabel, "y"), (ax3.set_zlabel, "z")):
+        set_label(axis + " " + R, labelpad=-4 if small else -2, fontsize=label_size)
+    if s["hole"] and np.all(np.abs(centre) < box):  # 3-D surfaces are not clipped to the box
+        u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+        a = s["hole"][1]
+        ax3.plot_surface(a * np.cos(u) * np.sin(v) - centre[0], a * np.sin(u) * np.sin(v) - centre[1],
+                         a * np.cos(v) - centre[2], color="black")
+
+    def shifted(axis):
+        if not follow:
+            return "xyz"[axis]
+        return "%s %s %.1f" % ("xyz"[axis], "-" if centre[axis] >= 0 else "+", abs(centre[axis]))
+
+    for k, (i, j) in enumerate(((0, 1), (0, 2))):
+        ax = fig.add_subplot(cells[k + 1])
+        if len(x):
+            ax.scatter(x[:, i], x[:, j], c=colour, s=dot, cmap="viridis", linewidths=0)
+        if s["hole"]:
+            ax.add_patch(Circle((-centre[i], -centre[j]), s["hole"][1], color="black", zorder=3))
+        ax.set_xlim(-box, box)
+        ax.set_ylim(-box, box)
+        ax.set_aspect("equal")
+        ax.set_xlabel(shifted(i) + " " + R, fontsize=label_size)
+        ax.set_ylabel(shifted(j) + " " + R, fontsize=label_size)
+        if tick_size:
+            ax.tick_params(labelsize=tick_size)
+        ax.set_title(("X-Y" if k == 0 else "X-Z") + " projection" +
+                     (" (black: r < a)" if small and s["hole"] and k == 0 else ""), fontsize=9 if small else None)
+    outside = int(np.sum(np.abs(x).max(axis=1) > box)) if len(x) else 0
+    return ax3, scatter, outside
+
+
+def draw_particles(s, name, box, out):
     fig = plt.figure(figsize=(14, 4.9))
     grid = fig.add_gridspec(1, 4, width_ratios=[1.15, 1, 1, 0.05], left=0.01, right=0.95,
                             bottom=0.12, top=0.86, wspace=0.36)
-    outside = int(np.sum(np.abs(x).max(axis=1) > box)) if len(x) else 0
-    title = "%s   t = %.3f t_ff   %d particles" % (name, s["time"], len(x))
+    ax3, scatter, outside = draw_panels(fig, [grid[0], grid[1], grid[2]], s, box)
+    ax3.set_title("3-D view")
+    title = "%s   t = %.3f t_ff   %d particles" % (name, s["time"], len(s["x"]))
     if outside:
         title += " (%d outside the box)" % outside
     if s["hole"]:
         title += "   point mass M = %.4g, black: r < a = %.3g R0" % s["hole"]
     fig.suptitle(title)
-    ax3 = fig.add_subplot(grid[0], projection="3d")
-    scatter = None
-    if len(x):
-        scatter = ax3.scatter(x[:, 0], x[:, 1], x[:, 2], c=colour, s=3, cmap="viridis", depthshade=False)
-    for set_limit in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-        set_limit(-box, box)
-    ax3.set_box_aspect((1, 1, 1))
-    ax3.set_xlabel("x " + R, labelpad=-2)
-    ax3.set_ylabel("y " + R, labelpad=-2)
-    ax3.set_zlabel("z " + R, labelpad=-2)
-    ax3.tick_params(labelsize=7, pad=0)
-    ax3.set_title("3-D view")
-    if s["hole"]:
-        # A sphere of radius a, to scale.
-        u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
-        a = s["hole"][1]
-        ax3.plot_surface(a * np.cos(u) * np.sin(v), a * np.sin(u) * np.sin(v), a * np.cos(v), color="black")
-    for k, (i, j, label) in enumerate(((0, 1, "X-Y"), (0, 2, "X-Z"))):
-        ax = fig.add_subplot(grid[k + 1])
-        if len(x):
-            ax.scatter(x[:, i], x[:, j], c=colour, s=3, cmap="viridis", linewidths=0)
-        if s["hole"]:
-            ax.add_patch(Circle((0, 0), s["hole"][1], color="black", zorder=3))
-        ax.set_xlim(-box, box)
-        ax.set_ylim(-box, box)
-        ax.set_aspect("equal")
-        ax.set_xlabel("xyz"[i] + " " + R)
-        ax.set_ylabel("xyz"[j] + " " + R)
-        ax.set_title(label + " projection")
     if scatter is not None:
         bar_axes = fig.add_subplot(grid[3])
         bar_axes.grid(False)
@@ -172,44 +193,16 @@ def draw_sequence(snapshots, name, box, out, dpi=80, follow=False):
     reproduction's figures. With `follow`, each row is centred on the gas's median position
     (a star that travels far), else on the origin."""
     rows = len(snapshots)
-    fig = plt.figure(figsize=(11, 3.4 * rows + 0.5))
     height = 3.4 * rows + 0.5
+    fig = plt.figure(figsize=(11, height))
     fig.suptitle(name, y=1 - 0.12 / height, fontsize=12)
     grid = fig.add_gridspec(rows, 3, left=0.02, right=0.98, bottom=0.6 / height, top=1 - 0.55 / height,
                             wspace=0.3, hspace=0.35)
     for r, s in enumerate(snapshots):
-        centre = np.median(s["x"], axis=0) if follow and len(s["x"]) else np.zeros(3)
-        x = s["x"] - centre
-        colour = np.log10(np.maximum(s["rho"], 1e-300)) if len(x) else []
-        ax3 = fig.add_subplot(grid[r, 0], projection="3d")
-        if len(x):
-            ax3.scatter(x[:, 0], x[:, 1], x[:, 2], c=colour, s=2, cmap="viridis", depthshade=False)
-        for set_limit in (ax3.set_xlim, ax3.set_ylim, ax3.set_zlim):
-            set_limit(-box, box)
-        ax3.set_box_aspect((1, 1, 1))
-        ax3.tick_params(labelsize=6, pad=0)
-        ax3.set_xlabel("x " + R, labelpad=-4, fontsize=8)
-        ax3.set_ylabel("y " + R, labelpad=-4, fontsize=8)
-        ax3.set_zlabel("z " + R, labelpad=-4, fontsize=8)
-        outside = int(np.sum(np.abs(x).max(axis=1) > box)) if len(x) else 0
-        ax3.set_title("t = %.2f t_ff, %d particles%s" % (s["time"], len(x), " (%d outside)" % outside if outside else ""),
+        centre = np.median(s["x"], axis=0) if follow and len(s["x"]) else None
+        ax3, _, outside = draw_panels(fig, [grid[r, 0], grid[r, 1], grid[r, 2]], s, box, centre, small=True)
+        ax3.set_title("t = %.2f t_ff, %d particles%s" % (s["time"], len(s["x"]), " (%d outside)" % outside if outside else ""),
                       fontsize=9)
-        for k, (i, j) in enumerate(((0, 1), (0, 2))):
-            ax = fig.add_subplot(grid[r, k + 1])
-            if len(x):
-                ax.scatter(x[:, i], x[:, j], c=colour, s=2, cmap="viridis", linewidths=0)
-            if s["hole"]:
-                ax.add_patch(Circle((-centre[i], -centre[j]), s["hole"][1], color="black", zorder=3))
-            ax.set_xlim(-box, box)
-            ax.set_ylim(-box, box)
-            ax.set_aspect("equal")
-            def shifted(axis):
-                return "%s %s %.1f" % ("xyz"[axis], "-" if centre[axis] >= 0 else "+", abs(centre[axis])) if follow else "xyz"[axis]
-            ax.set_xlabel(shifted(i) + " " + R, fontsize=8)
-            ax.set_ylabel(shifted(j) + " " + R, fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.set_title(("X-Y" if k == 0 else "X-Z") + " projection" +
-                         (" (black: r < a)" if s["hole"] and k == 0 else ""), fontsize=9)
     fig.savefig(out, dpi=dpi)
     plt.close(fig)
 

@@ -423,18 +423,11 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(figures, "mass-newton-vs-pw.png"), dpi=90)
     plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for ident, style in (("tidal-v6", {"color": "tab:blue"}), ("pw-v6", {"color": "tab:red"}),
-                         ("tidal-v3", {"color": "tab:blue", "linestyle": "--"})):
-        ts = series[ident]
-        ax.plot(ts["time"], ts["r80"], label=ident, **style)
-    ax.set_xlabel(plot.T)
-    ax.set_ylabel("r80 [R0]")
-    ax.set_title("r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(figures, "r80-rings.png"), dpi=90)
-    plt.close(fig)
+    curves = [(series[i]["time"], series[i]["r80"], i, style)
+              for i, style in (("tidal-v6", {"color": "tab:blue"}), ("pw-v6", {"color": "tab:red"}),
+                               ("tidal-v3", {"color": "tab:blue", "linestyle": "--"}))]
+    line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
+                os.path.join(figures, "r80-rings.png"))
 
     write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread), version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}

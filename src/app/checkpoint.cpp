@@ -87,38 +87,43 @@ struct Scalars {
   }
 };
 
+// Each scalar's slot in Scalars beside its field in RunState, once, in the order of the names
+// above: writing and reading a checkpoint go through this one list, so they cannot disagree.
+template <class State, class Visit>
+void for_each_scalar(Scalars& out, State& s, Visit visit) {
+  auto& d = out.doubles;
+  auto& c = out.counts;
+  visit(d[0], s.time);
+  visit(d[1], s.last_step.dt);
+  visit(d[2], s.last_step.proposed);
+  visit(d[3], s.smallest_dt);
+  visit(d[4], s.initial_gas_mass);
+  visit(d[5], s.accretion.mass_bh);
+  visit(d[6], s.accretion.e_absorbed);
+  visit(d[7], s.accretion.lz_absorbed);
+  visit(d[8], s.snapshot_every);
+  visit(d[9], s.checkpoint_every);
+  visit(c[0], s.step);
+  visit(c[1], s.last_step.particle);
+  visit(c[2], s.evaluations);
+  visit(c[3], s.initial_particle_count);
+  visit(c[4], s.accretion.n_accreted);
+  visit(c[5], s.snapshots_written);
+  visit(c[6], s.next_snapshot_slot);
+  visit(c[7], s.next_checkpoint_slot);
+  visit(c[8], s.random_draws);
+}
+static_assert(n_doubles == 10 && n_counts == 9 && n_signed == 3, "for_each_scalar lists every name");
+
 Scalars scalars_of(const RunState& s, int ranks) {
   Scalars out;
-  out.doubles = {s.time, s.last_step.dt, s.last_step.proposed, s.smallest_dt, s.initial_gas_mass,
-                 s.accretion.mass_bh, s.accretion.e_absorbed, s.accretion.lz_absorbed,
-                 s.snapshot_every, s.checkpoint_every};
-  out.counts = {s.step, s.last_step.particle, s.evaluations, s.initial_particle_count,
-                s.accretion.n_accreted, s.snapshots_written, s.next_snapshot_slot,
-                s.next_checkpoint_slot, s.random_draws};
+  for_each_scalar(out, s, [](auto& slot, const auto& field) { slot = field; });
   out.signed_values = {checkpoint_format_version, static_cast<std::int64_t>(s.last_step.limiter), ranks};
   return out;
 }
 
-void apply_scalars(const Scalars& in, RunState& s) {
-  s.time = in.doubles[0];
-  s.last_step.dt = in.doubles[1];
-  s.last_step.proposed = in.doubles[2];
-  s.smallest_dt = in.doubles[3];
-  s.initial_gas_mass = in.doubles[4];
-  s.accretion.mass_bh = in.doubles[5];
-  s.accretion.e_absorbed = in.doubles[6];
-  s.accretion.lz_absorbed = in.doubles[7];
-  s.snapshot_every = in.doubles[8];
-  s.checkpoint_every = in.doubles[9];
-  s.step = in.counts[0];
-  s.last_step.particle = in.counts[1];
-  s.evaluations = in.counts[2];
-  s.initial_particle_count = in.counts[3];
-  s.accretion.n_accreted = in.counts[4];
-  s.snapshots_written = in.counts[5];
-  s.next_snapshot_slot = in.counts[6];
-  s.next_checkpoint_slot = in.counts[7];
-  s.random_draws = in.counts[8];
+void apply_scalars(Scalars in, RunState& s) {
+  for_each_scalar(in, s, [](const auto& slot, auto& field) { field = slot; });
   s.last_step.limiter = static_cast<timestep::Limiter>(in.signed_values[1]);
 }
 

@@ -212,15 +212,17 @@ std::string describe_small_step(const timestep::StepChoice& c, double dt_min) {
   return msg.str();
 }
 
-// The gas columns of a snapshot from the particles and the evaluation at their state.
+// The gas columns of a snapshot from the particles, the evaluation at their state and the
+// specific internal energies the row already computed (empty without hydro: zeros).
 void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& scene,
                        const std::string& scene_yaml, const integrate::Physics& physics,
-                       const RunState& state, const integrate::Evaluation& forces) {
+                       const RunState& state, const integrate::Evaluation& forces,
+                       const std::vector<double>& specific_energy) {
   const Particles& p = state.particles;
   const std::size_t n = p.n_local;
   std::vector<double> u(n, 0.0), pressure(n, 0.0), potential(n, 0.0);
   if (physics.hydro) {
-    u = specific_internal_energies(physics, p);
+    u = specific_energy;
     for (std::size_t i = 0; i < n; ++i)  // c_s^2 = gamma P / rho for P = K rho^gamma
       pressure[i] = p.density[i] * forces.sound_speed[i] * forces.sound_speed[i] / physics.eos.gamma;
   }
@@ -384,7 +386,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     if (options.write_output &&
         (state.snapshots_written == 0 || final ||
          slot_due(state.time, out.snapshot_every, state.next_snapshot_slot))) {
-      write_snapshot_of(comm, scene, scene_yaml, physics, state, first);
+      write_snapshot_of(comm, scene, scene_yaml, physics, state, first, u);
       ++state.snapshots_written;
       ++result.snapshots;
       if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
