@@ -2,6 +2,8 @@
 add_library(tidesph_lib
   core/particles.cpp
   core/version.cpp
+  tree/octree.cpp
+  tree/neighbours.cpp
   sph/sums.cpp
   gravity/direct.cpp
   timestep/criteria.cpp
@@ -26,6 +28,26 @@ target_link_libraries(tidesph_lib
   PUBLIC MPI::MPI_CXX Eigen3::Eigen GSL::gsl yaml-cpp hdf5::hdf5
   PRIVATE tidesph_warnings)
 target_compile_features(tidesph_lib PUBLIC cxx_std_20)
+
+# Vectorised hot loops (include/tidesph/core/vector_math.hpp): function multi-versioning, and
+# glibc's libmvec for exp and erf in them. errno is never read, so the loops may skip setting it.
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS "-fopenmp-simd")
+set(CMAKE_REQUIRED_LIBRARIES mvec)
+check_cxx_source_compiles("
+#include <cmath>
+#pragma omp declare simd notinbranch
+extern \"C\" double exp(double) noexcept;
+__attribute__((target_clones(\"arch=x86-64-v4\", \"arch=x86-64-v3\", \"default\")))
+void f(double* y, int n) { for (int i = 0; i < n; ++i) y[i] = exp(y[i]); }
+int main() { double y[8] = {0}; f(y, 8); return static_cast<int>(y[0]) - 1; }" TIDESPH_HAVE_LIBMVEC)
+unset(CMAKE_REQUIRED_FLAGS)
+unset(CMAKE_REQUIRED_LIBRARIES)
+target_compile_options(tidesph_lib PRIVATE -fopenmp-simd -fno-math-errno)
+if(TIDESPH_HAVE_LIBMVEC)
+  target_compile_definitions(tidesph_lib PRIVATE TIDESPH_LIBMVEC)
+  target_link_libraries(tidesph_lib PUBLIC mvec)
+endif()
 
 # The version that snapshots and checkpoints record: git describe, refreshed at every build
 # (cmake/version.cmake rewrites the header only when the version changed).

@@ -5,6 +5,7 @@ set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;
 add_executable(tidesph_unit_tests
   sph/test_kernel.cpp
   sph/test_sums.cpp
+  tree/test_neighbours.cpp
   gravity/test_softened_pair.cpp
   timestep/test_criteria.cpp
   scene/test_scene.cpp

@@ -128,6 +128,20 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& p
   return incoming.size();
 }
 
+tree::Cube global_cube(const Communicator& comm, const Particles& particles) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::array<double, 6> extent{inf, inf, inf, inf, inf, inf};  // lo and -hi, both minimised
+  for (std::size_t i = 0; i < particles.n_local; ++i)
+    for (int d = 0; d < 3; ++d) {
+      extent[static_cast<std::size_t>(d)] = std::min(extent[static_cast<std::size_t>(d)], particles.position[i][d]);
+      extent[static_cast<std::size_t>(d) + 3] = std::min(extent[static_cast<std::size_t>(d) + 3], -particles.position[i][d]);
+    }
+  comm.min(extent);
+  if (!(extent[0] < inf)) return tree::Cube{};
+  return tree::cube_around(Vec3(extent[0], extent[1], extent[2]),
+                           Vec3(-extent[3], -extent[4], -extent[5]));
+}
+
 GatheredParticles allgather_gravity_sources(const Communicator& comm, const Particles& particles) {
   std::vector<SourceRecord> mine(particles.n_local);
   for (std::size_t i = 0; i < particles.n_local; ++i) {

@@ -51,17 +51,8 @@ std::size_t set_smoothing_lengths(const Physics& physics, Particles& particles) 
   return capped;
 }
 
-// Indices of local and ghost particles in ascending id: the order of every SPH sum.
-std::vector<std::uint32_t> id_order(const Particles& particles) {
-  std::vector<std::uint32_t> order(particles.n_total());
-  std::iota(order.begin(), order.end(), std::uint32_t{0});
-  std::sort(order.begin(), order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return particles.id[a] < particles.id[b]; });
-  return order;
-}
-
-sph::SourceView source_view(const Particles& p, const std::vector<std::uint32_t>& order) {
-  return {p.id, p.position, p.velocity, p.mass, p.smoothing_length, order, p.n_local};
+sph::SourceView source_view(const Particles& p) {
+  return {p.id, p.position, p.velocity, p.mass, p.smoothing_length, p.n_local};
 }
 
 // Every rank throws the same NumericalError: the one of the lowest rank that found a problem.
@@ -94,15 +85,16 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
 
 void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,
                               Particles& particles, int passes) {
-  std::vector<Vec3> unused_gradient(particles.n_local);
-  std::vector<double> unused_rate(particles.n_local);
   for (int pass = 0; pass < passes; ++pass) {
     set_smoothing_lengths(physics, particles);
+    const tree::Cube cube = domain::global_cube(comm, particles);
     domain::exchange_ghosts(comm, physics.q_max, particles);
-    const auto order = id_order(particles);
     std::vector<double> density(particles.n_local);
-    sph::sum_density(source_view(particles, order), physics.q_max, false,
-                     {density, unused_gradient, unused_rate, particles.work});
+    sph::NeighbourSettings settings;
+    settings.q_max = physics.q_max;
+    settings.hydro = false;
+    sph::sum_neighbours(source_view(particles), cube, settings,
+                        {density, {}, {}, {}, {}, {}, particles.work});
     std::copy(density.begin(), density.end(), particles.density.begin());
   }
   particles.drop_ghosts();
@@ -114,39 +106,47 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   const std::size_t n = particles.n_local;
   out.acceleration.assign(n, Vec3::Zero());
   out.sound_speed.assign(n, 0.0);
-  out.density_gradient.resize(n);
-  out.density_rate.resize(n);
   const bool want_extras = extras == Extras::step_bounds_and_potential;
 
   if (smoothing == SmoothingLengths::update) out.h_capped = set_smoothing_lengths(physics, particles);
 
-  // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below.
+  // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
+  // cube is global, so every rank orders neighbours alike.
+  const tree::Cube cube = domain::global_cube(comm, particles);
   out.ghosts = domain::exchange_ghosts(comm, physics.q_max, particles);
-  const auto order = id_order(particles);
-  const sph::SourceView sources = source_view(particles, order);
 
   std::vector<double> interactions(n, 0.0);
   std::vector<double> density(n);
-  sph::sum_density(sources, physics.q_max, physics.hydro,
-                   {density, out.density_gradient, out.density_rate, interactions});
+  sph::NeighbourSettings settings;
+  settings.q_max = physics.q_max;
+  settings.hydro = physics.hydro;
+  settings.viscosity = physics.viscosity;
+  settings.viscosity_softening = physics.viscosity_softening;
+  settings.step_bounds = want_extras;
+  settings.pair_separation_floor = physics.pair_separation_floor;
+  if (physics.hydro) {
+    out.density_gradient.resize(n);
+    out.density_rate.resize(n);
+  } else {
+    out.density_gradient.clear();
+    out.density_rate.clear();
+  }
+  if (want_extras) {
+    out.approach_time.resize(n);
+    out.separation.resize(n);
+  }
+  // The viscosity is accumulated into the (zeroed) acceleration; pressure is added after.
+  sph::sum_neighbours(source_view(particles), cube, settings,
+                      {density, out.density_gradient, out.density_rate, out.acceleration,
+                       out.approach_time, out.separation, interactions});
 
   if (physics.hydro) {
     for (std::size_t i = 0; i < n; ++i) {
       // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
       const double cs2 = physics.eos.sound_speed_squared(density[i]);
       out.sound_speed[i] = std::sqrt(cs2);
-      out.acceleration[i] = -(cs2 / density[i]) * out.density_gradient[i];
+      out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
     }
-    if (physics.viscosity)
-      sph::add_seed_viscosity(sources, density, out.density_rate, physics.q_max,
-                              physics.viscosity_softening, out.acceleration, interactions);
-  }
-
-  if (want_extras) {
-    out.approach_time.resize(n);
-    out.separation.resize(n);
-    sph::pair_step_bounds(sources, physics.q_max, physics.pair_separation_floor,
-                          {out.approach_time, out.separation});
   }
 
   if (physics.self_gravity) {

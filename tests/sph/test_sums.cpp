@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <numeric>
+#include <random>
 
 #include "tidesph/sph/kernel.hpp"
 #include "tidesph/sph/sums.hpp"
@@ -14,9 +15,21 @@ struct Lattice {
   std::vector<ParticleId> id;
   std::vector<Vec3> x, v;
   std::vector<double> m, h;
-  std::vector<std::uint32_t> order;
-  SourceView view() const { return {id, x, v, m, h, order, 1}; }
+  SourceView view() const { return {id, x, v, m, h, 1}; }
 };
+
+// Everything a pass can compute, for `n` targets.
+struct Results {
+  explicit Results(std::size_t n)
+      : rho(n), rate(n), pairs(n), approach(n), separation(n), grad(n), acc(n, Vec3::Zero()) {}
+  std::vector<double> rho, rate, pairs, approach, separation;
+  std::vector<Vec3> grad, acc;
+  NeighbourSums sums() { return {rho, grad, rate, acc, approach, separation, pairs}; }
+};
+
+void run(const SourceView& view, const NeighbourSettings& settings, Results& r) {
+  sum_neighbours(view, tree::bounding_cube(view.position), settings, r.sums());
+}
 
 Lattice lattice(double smoothing_length, double hubble) {
   Lattice l;
@@ -31,8 +44,6 @@ Lattice lattice(double smoothing_length, double hubble) {
   std::iota(l.id.begin(), l.id.end(), ParticleId{0});
   l.m.assign(l.x.size(), 1.0);
   l.h.assign(l.x.size(), smoothing_length);
-  l.order.resize(l.x.size());
-  std::iota(l.order.begin(), l.order.end(), std::uint32_t{0});
   return l;
 }
 
@@ -44,9 +55,10 @@ TEST(SphSums, LatticeDensityRateAndGradientMatchTheContinuum) {
   // gradient in the rate sum.
   const double H = 0.3;
   const Lattice l = lattice(1.5, H);
-  double rho = 0, rate = 0, pairs = 0;
-  Vec3 grad;
-  sum_density(l.view(), 5.0, true, {{&rho, 1}, {&grad, 1}, {&rate, 1}, {&pairs, 1}});
+  Results r(1);
+  run(l.view(), {.q_max = 5.0}, r);
+  const double rho = r.rho[0], rate = r.rate[0], pairs = r.pairs[0];
+  const Vec3 grad = r.grad[0];
   EXPECT_NEAR(rho, 1.0, 1e-7);
   EXPECT_NEAR(rate, 3.0 * H, 1e-7 * 3.0 * H);
   EXPECT_LT(grad.norm(), 1e-12);
@@ -63,11 +75,11 @@ TEST(SphSums, DensityUsesTheSourcesSmoothingLength) {
   std::vector<ParticleId> id{0, 1};
   std::vector<Vec3> x{Vec3::Zero(), Vec3(0.4, 0, 0)}, v{Vec3::Zero(), Vec3::Zero()};
   std::vector<double> m{2.0, 2.0}, h{0.3, 0.6};
-  std::vector<std::uint32_t> order{0, 1};
-  const SourceView view{id, x, v, m, h, order, 2};
-  std::vector<double> rho(2), rate(2), pairs(2);
-  std::vector<Vec3> grad(2);
-  sum_density(view, 4.0, true, {rho, grad, rate, pairs});
+  const SourceView view{id, x, v, m, h, 2};
+  Results r(2);
+  run(view, {.q_max = 4.0}, r);
+  const auto& rho = r.rho;
+  const auto& grad = r.grad;
   EXPECT_NEAR(rho[0], 2.0 * (gaussian_kernel(0, 0.3) + gaussian_kernel(0.16, 0.6)), 1e-13);
   EXPECT_NEAR(rho[1], 2.0 * (gaussian_kernel(0, 0.6) + gaussian_kernel(0.16, 0.3)), 1e-13);
   // grad rho_0 = m grad_0 W(x_01, h_1) points towards particle 1 (+x).
@@ -78,16 +90,18 @@ TEST(SphSums, DensityUsesTheSourcesSmoothingLength) {
 TEST(SphSums, SeedViscosityOfAnApproachingPair) {
   // Two particles on the x axis closing at 2u; the target is particle 0. With softening s:
   // q = [((x_ji . v_ji) / (r^2 + s^2 h^2))^2 - rhodot/(3 rho)] exp(-r^2/h^2), a_0 = -x_ji q.
-  const double r = 0.3, u = 0.5, h = 0.4, s = 0.1, rho = 2.0, rhodot = 0.6;
+  const double r = 0.3, u = 0.5, h = 0.4, s = 0.1;
   std::vector<ParticleId> id{0, 1};
   std::vector<Vec3> x{Vec3::Zero(), Vec3(r, 0, 0)}, v{Vec3(u, 0, 0), Vec3(-u, 0, 0)};
   std::vector<double> m{1, 1}, hh{h, h};
-  std::vector<std::uint32_t> order{0, 1};
-  const SourceView view{id, x, v, m, hh, order, 1};
-  std::vector<Vec3> acc{Vec3::Zero()};
-  double pairs = 0;
-  std::vector<double> density{rho}, rate{rhodot};
-  add_seed_viscosity(view, density, rate, 4.0, s, acc, {&pairs, 1});
+  const SourceView view{id, x, v, m, hh, 1};
+  // The pass computes rho and rho-dot itself; for this pair they are:
+  Results res(1);
+  const NeighbourSettings viscous{.q_max = 4.0, .viscosity = true, .viscosity_softening = s};
+  run(view, viscous, res);
+  const double rho = res.rho[0], rhodot = res.rate[0];
+  ASSERT_GT(rhodot, 0.0);  // closing: compressing, so the viscosity acts
+  const std::vector<Vec3>& acc = res.acc;
   const double approach = -2.0 * u * r / (r * r + s * s * h * h);
   const double q = (approach * approach - rhodot / (3 * rho)) * std::exp(-r * r / (h * h));
   EXPECT_NEAR(acc[0].x(), -r * q, 1e-14);
@@ -95,10 +109,10 @@ TEST(SphSums, SeedViscosityOfAnApproachingPair) {
   EXPECT_EQ(acc[0].y(), 0.0);
   // Receding, the same pair feels nothing.
   v = {Vec3(-u, 0, 0), Vec3(u, 0, 0)};
-  const SourceView receding{id, x, v, m, hh, order, 1};
-  acc = {Vec3::Zero()};
-  add_seed_viscosity(receding, density, rate, 4.0, s, acc, {&pairs, 1});
-  EXPECT_EQ(acc[0].norm(), 0.0);
+  const SourceView receding{id, x, v, m, hh, 1};
+  Results away(1);
+  run(receding, viscous, away);
+  EXPECT_EQ(away.acc[0].norm(), 0.0);
 }
 
 TEST(SphSums, PairBoundsUseFlooredSeparationsOfNeighbours) {
@@ -108,14 +122,108 @@ TEST(SphSums, PairBoundsUseFlooredSeparationsOfNeighbours) {
   std::vector<Vec3> x{Vec3::Zero(), Vec3(0.01, 0, 0), Vec3(10, 0, 0)};
   std::vector<Vec3> v{Vec3(0.5, 0, 0), Vec3(-0.5, 0, 0), Vec3::Zero()};
   std::vector<double> m{1, 1, 1}, h{0.5, 0.5, 0.5};
-  std::vector<std::uint32_t> order{0, 1, 2};
-  const SourceView view{id, x, v, m, h, order, 1};
-  double approach = 0, separation = 0;
-  pair_step_bounds(view, 4.0, 0.1, {{&approach, 1}, {&separation, 1}});
-  EXPECT_DOUBLE_EQ(separation, 0.05);
-  EXPECT_DOUBLE_EQ(approach, 0.05);
-  pair_step_bounds(view, 4.0, 0.0, {{&approach, 1}, {&separation, 1}});  // the seed's form
-  EXPECT_DOUBLE_EQ(separation, 0.01);
+  const SourceView view{id, x, v, m, h, 1};
+  Results r(1);
+  run(view, {.q_max = 4.0, .step_bounds = true, .pair_separation_floor = 0.1}, r);
+  EXPECT_DOUBLE_EQ(r.separation[0], 0.05);
+  EXPECT_DOUBLE_EQ(r.approach[0], 0.05);
+  run(view, {.q_max = 4.0, .step_bounds = true, .pair_separation_floor = 0.0}, r);  // the seed's
+  EXPECT_DOUBLE_EQ(r.separation[0], 0.01);
+}
+
+// The sums taken the plain way, every pair in id order: the reference for the tree pass.
+struct Reference {
+  std::vector<double> rho, rate, approach, separation;
+  std::vector<Vec3> grad, acc;
+};
+
+Reference brute_force(const SourceView& s, double q_max, double softening, double floor) {
+  const std::size_t n = s.n_local, all = s.position.size();
+  const double q2 = q_max * q_max;
+  Reference r{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n, no_bound),
+              std::vector<double>(n, no_bound), std::vector<Vec3>(n, Vec3::Zero()),
+              std::vector<Vec3>(n, Vec3::Zero())};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < all; ++j) {
+      const Vec3 xij = s.position[i] - s.position[j];
+      const double r2 = xij.squaredNorm(), hj = s.smoothing_length[j];
+      if (r2 >= q2 * hj * hj) continue;
+      const double w = s.mass[j] * gaussian_kernel(r2, hj);
+      const Vec3 grad_w = (-2.0 * w / (hj * hj)) * xij;
+      r.rho[i] += w;
+      r.grad[i] += grad_w;
+      r.rate[i] += (s.velocity[i] - s.velocity[j]).dot(grad_w);
+    }
+    const double compression = r.rate[i] / r.rho[i], hi = s.smoothing_length[i];
+    for (std::size_t j = 0; j < all; ++j) {
+      const Vec3 xji = s.position[j] - s.position[i];
+      const Vec3 vji = s.velocity[j] - s.velocity[i];
+      const double r2 = xji.squaredNorm(), hj = s.smoothing_length[j];
+      const bool in_i = r2 < q2 * hi * hi, in_j = r2 < q2 * hj * hj;
+      if (compression >= 0.0 && in_i && r2 > 0.0 && xji.dot(vji) <= 0.0) {
+        const double rate = xji.dot(vji) / (r2 + softening * softening * hi * hi);
+        const double q = (rate * rate - compression / 3.0) * std::exp(-r2 / (hi * hi));
+        if (q > 0.0) r.acc[i] -= q * xji;
+      }
+      if (j == i || !(in_i || in_j)) continue;
+      const double d = std::sqrt(r2);
+      double floored = no_bound;
+      if (in_i) floored = std::max(d, floor * hi);
+      if (in_j) floored = std::min(floored, std::max(d, floor * hj));
+      r.separation[i] = std::min(r.separation[i], floored);
+      if (vji.norm() > 0.0) r.approach[i] = std::min(r.approach[i], floored / vji.norm());
+    }
+  }
+  return r;
+}
+
+TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
+  // 1500 particles: a dense core of 500 inside a sparse cloud, h varying by 20, random
+  // velocities converging on the core, 400 of them "ghosts" (sources only), and a coincident
+  // pair. Sums differ from the reference only in order and libmvec's exp (< 4 ulp per term), so
+  // each agrees to 1e-12 of the sum of its terms' sizes (density and its rate are bounded by
+  // rho_max * N_neighbours * 1e-16 ~ 1e-13 of rho); the minima to a few ulp (the vector clones
+  // contract x*x + y*y into fused multiply-adds).
+  std::mt19937_64 gen(7);
+  std::normal_distribution<double> normal;
+  const std::size_t n = 1500;
+  std::vector<ParticleId> id(n);
+  std::iota(id.begin(), id.end(), ParticleId{0});
+  std::shuffle(id.begin(), id.end(), gen);
+  std::vector<Vec3> x(n), v(n);
+  std::vector<double> m(n), h(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double scale = i % 3 == 0 ? 0.1 : 1.0;
+    x[i] = scale * Vec3(normal(gen), normal(gen), normal(gen));
+    v[i] = -0.5 * x[i] + 0.1 * Vec3(normal(gen), normal(gen), normal(gen));
+    m[i] = 1.0 / static_cast<double>(n);
+    h[i] = scale * (0.1 + 0.1 * std::abs(normal(gen)));
+  }
+  x[1] = x[4];  // same place, different h
+  const SourceView view{id, x, v, m, h, 1100};
+  const NeighbourSettings settings{.q_max = 3.0, .viscosity = true, .viscosity_softening = 0.1,
+                                   .step_bounds = true, .pair_separation_floor = 0.5};
+  Results got(view.n_local);
+  run(view, settings, got);
+  const Reference want = brute_force(view, 3.0, 0.1, 0.5);
+  double worst_rho = 0, worst_grad = 0, worst_acc = 0;
+  for (std::size_t i = 0; i < view.n_local; ++i) {
+    worst_rho = std::max(worst_rho, std::abs(got.rho[i] - want.rho[i]) / want.rho[i]);
+    const double gscale = want.grad[i].norm() + want.rho[i] / h[i];
+    worst_grad = std::max(worst_grad, (got.grad[i] - want.grad[i]).norm() / gscale);
+    EXPECT_NEAR(got.rate[i], want.rate[i], 1e-12 * (std::abs(want.rate[i]) + gscale));
+    worst_acc = std::max(worst_acc, (got.acc[i] - want.acc[i]).norm() /
+                                        (want.acc[i].norm() + 1e-300));
+    // Isolated particles have no bound (inf) in both.
+    const auto same = [](double a, double b) { return a == b || std::abs(a - b) <= 1e-15 * b; };
+    EXPECT_TRUE(same(got.separation[i], want.separation[i])) << i;
+    EXPECT_TRUE(same(got.approach[i], want.approach[i])) << i;
+  }
+  EXPECT_LT(worst_rho, 1e-12);
+  EXPECT_LT(worst_grad, 1e-12);
+  EXPECT_LT(worst_acc, 1e-11);  // the viscosity sums terms of both signs: 10x the margin
+  std::printf("worst relative differences: density %.2e, gradient %.2e, viscosity %.2e\n",
+              worst_rho, worst_grad, worst_acc);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/domain/decomposition.hpp"
+#include "tidesph/tree/octree.hpp"
 
 namespace tidesph::domain {
 
@@ -21,6 +22,10 @@ void migrate_particles(const Communicator& comm, const Decomposition& decomposit
 // viscosity and time-step cut (q_max h_i). Needs smoothing_length set on local particles.
 // Returns the number of ghosts received.
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles);
+
+// The cube around every rank's local particles: the same on every rank, so octrees built in it
+// order particles alike everywhere.
+tree::Cube global_cube(const Communicator& comm, const Particles& particles);
 
 // Position, mass and h of every particle of every rank, sorted by id: direct gravity's sources.
 struct GatheredParticles {

@@ -1,0 +1,54 @@
+#pragma once
+// Wide vector units without -march=native. The hot loops are compiled three times by GCC's
+// function multi-versioning (AVX-512, AVX2+FMA, baseline x86-64) and the loader picks the
+// clone the CPU supports. exp and erf inside those loops vectorise into glibc's libmvec
+// (declared SIMD-callable below, which <math.h> does only under -ffast-math); libmvec's
+// results are within 4 ulp of the scalar functions (glibc manual, "Errors in Math Functions").
+//
+// Sums inside those loops are taken in 8 fixed lanes (lane_sum), the same on every clone, so a
+// given clone's results do not depend on the decomposition; different clones (different CPUs)
+// may differ in the last bits, as their exp and erf do.
+
+#include <cstddef>
+#include <limits>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
+#define TIDESPH_VECTOR_CLONES \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#pragma omp declare simd notinbranch
+extern "C" double exp(double) noexcept;
+#pragma omp declare simd notinbranch
+extern "C" double erf(double) noexcept;
+#else
+#define TIDESPH_VECTOR_CLONES
+#endif
+
+namespace tidesph {
+
+inline constexpr std::size_t vector_lanes = 8;
+
+// Sum of v[0..n) in 8 lanes (element k into lane k mod 8) added pairwise: a fixed order that the
+// compiler can vectorise without reassociating.
+inline double lane_sum(const double* v, std::size_t n) {
+  double acc[vector_lanes] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::size_t k = 0;
+  for (; k + vector_lanes <= n; k += vector_lanes)
+    for (std::size_t l = 0; l < vector_lanes; ++l) acc[l] += v[k + l];
+  for (std::size_t l = 0; k < n; ++k, ++l) acc[l] += v[k];
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
+// Smallest of v[0..n), +inf when n = 0 (order-free, so any lane layout gives the same answer).
+inline double lane_min(const double* v, std::size_t n) {
+  double acc[vector_lanes];
+  for (std::size_t l = 0; l < vector_lanes; ++l) acc[l] = std::numeric_limits<double>::infinity();
+  std::size_t k = 0;
+  for (; k + vector_lanes <= n; k += vector_lanes)
+    for (std::size_t l = 0; l < vector_lanes; ++l) acc[l] = v[k + l] < acc[l] ? v[k + l] : acc[l];
+  for (std::size_t l = 0; k < n; ++k, ++l) acc[l] = v[k] < acc[l] ? v[k] : acc[l];
+  double m = acc[0];
+  for (std::size_t l = 1; l < vector_lanes; ++l) m = acc[l] < m ? acc[l] : m;
+  return m;
+}
+
+}  // namespace tidesph

@@ -1,0 +1,32 @@
+#pragma once
+// Neighbour search in an octree: every point j with |x_i - x_j| < q_max max(h_i, h_j), by a walk
+// per leaf ("bucket") of targets, then a filter per target over the bucket's candidate leaves.
+
+#include <cstdint>
+#include <vector>
+
+#include "tidesph/tree/octree.hpp"
+
+namespace tidesph::tree {
+
+class NeighbourFinder {
+ public:
+  NeighbourFinder(const Octree& octree, double q_max) : octree_(octree), q_max_(q_max) {}
+
+  // Collects the leaves that may hold neighbours of any target inside `targets` whose h is at
+  // most `h_targets`. Returns an upper bound on the neighbours a target can have.
+  std::size_t gather_candidates(const Box& targets, double h_targets);
+
+  // The neighbours of the point in `slot` (which gather_candidates must have covered), in
+  // ascending slot order, the point itself included; returns their number. `out` must hold at
+  // least the bound gather_candidates returned.
+  std::size_t find(std::uint32_t slot, std::uint32_t* out) const;
+
+ private:
+  const Octree& octree_;
+  double q_max_;
+  std::vector<std::uint32_t> candidates_;
+  std::vector<std::int32_t> stack_;
+};
+
+}  // namespace tidesph::tree

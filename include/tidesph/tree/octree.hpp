@@ -1,0 +1,87 @@
+#pragma once
+// An octree over points in Morton (Z) order, shared by the SPH neighbour search and tree
+// gravity. Pure: no MPI. Points are sorted by (Morton key in a given root cube, id), so when
+// every rank uses the same cube the order of any subset of particles is the same on every rank
+// count: sums over neighbours taken in slot order do not depend on the decomposition.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "tidesph/core/particles.hpp"
+
+namespace tidesph::tree {
+
+// The root cell: a cube with corner `lo` and side `size`.
+struct Cube {
+  Vec3 lo = Vec3::Zero();
+  double size = 1.0;
+};
+
+// The smallest cube around [lo, hi], grown a little so that no point lies on its far faces.
+Cube cube_around(const Vec3& lo, const Vec3& hi);
+// The cube around the given points (a unit cube at the origin when there are none).
+Cube bounding_cube(std::span<const Vec3> points);
+
+// Axis-aligned box; empty (lo > hi) until a point is added.
+struct Box {
+  double lo[3] = {1e300, 1e300, 1e300};
+  double hi[3] = {-1e300, -1e300, -1e300};
+  void add(double x, double y, double z) {
+    const double p[3] = {x, y, z};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = p[d] < lo[d] ? p[d] : lo[d];
+      hi[d] = p[d] > hi[d] ? p[d] : hi[d];
+    }
+  }
+  void add(const Box& b) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = b.lo[d] < lo[d] ? b.lo[d] : lo[d];
+      hi[d] = b.hi[d] > hi[d] ? b.hi[d] : hi[d];
+    }
+  }
+  bool empty() const { return lo[0] > hi[0]; }
+};
+
+// Squared distance between two boxes (0 when they overlap), and from a point to a box.
+double distance_squared(const Box& a, const Box& b);
+double distance_squared(const Box& a, const double (&p)[3]);
+
+struct Node {
+  std::uint32_t begin = 0;  // slots [begin, end)
+  std::uint32_t end = 0;
+  std::int32_t first_child = -1;  // children are first_child .. first_child + n_children - 1
+  std::uint8_t n_children = 0;
+  std::uint8_t level = 0;
+  Box box;                // tight box of the node's points
+  double h_max = 0.0;     // largest smoothing length of its points
+  bool leaf() const { return first_child < 0; }
+  std::uint32_t count() const { return end - begin; }
+};
+
+class Octree {
+ public:
+  Octree() = default;
+  // A node is split while it holds more than `leaf_size` points and is above the finest level
+  // (21 bits per axis); coincident points therefore share a leaf of any size.
+  Octree(std::span<const Vec3> position, std::span<const double> smoothing_length,
+         std::span<const ParticleId> id, const Cube& cube, std::uint32_t leaf_size);
+
+  const std::vector<Node>& nodes() const { return nodes_; }
+  // Input index of the point in each slot.
+  const std::vector<std::uint32_t>& order() const { return order_; }
+  std::size_t size() const { return order_.size(); }
+
+  // Slot-ordered copies of the positions and smoothing lengths (structure of arrays, for the
+  // vectorised loops).
+  std::vector<double> x, y, z, h;
+
+ private:
+  std::vector<Node> nodes_;
+  std::vector<std::uint32_t> order_;
+};
+
+// Morton key of a point in the cube: 21 bits per axis, interleaved (x lowest).
+std::uint64_t morton_key(const Vec3& x, const Cube& cube);
+
+}  // namespace tidesph::tree

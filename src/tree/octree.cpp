@@ -1,0 +1,157 @@
+#include "tidesph/tree/octree.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tidesph::tree {
+
+namespace {
+
+constexpr int bits_per_axis = 21;
+constexpr double cells_per_axis = static_cast<double>(1u << bits_per_axis);
+
+// Spreads the low 21 bits of v so that bit k lands on bit 3k.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+std::uint64_t cell_coordinate(double x, double lo, double scale) {
+  const double c = std::floor((x - lo) * scale);
+  if (!(c > 0.0)) return 0;  // also NaN: the caller's finite-check names such a particle
+  return c >= cells_per_axis ? (1u << bits_per_axis) - 1 : static_cast<std::uint64_t>(c);
+}
+
+struct SortEntry {
+  std::uint64_t key;
+  ParticleId id;
+  std::uint32_t index;
+};
+
+}  // namespace
+
+Cube cube_around(const Vec3& lo, const Vec3& hi) {
+  // Grown by 4e-9 of the side around the centre, so the far faces hold no point.
+  const double side = (hi - lo).maxCoeff();
+  Cube c;
+  c.size = side > 0.0 ? side * (1.0 + 4e-9) : 1.0;
+  c.lo = 0.5 * (lo + hi) - Vec3::Constant(0.5 * c.size);
+  return c;
+}
+
+Cube bounding_cube(std::span<const Vec3> points) {
+  if (points.empty()) return Cube{};
+  Vec3 lo = points[0], hi = points[0];
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return cube_around(lo, hi);
+}
+
+double distance_squared(const Box& a, const Box& b) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double gap = std::max({a.lo[d] - b.hi[d], b.lo[d] - a.hi[d], 0.0});
+    d2 += gap * gap;
+  }
+  return d2;
+}
+
+double distance_squared(const Box& a, const double (&p)[3]) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double gap = std::max({a.lo[d] - p[d], p[d] - a.hi[d], 0.0});
+    d2 += gap * gap;
+  }
+  return d2;
+}
+
+std::uint64_t morton_key(const Vec3& x, const Cube& cube) {
+  const double scale = cells_per_axis / cube.size;
+  return spread_bits(cell_coordinate(x[0], cube.lo[0], scale)) |
+         spread_bits(cell_coordinate(x[1], cube.lo[1], scale)) << 1 |
+         spread_bits(cell_coordinate(x[2], cube.lo[2], scale)) << 2;
+}
+
+Octree::Octree(std::span<const Vec3> position, std::span<const double> smoothing_length,
+               std::span<const ParticleId> id, const Cube& cube, std::uint32_t leaf_size) {
+  const std::size_t n = position.size();
+  std::vector<SortEntry> entries(n);
+  for (std::size_t i = 0; i < n; ++i)
+    entries[i] = {morton_key(position[i], cube), id[i], static_cast<std::uint32_t>(i)};
+  std::sort(entries.begin(), entries.end(), [](const SortEntry& a, const SortEntry& b) {
+    return a.key != b.key ? a.key < b.key : a.id < b.id;
+  });
+  order_.resize(n);
+  x.resize(n);
+  y.resize(n);
+  z.resize(n);
+  h.resize(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::uint32_t i = entries[s].index;
+    order_[s] = i;
+    x[s] = position[i][0];
+    y[s] = position[i][1];
+    z[s] = position[i][2];
+    h[s] = smoothing_length[i];
+  }
+  if (n == 0) return;
+
+  nodes_.reserve(n / std::max<std::uint32_t>(leaf_size, 1) * 2 + 16);
+  Node root;
+  root.end = static_cast<std::uint32_t>(n);
+  nodes_.push_back(root);
+  // Split depth first; a node's children are allocated together, after it.
+  std::vector<std::int32_t> to_split{0};
+  while (!to_split.empty()) {
+    const std::int32_t k = to_split.back();
+    to_split.pop_back();
+    const Node parent = nodes_[static_cast<std::size_t>(k)];
+    if (parent.count() <= leaf_size || parent.level >= bits_per_axis) continue;
+    const int shift = 3 * (bits_per_axis - 1 - parent.level);
+    const auto first = static_cast<std::int32_t>(nodes_.size());
+    std::uint32_t s = parent.begin;
+    while (s < parent.end) {
+      const std::uint64_t digit = (entries[s].key >> shift) & 7u;
+      std::uint32_t e = s + 1;
+      while (e < parent.end && ((entries[e].key >> shift) & 7u) == digit) ++e;
+      Node child;
+      child.begin = s;
+      child.end = e;
+      child.level = static_cast<std::uint8_t>(parent.level + 1);
+      nodes_.push_back(child);
+      s = e;
+    }
+    Node& p = nodes_[static_cast<std::size_t>(k)];
+    p.first_child = first;
+    p.n_children = static_cast<std::uint8_t>(nodes_.size() - static_cast<std::size_t>(first));
+    // Children in reverse, so the first child is split (and numbered) first.
+    for (std::int32_t c = static_cast<std::int32_t>(nodes_.size()) - 1; c >= first; --c)
+      to_split.push_back(c);
+  }
+
+  // Tight boxes and largest h, children before parents (children have larger indices).
+  for (std::size_t k = nodes_.size(); k-- > 0;) {
+    Node& node = nodes_[k];
+    if (node.leaf()) {
+      for (std::uint32_t s = node.begin; s < node.end; ++s) {
+        node.box.add(x[s], y[s], z[s]);
+        node.h_max = std::max(node.h_max, h[s]);
+      }
+    } else {
+      for (int c = 0; c < node.n_children; ++c) {
+        const Node& child = nodes_[static_cast<std::size_t>(node.first_child + c)];
+        node.box.add(child.box);
+        node.h_max = std::max(node.h_max, child.h_max);
+      }
+    }
+  }
+}
+
+}  // namespace tidesph::tree
