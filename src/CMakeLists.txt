@@ -6,6 +6,7 @@ add_library(tidesph_lib
   tree/neighbours.cpp
   sph/sums.cpp
   gravity/direct.cpp
+  gravity/tree.cpp
   timestep/criteria.cpp
   domain/communicator.cpp
   domain/decomposition.cpp
@@ -30,7 +31,8 @@ target_link_libraries(tidesph_lib
 target_compile_features(tidesph_lib PUBLIC cxx_std_20)
 
 # Vectorised hot loops (include/tidesph/core/vector_math.hpp): function multi-versioning, and
-# glibc's libmvec for exp and erf in them. errno is never read, so the loops may skip setting it.
+# glibc's libmvec for exp and erf in them. Neither errno nor the floating-point exception
+# flags are ever read, so the loops may skip setting errno and may evaluate both arms of a select.
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_FLAGS "-fopenmp-simd")
 set(CMAKE_REQUIRED_LIBRARIES mvec)
@@ -43,7 +45,7 @@ void f(double* y, int n) { for (int i = 0; i < n; ++i) y[i] = exp(y[i]); }
 int main() { double y[8] = {0}; f(y, 8); return static_cast<int>(y[0]) - 1; }" TIDESPH_HAVE_LIBMVEC)
 unset(CMAKE_REQUIRED_FLAGS)
 unset(CMAKE_REQUIRED_LIBRARIES)
-target_compile_options(tidesph_lib PRIVATE -fopenmp-simd -fno-math-errno)
+target_compile_options(tidesph_lib PRIVATE -fopenmp-simd -fno-math-errno -fno-trapping-math)
 if(TIDESPH_HAVE_LIBMVEC)
   target_compile_definitions(tidesph_lib PRIVATE TIDESPH_LIBMVEC)
   target_link_libraries(tidesph_lib PUBLIC mvec)

@@ -7,6 +7,7 @@ add_executable(tidesph_unit_tests
   sph/test_sums.cpp
   tree/test_neighbours.cpp
   gravity/test_softened_pair.cpp
+  gravity/test_tree.cpp
   timestep/test_criteria.cpp
   scene/test_scene.cpp
   external/test_point_mass.cpp
@@ -33,6 +34,11 @@ tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange
 tidesph_mpi_test(diagnostics_tests diagnostics/test_totals.cpp)
 tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp external/test_orbits.cpp)
 tidesph_mpi_test(io_tests io/test_snapshot.cpp)
+# The physics tests again with tree gravity in place of the direct sum, at the same tolerances.
+add_test(NAME physics_tests_tree_np2
+         COMMAND ${TIDESPH_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:physics_tests>)
+set_tests_properties(physics_tests_tree_np2 PROPERTIES PROCESSORS 2
+                     ENVIRONMENT "${TIDESPH_TEST_ENV};TIDESPH_TEST_GRAVITY=tree")
 target_compile_definitions(io_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 
 # Checkpoint and restart through the command line: on P ranks, restarted on the other count.

@@ -34,28 +34,12 @@ struct SourceRecord {
   double smoothing_length;
 };
 
-struct DomainExtent {
-  double lo[3];
-  double hi[3];
-  double largest_smoothing_length;
-};
 
 Vec3 to_vec(const double (&a)[3]) { return Vec3(a[0], a[1], a[2]); }
 void from_vec(const Vec3& v, double (&a)[3]) {
   a[0] = v[0];
   a[1] = v[1];
   a[2] = v[2];
-}
-
-double distance_to_box(const Vec3& x, const DomainExtent& box) {
-  double d2 = 0.0;
-  for (int d = 0; d < 3; ++d) {
-    const double below = box.lo[d] - x[d];
-    const double above = x[d] - box.hi[d];
-    const double gap = std::max({below, above, 0.0});
-    d2 += gap * gap;
-  }
-  return std::sqrt(d2);
 }
 
 }  // namespace
@@ -85,36 +69,87 @@ void migrate_particles(const Communicator& comm, const Decomposition& decomposit
   particles.sort_local_by_id();
 }
 
-std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles) {
+DomainMap map_domains(const Communicator& comm, const Particles& particles, const tree::Cube& cube) {
+  constexpr std::uint32_t leaf_size = 16;
+  constexpr std::size_t regions_per_rank = 32;
+  DomainMap map;
+  const std::size_t n = particles.n_local;
+  map.local_tree = tree::Octree({particles.position.data(), n}, {particles.smoothing_length.data(), n},
+                                {particles.id.data(), n}, cube, leaf_size);
+  if (comm.size() == 1) return map;
+  const auto most = static_cast<std::uint32_t>(std::max<std::size_t>(leaf_size, n / regions_per_rank));
+  const std::vector<tree::Region> mine = tree::covering_regions(map.local_tree, most);
+  const std::vector<int> counts = comm.allgather(std::vector<int>{static_cast<int>(mine.size())});
+  const std::vector<tree::Region> all = comm.allgather(mine);
+  map.regions.resize(static_cast<std::size_t>(comm.size()));
+  map.extent.resize(map.regions.size());
+  std::size_t next = 0;
+  for (std::size_t r = 0; r < map.regions.size(); ++r) {
+    for (int k = 0; k < counts[r]; ++k, ++next) {
+      map.regions[r].push_back(all[next]);
+      map.extent[r].box.add(all[next].box);
+      map.extent[r].h_max = std::max(map.extent[r].h_max, all[next].h_max);
+    }
+  }
+  return map;
+}
+
+namespace {
+
+// Local particles within q_max max(h_j, h_region) of one of `regions`, by a walk of the local
+// octree that drops nodes out of every region's reach.
+std::vector<std::uint32_t> particles_in_reach(const tree::Octree& octree, double q_max,
+                                              const std::vector<tree::Region>& regions,
+                                              const tree::Region& extent) {
+  std::vector<std::uint32_t> slots;
+  const auto& nodes = octree.nodes();
+  if (nodes.empty() || regions.empty()) return slots;
+  const auto near = [&](const tree::Box& box, double h, const tree::Region& r) {
+    const double reach = q_max * std::max(h, r.h_max);
+    return tree::distance_squared(box, r.box) < reach * reach;
+  };
+  std::vector<std::int32_t> stack{0};
+  while (!stack.empty()) {
+    const tree::Node& node = nodes[static_cast<std::size_t>(stack.back())];
+    stack.pop_back();
+    if (!near(node.box, node.h_max, extent)) continue;
+    if (std::none_of(regions.begin(), regions.end(),
+                     [&](const tree::Region& r) { return near(node.box, node.h_max, r); }))
+      continue;
+    if (!node.leaf()) {
+      for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+      continue;
+    }
+    for (std::uint32_t s = node.begin; s < node.end; ++s) {
+      tree::Box point;
+      point.add(octree.x[s], octree.y[s], octree.z[s]);
+      if (std::any_of(regions.begin(), regions.end(),
+                      [&](const tree::Region& r) { return near(point, octree.h[s], r); }))
+        slots.push_back(s);
+    }
+  }
+  return slots;
+}
+
+}  // namespace
+
+std::size_t exchange_ghosts(const Communicator& comm, double q_max, const DomainMap& map,
+                            Particles& particles) {
   particles.drop_ghosts();
   if (comm.size() == 1) return 0;
-  const double inf = std::numeric_limits<double>::infinity();
-  DomainExtent mine{{inf, inf, inf}, {-inf, -inf, -inf}, 0.0};
-  for (std::size_t i = 0; i < particles.n_local; ++i) {
-    for (int d = 0; d < 3; ++d) {
-      mine.lo[d] = std::min(mine.lo[d], particles.position[i][d]);
-      mine.hi[d] = std::max(mine.hi[d], particles.position[i][d]);
-    }
-    mine.largest_smoothing_length = std::max(mine.largest_smoothing_length,
-                                             particles.smoothing_length[i]);
-  }
-  const std::vector<DomainExtent> extents = comm.allgather(std::vector<DomainExtent>{mine});
-
   std::vector<std::vector<GhostRecord>> outgoing(static_cast<std::size_t>(comm.size()));
   for (int rank = 0; rank < comm.size(); ++rank) {
     if (rank == comm.rank()) continue;
-    const DomainExtent& box = extents[static_cast<std::size_t>(rank)];
-    if (!(box.lo[0] <= box.hi[0])) continue;  // a rank without particles needs no ghosts
-    for (std::size_t i = 0; i < particles.n_local; ++i) {
-      const double reach = q_max * std::max(particles.smoothing_length[i], box.largest_smoothing_length);
-      if (distance_to_box(particles.position[i], box) > reach) continue;
+    const auto ur = static_cast<std::size_t>(rank);
+    for (std::uint32_t s : particles_in_reach(map.local_tree, q_max, map.regions[ur], map.extent[ur])) {
+      const std::uint32_t i = map.local_tree.order()[s];
       GhostRecord r{};
       r.id = particles.id[i];
       from_vec(particles.position[i], r.position);
       from_vec(particles.velocity[i], r.velocity);
       r.mass = particles.mass[i];
       r.smoothing_length = particles.smoothing_length[i];
-      outgoing[static_cast<std::size_t>(rank)].push_back(r);
+      outgoing[ur].push_back(r);
     }
   }
   const std::vector<GhostRecord> incoming = comm.exchange(outgoing);
@@ -126,6 +161,31 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& p
     particles.smoothing_length.push_back(r.smoothing_length);
   }
   return incoming.size();
+}
+
+std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles) {
+  particles.drop_ghosts();
+  const DomainMap map = map_domains(comm, particles, global_cube(comm, particles));
+  return exchange_ghosts(comm, q_max, map, particles);
+}
+
+GravityEssentials exchange_gravity_essentials(const Communicator& comm, const DomainMap& map,
+                                              const gravity::GravityTree& local_tree) {
+  GravityEssentials in;
+  if (comm.size() == 1) return in;
+  const auto ranks = static_cast<std::size_t>(comm.size());
+  std::vector<std::vector<gravity::PointRecord>> points(ranks);
+  std::vector<std::vector<gravity::MultipoleRecord>> cells(ranks);
+  for (std::size_t r = 0; r < ranks; ++r) {
+    if (static_cast<int>(r) == comm.rank()) continue;
+    gravity::TargetRegion region;
+    region.extent = map.extent[r].box;
+    for (const tree::Region& part : map.regions[r]) region.boxes.push_back(part.box);
+    local_tree.export_essentials(region, points[r], cells[r]);
+  }
+  in.points = comm.exchange(points);
+  in.multipoles = comm.exchange(cells);
+  return in;
 }
 
 tree::Cube global_cube(const Communicator& comm, const Particles& particles) {

@@ -17,7 +17,9 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   Physics p;
   p.hydro = s.hydro.model == scene::HydroModel::sph;
   p.viscosity = p.hydro && s.hydro.viscosity == scene::Viscosity::seed;
-  p.self_gravity = s.gravity.self == scene::SelfGravity::direct;
+  p.self_gravity = s.gravity.self;
+  p.tree.opening_angle = s.gravity.opening_angle;
+  p.tree.softening_clearance = s.gravity.softening_clearance;
   p.eos.gamma = s.hydro.gamma;
   p.eos.reference_sound_speed = p.hydro ? s.hydro.sound_speed : 0.0;
   p.gravitational_constant = s.units.G;
@@ -113,7 +115,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
   // cube is global, so every rank orders neighbours alike.
   const tree::Cube cube = domain::global_cube(comm, particles);
-  out.ghosts = domain::exchange_ghosts(comm, physics.q_max, particles);
+  const domain::DomainMap map = domain::map_domains(comm, particles, cube);
+  out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles);
 
   std::vector<double> interactions(n, 0.0);
   std::vector<double> density(n);
@@ -149,17 +152,36 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     }
   }
 
-  if (physics.self_gravity) {
+  if (want_extras && physics.self_gravity != scene::SelfGravity::none)
+    out.potential.assign(n, 0.0);
+  else
+    out.potential.clear();
+  const std::span<double> potential = want_extras ? std::span<double>(out.potential) : std::span<double>();
+  const std::span<const ParticleId> local_id(particles.id.data(), n);
+  const std::span<const Vec3> local_position(particles.position.data(), n);
+  const std::span<const double> local_mass(particles.mass.data(), n);
+  const std::span<const double> local_h(particles.smoothing_length.data(), n);
+  if (physics.self_gravity == scene::SelfGravity::direct) {
     // Exchange 2: every particle's position, mass and h, for the direct sum.
     const domain::GatheredParticles all = domain::allgather_gravity_sources(comm, particles);
-    if (want_extras) out.potential.assign(n, 0.0);
-    gravity::add_direct_gravity({all.id, all.position, all.mass, all.smoothing_length},
-                                std::span<const ParticleId>(particles.id.data(), n),
-                                std::span<const Vec3>(particles.position.data(), n),
-                                physics.gravitational_constant, out.acceleration,
-                                want_extras ? std::span<double>(out.potential) : std::span<double>());
-  } else if (want_extras) {
-    out.potential.clear();
+    gravity::add_direct_gravity({all.id, all.position, all.mass, all.smoothing_length}, local_id,
+                                local_position, physics.gravitational_constant, out.acceleration,
+                                potential);
+  } else if (physics.self_gravity == scene::SelfGravity::tree) {
+    // Exchange 2: the locally essential tree. Each rank sends every other the cells of its own
+    // tree that are far enough from all of that rank's regions, and the points of the rest.
+    const gravity::GravityTree local_tree(local_id, local_position, local_mass, local_h, {}, {},
+                                          cube, physics.tree);
+    if (comm.size() == 1) {
+      local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions);
+    } else {
+      const domain::GravityEssentials essentials =
+          domain::exchange_gravity_essentials(comm, map, local_tree);
+      const gravity::GravityTree full_tree(local_id, local_position, local_mass, local_h,
+                                           essentials.points, essentials.multipoles, cube,
+                                           physics.tree);
+      full_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions);
+    }
   }
 
   if (physics.black_hole.active()) {

@@ -319,7 +319,15 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
   {
     Section s(top.child("gravity"), "gravity", source);
     scene.gravity.self = s.choice("self", scene.gravity.self,
-                                  {{"direct", SelfGravity::direct}, {"none", SelfGravity::none}});
+                                  {{"direct", SelfGravity::direct},
+                                   {"tree", SelfGravity::tree},
+                                   {"none", SelfGravity::none}});
+    scene.gravity.opening_angle =
+        s.number("opening_angle", scene.gravity.opening_angle,
+                 [](double v) { return v > 0.0 && v <= 1.5; }, "a number in (0, 1.5]");
+    scene.gravity.softening_clearance =
+        s.number("softening_clearance", scene.gravity.softening_clearance,
+                 [](double v) { return v >= 2.0; }, "a number >= 2 (the cells' h beyond which they act as points)");
     s.finish();
   }
 
@@ -440,7 +448,11 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "initial_passes" << YAML::Value << s.kernel.initial_passes;
   out << YAML::EndMap;
   out << YAML::Key << "gravity" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "self" << YAML::Value << (s.gravity.self == SelfGravity::direct ? "direct" : "none");
+  out << YAML::Key << "self" << YAML::Value
+      << (s.gravity.self == SelfGravity::direct ? "direct"
+                                                : s.gravity.self == SelfGravity::tree ? "tree" : "none");
+  out << YAML::Key << "opening_angle" << YAML::Value << s.gravity.opening_angle;
+  out << YAML::Key << "softening_clearance" << YAML::Value << s.gravity.softening_clearance;
   out << YAML::EndMap;
   out << YAML::Key << "black_hole" << YAML::Value << YAML::BeginMap;
   const char* potential_names[] = {"none", "newtonian", "paczynski_wiita"};

@@ -54,24 +54,6 @@ Cube bounding_cube(std::span<const Vec3> points) {
   return cube_around(lo, hi);
 }
 
-double distance_squared(const Box& a, const Box& b) {
-  double d2 = 0.0;
-  for (int d = 0; d < 3; ++d) {
-    const double gap = std::max({a.lo[d] - b.hi[d], b.lo[d] - a.hi[d], 0.0});
-    d2 += gap * gap;
-  }
-  return d2;
-}
-
-double distance_squared(const Box& a, const double (&p)[3]) {
-  double d2 = 0.0;
-  for (int d = 0; d < 3; ++d) {
-    const double gap = std::max({a.lo[d] - p[d], p[d] - a.hi[d], 0.0});
-    d2 += gap * gap;
-  }
-  return d2;
-}
-
 std::uint64_t morton_key(const Vec3& x, const Cube& cube) {
   const double scale = cells_per_axis / cube.size;
   return spread_bits(cell_coordinate(x[0], cube.lo[0], scale)) |
@@ -152,6 +134,31 @@ Octree::Octree(std::span<const Vec3> position, std::span<const double> smoothing
       }
     }
   }
+}
+
+std::vector<std::uint32_t> covering_nodes(const Octree& octree, std::uint32_t most_points) {
+  std::vector<std::uint32_t> covering;
+  const auto& nodes = octree.nodes();
+  if (nodes.empty()) return covering;
+  std::vector<std::int32_t> stack{0};
+  while (!stack.empty()) {
+    const auto k = stack.back();
+    stack.pop_back();
+    const Node& node = nodes[static_cast<std::size_t>(k)];
+    if (node.leaf() || node.count() <= most_points) {
+      covering.push_back(static_cast<std::uint32_t>(k));
+      continue;
+    }
+    for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+  }
+  return covering;
+}
+
+std::vector<Region> covering_regions(const Octree& octree, std::uint32_t most_points) {
+  std::vector<Region> regions;
+  for (std::uint32_t k : covering_nodes(octree, most_points))
+    regions.push_back({octree.nodes()[k].box, octree.nodes()[k].h_max});
+  return regions;
 }
 
 }  // namespace tidesph::tree

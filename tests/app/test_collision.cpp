@@ -40,16 +40,28 @@ TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
   const double mirrored = largest_relative_momentum(run_simulation(s, particles, comm, in_memory));
   const double plain = largest_relative_momentum(run_simulation(s, comm, in_memory));
   if (comm.is_root()) std::printf("largest |P| / sqrt(2 M E_kin): mirrored %.3e, plain %.3e\n", mirrored, plain);
-  EXPECT_LT(mirrored, 1e-10);
+  if (tidesph::testing::testing_tree_gravity()) {
+    // Tree forces are not pairwise antisymmetric, and the two ranks' essential trees are not
+    // mirror images, so the mirror no longer cancels exactly: what is left is the tree's force
+    // error (p99 1.6e-3 of |a| at opening angle 0.5, TreeGravity tests) acting where the seed's
+    // whole asymmetry acts without the mirror. Measured 5e-4 of the plain run's |P|; 3e-3 is
+    // twice the tree's p99 error.
+    EXPECT_LT(mirrored, 3e-3 * plain);
+  } else {
+    EXPECT_LT(mirrored, 1e-10);
+  }
   EXPECT_GT(plain, 1e-4);  // the seed's forms do not conserve momentum by themselves
 }
 
 TEST(Collision, OneAndTwoRanksAgree) {
-  // Every sum runs in global-id order over the same neighbours, and dt is a minimum, so the
+  // Every SPH sum runs over the same neighbours in (global Morton key, id) order, the direct
+  // gravity sum in id order, and dt is a minimum, so the
   // trajectories do not depend on the rank count: bit-identical, asserted exactly, over t = 1.5,
   // the stars' first approach. (Registered at 1 rank too, where it compares a run with itself.)
   // The diagnostics add rank partial sums in a different order, so energies, and r80 (an exact
   // order statistic about a centre of mass that is such a sum), agree to 1e-13 relative.
+  if (tidesph::testing::testing_tree_gravity())
+    GTEST_SKIP() << "tree gravity's cells depend on the decomposition (docs/scaling.md)";
   const domain::Communicator world(MPI_COMM_WORLD);
   const domain::Communicator self(MPI_COMM_SELF);
   const scene::Scene s = shipped_scene("collision-sph", {"time.end=1.5"});

@@ -26,6 +26,12 @@ class RecordType {
   MPI_Datatype type_;
 };
 
+// Bytes this rank sent and received through exchange and allgather, for the benchmarks.
+struct Traffic {
+  std::uint64_t sent = 0;
+  std::uint64_t received = 0;
+};
+
 class Communicator {
  public:
   explicit Communicator(MPI_Comm comm);
@@ -52,6 +58,9 @@ class Communicator {
   std::string first_message(const std::string& mine) const;
   void barrier() const;
 
+  const Traffic& traffic() const { return traffic_; }
+  void reset_traffic() const { traffic_ = Traffic{}; }
+
   // Sends outgoing[r] to rank r and returns what arrived, grouped by source rank in ascending
   // order. Counts go by MPI_Alltoall; the payload point to point, only between ranks that have
   // something for each other.
@@ -75,6 +84,8 @@ class Communicator {
       total += static_cast<std::size_t>(counts[r]);
     }
     std::vector<Record> all(total);
+    traffic_.sent += sizeof(Record) * mine.size() * static_cast<std::size_t>(size_ - 1);
+    traffic_.received += sizeof(Record) * (total - mine.size());
     MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), type.get(), all.data(),
                    counts.data(), offsets.data(), type.get(), comm_);
     return all;
@@ -111,6 +122,11 @@ class Communicator {
     for (std::size_t r = 0; r < recv_counts.size(); ++r)
       offsets[r + 1] = offsets[r] + static_cast<std::size_t>(recv_counts[r]);
     std::vector<Record> incoming(offsets.back());
+    for (int r = 0; r < size_; ++r) {
+      if (r == rank_) continue;
+      traffic_.sent += sizeof(Record) * outgoing[static_cast<std::size_t>(r)].size();
+      traffic_.received += sizeof(Record) * static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
+    }
     std::vector<MPI_Request> requests;
     for (int r = 0; r < size_; ++r) {
       const auto ur = static_cast<std::size_t>(r);
@@ -134,6 +150,7 @@ class Communicator {
 
   static constexpr int exchange_tag = 7001;
   MPI_Comm comm_;
+  mutable Traffic traffic_;
   int rank_ = 0;
   int size_ = 1;
 };

@@ -7,6 +7,7 @@
 #include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/domain/decomposition.hpp"
+#include "tidesph/gravity/tree.hpp"
 #include "tidesph/tree/octree.hpp"
 
 namespace tidesph::domain {
@@ -16,12 +17,34 @@ namespace tidesph::domain {
 void migrate_particles(const Communicator& comm, const Decomposition& decomposition,
                        Particles& particles);
 
+// Where every rank's particles are: each rank's covering regions (boxes of the first nodes of
+// its local octree with at most 1/32 of its particles, each with its largest h), allgathered.
+// Built once per force evaluation, after h is set; it plans both the ghosts and the gravity
+// essentials.
+struct DomainMap {
+  tree::Octree local_tree;                          // this rank's local particles
+  std::vector<std::vector<tree::Region>> regions;   // per rank
+  std::vector<tree::Region> extent;                 // per rank: the box around its regions
+};
+DomainMap map_domains(const Communicator& comm, const Particles& particles, const tree::Cube& cube);
+
 // Replaces the ghosts by the particles of other ranks that the local sums can reach: particle j
-// of rank B goes to rank A when its distance to A's bounding box is below
-// q_max * max(h_j, largest h on A), which covers both the density cut (q_max h_j) and the
-// viscosity and time-step cut (q_max h_i). Needs smoothing_length set on local particles.
-// Returns the number of ghosts received.
+// goes to rank A when its distance to one of A's regions is below q_max * max(h_j, the region's
+// largest h), which covers both the density cut (q_max h_j) and the viscosity and time-step cut
+// (q_max h_i). Needs smoothing_length set on local particles. Returns the ghosts received.
+std::size_t exchange_ghosts(const Communicator& comm, double q_max, const DomainMap& map,
+                            Particles& particles);
+// The same, planning with a map of its own.
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles);
+
+// What the other ranks' gravity trees send this rank (GravityTree::export_essentials for this
+// rank's regions), point to point.
+struct GravityEssentials {
+  std::vector<gravity::PointRecord> points;
+  std::vector<gravity::MultipoleRecord> multipoles;
+};
+GravityEssentials exchange_gravity_essentials(const Communicator& comm, const DomainMap& map,
+                                              const gravity::GravityTree& local_tree);
 
 // The cube around every rank's local particles: the same on every rank, so octrees built in it
 // order particles alike everywhere.

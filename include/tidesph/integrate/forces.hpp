@@ -8,6 +8,7 @@
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/external/point_mass.hpp"
+#include "tidesph/gravity/tree.hpp"
 #include "tidesph/scene/scene.hpp"
 #include "tidesph/timestep/criteria.hpp"
 
@@ -17,7 +18,8 @@ namespace tidesph::integrate {
 struct Physics {
   bool hydro = true;        // pressure, rho-dot (SPEC 2); off: pure N-body (SPEC 5)
   bool viscosity = true;    // the seed's viscosity (SPEC 4); needs hydro
-  bool self_gravity = true; // direct erf-softened sum (SPEC 3)
+  scene::SelfGravity self_gravity = scene::SelfGravity::direct;  // erf-softened (SPEC 3)
+  gravity::TreeSettings tree;  // with SelfGravity::tree
   eos::Polytropic eos;
   double gravitational_constant = seed_gravitational_constant;
   double eta = 1.0;

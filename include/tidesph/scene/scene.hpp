@@ -15,7 +15,7 @@ namespace tidesph::scene {
 
 enum class HydroModel { sph, none };     // none: pure N-body (SPEC 5)
 enum class Viscosity { seed, none };     // SPEC 4
-enum class SelfGravity { direct, none }; // SPEC 3
+enum class SelfGravity { direct, tree, none }; // SPEC 3; tree: Barnes-Hut (gravity/tree.hpp)
 
 struct ParticlesSection {
   std::uint64_t seed = 1;
@@ -54,6 +54,9 @@ struct KernelSection {
 
 struct GravitySection {
   SelfGravity self = SelfGravity::direct;
+  double opening_angle = 0.5;  // tree only: cells accepted when d(com) * angle > b_max
+  // tree only: cells act as points only beyond this many of their largest h (gravity/tree.hpp)
+  double softening_clearance = 3.5;
 };
 
 struct BlackHoleSection {

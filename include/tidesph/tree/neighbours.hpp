@@ -11,9 +11,12 @@ namespace tidesph::tree {
 
 class NeighbourFinder {
  public:
-  NeighbourFinder(const Octree& octree, double q_max) : octree_(octree), q_max_(q_max) {}
+  // Candidates are gathered as nodes of at most `group_size` points (or leaves): each is one
+  // box test and one contiguous run of slots per target.
+  NeighbourFinder(const Octree& octree, double q_max, std::uint32_t group_size = 32)
+      : octree_(octree), q_max_(q_max), group_size_(group_size) {}
 
-  // Collects the leaves that may hold neighbours of any target inside `targets` whose h is at
+  // Collects the nodes that may hold neighbours of any target inside `targets` whose h is at
   // most `h_targets`. Returns an upper bound on the neighbours a target can have.
   std::size_t gather_candidates(const Box& targets, double h_targets);
 
@@ -25,8 +28,12 @@ class NeighbourFinder {
  private:
   const Octree& octree_;
   double q_max_;
+  std::uint32_t group_size_;
   std::vector<std::uint32_t> candidates_;
   std::vector<std::int32_t> stack_;
+  // Per target: the candidate slots and whether each is a neighbour (sized by gather_candidates).
+  mutable std::vector<std::uint32_t> keep_;
+  mutable std::vector<std::uint32_t> slots_;
 };
 
 }  // namespace tidesph::tree

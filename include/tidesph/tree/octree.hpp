@@ -44,8 +44,34 @@ struct Box {
 };
 
 // Squared distance between two boxes (0 when they overlap), and from a point to a box.
-double distance_squared(const Box& a, const Box& b);
-double distance_squared(const Box& a, const double (&p)[3]);
+inline double distance_squared(const Box& a, const Box& b) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double below = a.lo[d] - b.hi[d], above = b.lo[d] - a.hi[d];
+    const double gap = below > above ? below : above;
+    d2 += gap > 0.0 ? gap * gap : 0.0;
+  }
+  return d2;
+}
+inline double distance_squared(const Box& a, const double (&p)[3]) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double below = a.lo[d] - p[d], above = p[d] - a.hi[d];
+    const double gap = below > above ? below : above;
+    d2 += gap > 0.0 ? gap * gap : 0.0;
+  }
+  return d2;
+}
+// Squared distance from a point to the box's farthest corner.
+inline double farthest_squared(const Box& a, const double (&p)[3]) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double to_lo = p[d] - a.lo[d], to_hi = a.hi[d] - p[d];
+    const double far = to_lo > to_hi ? to_lo : to_hi;
+    d2 += far * far;
+  }
+  return d2;
+}
 
 struct Node {
   std::uint32_t begin = 0;  // slots [begin, end)
@@ -80,6 +106,18 @@ class Octree {
   std::vector<Node> nodes_;
   std::vector<std::uint32_t> order_;
 };
+
+// A part of space that some points occupy: their box and largest smoothing length.
+struct Region {
+  Box box;
+  double h_max = 0.0;
+};
+// The first nodes, depth first (so in slot order), holding at most `most_points` points each (or
+// leaves): together they hold every point once. Morton leaves average a few points, so walks
+// are made per covering node ("bucket") rather than per leaf.
+std::vector<std::uint32_t> covering_nodes(const Octree& octree, std::uint32_t most_points);
+// Their boxes: together they hold every point, more tightly than one box around all of them.
+std::vector<Region> covering_regions(const Octree& octree, std::uint32_t most_points);
 
 // Morton key of a point in the cube: 21 bits per axis, interleaved (x lowest).
 std::uint64_t morton_key(const Vec3& x, const Cube& cube);

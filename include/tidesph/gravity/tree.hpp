@@ -1,0 +1,98 @@
+#pragma once
+// Barnes-Hut self-gravity with the seed's Gaussian softening (SPEC 3). Pure: no MPI.
+//
+// A tree's items are points (particles, exact erf-softened pair terms when near) and, on more
+// than one rank, multipoles received from other ranks: cells of their trees that passed the
+// opening test for every part of this rank's domain. Far cells act by monopole and traceless
+// quadrupole about their centre of mass. A cell is accepted for a group of targets (a leaf,
+// "bucket") when, with d the distance from the bucket's box,
+//   d(com) * opening_angle > b_max   (b_max: com to the cell box's farthest corner; Salmon &
+//                                     Warren 1994's criterion, safe for off-centre masses), and
+//   d(cell box) > softening_clearance * h_max   (every Gaussian in it acts as a point: the
+//                                     pull of a Gaussian at u = r/h differs from a point's by
+//                                     erfc(u) + (2/sqrt(pi)) u e^-u^2, 2e-5 at the default 3.5,
+//                                     4.4e-4 at 3, 8e-9 at 4.5).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "tidesph/core/particles.hpp"
+#include "tidesph/tree/octree.hpp"
+
+namespace tidesph::gravity {
+
+struct TreeSettings {
+  double opening_angle = 0.5;
+  double softening_clearance = 3.5;
+  std::uint32_t leaf_size = 16;
+};
+
+// A point source as another rank sends it.
+struct PointRecord {
+  ParticleId id;
+  double position[3];
+  double mass;
+  double smoothing_length;
+};
+
+// A cell as another rank sends it. quadrupole = sum m (3 d d^T - |d|^2 I) about the centre of
+// mass, as xx, yy, zz, xy, xz, yz.
+struct MultipoleRecord {
+  double com[3];
+  double mass;
+  double quadrupole[6];
+  double lo[3];
+  double hi[3];
+  double h_max;
+};
+
+// Where another rank's targets are: boxes holding them all, and the box around those.
+struct TargetRegion {
+  tree::Box extent;
+  std::vector<tree::Box> boxes;
+};
+
+class GravityTree {
+ public:
+  // Local particles (the targets), then points and multipoles from other ranks.
+  GravityTree(std::span<const ParticleId> id, std::span<const Vec3> position,
+              std::span<const double> mass, std::span<const double> smoothing_length,
+              std::span<const PointRecord> remote_points,
+              std::span<const MultipoleRecord> remote_multipoles, const tree::Cube& cube,
+              const TreeSettings& settings);
+
+  // Adds to acceleration[i] the pull on local particle i; fills potential[i] (without its own
+  // self-energy) when not empty; adds the pairs and cells it took to interactions[i].
+  void add_forces(double gravitational_constant, std::span<Vec3> acceleration,
+                  std::span<double> potential, std::span<double> interactions) const;
+
+  // What a rank with targets in `region` needs of this tree: cells acceptable for all of its
+  // boxes, and the points of leaves that are not.
+  void export_essentials(const TargetRegion& region, std::vector<PointRecord>& points,
+                         std::vector<MultipoleRecord>& multipoles) const;
+
+  std::size_t node_count() const { return nodes_.size(); }
+
+ private:
+  struct Moments {
+    double com[3];
+    double mass;
+    double quadrupole[6];
+    tree::Box box;  // around every item's extent
+    double h_max;
+    double b_max;
+  };
+  bool accepts(const Moments& cell, const tree::Box& targets) const;
+
+  TreeSettings settings_;
+  std::size_t n_local_ = 0;
+  std::size_t n_points_ = 0;  // local and remote points; items beyond are multipoles
+  tree::Octree octree_;
+  std::vector<Moments> nodes_;        // per octree node
+  std::vector<double> slot_mass_;     // per slot: the point's mass (multipoles: theirs)
+  std::vector<ParticleId> slot_id_;   // per slot: the particle's id (the sort's tie-break)
+  std::vector<Moments> multipoles_;   // the remote multipoles, by item index - n_points_
+};
+
+}  // namespace tidesph::gravity

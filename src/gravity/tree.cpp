@@ -1,0 +1,382 @@
+#include "tidesph/gravity/tree.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "tidesph/core/constants.hpp"
+#include "tidesph/core/vector_math.hpp"
+#include "tidesph/gravity/softened_pair.hpp"
+
+namespace tidesph::gravity {
+
+// Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
+// linkage (and a function taking a type of internal linkage has internal linkage).
+namespace walk_kernels {
+
+constexpr double two_over_sqrt_pi = 2.0 / sqrt_pi;
+
+// One bucket's interaction lists, as structures of arrays.
+struct Lists {
+  // Points: exact softened pairs.
+  std::vector<double> px, py, pz, pm, pinv_h;
+  std::vector<std::uint32_t> pslot;
+  // Cells: monopole and quadrupole.
+  std::vector<double> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
+  // Per-interaction results of one target.
+  std::vector<double> ax, ay, az, phi;
+  std::size_t n_points = 0, n_cells = 0;
+
+  void clear() { n_points = n_cells = 0; }
+  template <class... V>
+  static void grow(std::size_t n, V&... v) {
+    (v.resize(n), ...);
+  }
+  void add_point(double x, double y, double z, double m, double h, std::uint32_t slot) {
+    if (n_points == px.size()) grow(2 * n_points + 64, px, py, pz, pm, pinv_h, pslot);
+    px[n_points] = x;
+    py[n_points] = y;
+    pz[n_points] = z;
+    pm[n_points] = m;
+    pinv_h[n_points] = 1.0 / h;
+    pslot[n_points] = slot;
+    ++n_points;
+  }
+  void add_cell(const double (&com)[3], double m, const double (&q)[6]) {
+    if (n_cells == cx.size()) grow(2 * n_cells + 64, cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz);
+    cx[n_cells] = com[0];
+    cy[n_cells] = com[1];
+    cz[n_cells] = com[2];
+    cm[n_cells] = m;
+    qxx[n_cells] = q[0];
+    qyy[n_cells] = q[1];
+    qzz[n_cells] = q[2];
+    qxy[n_cells] = q[3];
+    qxz[n_cells] = q[4];
+    qyz[n_cells] = q[5];
+    ++n_cells;
+  }
+  void fit_results() {
+    const std::size_t n = std::max(n_points, n_cells);
+    if (ax.size() < n) grow(n + n / 2, ax, ay, az, phi);
+  }
+};
+
+// Pull of the softened points on a target at (x, y, z) (SPEC 3):
+//   a = G m (x_j - x_i) [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),  phi = -G m erf(u) / r,
+// with the bracket's series below u = 0.1 (softened_pair.hpp), -G m 2 / (sqrt(pi) h) at r = 0,
+// and no term for the target itself (slot `self`).
+TIDESPH_VECTOR_CLONES
+void point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
+  const std::size_t n = l.n_points;
+  const double* __restrict px = l.px.data();
+  const double* __restrict py = l.py.data();
+  const double* __restrict pz = l.pz.data();
+  const double* __restrict pm = l.pm.data();
+  const double* __restrict pinv_h = l.pinv_h.data();
+  const std::uint32_t* __restrict pslot = l.pslot.data();
+  double* __restrict ax = l.ax.data();
+  double* __restrict ay = l.ay.data();
+  double* __restrict az = l.az.data();
+  double* __restrict phi = l.phi.data();
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double inv_h = pinv_h[k];
+    const double u2 = r2 * inv_h * inv_h;
+    const double u = std::sqrt(u2);
+    // Clamped into the range where libmvec stays vectorised (it hands other lanes to the
+    // scalar functions): erf(6) is 1 to double precision, and e^-700 u is far below erf's ulp.
+    const double ef = erf(std::min(u, 6.0));
+    const double e = exp(std::max(-u2, -700.0));
+    const double series =
+        two_over_sqrt_pi *
+        (2.0 / 3.0 + u2 * (-2.0 / 5.0 + u2 * (1.0 / 7.0 + u2 * (-1.0 / 27.0 + u2 / 132.0))));
+    const double full = (ef - two_over_sqrt_pi * u * e) / (u * u2);
+    const double bracket = u < series_below_u ? series : full;
+    const double f = pm[k] * inv_h * inv_h * inv_h * bracket;
+    ax[k] = f * dx;
+    ay[k] = f * dy;
+    az[k] = f * dz;
+    const double p = r2 > 0.0 ? ef / std::sqrt(r2) : two_over_sqrt_pi * inv_h;
+    phi[k] = pslot[k] == self ? 0.0 : -pm[k] * p;
+  }
+}
+
+// Monopole and quadrupole of far cells: with d = com - x and r = -d,
+//   phi = -G [M / r + (1/2) d.Q.d / r^5],  a = G [M d / r^3 - Q d / r^5 + (5/2) (d.Q.d) d / r^7].
+TIDESPH_VECTOR_CLONES
+void cell_terms(Lists& l, double x, double y, double z) {
+  const std::size_t n = l.n_cells;
+  const double* __restrict cx = l.cx.data();
+  const double* __restrict cy = l.cy.data();
+  const double* __restrict cz = l.cz.data();
+  const double* __restrict cm = l.cm.data();
+  const double* __restrict qxx = l.qxx.data();
+  const double* __restrict qyy = l.qyy.data();
+  const double* __restrict qzz = l.qzz.data();
+  const double* __restrict qxy = l.qxy.data();
+  const double* __restrict qxz = l.qxz.data();
+  const double* __restrict qyz = l.qyz.data();
+  double* __restrict ax = l.ax.data();
+  double* __restrict ay = l.ay.data();
+  double* __restrict az = l.az.data();
+  double* __restrict phi = l.phi.data();
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = cx[k] - x, dy = cy[k] - y, dz = cz[k] - z;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double inv_r = 1.0 / std::sqrt(r2);
+    const double inv_r2 = inv_r * inv_r;
+    const double inv_r3 = inv_r * inv_r2;
+    const double inv_r5 = inv_r3 * inv_r2;
+    const double qx = qxx[k] * dx + qxy[k] * dy + qxz[k] * dz;
+    const double qy = qxy[k] * dx + qyy[k] * dy + qyz[k] * dz;
+    const double qz = qxz[k] * dx + qyz[k] * dy + qzz[k] * dz;
+    const double dqd = dx * qx + dy * qy + dz * qz;
+    const double radial = cm[k] * inv_r3 + 2.5 * dqd * inv_r5 * inv_r2;
+    ax[k] = radial * dx - qx * inv_r5;
+    ay[k] = radial * dy - qy * inv_r5;
+    az[k] = radial * dz - qz * inv_r5;
+    phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
+  }
+}
+
+double corner_distance(const tree::Box& box, const double (&c)[3]) {
+  double d2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double far = std::max(c[d] - box.lo[d], box.hi[d] - c[d]);
+    d2 += far * far;
+  }
+  return std::sqrt(d2);
+}
+
+}  // namespace walk_kernels
+
+using namespace walk_kernels;
+
+GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> position,
+                         std::span<const double> mass, std::span<const double> smoothing_length,
+                         std::span<const PointRecord> remote_points,
+                         std::span<const MultipoleRecord> remote_multipoles,
+                         const tree::Cube& cube, const TreeSettings& settings)
+    : settings_(settings), n_local_(position.size()),
+      n_points_(position.size() + remote_points.size()) {
+  // Items: local points, remote points, remote multipoles (placed at their centres of mass).
+  const std::size_t n_items = n_points_ + remote_multipoles.size();
+  std::vector<Vec3> where(n_items);
+  std::vector<double> reach(n_items), item_mass(n_items);
+  std::vector<ParticleId> key_id(n_items);
+  for (std::size_t i = 0; i < n_local_; ++i) {
+    where[i] = position[i];
+    reach[i] = smoothing_length[i];
+    item_mass[i] = mass[i];
+    key_id[i] = id[i];
+  }
+  for (std::size_t k = 0; k < remote_points.size(); ++k) {
+    const PointRecord& r = remote_points[k];
+    const std::size_t i = n_local_ + k;
+    where[i] = Vec3(r.position[0], r.position[1], r.position[2]);
+    reach[i] = r.smoothing_length;
+    item_mass[i] = r.mass;
+    key_id[i] = r.id;
+  }
+  multipoles_.resize(remote_multipoles.size());
+  for (std::size_t k = 0; k < remote_multipoles.size(); ++k) {
+    const MultipoleRecord& r = remote_multipoles[k];
+    Moments& m = multipoles_[k];
+    std::copy(r.com, r.com + 3, m.com);
+    std::copy(r.quadrupole, r.quadrupole + 6, m.quadrupole);
+    m.mass = r.mass;
+    std::copy(r.lo, r.lo + 3, m.box.lo);
+    std::copy(r.hi, r.hi + 3, m.box.hi);
+    m.h_max = r.h_max;
+    m.b_max = corner_distance(m.box, m.com);
+    const std::size_t i = n_points_ + k;
+    where[i] = Vec3(r.com[0], r.com[1], r.com[2]);
+    reach[i] = r.h_max;
+    item_mass[i] = r.mass;
+    key_id[i] = std::numeric_limits<ParticleId>::max() - k;  // after any particle at that key
+  }
+  octree_ = tree::Octree(where, reach, key_id, cube, settings.leaf_size);
+  const auto& order = octree_.order();
+  slot_mass_.resize(n_items);
+  slot_id_.resize(n_items);
+  for (std::size_t s = 0; s < n_items; ++s) {
+    slot_mass_[s] = item_mass[order[s]];
+    slot_id_[s] = key_id[order[s]];
+  }
+
+  // Moments, children before parents: mass and centre first, then the quadrupole about it by
+  // the parallel-axis theorem, Q = sum_k [Q_k + m_k (3 d d^T - |d|^2 I)], d = c_k - com.
+  const auto& tree_nodes = octree_.nodes();
+  nodes_.resize(tree_nodes.size());
+  std::vector<const Moments*> parts;
+  Moments point{};
+  std::vector<Moments> leaf_points;
+  for (std::size_t k = tree_nodes.size(); k-- > 0;) {
+    const tree::Node& node = tree_nodes[k];
+    leaf_points.clear();
+    parts.clear();
+    if (node.leaf()) {
+      leaf_points.reserve(node.count());
+      for (std::uint32_t s = node.begin; s < node.end; ++s) {
+        const std::uint32_t item = order[s];
+        if (item >= n_points_) {
+          leaf_points.push_back(multipoles_[item - n_points_]);
+          continue;
+        }
+        point = Moments{};
+        point.com[0] = octree_.x[s];
+        point.com[1] = octree_.y[s];
+        point.com[2] = octree_.z[s];
+        point.mass = slot_mass_[s];
+        point.box.add(point.com[0], point.com[1], point.com[2]);
+        point.h_max = octree_.h[s];
+        leaf_points.push_back(point);
+      }
+      for (const Moments& m : leaf_points) parts.push_back(&m);
+    } else {
+      for (int c = 0; c < node.n_children; ++c)
+        parts.push_back(&nodes_[static_cast<std::size_t>(node.first_child + c)]);
+    }
+    Moments& out = nodes_[k];
+    out = Moments{};
+    double weighted[3] = {0, 0, 0};
+    for (const Moments* p : parts) {
+      out.mass += p->mass;
+      for (int d = 0; d < 3; ++d) weighted[d] += p->mass * p->com[d];
+      out.box.add(p->box);
+      out.h_max = std::max(out.h_max, p->h_max);
+    }
+    for (int d = 0; d < 3; ++d) out.com[d] = weighted[d] / out.mass;
+    for (const Moments* p : parts) {
+      const double d[3] = {p->com[0] - out.com[0], p->com[1] - out.com[1], p->com[2] - out.com[2]};
+      const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      out.quadrupole[0] += p->quadrupole[0] + p->mass * (3.0 * d[0] * d[0] - d2);
+      out.quadrupole[1] += p->quadrupole[1] + p->mass * (3.0 * d[1] * d[1] - d2);
+      out.quadrupole[2] += p->quadrupole[2] + p->mass * (3.0 * d[2] * d[2] - d2);
+      out.quadrupole[3] += p->quadrupole[3] + p->mass * 3.0 * d[0] * d[1];
+      out.quadrupole[4] += p->quadrupole[4] + p->mass * 3.0 * d[0] * d[2];
+      out.quadrupole[5] += p->quadrupole[5] + p->mass * 3.0 * d[1] * d[2];
+    }
+    out.b_max = corner_distance(out.box, out.com);
+  }
+}
+
+bool GravityTree::accepts(const Moments& cell, const tree::Box& targets) const {
+  const double dcom2 = tree::distance_squared(targets, cell.com);
+  const double theta = settings_.opening_angle;
+  if (dcom2 * theta * theta <= cell.b_max * cell.b_max) return false;
+  const double clear = settings_.softening_clearance * cell.h_max;
+  return tree::distance_squared(targets, cell.box) > clear * clear;
+}
+
+void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acceleration,
+                             std::span<double> potential, std::span<double> interactions) const {
+  const auto& tree_nodes = octree_.nodes();
+  if (tree_nodes.empty()) return;
+  const auto& order = octree_.order();
+  const bool want_potential = !potential.empty();
+  Lists l;
+  std::vector<std::int32_t> stack;
+  constexpr std::uint32_t bucket_size = 32;
+  for (std::uint32_t bucket_node : tree::covering_nodes(octree_, bucket_size)) {
+    const tree::Node& bucket = tree_nodes[bucket_node];
+    tree::Box targets;
+    for (std::uint32_t s = bucket.begin; s < bucket.end; ++s)
+      if (order[s] < n_local_) targets.add(octree_.x[s], octree_.y[s], octree_.z[s]);
+    if (targets.empty()) continue;
+
+    l.clear();
+    stack.assign(1, 0);
+    while (!stack.empty()) {
+      const auto k = static_cast<std::size_t>(stack.back());
+      stack.pop_back();
+      const Moments& cell = nodes_[k];
+      const tree::Node& node = tree_nodes[k];
+      if (accepts(cell, targets)) {
+        l.add_cell(cell.com, cell.mass, cell.quadrupole);
+      } else if (node.leaf()) {
+        for (std::uint32_t s = node.begin; s < node.end; ++s) {
+          const std::uint32_t item = order[s];
+          if (item < n_points_) {
+            l.add_point(octree_.x[s], octree_.y[s], octree_.z[s], slot_mass_[s], octree_.h[s], s);
+          } else {  // a remote cell: accepted for all of this rank's domain when it was sent
+            const Moments& m = multipoles_[item - n_points_];
+            l.add_cell(m.com, m.mass, m.quadrupole);
+          }
+        }
+      } else {
+        for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+      }
+    }
+    l.fit_results();
+
+    for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
+      const std::uint32_t i = order[s];
+      if (i >= n_local_) continue;
+      const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
+      point_terms(l, x, y, z, s);
+      Vec3 a(lane_sum(l.ax.data(), l.n_points), lane_sum(l.ay.data(), l.n_points),
+             lane_sum(l.az.data(), l.n_points));
+      double phi = want_potential ? lane_sum(l.phi.data(), l.n_points) : 0.0;
+      cell_terms(l, x, y, z);
+      a += Vec3(lane_sum(l.ax.data(), l.n_cells), lane_sum(l.ay.data(), l.n_cells),
+                lane_sum(l.az.data(), l.n_cells));
+      acceleration[i] += gravitational_constant * a;
+      if (want_potential)
+        potential[i] = gravitational_constant * (phi + lane_sum(l.phi.data(), l.n_cells));
+      interactions[i] += static_cast<double>(l.n_points + l.n_cells);
+    }
+  }
+}
+
+void GravityTree::export_essentials(const TargetRegion& region, std::vector<PointRecord>& points,
+                                    std::vector<MultipoleRecord>& multipoles) const {
+  points.clear();
+  multipoles.clear();
+  const auto& tree_nodes = octree_.nodes();
+  if (tree_nodes.empty() || region.boxes.empty()) return;
+  const auto acceptable = [&](const Moments& cell) {
+    if (accepts(cell, region.extent)) return true;
+    return std::all_of(region.boxes.begin(), region.boxes.end(),
+                       [&](const tree::Box& b) { return accepts(cell, b); });
+  };
+  const auto send_point = [&](std::uint32_t s) {
+    PointRecord r{};
+    r.id = slot_id_[s];
+    r.position[0] = octree_.x[s];
+    r.position[1] = octree_.y[s];
+    r.position[2] = octree_.z[s];
+    r.mass = slot_mass_[s];
+    r.smoothing_length = octree_.h[s];
+    points.push_back(r);
+  };
+  std::vector<std::int32_t> stack{0};
+  while (!stack.empty()) {
+    const auto k = static_cast<std::size_t>(stack.back());
+    stack.pop_back();
+    const Moments& cell = nodes_[k];
+    const tree::Node& node = tree_nodes[k];
+    if (node.count() > 1 && acceptable(cell)) {
+      MultipoleRecord r{};
+      std::copy(cell.com, cell.com + 3, r.com);
+      r.mass = cell.mass;
+      std::copy(cell.quadrupole, cell.quadrupole + 6, r.quadrupole);
+      std::copy(cell.box.lo, cell.box.lo + 3, r.lo);
+      std::copy(cell.box.hi, cell.box.hi + 3, r.hi);
+      r.h_max = cell.h_max;
+      multipoles.push_back(r);
+    } else if (node.leaf()) {
+      for (std::uint32_t s = node.begin; s < node.end; ++s) send_point(s);
+    } else {
+      for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+    }
+  }
+}
+
+}  // namespace tidesph::gravity

@@ -1,0 +1,158 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "tidesph/gravity/direct.hpp"
+#include "tidesph/gravity/tree.hpp"
+
+namespace tidesph::gravity {
+namespace {
+
+// A uniform sphere of radius 1 with h from its mean spacing (the seed's stars), a dense clump
+// off centre, and a sparse halo: the tree's hard cases (off-centre mass, h varying by 10).
+struct Cloud {
+  std::vector<ParticleId> id;
+  std::vector<Vec3> x;
+  std::vector<double> m, h;
+};
+
+Cloud cloud(std::size_t n, unsigned seed) {
+  Cloud c;
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  while (c.x.size() < n) {
+    const Vec3 p(u(gen), u(gen), u(gen));
+    if (p.squaredNorm() > 1.0) continue;
+    const std::size_t k = c.x.size();
+    if (k % 10 == 0) {
+      c.x.push_back(Vec3(0.5, 0.2, 0) + 0.1 * p);  // clump
+      c.h.push_back(0.02);
+    } else if (k % 10 == 1) {
+      c.x.push_back(3.0 * p);  // halo
+      c.h.push_back(0.3);
+    } else {
+      c.x.push_back(p);
+      c.h.push_back(1.0 / std::cbrt(static_cast<double>(n)));
+    }
+    c.m.push_back(1.0 / static_cast<double>(n));
+  }
+  c.id.resize(n);
+  std::iota(c.id.begin(), c.id.end(), ParticleId{0});
+  return c;
+}
+
+struct Errors {
+  double p99 = 0, largest_over_rms = 0, potential_p99 = 0;
+};
+
+Errors compare(const std::vector<Vec3>& got, const std::vector<double>& got_phi,
+               const std::vector<Vec3>& want, const std::vector<double>& want_phi) {
+  std::vector<double> rel, rel_phi;
+  double rms = 0, largest = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const double da = (got[i] - want[i]).norm();
+    rel.push_back(da / want[i].norm());
+    rel_phi.push_back(std::abs(got_phi[i] - want_phi[i]) / std::abs(want_phi[i]));
+    rms += want[i].squaredNorm();
+    largest = std::max(largest, da);
+  }
+  rms = std::sqrt(rms / static_cast<double>(got.size()));
+  const auto p99 = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
+  };
+  return {p99(rel), largest / rms, p99(rel_phi)};
+}
+
+void direct(const Cloud& c, std::span<const std::size_t> targets, std::vector<Vec3>& a,
+            std::vector<double>& phi) {
+  std::vector<ParticleId> tid;
+  std::vector<Vec3> tx;
+  for (std::size_t i : targets) {
+    tid.push_back(c.id[i]);
+    tx.push_back(c.x[i]);
+  }
+  a.assign(targets.size(), Vec3::Zero());
+  phi.assign(targets.size(), 0.0);
+  add_direct_gravity({c.id, c.x, c.m, c.h}, tid, tx, 1.0, a, phi);
+}
+
+TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
+  // Issue 6's target: at opening angle 0.5 the 99th percentile of |da|/|a| under 3e-3 and the
+  // largest |da| under 3e-2 of the rms |a| (|a| vanishes at a sphere's centre).
+  const Cloud c = cloud(6000, 3);
+  std::vector<std::size_t> all(c.x.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  std::vector<Vec3> want;
+  std::vector<double> want_phi;
+  direct(c, all, want, want_phi);
+  for (const double theta : {0.5, 0.3, 0.7}) {
+    const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x),
+                           {.opening_angle = theta});
+    std::vector<Vec3> a(c.x.size(), Vec3::Zero());
+    std::vector<double> phi(c.x.size()), work(c.x.size());
+    tree.add_forces(1.0, a, phi, work);
+    const Errors e = compare(a, phi, want, want_phi);
+    const double mean_work = std::accumulate(work.begin(), work.end(), 0.0) / 6000.0;
+    std::printf("theta %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e, "
+                "%.0f interactions per particle\n",
+                theta, e.p99, e.largest_over_rms, e.potential_p99, mean_work);
+    if (theta == 0.5) {
+      EXPECT_LT(e.p99, 3e-3);
+      EXPECT_LT(e.largest_over_rms, 3e-2);
+      EXPECT_LT(e.potential_p99, 3e-3);
+    }
+    // The tree is a real approximation: far fewer interactions than pairs.
+    EXPECT_LT(mean_work, 0.5 * 6000);
+  }
+}
+
+TEST(TreeGravity, LocallyEssentialTreeFromAnotherPartMatchesDirect) {
+  // Two "ranks" in one process: each part's targets get the other part's essentials (cells
+  // acceptable for all of the target part's covering boxes, points elsewhere), and the forces
+  // on part 0 then match direct summation over everything as closely as a single tree does.
+  const Cloud c = cloud(6000, 4);
+  Cloud part[2];
+  std::vector<std::size_t> members[2];
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    const int side = c.x[i].x() + 0.3 * c.x[i].y() < 0.2 ? 0 : 1;
+    members[side].push_back(i);
+    part[side].id.push_back(c.id[i]);
+    part[side].x.push_back(c.x[i]);
+    part[side].m.push_back(c.m[i]);
+    part[side].h.push_back(c.h[i]);
+  }
+  const tree::Cube cube = tree::bounding_cube(c.x);
+  const GravityTree tree1(part[1].id, part[1].x, part[1].m, part[1].h, {}, {}, cube, {});
+  const tree::Octree octree0(part[0].x, part[0].h, part[0].id, cube, 16);
+  TargetRegion region;
+  for (const tree::Region& r : tree::covering_regions(octree0, 200)) {
+    region.boxes.push_back(r.box);
+    region.extent.add(r.box);
+  }
+  std::vector<PointRecord> points;
+  std::vector<MultipoleRecord> cells;
+  tree1.export_essentials(region, points, cells);
+  std::printf("part 1 sends %zu points and %zu cells for %zu boxes (of %zu particles)\n",
+              points.size(), cells.size(), region.boxes.size(), part[1].x.size());
+  // Fewer records than an allgather would send; how this shrinks with N is run/bench scaling's.
+  EXPECT_LT(points.size() + cells.size(), part[1].x.size());
+  EXPECT_GT(cells.size(), 10u);
+
+  const GravityTree tree0(part[0].id, part[0].x, part[0].m, part[0].h, points, cells, cube, {});
+  std::vector<Vec3> a(part[0].x.size(), Vec3::Zero()), want;
+  std::vector<double> phi(part[0].x.size()), work(part[0].x.size()), want_phi;
+  tree0.add_forces(1.0, a, phi, work);
+  direct(c, members[0], want, want_phi);
+  const Errors e = compare(a, phi, want, want_phi);
+  std::printf("part 0 with essentials: p99 %.2e, max/rms %.2e, potential p99 %.2e\n", e.p99,
+              e.largest_over_rms, e.potential_p99);
+  EXPECT_LT(e.p99, 3e-3);
+  EXPECT_LT(e.largest_over_rms, 3e-2);
+  EXPECT_LT(e.potential_p99, 3e-3);
+}
+
+}  // namespace
+}  // namespace tidesph::gravity
