@@ -30,7 +30,7 @@ function(tidesph_mpi_test name)
   endforeach()
 endfunction()
 
-tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange.cpp)
+tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange.cpp gravity/test_tree_ranks.cpp)
 tidesph_mpi_test(diagnostics_tests diagnostics/test_totals.cpp)
 tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp external/test_orbits.cpp)
 tidesph_mpi_test(io_tests io/test_snapshot.cpp)

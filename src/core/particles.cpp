@@ -18,6 +18,7 @@ void Particles::drop_ghosts() {
   velocity.resize(n_local);
   mass.resize(n_local);
   smoothing_length.resize(n_local);
+  ghost_owner.clear();
 }
 
 void Particles::add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho,

@@ -21,6 +21,7 @@ struct MigrantRecord {
 
 struct GhostRecord {
   ParticleId id;
+  int owner;
   double position[3];
   double velocity[3];
   double mass;
@@ -144,6 +145,7 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
     for (std::uint32_t s : particles_in_reach(map.local_tree, q_max, map.regions[ur], map.extent[ur])) {
       const std::uint32_t i = map.local_tree.order()[s];
       GhostRecord r{};
+      r.owner = comm.rank();
       r.id = particles.id[i];
       from_vec(particles.position[i], r.position);
       from_vec(particles.velocity[i], r.velocity);
@@ -154,6 +156,7 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
   }
   const std::vector<GhostRecord> incoming = comm.exchange(outgoing);
   for (const GhostRecord& r : incoming) {
+    particles.ghost_owner.push_back(r.owner);
     particles.id.push_back(r.id);
     particles.position.push_back(to_vec(r.position));
     particles.velocity.push_back(to_vec(r.velocity));

@@ -145,13 +145,17 @@ void cell_terms(Lists& l, double x, double y, double z) {
   }
 }
 
-double corner_distance(const tree::Box& box, const double (&c)[3]) {
-  double d2 = 0.0;
+// The distance from a target inside which a cell must be opened: l / theta + delta, with l the
+// longest side of the cell's box and delta the offset of its centre of mass from the box's
+// centre (Barnes & Hut 1989; GADGET-2's form), so an off-centre mass is opened sooner.
+double opening_distance(const tree::Box& box, const double (&com)[3], double opening_angle) {
+  double side = 0.0, offset2 = 0.0;
   for (int d = 0; d < 3; ++d) {
-    const double far = std::max(c[d] - box.lo[d], box.hi[d] - c[d]);
-    d2 += far * far;
+    side = std::max(side, box.hi[d] - box.lo[d]);
+    const double off = com[d] - 0.5 * (box.lo[d] + box.hi[d]);
+    offset2 += off * off;
   }
-  return std::sqrt(d2);
+  return side / opening_angle + std::sqrt(offset2);
 }
 
 }  // namespace walk_kernels
@@ -194,7 +198,7 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
     std::copy(r.lo, r.lo + 3, m.box.lo);
     std::copy(r.hi, r.hi + 3, m.box.hi);
     m.h_max = r.h_max;
-    m.b_max = corner_distance(m.box, m.com);
+    m.open_within = opening_distance(m.box, m.com, settings.opening_angle);
     const std::size_t i = n_points_ + k;
     where[i] = Vec3(r.com[0], r.com[1], r.com[2]);
     reach[i] = r.h_max;
@@ -263,14 +267,13 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
       out.quadrupole[4] += p->quadrupole[4] + p->mass * 3.0 * d[0] * d[2];
       out.quadrupole[5] += p->quadrupole[5] + p->mass * 3.0 * d[1] * d[2];
     }
-    out.b_max = corner_distance(out.box, out.com);
+    out.open_within = opening_distance(out.box, out.com, settings.opening_angle);
   }
 }
 
 bool GravityTree::accepts(const Moments& cell, const tree::Box& targets) const {
   const double dcom2 = tree::distance_squared(targets, cell.com);
-  const double theta = settings_.opening_angle;
-  if (dcom2 * theta * theta <= cell.b_max * cell.b_max) return false;
+  if (dcom2 <= cell.open_within * cell.open_within) return false;
   const double clear = settings_.softening_clearance * cell.h_max;
   return tree::distance_squared(targets, cell.box) > clear * clear;
 }

@@ -55,8 +55,20 @@ TEST(GhostExchange, EveryParticleInReachArrivesOnce) {
   if (comm.size() > 1) {
     EXPECT_GT(needed, 10u);
   }
-  // And the ghosts carry their owner's data.
+  // And the ghosts carry their owner's data, and name the owner: the rank holding them locally.
+  const std::vector<int> ranks_of = [&] {
+    std::vector<int> mine(p.n_local, comm.rank());
+    const std::vector<int> all = comm.allgather(mine);
+    const std::vector<ParticleId> ids = comm.allgather(
+        std::vector<ParticleId>(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(p.n_local)));
+    std::vector<int> by_id(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) by_id[ids[k]] = all[k];
+    return by_id;
+  }();
+  ASSERT_EQ(p.ghost_owner.size(), p.n_ghost());
   for (std::size_t g = p.n_local; g < p.n_total(); ++g) {
+    EXPECT_EQ(p.ghost_owner[g - p.n_local], ranks_of[p.id[g]]);
+    EXPECT_NE(p.ghost_owner[g - p.n_local], comm.rank());
     const auto it = std::lower_bound(everyone.id.begin(), everyone.id.end(), p.id[g]);
     const auto j = static_cast<std::size_t>(it - everyone.id.begin());
     EXPECT_EQ(p.position[g], everyone.position[j]);

@@ -21,6 +21,9 @@ struct Particles {
   std::vector<double> mass;
   std::vector<double> smoothing_length;
 
+  // Of ghosts only (index g - n_local): the rank that owns each, for tests and diagnostics.
+  std::vector<int> ghost_owner;
+
   // Fields of local particles only.
   // Density of the last force evaluation: SPEC 2 takes the next evaluation's h from it.
   std::vector<double> density;

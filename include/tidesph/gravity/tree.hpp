@@ -6,8 +6,9 @@
 // opening test for every part of this rank's domain. Far cells act by monopole and traceless
 // quadrupole about their centre of mass. A cell is accepted for a group of targets (a leaf,
 // "bucket") when, with d the distance from the bucket's box,
-//   d(com) * opening_angle > b_max   (b_max: com to the cell box's farthest corner; Salmon &
-//                                     Warren 1994's criterion, safe for off-centre masses), and
+//   d(com) > l / opening_angle + delta   (l: the cell box's longest side; delta: the offset of
+//                                     its centre of mass from the box's centre, which opens
+//                                     off-centre masses sooner: Barnes & Hut 1989), and
 //   d(cell box) > softening_clearance * h_max   (every Gaussian in it acts as a point: the
 //                                     pull of a Gaussian at u = r/h differs from a point's by
 //                                     erfc(u) + (2/sqrt(pi)) u e^-u^2, 2e-5 at the default 3.5,
@@ -81,7 +82,7 @@ class GravityTree {
     double quadrupole[6];
     tree::Box box;  // around every item's extent
     double h_max;
-    double b_max;
+    double open_within;  // l / opening_angle + delta
   };
   bool accepts(const Moments& cell, const tree::Box& targets) const;
 
