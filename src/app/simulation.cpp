@@ -315,6 +315,17 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     state.checkpoint_every = out.checkpoint_every;
   }
 
+  // The direct sum is the exact reference, and O(N^2): say so where it dominates a run.
+  const std::uint64_t n_gas = comm.sum(static_cast<std::uint64_t>(state.particles.n_local));
+  if (scene.gravity.self == scene::SelfGravity::direct && n_gas > 20000 && comm.is_root() &&
+      options.show_progress)
+    std::printf("tidesph: note: gravity.self = direct at N = %llu costs O(N^2) (~%.0f s per force "
+                "evaluation on one core); gravity.self = tree costs O(N log N) at a force error of "
+                "~1e-3 (docs/scaling.md)\n",
+                static_cast<unsigned long long>(n_gas),
+                // measured: 343 us per particle per evaluation at N = 3e4 (docs/scaling.md)
+                1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
+
   OutputFiles files;
   if (options.write_output) files = prepare_output(comm, scene, physics.absorb, resumed ? &state : nullptr);
 

@@ -46,6 +46,16 @@ cmp -s "$work/full/timeseries.csv" "$work/parts/timeseries.csv" && pass || fail 
 last=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
 same_h5 "$last" "$work/parts/$(basename "$last")" && pass || fail "the final checkpoints differ"
 
+# --- tree gravity: the decomposition is in the checkpoint, so the same ranks rebuild the same
+# trees and essential trees, and a restart is bit-identical too --------------------------------
+tree=(gravity.self=tree time.end=0.6)
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${tree[@]}" output.dir="$work/tfull" >/dev/null 2>&1 \
+  && "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${tree[@]}" output.dir="$work/tparts" --stop-at 0.3 >/dev/null 2>&1 \
+  && "${mpirun[@]}" "$tidesph" -q --restart "$work/tparts" >"$work/t2.log" 2>&1 \
+  && pass || fail "tree gravity runs: $(cat "$work/t2.log")"
+same_h5 "$work/tfull/snapshot_0003.h5" "$work/tparts/snapshot_0003.h5" && cmp -s "$work/tfull/timeseries.csv" "$work/tparts/timeseries.csv" \
+  && pass || fail "tree gravity: the restarted run differs from the uninterrupted one"
+
 # --- output never changes the physics: no snapshots or checkpoints between, the same rows --------
 "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/bare" output.snapshot_every=0 output.checkpoint_every=0 >/dev/null 2>&1
 cmp -s "$work/full/timeseries.csv" "$work/bare/timeseries.csv" && pass || fail "output settings changed the time series"

@@ -1,0 +1,71 @@
+"""run/bench scaling: cost of one force evaluation against N and ranks, from tidesph_force_bench.
+
+Runs the benchmark binary for N = 10^3 .. 10^6 on 1 and 2 ranks (tidal-v3's physics, tree
+gravity at opening angle 0.5), writes scaling.csv, and prints the table with the exponent of a
+least-squares fit t = c N^alpha over the 1-rank points (N log N over 10^3..10^6 gives about
+1.15), the 2-rank speed-up and the bytes each rank sends and receives per evaluation.
+Usage: scaling.py BENCH_BINARY OUT_DIR MPIRUN [N ...]
+"""
+import csv
+import math
+import os
+import re
+import subprocess
+import sys
+
+LINE = re.compile(
+    r"N (?P<n>\d+) ranks (?P<ranks>\d+) gravity \S+ angle \S+: (?P<s>[0-9.e+-]+) s/evaluation "
+    r"\(median (?P<median>[0-9.e+-]+)\), (?P<us>[0-9.e+-]+) us/particle/evaluation per rank, "
+    r"(?P<inter>\d+) interactions/particle, sent (?P<sent>[0-9.e+-]+) B received "
+    r"(?P<received>[0-9.e+-]+) B per rank per evaluation, peak (?P<peak>\d+) B/particle")
+
+
+def run(binary, mpirun, n, ranks, repeats):
+    cmd = mpirun.split() + ["-np", str(ranks), binary, str(n), str(repeats)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    m = LINE.search(out)
+    if not m:
+        sys.exit(f"run/bench scaling: unexpected output from {' '.join(cmd)}:\n{out}")
+    return {k: float(v) for k, v in m.groupdict().items()}
+
+
+def main():
+    binary, out_dir, mpirun = sys.argv[1:4]
+    sizes = [int(float(a)) for a in sys.argv[4:]] or [1000, 10000, 100000, 1000000]
+    os.makedirs(out_dir, exist_ok=True)
+    rows = []
+    for n in sizes:
+        repeats = 5 if n <= 100000 else 2
+        for ranks in (1, 2):
+            rows.append(run(binary, mpirun, n, ranks, repeats))
+            r = rows[-1]
+            print(f"N {n:>8} ranks {ranks}: {r['s']:.4g} s/evaluation, {r['us']:.2f} us/particle "
+                  f"per rank, {r['inter']:.0f} interactions/particle, received {r['received']:.3g} B, "
+                  f"peak {r['peak']:.0f} B/particle", flush=True)
+    with open(os.path.join(out_dir, "scaling.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    one = [r for r in rows if r["ranks"] == 1]
+    xs = [math.log(r["n"]) for r in one]
+    ys = [math.log(r["s"]) for r in one]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    alpha = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+    nlogn = [math.log(r["n"] * math.log(r["n"])) for r in one]
+    mz = sum(nlogn) / len(nlogn)
+    ref = sum((x - mx) * (z - mz) for x, z in zip(xs, nlogn)) / sum((x - mx) ** 2 for x in xs)
+    print(f"\n| N | ranks | s/evaluation | us/particle/evaluation per rank | interactions/particle "
+          f"| 2-rank speed-up | bytes received per rank | peak B/particle |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        speed = ""
+        if r["ranks"] == 2:
+            base = next(o for o in one if o["n"] == r["n"])
+            speed = f"{base['s'] / r['s']:.2f}"
+        print(f"| {r['n']:.0f} | {r['ranks']:.0f} | {r['s']:.4g} | {r['us']:.2f} | {r['inter']:.0f} "
+              f"| {speed} | {r['received']:.3g} | {r['peak']:.0f} |")
+    print(f"\nfit t ~ N^alpha over 1 rank: alpha = {alpha:.3f} (N log N over the same N: {ref:.3f})")
+
+
+if __name__ == "__main__":
+    main()
