@@ -1,6 +1,7 @@
 #pragma once
-// Neighbour search in an octree: every point j with |x_i - x_j| < q_max max(h_i, h_j), by a walk
-// per leaf ("bucket") of targets, then a filter per target over the bucket's candidate leaves.
+// Neighbour search in an octree: every point j with |x_i - x_j| < q_max max(h_i, h_j), by one
+// walk per bucket of targets (a covering node of a few tens of points), which copies the
+// candidates' positions and h into contiguous arrays, then one vectorised filter per target.
 
 #include <cstdint>
 #include <vector>
@@ -11,13 +12,11 @@ namespace tidesph::tree {
 
 class NeighbourFinder {
  public:
-  // Candidates are gathered as nodes of at most `group_size` points (or leaves): each is one
-  // box test and one contiguous run of slots per target.
-  NeighbourFinder(const Octree& octree, double q_max, std::uint32_t group_size = 32)
-      : octree_(octree), q_max_(q_max), group_size_(group_size) {}
+  NeighbourFinder(const Octree& octree, double q_max) : octree_(octree), q_max_(q_max) {}
 
-  // Collects the nodes that may hold neighbours of any target inside `targets` whose h is at
-  // most `h_targets`. Returns an upper bound on the neighbours a target can have.
+  // Collects the points of the leaves that may hold neighbours of any target inside `targets`
+  // whose h is at most `h_targets`, in slot order. Returns their number: an upper bound on the
+  // neighbours a target can have.
   std::size_t gather_candidates(const Box& targets, double h_targets);
 
   // The neighbours of the point in `slot` (which gather_candidates must have covered), in
@@ -28,12 +27,11 @@ class NeighbourFinder {
  private:
   const Octree& octree_;
   double q_max_;
-  std::uint32_t group_size_;
-  std::vector<std::uint32_t> candidates_;
   std::vector<std::int32_t> stack_;
-  // Per target: the candidate slots and whether each is a neighbour (sized by gather_candidates).
+  // The bucket's candidates: slot, position, h^2; and per target which of them are neighbours.
+  std::vector<std::uint32_t> slot_;
+  std::vector<double> x_, y_, z_, h2_;
   mutable std::vector<std::uint32_t> keep_;
-  mutable std::vector<std::uint32_t> slots_;
 };
 
 }  // namespace tidesph::tree
