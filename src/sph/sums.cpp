@@ -211,7 +211,7 @@ using namespace pass_kernels;
 
 void sum_neighbours(const SourceView& src, const tree::Cube& cube,
                     const NeighbourSettings& settings, const NeighbourSums& out) {
-  constexpr std::uint32_t leaf_size = 8;
+  constexpr std::uint32_t leaf_size = 32;
   const tree::Octree octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
   const auto& nodes = octree.nodes();
   const auto& order = octree.order();

@@ -8,38 +8,47 @@ namespace tidesph::tree {
 
 std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targets) {
   const auto& nodes = octree_.nodes();
-  slot_.clear();
-  x_.clear();
-  y_.clear();
-  z_.clear();
-  h2_.clear();
-  if (nodes.empty()) return 0;
-  stack_.assign(1, 0);
+  leaves_.clear();
+  std::size_t m = 0;
+  if (!nodes.empty()) stack_.assign(1, 0);
   while (!stack_.empty()) {
-    const Node& node = nodes[static_cast<std::size_t>(stack_.back())];
+    const auto k = stack_.back();
     stack_.pop_back();
+    const Node& node = nodes[static_cast<std::size_t>(k)];
     const double reach = q_max_ * std::max(h_targets, node.h_max);
     if (distance_squared(targets, node.box) >= reach * reach) continue;
     if (node.leaf()) {
-      for (std::uint32_t j = node.begin; j < node.end; ++j) {
-        slot_.push_back(j);
-        x_.push_back(octree_.x[j]);
-        y_.push_back(octree_.y[j]);
-        z_.push_back(octree_.z[j]);
-        h2_.push_back(octree_.h[j] * octree_.h[j]);
-      }
+      leaves_.push_back(static_cast<std::uint32_t>(k));
+      m += node.count();
       continue;
     }
     // Children pushed last-first, so leaves are collected in slot order.
     for (int c = node.n_children - 1; c >= 0; --c) stack_.push_back(node.first_child + c);
   }
-  if (keep_.size() < slot_.size()) keep_.resize(2 * slot_.size());
-  return slot_.size();
+  if (slot_.size() < m) {
+    for (auto* v : {&x_, &y_, &z_, &h2_}) v->resize(2 * m);
+    slot_.resize(2 * m);
+    keep_.resize(2 * m);
+  }
+  // Their points copied into contiguous arrays, run by run.
+  std::size_t at = 0;
+  for (std::uint32_t k : leaves_) {
+    const Node& node = nodes[k];
+    for (std::uint32_t j = node.begin; j < node.end; ++j, ++at) {
+      slot_[at] = j;
+      x_[at] = octree_.x[j];
+      y_[at] = octree_.y[j];
+      z_[at] = octree_.z[j];
+      h2_[at] = octree_.h[j] * octree_.h[j];
+    }
+  }
+  count_ = m;
+  return m;
 }
 
 TIDESPH_VECTOR_CLONES
 std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out) const {
-  const std::size_t m = slot_.size();
+  const std::size_t m = count_;
   const double px = octree_.x[slot], py = octree_.y[slot], pz = octree_.z[slot];
   const double q2 = q_max_ * q_max_;
   const double hi2 = octree_.h[slot] * octree_.h[slot];

@@ -28,6 +28,8 @@ class NeighbourFinder {
   const Octree& octree_;
   double q_max_;
   std::vector<std::int32_t> stack_;
+  std::vector<std::uint32_t> leaves_;
+  std::size_t count_ = 0;
   // The bucket's candidates: slot, position, h^2; and per target which of them are neighbours.
   std::vector<std::uint32_t> slot_;
   std::vector<double> x_, y_, z_, h2_;
