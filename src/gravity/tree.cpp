@@ -56,7 +56,16 @@ struct Lists {
     qyz[n_cells] = q[5];
     ++n_cells;
   }
+  // Massless entries far away up to a multiple of 16 (the loops run 16 wide): their terms are
+  // exactly zero, and no scalar remainder (with scalar erf and exp) runs.
+  void pad() {
+    const double far[3] = {1e150, 1e150, 1e150};
+    const double none[6] = {0, 0, 0, 0, 0, 0};
+    while (n_points % 16 != 0) add_point(far[0], far[1], far[2], 0.0, 1.0, 0xffffffffu);
+    while (n_cells % 16 != 0) add_cell(far, 0.0, none);
+  }
   void fit_results() {
+    pad();
     const std::size_t n = std::max(n_points, n_cells);
     if (ax.size() < n) grow(n + n / 2, ax, ay, az, phi);
   }
@@ -66,8 +75,14 @@ struct Lists {
 //   a = G m (x_j - x_i) [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),  phi = -G m erf(u) / r,
 // with the bracket's series below u = 0.1 (softened_pair.hpp), -G m 2 / (sqrt(pi) h) at r = 0,
 // and no term for the target itself (slot `self`).
+// Sums of one target's terms: acceleration / G and potential / G.
+struct Pull {
+  Vec3 acceleration;
+  double potential;
+};
+
 TIDESPH_VECTOR_CLONES
-void point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
+Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
   const std::size_t n = l.n_points;
   const double* __restrict px = l.px.data();
   const double* __restrict py = l.py.data();
@@ -103,12 +118,13 @@ void point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
     const double p = r2 > 0.0 ? ef / std::sqrt(r2) : two_over_sqrt_pi * inv_h;
     phi[k] = pslot[k] == self ? 0.0 : -pm[k] * p;
   }
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(phi, n)};
 }
 
 // Monopole and quadrupole of far cells: with d = com - x and r = -d,
 //   phi = -G [M / r + (1/2) d.Q.d / r^5],  a = G [M d / r^3 - Q d / r^5 + (5/2) (d.Q.d) d / r^7].
 TIDESPH_VECTOR_CLONES
-void cell_terms(Lists& l, double x, double y, double z) {
+Pull cell_terms(Lists& l, double x, double y, double z) {
   const std::size_t n = l.n_cells;
   const double* __restrict cx = l.cx.data();
   const double* __restrict cy = l.cy.data();
@@ -143,6 +159,7 @@ void cell_terms(Lists& l, double x, double y, double z) {
     az[k] = radial * dz - qz * inv_r5;
     phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
   }
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(phi, n)};
 }
 
 // The distance from a target inside which a cell must be opened: l / theta + delta, with l the
@@ -269,6 +286,16 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
     }
     out.open_within = opening_distance(out.box, out.com, settings.opening_angle);
   }
+  opening_.resize(nodes_.size());
+  for (std::size_t k = 0; k < nodes_.size(); ++k) {
+    const Moments& m = nodes_[k];
+    Opening& o = opening_[k];
+    std::copy(m.com, m.com + 3, o.com);
+    o.open2 = m.open_within * m.open_within;
+    o.box = m.box;
+    const double clear = settings.softening_clearance * m.h_max;
+    o.clear2 = clear * clear;
+  }
 }
 
 bool GravityTree::accepts(const Moments& cell, const tree::Box& targets) const {
@@ -276,6 +303,11 @@ bool GravityTree::accepts(const Moments& cell, const tree::Box& targets) const {
   if (dcom2 <= cell.open_within * cell.open_within) return false;
   const double clear = settings_.softening_clearance * cell.h_max;
   return tree::distance_squared(targets, cell.box) > clear * clear;
+}
+
+bool GravityTree::accepts(const Opening& cell, const tree::Box& targets) {
+  if (tree::distance_squared(targets, cell.com) <= cell.open2) return false;
+  return tree::distance_squared(targets, cell.box) > cell.clear2;
 }
 
 void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acceleration,
@@ -299,9 +331,9 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
     while (!stack.empty()) {
       const auto k = static_cast<std::size_t>(stack.back());
       stack.pop_back();
-      const Moments& cell = nodes_[k];
       const tree::Node& node = tree_nodes[k];
-      if (accepts(cell, targets)) {
+      if (accepts(opening_[k], targets)) {
+        const Moments& cell = nodes_[k];
         l.add_cell(cell.com, cell.mass, cell.quadrupole);
       } else if (node.leaf()) {
         for (std::uint32_t s = node.begin; s < node.end; ++s) {
@@ -317,23 +349,18 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
         for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
       }
     }
+    const std::size_t real_points = l.n_points, real_cells = l.n_cells;
     l.fit_results();
 
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
       const std::uint32_t i = order[s];
       if (i >= n_local_) continue;
       const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
-      point_terms(l, x, y, z, s);
-      Vec3 a(lane_sum(l.ax.data(), l.n_points), lane_sum(l.ay.data(), l.n_points),
-             lane_sum(l.az.data(), l.n_points));
-      double phi = want_potential ? lane_sum(l.phi.data(), l.n_points) : 0.0;
-      cell_terms(l, x, y, z);
-      a += Vec3(lane_sum(l.ax.data(), l.n_cells), lane_sum(l.ay.data(), l.n_cells),
-                lane_sum(l.az.data(), l.n_cells));
-      acceleration[i] += gravitational_constant * a;
-      if (want_potential)
-        potential[i] = gravitational_constant * (phi + lane_sum(l.phi.data(), l.n_cells));
-      interactions[i] += static_cast<double>(l.n_points + l.n_cells);
+      const Pull near = point_terms(l, x, y, z, s);
+      const Pull far = cell_terms(l, x, y, z);
+      acceleration[i] += gravitational_constant * (near.acceleration + far.acceleration);
+      if (want_potential) potential[i] = gravitational_constant * (near.potential + far.potential);
+      interactions[i] += static_cast<double>(real_points + real_cells);
     }
   }
 }

@@ -84,13 +84,22 @@ class GravityTree {
     double h_max;
     double open_within;  // l / opening_angle + delta
   };
+  // What the walk tests, packed per node.
+  struct Opening {
+    double com[3];
+    double open2;  // open_within^2
+    tree::Box box;
+    double clear2;  // (softening_clearance h_max)^2
+  };
   bool accepts(const Moments& cell, const tree::Box& targets) const;
+  static bool accepts(const Opening& cell, const tree::Box& targets);
 
   TreeSettings settings_;
   std::size_t n_local_ = 0;
   std::size_t n_points_ = 0;  // local and remote points; items beyond are multipoles
   tree::Octree octree_;
   std::vector<Moments> nodes_;        // per octree node
+  std::vector<Opening> opening_;      // per octree node
   std::vector<double> slot_mass_;     // per slot: the point's mass (multipoles: theirs)
   std::vector<ParticleId> slot_id_;   // per slot: the particle's id (the sort's tie-break)
   std::vector<Moments> multipoles_;   // the remote multipoles, by item index - n_points_
