@@ -1,10 +1,11 @@
 // Cost of one force evaluation at N particles: a star with tidal-v3's physics (SPH, the seed's
 // viscosity, self-gravity, the point mass) made of N particles, its h settled, decomposed over
-// the ranks it runs on; then K evaluations with step bounds and potentials, as the first
-// evaluation of every step. Prints, for the slowest rank: seconds per evaluation (the fastest
-// of K: this machine's neighbours make single timings vary by up to 30 %, and the median beside),
-// microseconds per particle per evaluation per rank (the work one core does), neighbours and
-// gravity interactions per particle, bytes sent and received per rank per evaluation, and the
+// the ranks it runs on; then K times the four evaluations of an RK4 step (the first with step
+// bounds and potentials, three without). Prints, for the slowest rank: seconds per evaluation,
+// the mean over a step's four (the fastest of K steps: this machine's timings vary by up to
+// 30 % between processes; the median beside), the first evaluation of a step alone,
+// microseconds per particle per evaluation per rank (the work one core does), the interactions
+// per particle (SPH pairs and gravity pairs and cells, the load-balance weight), bytes sent and received per rank per evaluation, and the
 // peak resident memory per particle.
 // Usage: mpirun -np P tidesph_force_bench N [K] [gravity: tree|direct] [opening angle]
 #include <mpi.h>
@@ -30,6 +31,33 @@ using namespace tidesph;
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+// Linux: resets the resident high-water mark (VmHWM), so the peak measured after is the
+// evaluations' own, not the set-up's.
+void reset_peak_memory() {
+  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
+}
+
+// VmHWM of /proc/self/status in bytes (ru_maxrss where it is missing).
+double peak_memory_bytes() {
+  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f)) {
+      long kb = 0;
+      if (std::sscanf(line, "VmHWM: %ld kB", &kb) == 1) {
+        std::fclose(f);
+        return static_cast<double>(kb) * 1024.0;
+      }
+    }
+    std::fclose(f);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) * 1024.0;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -60,7 +88,7 @@ int main(int argc, char** argv) {
         ", softening_clearance: " + clearance + "}\n"
         "black_hole: {potential: newtonian, mass_ratio: 100, schwarzschild_radius: 0.3}\n",
         "bench.yaml");
-    const std::vector<scene::InitialParticle> all = scene::initial_particles(s);
+    std::vector<scene::InitialParticle> all = scene::initial_particles(s);
     Particles p;
     const auto [first, last] = scene::initial_block(all.size(), comm.rank(), comm.size());
     for (std::size_t k = first; k < last; ++k)
@@ -68,6 +96,9 @@ int main(int argc, char** argv) {
                   1.0 / s.particle_mass() * all[k].mass, 1.0);
     double gas = 0;
     for (const auto& q : all) gas += q.mass;
+    const double n = static_cast<double>(all.size());
+    // The initial conditions are the benchmark's, not the code's: free them before memory counts.
+    std::vector<scene::InitialParticle>().swap(all);
     const integrate::Physics physics = integrate::Physics::from_scene(s, gas);
     // Uniform star: the density is 1 (R0 = rho0 = 1); two passes settle h as a run starts.
     std::fill(p.density.begin(), p.density.end(), 1.0);
@@ -79,38 +110,39 @@ int main(int argc, char** argv) {
     integrate::evaluate_forces(comm, physics, p, integrate::Extras::step_bounds_and_potential, ev);
     d = domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
     domain::migrate_particles(comm, d, p);
+    reset_peak_memory();
 
-    std::vector<double> wall;
+    // One repetition is one RK4 step's four evaluations: the first with the step bounds and
+    // potentials (as runs do it), three without.
+    std::vector<double> wall, first_wall;
     std::vector<double> sent, received;
-    double neighbours = 0, interactions = 0;
+    double interactions = 0;
     for (int r = 0; r < repeats; ++r) {
       comm.barrier();
       comm.reset_traffic();
       const auto start = std::chrono::steady_clock::now();
       integrate::evaluate_forces(comm, physics, p, integrate::Extras::step_bounds_and_potential, ev);
-      wall.push_back(comm.max(seconds_since(start)));
-      sent.push_back(comm.max(static_cast<double>(comm.traffic().sent)));
-      received.push_back(comm.max(static_cast<double>(comm.traffic().received)));
+      first_wall.push_back(comm.max(seconds_since(start)));
+      for (int k = 0; k < 3; ++k) integrate::evaluate_forces(comm, physics, p, integrate::Extras::none, ev);
+      wall.push_back(comm.max(seconds_since(start)) / 4.0);
+      sent.push_back(comm.max(static_cast<double>(comm.traffic().sent)) / 4.0);
+      received.push_back(comm.max(static_cast<double>(comm.traffic().received)) / 4.0);
       if (r == 0) {
         double local = 0;
         for (std::size_t i = 0; i < p.n_local; ++i) local += p.work[i] - 1.0;
-        interactions = comm.sum(local) / static_cast<double>(all.size());
+        interactions = comm.sum(local) / n;
       }
     }
-    (void)neighbours;
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    const double peak_bytes = comm.max(static_cast<double>(usage.ru_maxrss) * 1024.0 /
+    const double peak_bytes = comm.max(peak_memory_bytes() /
                                        static_cast<double>(std::max<std::size_t>(p.n_local, 1)));
     const double per_eval = *std::min_element(wall.begin(), wall.end());
-    const double n = static_cast<double>(all.size());
     if (comm.is_root())
       std::printf("N %.0f ranks %d gravity %s angle %s: %.4f s/evaluation (median %.4f), %.2f us/particle/evaluation "
                   "per rank, %.0f interactions/particle, sent %.3g B received %.3g B per rank per "
-                  "evaluation, peak %.0f B/particle\n",
+                  "evaluation, peak %.0f B/particle; first evaluation of a step %.4f s\n",
                   n, comm.size(), gravity.c_str(), angle.c_str(), per_eval, median(wall),
                   per_eval * 1e6 * comm.size() / n, interactions, median(sent), median(received),
-                  peak_bytes);
+                  peak_bytes, *std::min_element(first_wall.begin(), first_wall.end()));
   }
   MPI_Finalize();
   return 0;

@@ -1,9 +1,11 @@
 """run/bench scaling: cost of one force evaluation against N and ranks, from tidesph_force_bench.
 
+An evaluation's cost is the mean over the four of an RK4 step (the first also computes the step
+bounds and potentials); the first alone is reported beside it.
+
 Runs the benchmark binary for N = 10^3 .. 10^6 on 1 and 2 ranks (tidal-v3's physics, tree
 gravity at opening angle 0.5), writes scaling.csv, and prints the table with the exponent of a
-least-squares fit t = c N^alpha over the 1-rank points (N log N over 10^3..10^6 gives about
-1.15), the 2-rank speed-up and the bytes each rank sends and receives per evaluation.
+least-squares fit t = c N^alpha over the 1-rank points (N log N over 10^3..10^6 gives 1.10), the 2-rank speed-up and the bytes each rank sends and receives per evaluation.
 Usage: scaling.py BENCH_BINARY OUT_DIR MPIRUN [N ...]
 """
 import csv
@@ -17,7 +19,8 @@ LINE = re.compile(
     r"N (?P<n>\d+) ranks (?P<ranks>\d+) gravity \S+ angle \S+: (?P<s>[0-9.e+-]+) s/evaluation "
     r"\(median (?P<median>[0-9.e+-]+)\), (?P<us>[0-9.e+-]+) us/particle/evaluation per rank, "
     r"(?P<inter>\d+) interactions/particle, sent (?P<sent>[0-9.e+-]+) B received "
-    r"(?P<received>[0-9.e+-]+) B per rank per evaluation, peak (?P<peak>\d+) B/particle")
+    r"(?P<received>[0-9.e+-]+) B per rank per evaluation, peak (?P<peak>\d+) B/particle; "
+    r"first evaluation of a step (?P<first>[0-9.e+-]+) s")
 
 
 def run(binary, mpirun, n, ranks, repeats):
@@ -54,15 +57,15 @@ def main():
     nlogn = [math.log(r["n"] * math.log(r["n"])) for r in one]
     mz = sum(nlogn) / len(nlogn)
     ref = sum((x - mx) * (z - mz) for x, z in zip(xs, nlogn)) / sum((x - mx) ** 2 for x in xs)
-    print(f"\n| N | ranks | s/evaluation | us/particle/evaluation per rank | interactions/particle "
-          f"| 2-rank speed-up | bytes received per rank | peak B/particle |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"\n| N | ranks | s/evaluation | us/particle/evaluation per rank | first of a step, s "
+          f"| interactions/particle | 2-rank speed-up | bytes received per rank | peak B/particle |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         speed = ""
         if r["ranks"] == 2:
             base = next(o for o in one if o["n"] == r["n"])
             speed = f"{base['s'] / r['s']:.2f}"
-        print(f"| {r['n']:.0f} | {r['ranks']:.0f} | {r['s']:.4g} | {r['us']:.2f} | {r['inter']:.0f} "
+        print(f"| {r['n']:.0f} | {r['ranks']:.0f} | {r['s']:.4g} | {r['us']:.2f} | {r['first']:.4g} | {r['inter']:.0f} "
               f"| {speed} | {r['received']:.3g} | {r['peak']:.0f} |")
     print(f"\nfit t ~ N^alpha over 1 rank: alpha = {alpha:.3f} (N log N over the same N: {ref:.3f})")
 

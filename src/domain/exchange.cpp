@@ -21,7 +21,6 @@ struct MigrantRecord {
 
 struct GhostRecord {
   ParticleId id;
-  int owner;
   double position[3];
   double velocity[3];
   double mass;
@@ -106,7 +105,8 @@ std::vector<std::uint32_t> particles_in_reach(const tree::Octree& octree, double
   const auto& nodes = octree.nodes();
   if (nodes.empty() || regions.empty()) return slots;
   const auto near = [&](const tree::Box& box, double h, const tree::Region& r) {
-    const double reach = q_max * std::max(h, r.h_max);
+    // 1e-12 wider than the sums' exact cut, which rounds differently (docs/scaling.md).
+    const double reach = q_max * std::max(h, r.h_max) * (1.0 + 1e-12);
     return tree::distance_squared(box, r.box) < reach * reach;
   };
   std::vector<std::int32_t> stack{0};
@@ -145,7 +145,6 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
     for (std::uint32_t s : particles_in_reach(map.local_tree, q_max, map.regions[ur], map.extent[ur])) {
       const std::uint32_t i = map.local_tree.order()[s];
       GhostRecord r{};
-      r.owner = comm.rank();
       r.id = particles.id[i];
       from_vec(particles.position[i], r.position);
       from_vec(particles.velocity[i], r.velocity);
@@ -154,9 +153,8 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
       outgoing[ur].push_back(r);
     }
   }
-  const std::vector<GhostRecord> incoming = comm.exchange(outgoing);
+  const std::vector<GhostRecord> incoming = comm.exchange(outgoing, &particles.ghost_owner);
   for (const GhostRecord& r : incoming) {
-    particles.ghost_owner.push_back(r.owner);
     particles.id.push_back(r.id);
     particles.position.push_back(to_vec(r.position));
     particles.velocity.push_back(to_vec(r.velocity));

@@ -83,12 +83,33 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
   if (!first.empty()) throw NumericalError(first);
 }
 
+// Positions and h must be finite before any octree is built: a non-finite coordinate would make
+// the global cube infinite and every Morton key equal, turning the walks O(N^2) before the
+// finite-check after the sums could name the particle.
+void check_positions(const domain::Communicator& comm, const Particles& particles) {
+  std::string problem;
+  for (std::size_t i = 0; i < particles.n_local && problem.empty(); ++i) {
+    if (particles.position[i].allFinite() && particles.velocity[i].allFinite() &&
+        std::isfinite(particles.smoothing_length[i]))
+      continue;
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "particle " << particles.id[i] << " has a non-finite position, velocity or h: x ("
+        << particles.position[i].transpose() << "), v (" << particles.velocity[i].transpose()
+        << "), h " << particles.smoothing_length[i];
+    problem = msg.str();
+  }
+  const std::string first = comm.first_message(problem);
+  if (!first.empty()) throw NumericalError(first);
+}
+
 }  // namespace
 
 void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,
                               Particles& particles, int passes) {
   for (int pass = 0; pass < passes; ++pass) {
     set_smoothing_lengths(physics, particles);
+    check_positions(comm, particles);
     const tree::Cube cube = domain::global_cube(comm, particles);
     domain::exchange_ghosts(comm, physics.q_max, particles);
     std::vector<double> density(particles.n_local);
@@ -114,6 +135,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
 
   // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
   // cube is global, so every rank orders neighbours alike.
+  check_positions(comm, particles);
   const tree::Cube cube = domain::global_cube(comm, particles);
   const domain::DomainMap map = domain::map_domains(comm, particles, cube);
   out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles);

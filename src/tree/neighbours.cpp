@@ -15,7 +15,9 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
     const auto k = stack_.back();
     stack_.pop_back();
     const Node& node = nodes[static_cast<std::size_t>(k)];
-    const double reach = q_max_ * std::max(h_targets, node.h_max);
+    // 1e-12 wider than the exact filter in find(), which rounds (and may fuse multiply-adds)
+    // differently: a pair at the cut is never pruned here only to be kept there.
+    const double reach = q_max_ * std::max(h_targets, node.h_max) * (1.0 + 1e-12);
     if (distance_squared(targets, node.box) >= reach * reach) continue;
     if (node.leaf()) {
       leaves_.push_back(static_cast<std::uint32_t>(k));

@@ -23,7 +23,7 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 std::uint64_t cell_coordinate(double x, double lo, double scale) {
   const double c = std::floor((x - lo) * scale);
-  if (!(c > 0.0)) return 0;  // also NaN: the caller's finite-check names such a particle
+  if (!(c > 0.0)) return 0;  // also NaN (callers check positions first; this keeps keys valid)
   return c >= cells_per_axis ? (1u << bits_per_axis) - 1 : static_cast<std::uint64_t>(c);
 }
 

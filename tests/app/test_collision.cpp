@@ -43,7 +43,7 @@ TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
   if (tidesph::testing::testing_tree_gravity()) {
     // Tree forces are not pairwise antisymmetric, and the two ranks' essential trees are not
     // mirror images, so the mirror no longer cancels exactly: what is left is the tree's force
-    // error (p99 1.6e-3 of |a| at opening angle 0.5, TreeGravity tests) acting where the seed's
+    // error (p99 1.3e-3 of |a| at opening angle 0.5, TreeGravity tests) acting where the seed's
     // whole asymmetry acts without the mirror. Measured 5e-4 of the plain run's |P|; 3e-3 is
     // twice the tree's p99 error.
     EXPECT_LT(mirrored, 3e-3 * plain);

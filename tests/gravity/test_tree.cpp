@@ -107,6 +107,19 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
     // The tree is a real approximation: far fewer interactions than pairs.
     EXPECT_LT(mean_work, 0.5 * 6000);
   }
+  // The softening clearance: how near a cell may act as a point (docs/scaling.md).
+  for (const double clearance : {3.0, 4.5}) {
+    const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x),
+                           {.opening_angle = 0.5, .softening_clearance = clearance});
+    std::vector<Vec3> a(c.x.size(), Vec3::Zero());
+    std::vector<double> phi(c.x.size()), work(c.x.size());
+    tree.add_forces(1.0, a, phi, work);
+    const Errors e = compare(a, phi, want, want_phi);
+    std::printf("clearance %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, %.0f interactions per "
+                "particle\n", clearance, e.p99, e.largest_over_rms,
+                std::accumulate(work.begin(), work.end(), 0.0) / 6000.0);
+    EXPECT_LT(e.p99, 3e-3);
+  }
 }
 
 TEST(TreeGravity, LocallyEssentialTreeFromAnotherPartMatchesDirect) {

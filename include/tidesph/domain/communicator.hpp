@@ -4,6 +4,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -64,11 +65,13 @@ class Communicator {
   // Sends outgoing[r] to rank r and returns what arrived, grouped by source rank in ascending
   // order. Counts go by MPI_Alltoall; the payload point to point, only between ranks that have
   // something for each other.
+  // With `sources`, also the rank each record came from.
   template <class Record>
-  std::vector<Record> exchange(const std::vector<std::vector<Record>>& outgoing) const {
+  std::vector<Record> exchange(const std::vector<std::vector<Record>>& outgoing,
+                               std::vector<int>* sources = nullptr) const {
     static_assert(std::is_trivially_copyable_v<Record>);
     RecordType type(sizeof(Record));
-    return exchange_raw(outgoing, type.get());
+    return exchange_raw(outgoing, type.get(), sources);
   }
 
   // Every rank's records, concatenated in rank order.
@@ -113,7 +116,7 @@ class Communicator {
 
   template <class Record>
   std::vector<Record> exchange_raw(const std::vector<std::vector<Record>>& outgoing,
-                                   MPI_Datatype type) const {
+                                   MPI_Datatype type, std::vector<int>* sources) const {
     std::vector<int> send_counts(static_cast<std::size_t>(size_)), recv_counts(send_counts.size());
     for (int r = 0; r < size_; ++r)
       send_counts[static_cast<std::size_t>(r)] = static_cast<int>(outgoing[static_cast<std::size_t>(r)].size());
@@ -145,6 +148,12 @@ class Communicator {
       }
     }
     MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    if (sources) {
+      sources->resize(incoming.size());
+      for (std::size_t r = 0; r < recv_counts.size(); ++r)
+        std::fill(sources->begin() + static_cast<std::ptrdiff_t>(offsets[r]),
+                  sources->begin() + static_cast<std::ptrdiff_t>(offsets[r + 1]), static_cast<int>(r));
+    }
     return incoming;
   }
 

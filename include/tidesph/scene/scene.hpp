@@ -54,7 +54,7 @@ struct KernelSection {
 
 struct GravitySection {
   SelfGravity self = SelfGravity::direct;
-  double opening_angle = 0.5;  // tree only: cells accepted when d(com) * angle > b_max
+  double opening_angle = 0.5;  // tree only: cells accepted beyond l / angle + delta (gravity/tree.hpp)
   // tree only: cells act as points only beyond this many of their largest h (gravity/tree.hpp)
   double softening_clearance = 3.5;
 };
