@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
+
+#include "tidesph/core/errors.hpp"
 
 #include "tidesph/domain/decomposition.hpp"
 #include "tidesph/domain/exchange.hpp"
@@ -75,6 +79,33 @@ TEST(TreeGravityOnRanks, ForcesMatchDirectSummationWithEssentialsFromOtherRanks)
   EXPECT_LT(p99(all_phi), 3e-3);
   // Everything but gravity is the same evaluation.
   for (std::size_t i = 0; i < p.n_local; ++i) EXPECT_EQ(p.density[i], q.density[i]);
+}
+
+TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
+  // A NaN or infinite coordinate would make every Morton key equal (one leaf of N points, O(N^2)
+  // walks) before the check after the sums; it is caught first, on every rank, naming the
+  // particle.
+  const domain::Communicator comm(MPI_COMM_WORLD);
+  const scene::Scene s = scene::parse_scene("bodies:\n  - {count: 400}\n", "t.yaml", {"gravity.self=tree"});
+  const Physics physics = Physics::from_scene(s, 1.0);
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    Particles p = decomposed(comm, s);
+    settle_smoothing_lengths(comm, physics, p, 1);
+    ParticleId victim = 0;
+    if (comm.rank() == comm.size() - 1 && p.n_local > 0) {
+      p.position[p.n_local / 2].y() = bad;
+      victim = p.id[p.n_local / 2];
+    }
+    victim = static_cast<ParticleId>(comm.max(static_cast<double>(victim)));
+    Evaluation ev;
+    try {
+      evaluate_forces(comm, physics, p, Extras::none, ev);
+      ADD_FAILURE() << "no error for a position of " << bad;
+    } catch (const NumericalError& e) {
+      EXPECT_NE(std::string(e.what()).find("particle " + std::to_string(victim) + " has a non-finite"),
+                std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
