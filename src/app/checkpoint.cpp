@@ -55,7 +55,7 @@ const char* const double_names[] = {"Time", "PreviousDt", "PreviousProposedDt", 
 const char* const count_names[] = {"Step", "PreviousLimitingParticle", "Evaluations",
                                    "InitialParticleCount", "AccretedCount", "SnapshotsWritten",
                                    "NextSnapshotSlot", "NextCheckpointSlot", "RandomDraws"};
-const char* const signed_names[] = {"FormatVersion", "PreviousLimiter", "Ranks"};
+const char* const signed_names[] = {"FormatVersion", "PreviousLimiter", "Ranks", "HalfKickPending"};
 constexpr std::size_t n_doubles = std::size(double_names);
 constexpr std::size_t n_counts = std::size(count_names);
 constexpr std::size_t n_signed = std::size(signed_names);
@@ -113,18 +113,20 @@ void for_each_scalar(Scalars& out, State& s, Visit visit) {
   visit(c[7], s.next_checkpoint_slot);
   visit(c[8], s.random_draws);
 }
-static_assert(n_doubles == 10 && n_counts == 9 && n_signed == 3, "for_each_scalar lists every name");
+static_assert(n_doubles == 10 && n_counts == 9 && n_signed == 4, "for_each_scalar lists every name");
 
 Scalars scalars_of(const RunState& s, int ranks) {
   Scalars out;
   for_each_scalar(out, s, [](auto& slot, const auto& field) { slot = field; });
-  out.signed_values = {checkpoint_format_version, static_cast<std::int64_t>(s.last_step.limiter), ranks};
+  out.signed_values = {checkpoint_format_version, static_cast<std::int64_t>(s.last_step.limiter), ranks,
+                       s.half_kick_pending ? 1 : 0};
   return out;
 }
 
 void apply_scalars(Scalars in, RunState& s) {
   for_each_scalar(in, s, [](const auto& slot, auto& field) { field = slot; });
   s.last_step.limiter = static_cast<timestep::Limiter>(in.signed_values[1]);
+  s.half_kick_pending = in.signed_values[3] != 0;
 }
 
 template <class T>
@@ -267,7 +269,8 @@ std::string check_checkpoint(const std::string& path) {
     if (scalars.checksum() != h5::read_uint64(f, "StateChecksum"))
       return "the run state's attributes do not match their checksum: the file is damaged";
     const std::int64_t limiter = scalars.signed_values[1];
-    if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::end)) return "PreviousLimiter out of range";
+    if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::fixed)) return "PreviousLimiter out of range";
+    if (scalars.signed_values[3] != 0 && scalars.signed_values[3] != 1) return "HalfKickPending is not 0 or 1";
     const std::int64_t ranks = scalars.signed_values[2];
     const std::uint64_t particles = scalars.counts[3];  // InitialParticleCount
     if (ranks < 1 || ranks > (std::int64_t{1} << 24)) return "Ranks out of range";

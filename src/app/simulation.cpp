@@ -372,6 +372,10 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     integrate::evaluate_forces(comm, physics, particles,
                                integrate::Extras::step_bounds_and_potential, first);
     ++state.evaluations;
+    if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
+      integrate::close_leapfrog_step(particles, state.last_step.dt, first);
+      state.half_kick_pending = false;
+    }
     if (physics.absorb &&
         absorb_particles(comm, physics, particles, first, state.time, state.accretion,
                          files.accretion.get(), state.absorbed) > 0)
@@ -415,12 +419,19 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
          first.approach_time, first.separation, first.external_step},
         physics.step, physics.gravitational_constant);
     const timestep::StepChoice choice =
-        decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
+        scene.time.dt_fixed > 0.0
+            ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
+            : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
     if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
       throw NumericalError(describe_small_step(choice, scene.time.dt_min));
 
-    integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
-    state.evaluations += 3;
+    if (scene.time.integrator == scene::Integrator::leapfrog) {
+      integrate::open_leapfrog_step(particles, choice.dt, first);
+      state.half_kick_pending = true;
+    } else {
+      integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
+      state.evaluations += 3;
+    }
     state.time = choice.limiter == timestep::Limiter::end ? end_time : state.time + choice.dt;
     ++state.step;
     if (choice.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, choice.dt);

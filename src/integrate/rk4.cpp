@@ -37,4 +37,16 @@ void rk4_step(const domain::Communicator& comm, const Physics& physics, Particle
   }
 }
 
+void open_leapfrog_step(Particles& particles, double dt, const Evaluation& first) {
+  for (std::size_t i = 0; i < particles.n_local; ++i) {
+    particles.velocity[i] += (0.5 * dt) * first.acceleration[i];
+    particles.position[i] += dt * particles.velocity[i];
+  }
+}
+
+void close_leapfrog_step(Particles& particles, double dt, const Evaluation& first) {
+  for (std::size_t i = 0; i < particles.n_local; ++i)
+    particles.velocity[i] += (0.5 * dt) * first.acceleration[i];
+}
+
 }  // namespace tidesph::integrate

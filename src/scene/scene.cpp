@@ -362,6 +362,10 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
                                        non_negative, "a number >= 0 (0: the seed's exact form)");
     t.dt_min = s.number("dt_min", t.dt_min, positive, "a positive number");
     t.fext = s.number("fext", t.fext, non_negative, "a number >= 0 (0: no external-force criterion)");
+    t.integrator = s.choice("integrator", t.integrator,
+                            {{"rk4", Integrator::rk4}, {"leapfrog", Integrator::leapfrog}});
+    t.dt_fixed = s.number("dt_fixed", t.dt_fixed, non_negative,
+                          "a number >= 0 (0: the step criteria choose dt)");
     if (t.dt_min >= t.dt_initial)
       s.fail("time.dt_min", "a number below time.dt_initial",
              root["time"]["dt_min"]);
@@ -472,6 +476,9 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "pair_separation_floor" << YAML::Value << s.time.pair_separation_floor;
   out << YAML::Key << "dt_min" << YAML::Value << s.time.dt_min;
   out << YAML::Key << "fext" << YAML::Value << s.time.fext;
+  out << YAML::Key << "integrator" << YAML::Value
+      << (s.time.integrator == Integrator::rk4 ? "rk4" : "leapfrog");
+  out << YAML::Key << "dt_fixed" << YAML::Value << s.time.dt_fixed;
   out << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "dir" << YAML::Value << s.output.dir;

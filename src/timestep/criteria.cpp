@@ -17,6 +17,7 @@ std::string_view limiter_name(Limiter limiter) {
     case Limiter::ext: return "ext";
     case Limiter::cap: return "cap";
     case Limiter::end: return "end";
+    case Limiter::fixed: return "fixed";
   }
   return "?";
 }
@@ -65,6 +66,12 @@ StepChoice choose_step(const Candidates& global, const Constants& c, double prev
   choice.proposed = choice.dt;
   if (choice.dt >= remaining * (1.0 - 1e-9)) choice = {remaining, Limiter::end, no_particle, choice.dt};
   return choice;
+}
+
+StepChoice fixed_step(double dt, double time, double end_time) {
+  const double remaining = end_time - time;
+  if (dt >= remaining * (1.0 - 1e-9)) return {remaining, Limiter::end, no_particle, dt};
+  return {dt, Limiter::fixed, no_particle, dt};
 }
 
 }  // namespace tidesph::timestep

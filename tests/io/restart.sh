@@ -56,6 +56,17 @@ tree=(gravity.self=tree time.end=0.6)
 same_h5 "$work/tfull/snapshot_0003.h5" "$work/tparts/snapshot_0003.h5" && cmp -s "$work/tfull/timeseries.csv" "$work/tparts/timeseries.csv" \
   && pass || fail "tree gravity: the restarted run differs from the uninterrupted one"
 
+# --- leapfrog: a checkpoint between the opening and the closing kick holds the half-step
+# velocities and says so (HalfKickPending), and the restarted run closes the kick as the
+# uninterrupted one does: bit-identical ----------------------------------------------------------
+leap=(time.integrator=leapfrog time.end=0.6)
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${leap[@]}" output.dir="$work/lfull" >/dev/null 2>&1 \
+  && "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${leap[@]}" output.dir="$work/lparts" --stop-at 0.3 >/dev/null 2>&1 \
+  && "${mpirun[@]}" "$tidesph" -q --restart "$work/lparts" >"$work/l2.log" 2>&1 \
+  && pass || fail "leapfrog runs: $(cat "$work/l2.log")"
+same_h5 "$work/lfull/snapshot_0003.h5" "$work/lparts/snapshot_0003.h5" && cmp -s "$work/lfull/timeseries.csv" "$work/lparts/timeseries.csv" \
+  && pass || fail "leapfrog: the restarted run differs from the uninterrupted one"
+
 # --- output never changes the physics: no snapshots or checkpoints between, the same rows --------
 "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/bare" output.snapshot_every=0 output.checkpoint_every=0 >/dev/null 2>&1
 cmp -s "$work/full/timeseries.csv" "$work/bare/timeseries.csv" && pass || fail "output settings changed the time series"
@@ -151,9 +162,10 @@ good=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
 echo "not a checkpoint" >"$work/foreign.h5"
 head -c 20000 "$good" >"$work/truncated.h5"
 cp "$good" "$work/damaged.h5"
-# Overwrite bytes inside the particle data (past the metadata at the start of the file).
-size=$(stat -c %s "$good")
-printf 'XXXXXXXX' | dd of="$work/damaged.h5" bs=1 seek=$((size / 2)) conv=notrunc status=none
+# Overwrite bytes inside the particle positions (found from the dataset's offset in the file:
+# a fixed place such as the middle may fall in unused space, which no checksum covers).
+offset=$("$python" -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r')['Particles/Position'].id.get_offset())" "$good")
+printf 'XXXXXXXX' | dd of="$work/damaged.h5" bs=1 seek=$((offset + 16)) conv=notrunc status=none
 mkdir -p "$work/empty"
 expect 2 "no such file or directory" --restart "$work/no-such"
 expect 2 "not an HDF5 file" --restart "$work/foreign.h5"

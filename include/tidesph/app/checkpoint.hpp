@@ -13,7 +13,8 @@
 
 namespace tidesph::app {
 
-inline constexpr std::int64_t checkpoint_format_version = 1;
+// 2: HalfKickPending (the leapfrog integrator).
+inline constexpr std::int64_t checkpoint_format_version = 2;
 
 // Writes DIR/checkpoint_<step>.h5 and removes the oldest beyond `keep` (of those at or before
 // this step). Collective; returns the path. Throws IoError.

@@ -11,4 +11,12 @@ namespace tidesph::integrate {
 void rk4_step(const domain::Communicator& comm, const Physics& physics, Particles& particles,
               double dt, const Evaluation& first, Evaluation& scratch);
 
+// Kick-drift-kick leapfrog (Verlet), split at the force evaluation so that a step costs one:
+// the opening half kick and the drift, v += dt/2 a(x), x += dt v, here; the closing half kick
+// v += dt/2 a(x_new) after the next step's first evaluation (close_leapfrog_step). Between the
+// two the velocities are the half-step ones, and velocity-dependent forces (the viscosity, the
+// pair bounds) see those. With a fixed dt and position-only forces this is symplectic.
+void open_leapfrog_step(Particles& particles, double dt, const Evaluation& first);
+void close_leapfrog_step(Particles& particles, double dt, const Evaluation& first);
+
 }  // namespace tidesph::integrate

@@ -66,7 +66,13 @@ struct BlackHoleSection {
   bool absorb = true;                  // particles inside r < a are removed, their mass added to M
 };
 
+// SPEC 5: the seed's classic Runge-Kutta; leapfrog: kick-drift-kick, one evaluation a step.
+enum class Integrator { rk4, leapfrog };
+
 struct TimeSection {
+  Integrator integrator = Integrator::rk4;
+  // > 0: every step is this long (landing on end), in place of every criterion.
+  double dt_fixed = 0.0;
   double end = 15.0;
   double dt_initial = 0.01;
   double fffl = 0.3;

@@ -14,7 +14,7 @@
 
 namespace tidesph::timestep {
 
-enum class Limiter : std::uint8_t { start, initial, dT1, dT2, dT3, dT4, ext, cap, end };
+enum class Limiter : std::uint8_t { start, initial, dT1, dT2, dT3, dT4, ext, cap, end, fixed };
 std::string_view limiter_name(Limiter limiter);
 
 inline constexpr ParticleId no_particle = std::numeric_limits<ParticleId>::max();
@@ -70,5 +70,8 @@ struct StepChoice {
 // land exactly on end_time.
 StepChoice choose_step(const Candidates& global, const Constants& constants, double previous_dt,
                        double time, double end_time);
+
+// time.dt_fixed: every step dt, landing on end_time as choose_step does.
+StepChoice fixed_step(double dt, double time, double end_time);
 
 }  // namespace tidesph::timestep
