@@ -144,10 +144,10 @@ std::uint64_t text_checksum(const std::string& text) {
   return io::h5::row_checksum(0, 1, text.size(), text.data());
 }
 
-std::string checkpoint_name(std::uint64_t step) {
-  char name[64];
-  std::snprintf(name, sizeof name, "checkpoint_%010llu.h5", static_cast<unsigned long long>(step));
-  return name;
+std::string checkpoint_name(const std::string& prefix, std::uint64_t step) {
+  char number[32];
+  std::snprintf(number, sizeof number, "_%010llu.h5", static_cast<unsigned long long>(step));
+  return prefix + number;
 }
 
 // The step of a file named like a checkpoint, or -1.
@@ -174,9 +174,9 @@ void remove_old_checkpoints(const std::string& directory, std::uint64_t step, st
 
 std::string write_checkpoint(const domain::Communicator& comm, const std::string& directory,
                              const std::string& scene_yaml, const RunState& state,
-                             std::int64_t keep) {
+                             std::int64_t keep, const std::string& prefix) {
   namespace h5 = io::h5;
-  const std::string path = (fs::path(directory) / checkpoint_name(state.step)).string();
+  const std::string path = (fs::path(directory) / checkpoint_name(prefix, state.step)).string();
   const std::string temporary = path + ".tmp";
   const Particles& p = state.particles;
   std::string problem;
@@ -242,7 +242,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
     problem = e.what();
   }
   h5::finish_or_discard(comm.raw(), problem, temporary, path);
-  if (comm.is_root()) remove_old_checkpoints(directory, state.step, keep);
+  if (comm.is_root() && prefix == "checkpoint") remove_old_checkpoints(directory, state.step, keep);
   return path;
 }
 

@@ -51,7 +51,8 @@ std::size_t remove_other_runs_files(const std::string& directory, const RunState
   namespace fs = std::filesystem;
   static const std::regex snapshot(R"(snapshot_([0-9]+)\.(h5|xmf))");
   static const std::regex checkpoint(R"(checkpoint_([0-9]{10})\.h5)");
-  static const std::regex temporary(R"((snapshot|checkpoint)_.*\.tmp)");
+  static const std::regex failed(R"(failed_checkpoint_([0-9]{10})\.h5)");
+  static const std::regex temporary(R"((snapshot|checkpoint|failed_checkpoint)_.*\.tmp)");
   std::size_t removed = 0;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(directory, ec)) {
@@ -60,7 +61,7 @@ std::size_t remove_other_runs_files(const std::string& directory, const RunState
     bool stale = std::regex_match(name, temporary);
     if (std::regex_match(name, m, snapshot))
       stale = !resumed || std::stoull(m[1].str()) >= resumed->snapshots_written;
-    else if (std::regex_match(name, m, checkpoint))
+    else if (std::regex_match(name, m, checkpoint) || std::regex_match(name, m, failed))
       stale = !resumed || std::stoull(m[1].str()) > resumed->step;
     if (stale && fs::remove(entry.path(), ec)) ++removed;
   }
@@ -337,6 +338,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
   integrate::Evaluation scratch;
   auto last_checkpoint_wall = Clock::now();
   bool after_step = false;  // the loop's first pass is at a state already checkpointed (or t = 0)
+  RunState last_good;
 
   while (true) {
     const bool at_end = state.time >= end_time;
@@ -367,76 +369,92 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       }
     }
     after_step = true;
+    // The state a failure (a NumericalError, thrown on every rank alike) falls back to.
+    if (options.write_output) last_good = state;
 
-    // The first evaluation at this state gives the row's diagnostics and the next step's dt.
-    integrate::evaluate_forces(comm, physics, particles,
-                               integrate::Extras::step_bounds_and_potential, first);
-    ++state.evaluations;
-    if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
-      integrate::close_leapfrog_step(particles, state.last_step.dt, first);
-      state.half_kick_pending = false;
-    }
-    if (physics.absorb &&
-        absorb_particles(comm, physics, particles, first, state.time, state.accretion,
-                         files.accretion.get(), state.absorbed) > 0)
+    try {
+
+      // The first evaluation at this state gives the row's diagnostics and the next step's dt.
+      integrate::evaluate_forces(comm, physics, particles,
+                                 integrate::Extras::step_bounds_and_potential, first);
       ++state.evaluations;
-    const std::vector<double> u = specific_internal_energies(physics, particles);
-    io::TimeseriesRow row;
-    row.step = state.step;
-    row.time = state.time;
-    row.step_choice = state.last_step;
-    row.totals = diagnostics::measure_totals(comm, particles, u, first.potential,
-                                             first.external_potential);
-    row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
-    row.accretion = state.accretion;
-    if (files.timeseries) files.timeseries->write(row);
-    if (options.keep_history) result.history.push_back(row);
-    if (options.on_row) options.on_row(state.time, particles);
-    if (options.on_evaluation) options.on_evaluation(state.time, particles, first);
-    progress.update(state.step, state.time, state.last_step.dt,
-                    std::string(timestep::limiter_name(state.last_step.limiter)));
+      if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
+        integrate::close_leapfrog_step(particles, state.last_step.dt, first);
+        state.half_kick_pending = false;
+      }
+      if (physics.absorb &&
+          absorb_particles(comm, physics, particles, first, state.time, state.accretion,
+                           files.accretion.get(), state.absorbed) > 0)
+        ++state.evaluations;
+      const std::vector<double> u = specific_internal_energies(physics, particles);
+      io::TimeseriesRow row;
+      row.step = state.step;
+      row.time = state.time;
+      row.step_choice = state.last_step;
+      row.totals = diagnostics::measure_totals(comm, particles, u, first.potential,
+                                               first.external_potential);
+      row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
+      row.accretion = state.accretion;
+      if (files.timeseries) files.timeseries->write(row);
+      if (options.keep_history) result.history.push_back(row);
+      if (options.on_row) options.on_row(state.time, particles);
+      if (options.on_evaluation) options.on_evaluation(state.time, particles, first);
+      progress.update(state.step, state.time, state.last_step.dt,
+                      std::string(timestep::limiter_name(state.last_step.limiter)));
 
-    const bool none_left = row.totals.n_gas == 0;  // the point mass took everything
-    const bool final = at_end || none_left;
-    if (options.write_output &&
-        (state.snapshots_written == 0 || final ||
-         slot_due(state.time, out.snapshot_every, state.next_snapshot_slot))) {
-      write_snapshot_of(comm, scene, scene_yaml, physics, state, first, u);
-      ++state.snapshots_written;
-      ++result.snapshots;
-      if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
-    }
-    if (at_end) break;
-    if (none_left) {
-      result.all_absorbed = true;
-      result.ending = Ending::all_absorbed;
-      break;
-    }
+      const bool none_left = row.totals.n_gas == 0;  // the point mass took everything
+      const bool final = at_end || none_left;
+      if (options.write_output &&
+          (state.snapshots_written == 0 || final ||
+           slot_due(state.time, out.snapshot_every, state.next_snapshot_slot))) {
+        write_snapshot_of(comm, scene, scene_yaml, physics, state, first, u);
+        ++state.snapshots_written;
+        ++result.snapshots;
+        if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
+      }
+      if (at_end) break;
+      if (none_left) {
+        result.all_absorbed = true;
+        result.ending = Ending::all_absorbed;
+        break;
+      }
 
-    // After an evaluation the store holds local particles only.
-    const timestep::Candidates mine = timestep::local_candidates(
-        {particles.id, particles.density, particles.smoothing_length, first.sound_speed,
-         first.approach_time, first.separation, first.external_step},
-        physics.step, physics.gravitational_constant);
-    const timestep::StepChoice choice =
-        scene.time.dt_fixed > 0.0
-            ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
-            : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
-    if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
-      throw NumericalError(describe_small_step(choice, scene.time.dt_min));
+      // After an evaluation the store holds local particles only.
+      const timestep::Candidates mine = timestep::local_candidates(
+          {particles.id, particles.density, particles.smoothing_length, first.sound_speed,
+           first.approach_time, first.separation, first.external_step},
+          physics.step, physics.gravitational_constant);
+      const timestep::StepChoice choice =
+          scene.time.dt_fixed > 0.0
+              ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
+              : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
+      if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
+        throw NumericalError(describe_small_step(choice, scene.time.dt_min));
 
-    if (scene.time.integrator == scene::Integrator::leapfrog) {
-      integrate::open_leapfrog_step(particles, choice.dt, first);
-      state.half_kick_pending = true;
-    } else {
-      integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
-      state.evaluations += 3;
+      if (scene.time.integrator == scene::Integrator::leapfrog) {
+        integrate::open_leapfrog_step(particles, choice.dt, first);
+        state.half_kick_pending = true;
+      } else {
+        integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
+        state.evaluations += 3;
+      }
+      state.time = choice.limiter == timestep::Limiter::end ? end_time : state.time + choice.dt;
+      ++state.step;
+      if (choice.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, choice.dt);
+      state.last_step = choice;
+      rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, particles);
+    } catch (const NumericalError& e) {
+      if (!options.write_output) throw;
+      // The last good state goes into a file of its own, never counted among the kept
+      // checkpoints nor found by --restart DIR, so no good checkpoint is pushed out.
+      const std::string saved = write_checkpoint(comm, out.dir, scene_yaml, last_good, -1,
+                                                 "failed_checkpoint");
+      std::ostringstream msg;
+      msg << e.what() << "; the last good state (step " << last_good.step << ", t = "
+          << last_good.time << ") is in " << saved
+          << ": restart from it with other settings (--restart " << saved << " --set ...)";
+      throw NumericalError(msg.str());
     }
-    state.time = choice.limiter == timestep::Limiter::end ? end_time : state.time + choice.dt;
-    ++state.step;
-    if (choice.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, choice.dt);
-    state.last_step = choice;
-    rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, particles);
   }
   progress.finish();
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bad input exits 2 with one line naming what is wrong, leaves no output behind, and a
-# numerical failure exits 3 naming the particle. Usage: command_line.sh TIDESPH "MPIRUN -n P" SCENES
+# numerical failure exits 3 naming the particle, its last good state in a checkpoint of its own. Usage: command_line.sh TIDESPH "MPIRUN -n P" SCENES
 set -u
 tidesph=$1
 read -r -a mpirun <<<"$2"
@@ -60,6 +60,26 @@ expect 2 "tidesph --help" "$good" --no-such-flag
 expect 2 "no scene given"
 # A numerical failure: a sound speed of 1e9 makes dT2 and dT4 ~ 1e-11, under time.dt_min = 1e-9.
 expect 3 "fell under time.dt_min = 1e-09, set by dT[0-9] at particle" "$good" --set hydro.sound_speed=1e9 --set time.end=0.1
+
+# A failed run keeps its last good state in a file of its own, which restarts with other
+# settings, and which never displaces the good checkpoints a directory keeps.
+out="$work/failing"
+"${mpirun[@]}" "$tidesph" "$good" -q --set hydro.sound_speed=1e9 time.end=0.1 output.dir="$out" >/dev/null 2>"$work/fail.err"
+status=$?
+if [ "$status" -eq 3 ] && [ -f "$out/failed_checkpoint_0000000000.h5" ] \
+   && grep -q "the last good state (step 0, t = 0) is in .*failed_checkpoint_0000000000.h5" "$work/fail.err"; then
+  passed=$((passed + 1)); else echo "FAIL: no failed checkpoint (exit $status): $(cat "$work/fail.err")"; failures=$((failures + 1)); fi
+if "${mpirun[@]}" "$tidesph" -q --restart "$out/failed_checkpoint_0000000000.h5" --set hydro.sound_speed=0.45 time.end=0.02 >/dev/null 2>&1; then
+  passed=$((passed + 1)); else echo "FAIL: the failed checkpoint does not restart"; failures=$((failures + 1)); fi
+out="$work/kept"
+"${mpirun[@]}" "$tidesph" "$good" -q --set bodies.0.count=50 bodies.1.count=50 time.end=0.1 output.checkpoint_every=0.02 \
+  output.dir="$out" >/dev/null 2>&1
+before=$(ls "$out"/checkpoint_*.h5 | wc -l)
+"${mpirun[@]}" "$tidesph" -q --restart "$out" --set time.end=0.2 hydro.sound_speed=1e9 >/dev/null 2>&1
+status=$?
+after=$(ls "$out"/checkpoint_*.h5 | wc -l)
+if [ "$status" -eq 3 ] && [ "$before" -eq 2 ] && [ "$after" -eq 2 ] && [ "$(ls "$out"/failed_checkpoint_*.h5 | wc -l)" -eq 1 ]; then
+  passed=$((passed + 1)); else echo "FAIL: kept checkpoints $before -> $after, exit $status"; failures=$((failures + 1)); fi
 
 # --help works and exits 0.
 if "${mpirun[@]}" "$tidesph" --help | grep -q -- "--set"; then passed=$((passed + 1)); else

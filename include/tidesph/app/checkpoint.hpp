@@ -16,11 +16,11 @@ namespace tidesph::app {
 // 2: HalfKickPending (the leapfrog integrator).
 inline constexpr std::int64_t checkpoint_format_version = 2;
 
-// Writes DIR/checkpoint_<step>.h5 and removes the oldest beyond `keep` (of those at or before
-// this step). Collective; returns the path. Throws IoError.
+// Writes DIR/<prefix>_<step>.h5; with the prefix "checkpoint" it then removes the oldest
+// beyond `keep` (of those at or before this step). Collective; returns the path. Throws IoError.
 std::string write_checkpoint(const domain::Communicator& comm, const std::string& directory,
                              const std::string& scene_yaml, const RunState& state,
-                             std::int64_t keep);
+                             std::int64_t keep, const std::string& prefix = "checkpoint");
 
 // One process alone: "" if `path` is a complete checkpoint this build can read, else what is
 // wrong with it (one line).
