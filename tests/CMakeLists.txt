@@ -78,6 +78,14 @@ endforeach()
 target_compile_definitions(tidesph_unit_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 target_compile_definitions(physics_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 
+# The shortest stress cases (run/bench stress, docs/stress.md): each ends correct, with finite
+# output, or stops cleanly (exit 3, one line, a failed_checkpoint file).
+add_test(NAME stress_short
+         COMMAND ${TIDESPH_PYTHON} ${PROJECT_SOURCE_DIR}/run/lib/stress.py $<TARGET_FILE:tidesph>
+                 ${CMAKE_CURRENT_BINARY_DIR}/stress_short "${TIDESPH_MPIEXEC} -q"
+                 --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2)
+set_tests_properties(stress_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+
 # The seed's outcomes: long runs, on 2 ranks only.
 add_executable(outcome_tests app/test_outcomes.cpp)
 target_link_libraries(outcome_tests PRIVATE tidesph_mpi_main tidesph_warnings)

@@ -1,0 +1,190 @@
+"""run/bench stress: the code where it breaks easily.
+
+Every case must end either correct (it reaches time.end with finite output) or with a clean,
+diagnosed stop (exit 3, one line naming the cause, the last good state in
+failed_checkpoint_*.h5), never with NaN in its output, a crash or a hang (each case has a
+wall-clock limit). Writes stress.csv in OUT_DIR and the table of docs/stress.md to stdout.
+Usage: stress.py TIDESPH OUT_DIR MPIRUN [--quick] [--cases ID,ID,...]
+"""
+import csv
+import glob
+import math
+import os
+import subprocess
+import sys
+import time
+
+SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
+
+# A test particle around a point mass with G M = 1 (G = 3 pi / 32, so mass_ratio = 1 / (G m)).
+G = 3 * math.pi / 32
+KEPLER = ("particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center: [1, 0, 0], "
+          "velocity: [0, 0.8, 0]}\nhydro: {model: none}\ngravity: {self: none}\n"
+          "black_hole: {potential: newtonian, mass_ratio: %r, schwarzschild_radius: 0.01, absorb: false}\n"
+          % (1.0 / (G * 1e-6)))
+PERIOD = 2 * math.pi * (1.0 / (2.0 - 0.64)) ** 1.5
+
+
+def case(ident, what, expect, scene=None, text=None, sets=(), ranks=2, limit=600, quick=True):
+    return dict(ident=ident, what=what, expect=expect, scene=scene, text=text, sets=list(sets),
+                ranks=ranks, limit=limit, quick=quick)
+
+
+CASES = [
+    case("tidal-v3-100", "tidal-v3 to t = 100 (4x the seed's run)", "completes",
+         scene="tidal-v3", sets=["time.end=100"], quick=False, limit=1800),
+    case("kepler-leapfrog", "test particle, 1000 Kepler orbits, leapfrog, dt = T/64", "completes",
+         text=KEPLER, sets=["time.integrator=leapfrog", "time.fext=0", "time.dt_fixed=%r" % (PERIOD / 64),
+                            "time.end=%r" % (1000 * PERIOD), "output.snapshot_every=0"], ranks=1),
+    case("kepler-rk4", "test particle, 1000 Kepler orbits, rk4, dt = T/64", "completes",
+         text=KEPLER, sets=["time.fext=0", "time.dt_fixed=%r" % (PERIOD / 64),
+                            "time.end=%r" % (1000 * PERIOD), "output.snapshot_every=0"], ranks=1),
+    case("gamma-1", "collision-sph with gamma = 1 (isothermal) to t = 5", "completes or stops",
+         scene="collision-sph", sets=["hydro.gamma=1", "time.end=5"]),
+    case("gamma-2", "collision-sph with gamma = 2 to t = 5", "completes",
+         scene="collision-sph", sets=["hydro.gamma=2", "time.end=5"]),
+    case("gamma-3", "collision-sph with gamma = 3 to t = 5", "completes",
+         scene="collision-sph", sets=["hydro.gamma=3", "time.end=5"]),
+    # Without pressure the clumps collapse without limit (as collision-nbody without its h floor):
+    # at the default time.dt_min = 1e-9 the run crawls on at dT1 ~ 1e-7 (13770 steps by t = 1.19,
+    # measured); a dt_min of 1e-6 turns that into the diagnosed stop a user would want.
+    case("cs0-zero", "collision-sph with c_s0 = 0 (no pressure) to t = 3, dt_min 1e-6", "completes or stops",
+         scene="collision-sph", sets=["hydro.sound_speed=0", "time.end=3", "time.dt_min=1e-6"]),
+    case("cs0-x10", "collision-sph with c_s0 = 4.5 (10x) to t = 1", "completes",
+         scene="collision-sph", sets=["hydro.sound_speed=4.5", "time.end=1"]),
+    case("coincident", "two particles at one position (SPH, gravity)", "completes or stops",
+         text="bodies:\n  - {count: 1, radius: 1e-200}\n  - {count: 1, radius: 1e-200}\n",
+         sets=["time.end=1"]),
+    case("n1", "N = 1 (SPH and gravity on)", "completes", text="bodies:\n  - {count: 1}\n",
+         sets=["time.end=1"]),
+    case("n2", "N = 2 (SPH and gravity on)", "completes", text="bodies:\n  - {count: 2}\n",
+         sets=["time.end=1"]),
+    case("cold-collapse", "cold clump (N-body, no h floor) collapsing far below its h, dt_min 1e-6",
+         "completes or stops", text="bodies:\n  - {count: 200, radius: 0.3}\nhydro: {model: none}\n",
+         sets=["time.end=2", "time.dt_min=1e-6"]),
+    case("pw-plunge", "pw-v0: a star plunging through the Paczynski-Wiita singularity", "completes",
+         scene="pw-v0"),
+    case("pw-grazing", "test particle on a circular orbit at r = 1.05 a (PW, a = 0.3)", "completes or stops",
+         text=("particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center: [0.315, 0, 0], "
+               "velocity: [0, %r, 0]}\nhydro: {model: none}\ngravity: {self: none}\n"
+               "black_hole: {potential: paczynski_wiita, mass_ratio: %r, schwarzschild_radius: 0.3, absorb: true}\n"
+               % (math.sqrt(0.315) / (0.315 - 0.3), 1.0 / (G * 1e-6))),
+         sets=["time.end=0.5"]),
+    case("huge-velocity", "tidal-v3 with the star at v = 300 (100x)", "completes",
+         scene="tidal-v3", sets=["bodies.0.velocity=[0,300,0]", "time.end=0.2"]),
+    case("migrating-1", "two stars crossing at relative speed 20, 1 rank", "completes",
+         scene="collision-sph", sets=["bodies.0.velocity=[-10,0,0]", "bodies.1.velocity=[10,0,0]", "time.end=0.4"],
+         ranks=1),
+    case("migrating-2", "the same on 2 ranks (particles cross the cut every step)", "completes",
+         scene="collision-sph", sets=["bodies.0.velocity=[-10,0,0]", "bodies.1.velocity=[10,0,0]", "time.end=0.4"],
+         ranks=2),
+]
+
+
+def read_rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def finite_snapshots(directory):
+    """True when every dataset of every snapshot is finite (h5py, if present)."""
+    try:
+        import h5py
+        import numpy as np
+    except ImportError:
+        return None
+    for name in sorted(glob.glob(os.path.join(directory, "snapshot_*.h5"))):
+        with h5py.File(name, "r") as f:
+            bad = []
+            f.visititems(lambda n, o: bad.append(n) if isinstance(o, h5py.Dataset)
+                         and o.dtype.kind == "f" and not np.all(np.isfinite(o[()])) else None)
+            if bad:
+                return False
+    return True
+
+
+def run_case(c, tidesph, out_dir, mpirun):
+    work = os.path.join(out_dir, c["ident"])
+    os.makedirs(work, exist_ok=True)
+    if c["scene"]:
+        scene = os.path.join(SCENES, c["scene"] + ".yaml")
+    else:
+        scene = os.path.join(work, "scene.yaml")
+        with open(scene, "w") as f:
+            f.write(c["text"])
+    cmd = mpirun.split() + ["-np", str(c["ranks"]), tidesph, scene, "-q",
+                            "--set", "output.dir=" + os.path.join(work, "run")] + sum(
+        (["--set", s] for s in c["sets"]), [])
+    start = time.time()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=c["limit"])
+        status, err = p.returncode, p.stderr.strip().splitlines()
+    except subprocess.TimeoutExpired:
+        status, err = "hang", ["killed after %d s" % c["limit"]]
+    wall = time.time() - start
+    rows = read_rows(os.path.join(work, "run", "timeseries.csv")) if os.path.exists(
+        os.path.join(work, "run", "timeseries.csv")) else []
+    finite_rows = all(math.isfinite(float(v)) for r in rows for k, v in r.items()
+                      if k not in ("dt_limiter",))
+    result = dict(ident=c["ident"], what=c["what"], expect=c["expect"], ranks=c["ranks"],
+                  status=status, wall=round(wall, 1), message=err[-1] if err else "")
+    if rows:
+        first, last = rows[0], rows[-1]
+        w0 = abs(float(first["e_grav"])) or abs(float(first["e_ext"])) or 1.0
+        e0 = float(first["e_tot"]) + float(first["e_absorbed"])
+        e1 = float(last["e_tot"]) + float(last["e_absorbed"])
+        dts = [float(r["dt"]) for r in rows[1:] if r["dt_limiter"] != "end"]
+        result.update(t_end=float(last["time"]), steps=int(last["step"]),
+                      energy_change=(e1 - e0) / w0, smallest_dt=min(dts) if dts else float("nan"),
+                      limiter=last["dt_limiter"], n_gas=int(last["n_gas"]))
+    result["finite"] = finite_rows and finite_snapshots(os.path.join(work, "run")) is not False
+    result["failed_checkpoint"] = bool(glob.glob(os.path.join(work, "run", "failed_checkpoint_*.h5")))
+    ok = (status == 0 and result["finite"]) or (
+        status == 3 and result["failed_checkpoint"] and len(err) == 1 and "completes or stops" in c["expect"])
+    result["verdict"] = "correct end" if status == 0 and result["finite"] else (
+        "clean stop" if status == 3 and result["failed_checkpoint"] and len(err) == 1 else "PROBLEM")
+    result["as_expected"] = ok
+    return result
+
+
+def main():
+    tidesph, out_dir, mpirun = sys.argv[1:4]
+    args = sys.argv[4:]
+    quick = "--quick" in args
+    only = args[args.index("--cases") + 1].split(",") if "--cases" in args else None
+    unknown = [i for i in (only or []) if i not in {c["ident"] for c in CASES}]
+    if unknown:
+        sys.exit("stress.py: unknown case " + ", ".join(unknown))
+    os.makedirs(out_dir, exist_ok=True)
+    results = []
+    for c in CASES:
+        if (quick and not c["quick"]) or (only and c["ident"] not in only):
+            continue
+        r = run_case(c, tidesph, out_dir, mpirun)
+        results.append(r)
+        print("%-16s %-12s exit %-5s t %-8s %s" % (r["ident"], r["verdict"], r["status"],
+                                                  "%.4g" % r.get("t_end", float("nan")), r["message"][:120]),
+              flush=True)
+    keys = sorted({k for r in results for k in r})
+    with open(os.path.join(out_dir, "stress.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(results)
+    print("\n| case | what | ranks | outcome | exit | reached t | steps | (E - E0) / \\|W0\\| | smallest dt | last limiter | N left | wall s | what stopped it |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in results:
+        stop = r["message"].replace(os.path.join(out_dir, r["ident"], "run") + "/", "") if r["status"] != 0 else ""
+        print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s |" % (
+            r["ident"], r["what"], r["ranks"], r["verdict"], r["status"],
+            "%.4g" % r["t_end"] if "t_end" in r else "", r.get("steps", ""),
+            "%.2e" % r["energy_change"] if "energy_change" in r else "",
+            "%.2e" % r["smallest_dt"] if "smallest_dt" in r else "", r.get("limiter", ""),
+            r.get("n_gas", ""), r["wall"], stop.replace("|", "/")))
+    problems = [r["ident"] for r in results if not r["as_expected"]]
+    print("\n%d cases, %d not as expected%s" % (len(results), len(problems),
+                                                 (": " + ", ".join(problems)) if problems else ""))
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
