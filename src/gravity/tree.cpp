@@ -82,7 +82,7 @@ struct Pull {
 };
 
 TIDESPH_VECTOR_CLONES
-Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
+Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
   const std::size_t n = l.n_points;
   const double* __restrict px = l.px.data();
   const double* __restrict py = l.py.data();
@@ -94,7 +94,8 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
   double* __restrict ay = l.ay.data();
   double* __restrict az = l.az.data();
   double* __restrict phi = l.phi.data();
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12). One division a
+  // pair (1/u): 1/r = (1/h) / u and the bracket over u^3 both follow from it.
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
@@ -102,6 +103,7 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
     const double inv_h = pinv_h[k];
     const double u2 = r2 * inv_h * inv_h;
     const double u = std::sqrt(u2);
+    const double inv_u = 1.0 / u;  // inf at u = 0, where the series and the limit take over
     // Clamped into the range where libmvec stays vectorised (it hands other lanes to the
     // scalar functions): erf(6) is 1 to double precision, and e^-700 u is far below erf's ulp.
     const double ef = erf(std::min(u, 6.0));
@@ -109,22 +111,25 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self) {
     const double series =
         two_over_sqrt_pi *
         (2.0 / 3.0 + u2 * (-2.0 / 5.0 + u2 * (1.0 / 7.0 + u2 * (-1.0 / 27.0 + u2 / 132.0))));
-    const double full = (ef - two_over_sqrt_pi * u * e) / (u * u2);
+    const double full = (ef - two_over_sqrt_pi * u * e) * (inv_u * inv_u * inv_u);
     const double bracket = u < series_below_u ? series : full;
     const double f = pm[k] * inv_h * inv_h * inv_h * bracket;
     ax[k] = f * dx;
     ay[k] = f * dy;
     az[k] = f * dz;
-    const double p = r2 > 0.0 ? ef / std::sqrt(r2) : two_over_sqrt_pi * inv_h;
-    phi[k] = pslot[k] == self ? 0.0 : -pm[k] * p;
+    if (want_potential) {
+      const double p = u > 0.0 ? ef * inv_h * inv_u : two_over_sqrt_pi * inv_h;
+      phi[k] = pslot[k] == self ? 0.0 : -pm[k] * p;
+    }
   }
-  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(phi, n)};
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
+          want_potential ? lane_sum(phi, n) : 0.0};
 }
 
 // Monopole and quadrupole of far cells: with d = com - x and r = -d,
 //   phi = -G [M / r + (1/2) d.Q.d / r^5],  a = G [M d / r^3 - Q d / r^5 + (5/2) (d.Q.d) d / r^7].
 TIDESPH_VECTOR_CLONES
-Pull cell_terms(Lists& l, double x, double y, double z) {
+Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
   const std::size_t n = l.n_cells;
   const double* __restrict cx = l.cx.data();
   const double* __restrict cy = l.cy.data();
@@ -157,9 +162,10 @@ Pull cell_terms(Lists& l, double x, double y, double z) {
     ax[k] = radial * dx - qx * inv_r5;
     ay[k] = radial * dy - qy * inv_r5;
     az[k] = radial * dz - qz * inv_r5;
-    phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
+    if (want_potential) phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
   }
-  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(phi, n)};
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
+          want_potential ? lane_sum(phi, n) : 0.0};
 }
 
 // The distance from a target inside which a cell must be opened: l / theta + delta, with l the
@@ -356,8 +362,8 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const std::uint32_t i = order[s];
       if (i >= n_local_) continue;
       const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
-      const Pull near = point_terms(l, x, y, z, s);
-      const Pull far = cell_terms(l, x, y, z);
+      const Pull near = point_terms(l, x, y, z, s, want_potential);
+      const Pull far = cell_terms(l, x, y, z, want_potential);
       acceleration[i] += gravitational_constant * (near.acceleration + far.acceleration);
       if (want_potential) potential[i] = gravitational_constant * (near.potential + far.potential);
       interactions[i] += static_cast<double>(real_points + real_cells);
