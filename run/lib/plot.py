@@ -42,7 +42,8 @@ R = "[R0]"
 ENERGY = "E [rho0 R0^5 / t_ff^2]"
 MASS = "M [rho0 R0^3]"
 LIMITER_COLOURS = {"initial": "tab:gray", "dT1": "tab:blue", "dT2": "tab:orange", "dT3": "tab:green",
-                   "dT4": "tab:red", "ext": "tab:purple", "cap": "tab:brown", "end": "black"}
+                   "dT4": "tab:red", "ext": "tab:purple", "cap": "tab:brown", "end": "black",
+                   "fixed": "tab:olive"}
 
 
 def fail(message):

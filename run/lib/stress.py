@@ -10,6 +10,8 @@ import csv
 import glob
 import math
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -87,12 +89,9 @@ def read_rows(path):
 
 
 def finite_snapshots(directory):
-    """True when every dataset of every snapshot is finite (h5py, if present)."""
-    try:
-        import h5py
-        import numpy as np
-    except ImportError:
-        return None
+    """True when every floating-point dataset of every snapshot is finite."""
+    import h5py  # Debian's python3-h5py (run/setup.sh installs it): without it, no verdict
+    import numpy as np
     for name in sorted(glob.glob(os.path.join(directory, "snapshot_*.h5"))):
         with h5py.File(name, "r") as f:
             bad = []
@@ -105,6 +104,7 @@ def finite_snapshots(directory):
 
 def run_case(c, tidesph, out_dir, mpirun):
     work = os.path.join(out_dir, c["ident"])
+    shutil.rmtree(os.path.join(work, "run"), ignore_errors=True)  # nothing of an earlier try
     os.makedirs(work, exist_ok=True)
     if c["scene"]:
         scene = os.path.join(SCENES, c["scene"] + ".yaml")
@@ -116,16 +116,21 @@ def run_case(c, tidesph, out_dir, mpirun):
                             "--set", "output.dir=" + os.path.join(work, "run")] + sum(
         (["--set", s] for s in c["sets"]), [])
     start = time.time()
+    # Its own process group, so a timeout kills the ranks with mpirun.
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=c["limit"])
-        status, err = p.returncode, p.stderr.strip().splitlines()
+        _, stderr = p.communicate(timeout=c["limit"])
+        status, err = p.returncode, stderr.strip().splitlines()
     except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
         status, err = "hang", ["killed after %d s" % c["limit"]]
     wall = time.time() - start
     rows = read_rows(os.path.join(work, "run", "timeseries.csv")) if os.path.exists(
         os.path.join(work, "run", "timeseries.csv")) else []
-    finite_rows = all(math.isfinite(float(v)) for r in rows for k, v in r.items()
-                      if k not in ("dt_limiter",))
+    finite_rows = bool(rows) and all(math.isfinite(float(v)) for r in rows for k, v in r.items()
+                                     if k not in ("dt_limiter",))
     result = dict(ident=c["ident"], what=c["what"], expect=c["expect"], ranks=c["ranks"],
                   status=status, wall=round(wall, 1), message=err[-1] if err else "")
     if rows:
@@ -137,12 +142,16 @@ def run_case(c, tidesph, out_dir, mpirun):
         result.update(t_end=float(last["time"]), steps=int(last["step"]),
                       energy_change=(e1 - e0) / w0, smallest_dt=min(dts) if dts else float("nan"),
                       limiter=last["dt_limiter"], n_gas=int(last["n_gas"]))
-    result["finite"] = finite_rows and finite_snapshots(os.path.join(work, "run")) is not False
+    result["finite"] = finite_rows and finite_snapshots(os.path.join(work, "run"))
     result["failed_checkpoint"] = bool(glob.glob(os.path.join(work, "run", "failed_checkpoint_*.h5")))
-    ok = (status == 0 and result["finite"]) or (
-        status == 3 and result["failed_checkpoint"] and len(err) == 1 and "completes or stops" in c["expect"])
-    result["verdict"] = "correct end" if status == 0 and result["finite"] else (
-        "clean stop" if status == 3 and result["failed_checkpoint"] and len(err) == 1 else "PROBLEM")
+    # Correct: the end time reached (or every particle absorbed), everything finite.
+    end = next((float(s.split("=", 1)[1]) for s in c["sets"] if s.startswith("time.end=")), None)
+    reached = rows and (result.get("n_gas") == 0 or end is None or
+                        abs(result["t_end"] - end) <= 1e-9 * max(1.0, end))
+    correct = status == 0 and result["finite"] and reached
+    clean_stop = status == 3 and result["finite"] and result["failed_checkpoint"] and len(err) == 1
+    result["verdict"] = "correct end" if correct else ("clean stop" if clean_stop else "PROBLEM")
+    ok = correct or (clean_stop and "completes or stops" in c["expect"])
     result["as_expected"] = ok
     return result
 

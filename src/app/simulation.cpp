@@ -338,7 +338,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
   integrate::Evaluation scratch;
   auto last_checkpoint_wall = Clock::now();
   bool after_step = false;  // the loop's first pass is at a state already checkpointed (or t = 0)
-  RunState last_good;
+  RunState candidate;
+  std::optional<RunState> last_good;
 
   while (true) {
     const bool at_end = state.time >= end_time;
@@ -369,8 +370,9 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       }
     }
     after_step = true;
-    // The state a failure (a NumericalError, thrown on every rank alike) falls back to.
-    if (options.write_output) last_good = state;
+    // What a failure (a NumericalError, thrown on every rank alike) falls back to: this state,
+    // once its first evaluation has succeeded; until then the one before.
+    if (options.write_output) candidate = state;
 
     try {
 
@@ -386,6 +388,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
           absorb_particles(comm, physics, particles, first, state.time, state.accretion,
                            files.accretion.get(), state.absorbed) > 0)
         ++state.evaluations;
+      if (options.write_output) last_good = std::move(candidate);
       const std::vector<double> u = specific_internal_energies(physics, particles);
       io::TimeseriesRow row;
       row.step = state.step;
@@ -445,14 +448,23 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, particles);
     } catch (const NumericalError& e) {
       if (!options.write_output) throw;
+      std::ostringstream msg;
+      msg << e.what();
+      if (!last_good) {
+        msg << "; no state before it to save (the run's first evaluation failed)";
+        throw NumericalError(msg.str());
+      }
       // The last good state goes into a file of its own, never counted among the kept
       // checkpoints nor found by --restart DIR, so no good checkpoint is pushed out.
-      const std::string saved = write_checkpoint(comm, out.dir, scene_yaml, last_good, -1,
-                                                 "failed_checkpoint");
-      std::ostringstream msg;
-      msg << e.what() << "; the last good state (step " << last_good.step << ", t = "
-          << last_good.time << ") is in " << saved
-          << ": restart from it with other settings (--restart " << saved << " --set ...)";
+      try {
+        const std::string saved = write_checkpoint(comm, out.dir, scene_yaml, *last_good, -1,
+                                                   "failed_checkpoint");
+        msg << "; the last good state (step " << last_good->step << ", t = " << last_good->time
+            << ") is in " << saved << ": restart from it with other settings (--restart " << saved
+            << " --set ...)";
+      } catch (const IoError& io) {  // the diagnosis still comes first, and the exit stays 3
+        msg << "; the last good state could not be written: " << io.what();
+      }
       throw NumericalError(msg.str());
     }
   }

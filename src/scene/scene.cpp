@@ -366,6 +366,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
                             {{"rk4", Integrator::rk4}, {"leapfrog", Integrator::leapfrog}});
     t.dt_fixed = s.number("dt_fixed", t.dt_fixed, non_negative,
                           "a number >= 0 (0: the step criteria choose dt)");
+    if (t.dt_fixed > 0.0 && t.dt_fixed < t.dt_min)
+      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", root["time"]["dt_fixed"]);
     if (t.dt_min >= t.dt_initial)
       s.fail("time.dt_min", "a number below time.dt_initial",
              root["time"]["dt_min"]);

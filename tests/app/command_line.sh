@@ -56,6 +56,7 @@ expect 2 "kernel.q_max: expected a positive number, got '0'" "$good" --set kerne
 expect 2 "time.end: expected a positive end time" "$good" --set time.end=-1
 expect 2 "hydro.viscosity: expected one of seed | none, got 'monaghan'" "$good" --set hydro.viscosity=monaghan
 expect 2 "expected KEY=VALUE" "$good" --set time.end
+expect 2 "time.dt_fixed: expected 0 or a number of at least time.dt_min" "$good" --set time.dt_fixed=1e-12
 expect 2 "tidesph --help" "$good" --no-such-flag
 expect 2 "no scene given"
 # A numerical failure: a sound speed of 1e9 makes dT2 and dT4 ~ 1e-11, under time.dt_min = 1e-9.
@@ -71,6 +72,15 @@ if [ "$status" -eq 3 ] && [ -f "$out/failed_checkpoint_0000000000.h5" ] \
   passed=$((passed + 1)); else echo "FAIL: no failed checkpoint (exit $status): $(cat "$work/fail.err")"; failures=$((failures + 1)); fi
 if "${mpirun[@]}" "$tidesph" -q --restart "$out/failed_checkpoint_0000000000.h5" --set hydro.sound_speed=0.45 time.end=0.02 >/dev/null 2>&1; then
   passed=$((passed + 1)); else echo "FAIL: the failed checkpoint does not restart"; failures=$((failures + 1)); fi
+# A failure in a step's first evaluation (leapfrog's only one): a step of 1e300 flings every
+# particle to infinity, so the state after it is not good; the file holds the one before.
+out="$work/flung"
+"${mpirun[@]}" "$tidesph" "$good" -q --set bodies.0.count=20 bodies.1.count=20 time.integrator=leapfrog \
+  time.dt_fixed=1e300 time.end=1e301 output.snapshot_every=0 output.checkpoint_every=0 output.dir="$out" >/dev/null 2>"$work/flung.err"
+status=$?
+if [ "$status" -eq 3 ] && grep -q "non-finite position.*the last good state (step 0, t = 0)" "$work/flung.err" \
+   && "${mpirun[@]}" "$tidesph" -q --restart "$out/failed_checkpoint_0000000000.h5" --set time.dt_fixed=0.01 time.end=0.03 >/dev/null 2>&1; then
+  passed=$((passed + 1)); else echo "FAIL: failure in the first evaluation (exit $status): $(cat "$work/flung.err")"; failures=$((failures + 1)); fi
 out="$work/kept"
 "${mpirun[@]}" "$tidesph" "$good" -q --set bodies.0.count=50 bodies.1.count=50 time.end=0.1 output.checkpoint_every=0.02 \
   output.dir="$out" >/dev/null 2>&1
