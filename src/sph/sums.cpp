@@ -27,12 +27,15 @@ struct Slots {
 // Per-neighbour terms of one target, in neighbour order.
 struct Scratch {
   std::vector<std::uint32_t> slot;
-  std::vector<double> dx, dy, dz, r2, w, gx, gy, gz, rate, ax, ay, az, floored, approach;
+  // Per neighbour: x_j - x_i, r^2, 1/h_j^2, v_i - v_j (gathered once, read by every pass).
+  std::vector<double> dx, dy, dz, r2, ih2, ux, uy, uz;
+  std::vector<double> w, gx, gy, gz, rate, ax, ay, az, floored, approach;
   void fit(std::size_t n) {
     if (slot.size() >= n) return;
     const std::size_t m = n + n / 2 + 64;
     slot.resize(m);
-    for (auto* v : {&dx, &dy, &dz, &r2, &w, &gx, &gy, &gz, &rate, &ax, &ay, &az, &floored, &approach})
+    for (auto* v : {&dx, &dy, &dz, &r2, &ih2, &ux, &uy, &uz, &w, &gx, &gy, &gz, &rate, &ax, &ay, &az,
+                    &floored, &approach})
       v->resize(m);
   }
 };
@@ -46,9 +49,11 @@ struct DensityResult {
   std::size_t pairs;  // inside the density cut
 };
 
-// rho_i = sum_j m_j W(x_ij, h_j) (SPEC 2), keeping x_j - x_i and r^2 for the passes after.
+// rho_i = sum_j m_j W(x_ij, h_j) (SPEC 2), keeping what the passes after read of each neighbour
+// (its velocity only `with_velocity`).
 TIDESPH_VECTOR_CLONES
-DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, double q2, Scratch& b) {
+DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, double q2,
+                            bool with_velocity, Scratch& b) {
   const std::uint32_t* __restrict slot = b.slot.data();
   const double* __restrict x = s.x.data();
   const double* __restrict y = s.y.data();
@@ -59,6 +64,7 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
   double* __restrict dy = b.dy.data();
   double* __restrict dz = b.dz.data();
   double* __restrict r2 = b.r2.data();
+  double* __restrict ih2 = b.ih2.data();
   double* __restrict w = b.w.data();
   std::size_t pairs = 0;
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
@@ -70,18 +76,35 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
     // exp of every pair, its argument kept inside exp's range (libmvec hands |x| > ~700 lane
     // by lane to the scalar exp, 10x slower), stored before the cut is applied: a select right
     // after the call lets GCC sink the call under the select, and libmvec has no masked exp.
-    w[k] = exp(std::max(-rr * inv_h2[j], -700.0));
+    const double ihh = inv_h2[j];
+    w[k] = exp(std::max(-rr * ihh, -700.0));
     dx[k] = ex;
     dy[k] = ey;
     dz[k] = ez;
     r2[k] = rr;
+    ih2[k] = ihh;
   }
 #pragma omp simd reduction(+ : pairs)
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
-    const bool inside = r2[k] * inv_h2[j] < q2;
+    const bool inside = r2[k] * ih2[k] < q2;
     w[k] = inside ? norm[j] * w[k] : 0.0;
     pairs += inside ? 1 : 0;
+  }
+  if (with_velocity) {
+    const double* __restrict vx = s.vx.data();
+    const double* __restrict vy = s.vy.data();
+    const double* __restrict vz = s.vz.data();
+    double* __restrict ux = b.ux.data();
+    double* __restrict uy = b.uy.data();
+    double* __restrict uz = b.uz.data();
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t j = slot[k];
+      ux[k] = t.vx - vx[j];
+      uy[k] = t.vy - vy[j];
+      uz[k] = t.vz - vz[j];
+    }
   }
   return {lane_sum(w, n), pairs};
 }
@@ -94,12 +117,11 @@ struct GradientResult {
 // grad rho_i = sum_j grad_i (m_j W) = sum_j 2 (x_j - x_i) m_j W / h_j^2 (3.3.18 with its sign
 // erratum) and rho-dot_i = sum_j v_ij . grad_i (m_j W), v_ij = v_i - v_j (3.3.3).
 TIDESPH_VECTOR_CLONES
-GradientResult gradient_terms(const Slots& s, const Target& t, std::size_t n, Scratch& b) {
-  const std::uint32_t* __restrict slot = b.slot.data();
-  const double* __restrict inv_h2 = s.inv_h2.data();
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict vz = s.vz.data();
+GradientResult gradient_terms(std::size_t n, Scratch& b) {
+  const double* __restrict ih2 = b.ih2.data();
+  const double* __restrict ux = b.ux.data();
+  const double* __restrict uy = b.uy.data();
+  const double* __restrict uz = b.uz.data();
   const double* __restrict w = b.w.data();
   const double* __restrict dx = b.dx.data();
   const double* __restrict dy = b.dy.data();
@@ -111,13 +133,12 @@ GradientResult gradient_terms(const Slots& s, const Target& t, std::size_t n, Sc
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = slot[k];
-    const double g = 2.0 * w[k] * inv_h2[j];
+    const double g = 2.0 * w[k] * ih2[k];
     const double gx = g * dx[k], gy = g * dy[k], gz = g * dz[k];
     gx_out[k] = gx;
     gy_out[k] = gy;
     gz_out[k] = gz;
-    rate[k] = (t.vx - vx[j]) * gx + (t.vy - vy[j]) * gy + (t.vz - vz[j]) * gz;
+    rate[k] = ux[k] * gx + uy[k] * gy + uz[k] * gz;
   }
   return {Vec3(lane_sum(gx_out, n), lane_sum(gy_out, n), lane_sum(gz_out, n)), lane_sum(rate, n)};
 }
@@ -129,12 +150,11 @@ struct ViscosityResult {
 
 // The seed's viscosity (SPEC 4).
 TIDESPH_VECTOR_CLONES
-ViscosityResult viscosity_terms(const Slots& s, const Target& t, std::size_t n, double q2,
+ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2,
                             double softening, double compression, Scratch& b) {
-  const std::uint32_t* __restrict slot = b.slot.data();
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict vz = s.vz.data();
+  const double* __restrict ux = b.ux.data();
+  const double* __restrict uy = b.uy.data();
+  const double* __restrict uz = b.uz.data();
   const double* __restrict r2 = b.r2.data();
   const double* __restrict dx = b.dx.data();
   const double* __restrict dy = b.dy.data();
@@ -150,10 +170,9 @@ ViscosityResult viscosity_terms(const Slots& s, const Target& t, std::size_t n, 
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd reduction(+ : pairs)
   for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = slot[k];
     const double rr = r2[k];
-    const double approach =
-        dx[k] * (vx[j] - t.vx) + dy[k] * (vy[j] - t.vy) + dz[k] * (vz[j] - t.vz);
+    // x_ji . v_ji, with v_ji = v_j - v_i = -u
+    const double approach = -(dx[k] * ux[k] + dy[k] * uy[k] + dz[k] * uz[k]);
     const double rate = approach / (rr + soft2);
     // Clamped: libmvec's exp is slow beyond |x| ~ 700; only pairs inside q_max h_i act.
     const double q = (rate * rate - third) * exp(std::max(-rr * inv_h2, -700.0));
@@ -179,10 +198,10 @@ BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q
                  std::size_t self, Scratch& b) {
   const std::uint32_t* __restrict slot = b.slot.data();
   const double* __restrict h = s.h.data();
-  const double* __restrict inv_h2 = s.inv_h2.data();
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict vz = s.vz.data();
+  const double* __restrict ih2 = b.ih2.data();
+  const double* __restrict ux = b.ux.data();
+  const double* __restrict uy = b.uy.data();
+  const double* __restrict uz = b.uz.data();
   const double* __restrict r2 = b.r2.data();
   double* __restrict floored = b.floored.data();
   double* __restrict approach = b.approach.data();
@@ -195,10 +214,9 @@ BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q
     const double rr = r2[k];
     const double r = std::sqrt(rr);
     const double from_i = rr < cut2 ? std::max(r, floor_i) : no_bound;
-    const double from_j = rr * inv_h2[j] < q2 ? std::max(r, floor * h[j]) : no_bound;
+    const double from_j = rr * ih2[k] < q2 ? std::max(r, floor * h[j]) : no_bound;
     const double f = k == self ? no_bound : std::min(from_i, from_j);
-    const double ux = t.vx - vx[j], uy = t.vy - vy[j], uz = t.vz - vz[j];
-    const double speed2 = ux * ux + uy * uy + uz * uz;
+    const double speed2 = ux[k] * ux[k] + uy[k] * uy[k] + uz[k] * uz[k];
     floored[k] = f;
     approach[k] = speed2 > 0.0 ? f / std::sqrt(speed2) : no_bound;
   }
@@ -281,18 +299,18 @@ void sum_neighbours(const SourceView& src, const tree::Cube& cube,
       std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
                 b.slot.begin() + static_cast<std::ptrdiff_t>(n), static_cast<std::uint32_t>(dummy));
 
-      const DensityResult density = density_terms(s, t, n, q2, b);
+      const DensityResult density = density_terms(s, t, n, q2, velocities, b);
       out.density[i] = density.density;
       double pairs = static_cast<double>(density.pairs);
       if (settings.hydro) {
-        const GradientResult gradient = gradient_terms(s, t, n, b);
+        const GradientResult gradient = gradient_terms(n, b);
         out.density_gradient[i] = gradient.gradient;
         out.density_rate[i] = gradient.rate;
         // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
         const double compression = gradient.rate / density.density;
         if (viscosity && compression >= 0.0) {
           const ViscosityResult v =
-              viscosity_terms(s, t, n, q2, settings.viscosity_softening, compression, b);
+              viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
           pairs += static_cast<double>(v.pairs);
           out.acceleration[i] -= v.q_sum;
         }
