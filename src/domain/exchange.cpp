@@ -73,10 +73,10 @@ DomainMap map_domains(const Communicator& comm, const Particles& particles, cons
   constexpr std::uint32_t leaf_size = 16;
   constexpr std::size_t regions_per_rank = 32;
   DomainMap map;
+  if (comm.size() == 1) return map;  // no other rank to plan for
   const std::size_t n = particles.n_local;
   map.local_tree = tree::Octree({particles.position.data(), n}, {particles.smoothing_length.data(), n},
                                 {particles.id.data(), n}, cube, leaf_size);
-  if (comm.size() == 1) return map;
   const auto most = static_cast<std::uint32_t>(std::max<std::size_t>(leaf_size, n / regions_per_rank));
   const std::vector<tree::Region> mine = tree::covering_regions(map.local_tree, most);
   const std::vector<int> counts = comm.allgather(std::vector<int>{static_cast<int>(mine.size())});
