@@ -46,26 +46,26 @@ cmp -s "$work/full/timeseries.csv" "$work/parts/timeseries.csv" && pass || fail 
 last=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
 same_h5 "$last" "$work/parts/$(basename "$last")" && pass || fail "the final checkpoints differ"
 
-# --- tree gravity: the decomposition is in the checkpoint, so the same ranks rebuild the same
-# trees and essential trees, and a restart is bit-identical too --------------------------------
-tree=(gravity.self=tree time.end=0.6)
-"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${tree[@]}" output.dir="$work/tfull" >/dev/null 2>&1 \
-  && "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${tree[@]}" output.dir="$work/tparts" --stop-at 0.3 >/dev/null 2>&1 \
-  && "${mpirun[@]}" "$tidesph" -q --restart "$work/tparts" >"$work/t2.log" 2>&1 \
-  && pass || fail "tree gravity runs: $(cat "$work/t2.log")"
-same_h5 "$work/tfull/snapshot_0003.h5" "$work/tparts/snapshot_0003.h5" && cmp -s "$work/tfull/timeseries.csv" "$work/tparts/timeseries.csv" \
-  && pass || fail "tree gravity: the restarted run differs from the uninterrupted one"
-
-# --- leapfrog: a checkpoint between the opening and the closing kick holds the half-step
+# restarts_identically NAME KEY=VALUE...: a run to t = 0.6 with these keys, and the same run
+# stopped at 0.3 and restarted, end with the same last snapshot and time series.
+restarts_identically() {
+  local name=$1
+  shift
+  "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "$@" time.end=0.6 output.dir="$work/$name-full" >/dev/null 2>&1 \
+    && "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "$@" time.end=0.6 output.dir="$work/$name-parts" --stop-at 0.3 >/dev/null 2>&1 \
+    && "${mpirun[@]}" "$tidesph" -q --restart "$work/$name-parts" >"$work/$name.log" 2>&1 \
+    && pass || fail "$name runs: $(cat "$work/$name.log")"
+  same_h5 "$work/$name-full/snapshot_0003.h5" "$work/$name-parts/snapshot_0003.h5" \
+    && cmp -s "$work/$name-full/timeseries.csv" "$work/$name-parts/timeseries.csv" \
+    && pass || fail "$name: the restarted run differs from the uninterrupted one"
+}
+# Tree gravity: the decomposition is in the checkpoint, so the same ranks rebuild the same
+# trees and essential trees, and a restart is bit-identical too.
+restarts_identically tree gravity.self=tree
+# Leapfrog: a checkpoint between the opening and the closing kick holds the half-step
 # velocities and says so (HalfKickPending), and the restarted run closes the kick as the
-# uninterrupted one does: bit-identical ----------------------------------------------------------
-leap=(time.integrator=leapfrog time.end=0.6)
-"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${leap[@]}" output.dir="$work/lfull" >/dev/null 2>&1 \
-  && "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" "${leap[@]}" output.dir="$work/lparts" --stop-at 0.3 >/dev/null 2>&1 \
-  && "${mpirun[@]}" "$tidesph" -q --restart "$work/lparts" >"$work/l2.log" 2>&1 \
-  && pass || fail "leapfrog runs: $(cat "$work/l2.log")"
-same_h5 "$work/lfull/snapshot_0003.h5" "$work/lparts/snapshot_0003.h5" && cmp -s "$work/lfull/timeseries.csv" "$work/lparts/timeseries.csv" \
-  && pass || fail "leapfrog: the restarted run differs from the uninterrupted one"
+# uninterrupted one does.
+restarts_identically leapfrog time.integrator=leapfrog
 
 # --- output never changes the physics: no snapshots or checkpoints between, the same rows --------
 "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/bare" output.snapshot_every=0 output.checkpoint_every=0 >/dev/null 2>&1
