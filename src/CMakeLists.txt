@@ -15,7 +15,7 @@ add_library(tidesph_lib
   scene/scene.cpp
   scene/initial_conditions.cpp
   integrate/forces.cpp
-  integrate/rk4.cpp
+  integrate/steppers.cpp
   io/timeseries.cpp
   io/hdf5.cpp
   io/snapshot.cpp

@@ -20,7 +20,7 @@
 #include "tidesph/domain/exchange.hpp"
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/integrate/forces.hpp"
-#include "tidesph/integrate/rk4.hpp"
+#include "tidesph/integrate/steppers.hpp"
 #include "tidesph/io/snapshot.hpp"
 #include "tidesph/scene/initial_conditions.hpp"
 #include "tidesph/timestep/criteria.hpp"

@@ -79,8 +79,8 @@ DomainMap map_domains(const Communicator& comm, const Particles& particles, cons
                                 {particles.id.data(), n}, cube, leaf_size);
   const auto most = static_cast<std::uint32_t>(std::max<std::size_t>(leaf_size, n / regions_per_rank));
   const std::vector<tree::Region> mine = tree::covering_regions(map.local_tree, most);
-  const std::vector<int> counts = comm.allgather(std::vector<int>{static_cast<int>(mine.size())});
-  const std::vector<tree::Region> all = comm.allgather(mine);
+  std::vector<int> counts;
+  const std::vector<tree::Region> all = comm.allgather(mine, &counts);
   map.regions.resize(static_cast<std::size_t>(comm.size()));
   map.extent.resize(map.regions.size());
   std::size_t next = 0;

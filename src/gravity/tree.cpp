@@ -221,7 +221,6 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
     std::copy(r.lo, r.lo + 3, m.box.lo);
     std::copy(r.hi, r.hi + 3, m.box.hi);
     m.h_max = r.h_max;
-    m.open_within = opening_distance(m.box, m.com, settings.opening_angle);
     const std::size_t i = n_points_ + k;
     where[i] = Vec3(r.com[0], r.com[1], r.com[2]);
     reach[i] = r.h_max;
@@ -290,25 +289,18 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
       out.quadrupole[4] += p->quadrupole[4] + p->mass * 3.0 * d[0] * d[2];
       out.quadrupole[5] += p->quadrupole[5] + p->mass * 3.0 * d[1] * d[2];
     }
-    out.open_within = opening_distance(out.box, out.com, settings.opening_angle);
   }
   opening_.resize(nodes_.size());
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
     const Moments& m = nodes_[k];
     Opening& o = opening_[k];
     std::copy(m.com, m.com + 3, o.com);
-    o.open2 = m.open_within * m.open_within;
+    const double open_within = opening_distance(m.box, m.com, settings.opening_angle);
+    o.open2 = open_within * open_within;
     o.box = m.box;
     const double clear = settings.softening_clearance * m.h_max;
     o.clear2 = clear * clear;
   }
-}
-
-bool GravityTree::accepts(const Moments& cell, const tree::Box& targets) const {
-  const double dcom2 = tree::distance_squared(targets, cell.com);
-  if (dcom2 <= cell.open_within * cell.open_within) return false;
-  const double clear = settings_.softening_clearance * cell.h_max;
-  return tree::distance_squared(targets, cell.box) > clear * clear;
 }
 
 bool GravityTree::accepts(const Opening& cell, const tree::Box& targets) {
@@ -377,7 +369,7 @@ void GravityTree::export_essentials(const TargetRegion& region, std::vector<Poin
   multipoles.clear();
   const auto& tree_nodes = octree_.nodes();
   if (tree_nodes.empty() || region.boxes.empty()) return;
-  const auto acceptable = [&](const Moments& cell) {
+  const auto acceptable = [&](const Opening& cell) {
     if (accepts(cell, region.extent)) return true;
     return std::all_of(region.boxes.begin(), region.boxes.end(),
                        [&](const tree::Box& b) { return accepts(cell, b); });
@@ -398,7 +390,7 @@ void GravityTree::export_essentials(const TargetRegion& region, std::vector<Poin
     stack.pop_back();
     const Moments& cell = nodes_[k];
     const tree::Node& node = tree_nodes[k];
-    if (node.count() > 1 && acceptable(cell)) {
+    if (node.count() > 1 && acceptable(opening_[k])) {
       MultipoleRecord r{};
       std::copy(cell.com, cell.com + 3, r.com);
       r.mass = cell.mass;

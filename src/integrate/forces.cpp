@@ -68,9 +68,7 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
       msg << "density " << particles.density[i];
     else if (!ev.acceleration[i].allFinite())
       msg << "acceleration (" << ev.acceleration[i].transpose() << ")";
-    else if (!particles.position[i].allFinite() || !particles.velocity[i].allFinite())
-      msg << "position or velocity";
-    else
+    else  // positions, velocities and h were checked before the sums (check_positions)
       continue;
     std::ostringstream where;
     where.precision(6);

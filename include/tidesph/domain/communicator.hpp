@@ -74,12 +74,14 @@ class Communicator {
     return exchange_raw(outgoing, type.get(), sources);
   }
 
-  // Every rank's records, concatenated in rank order.
+  // Every rank's records, concatenated in rank order; with `counts`, also how many each sent.
   template <class Record>
-  std::vector<Record> allgather(const std::vector<Record>& mine) const {
+  std::vector<Record> allgather(const std::vector<Record>& mine,
+                                std::vector<int>* counts_out = nullptr) const {
     static_assert(std::is_trivially_copyable_v<Record>);
     RecordType type(sizeof(Record));
     std::vector<int> counts = allgather_counts(static_cast<int>(mine.size()));
+    if (counts_out) *counts_out = counts;
     std::vector<int> offsets(counts.size(), 0);
     std::size_t total = 0;
     for (std::size_t r = 0; r < counts.size(); ++r) {

@@ -82,16 +82,14 @@ class GravityTree {
     double quadrupole[6];
     tree::Box box;  // around every item's extent
     double h_max;
-    double open_within;  // l / opening_angle + delta
   };
   // What the walk tests, packed per node.
   struct Opening {
     double com[3];
-    double open2;  // open_within^2
+    double open2;  // (l / opening_angle + delta)^2
     tree::Box box;
     double clear2;  // (softening_clearance h_max)^2
   };
-  bool accepts(const Moments& cell, const tree::Box& targets) const;
   static bool accepts(const Opening& cell, const tree::Box& targets);
 
   TreeSettings settings_;

@@ -54,13 +54,9 @@ inline double distance_squared(const Box& a, const Box& b) {
   return d2;
 }
 inline double distance_squared(const Box& a, const double (&p)[3]) {
-  double d2 = 0.0;
-  for (int d = 0; d < 3; ++d) {
-    const double below = a.lo[d] - p[d], above = p[d] - a.hi[d];
-    const double gap = below > above ? below : above;
-    d2 += gap > 0.0 ? gap * gap : 0.0;
-  }
-  return d2;
+  Box point;
+  point.add(p[0], p[1], p[2]);
+  return distance_squared(a, point);
 }
 // Squared distance from a point to the box's farthest corner.
 inline double farthest_squared(const Box& a, const double (&p)[3]) {

@@ -1,4 +1,4 @@
-#include "tidesph/integrate/rk4.hpp"
+#include "tidesph/integrate/steppers.hpp"
 
 namespace tidesph::integrate {
 

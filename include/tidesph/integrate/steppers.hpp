@@ -1,5 +1,6 @@
 #pragma once
-// Classic fourth-order Runge-Kutta for x'' = a(x, v) (SPEC 5: the thesis's "Runge-Kutta").
+// The time steppers: classic fourth-order Runge-Kutta for x'' = a(x, v) (SPEC 5: the thesis's
+// "Runge-Kutta"), and kick-drift-kick leapfrog.
 
 #include "tidesph/integrate/forces.hpp"
 
