@@ -21,13 +21,15 @@ namespace fs = std::filesystem;
 const char* const format_name = "tidesph checkpoint";
 
 // The datasets of a checkpoint and the shape each must have: `rows_of` names the dataset whose
-// length it shares ("" for none).
+// length it shares ("" for none). An optional one is written only by runs that use it (a
+// scene pays nothing for what it does not switch on) and reads as zeros where absent.
 struct DatasetSpec {
   const char* name;
   hid_t (*type)();
   std::size_t element_bytes;
   int columns;
   const char* rows_of;
+  bool optional = false;
 };
 hid_t f64() { return H5T_NATIVE_DOUBLE; }
 hid_t u64() { return H5T_NATIVE_UINT64; }
@@ -40,6 +42,8 @@ const DatasetSpec datasets[] = {
     {"Particles/SmoothingLength", f64, 8, 1, "Particles/ID"},
     {"Particles/Density", f64, 8, 1, "Particles/ID"},
     {"Particles/Work", f64, 8, 1, "Particles/ID"},
+    {"Particles/InternalEnergy", f64, 8, 1, "Particles/ID", true},  // the adiabatic EOS's u
+    {"Particles/HalfStep", f64, 8, 4, "Particles/ID", true},  // leapfrog's half-step v and u
     {"Accretion/ID", u64, 8, 1, ""},
     {"Accretion/Rank", i64, 8, 1, "Accretion/ID"},
     {"Accretion/Values", f64, 8, 7, "Accretion/ID"},  // time, mass, energy, lz, x, y, z
@@ -206,6 +210,18 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
     write_checked(comm, f, "Particles/SmoothingLength", block, 1, p.smoothing_length.data());
     write_checked(comm, f, "Particles/Density", block, 1, p.density.data());
     write_checked(comm, f, "Particles/Work", block, 1, p.work.data());
+    // Both flags are the same on every rank (the scene's EOS; the run's step), as collective
+    // writes need.
+    if (p.evolves_internal_energy)
+      write_checked(comm, f, "Particles/InternalEnergy", block, 1, p.internal_energy.data());
+    if (state.half_kick_pending) {
+      std::vector<double> half_step(4 * p.n_local, 0.0);
+      for (std::size_t i = 0; i < p.n_local; ++i) {
+        for (int d = 0; d < 3; ++d) half_step[4 * i + static_cast<std::size_t>(d)] = p.half_step_velocity[i][d];
+        if (p.evolves_internal_energy) half_step[4 * i + 3] = p.half_step_internal_energy[i];
+      }
+      write_checked(comm, f, "Particles/HalfStep", block, 4, half_step.data());
+    }
 
     // Global records: rank 0 writes them all, the others take part with no rows.
     h5::Handle accretion = h5::create_group(f, "Accretion");
@@ -271,6 +287,8 @@ std::string check_checkpoint(const std::string& path) {
     const std::int64_t limiter = scalars.signed_values[1];
     if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::fixed)) return "PreviousLimiter out of range";
     if (scalars.signed_values[3] != 0 && scalars.signed_values[3] != 1) return "HalfKickPending is not 0 or 1";
+    if (scalars.signed_values[3] == 1 && !h5::has_link(f, "Particles/HalfStep"))
+      return "HalfKickPending is 1 but Particles/HalfStep is missing: the file is damaged";
     const std::int64_t ranks = scalars.signed_values[2];
     const std::uint64_t particles = scalars.counts[3];  // InitialParticleCount
     if (ranks < 1 || ranks > (std::int64_t{1} << 24)) return "Ranks out of range";
@@ -281,6 +299,7 @@ std::string check_checkpoint(const std::string& path) {
       return "the stored scene does not match its checksum: the file is damaged";
 
     for (const DatasetSpec& d : datasets) {
+      if (d.optional && !h5::has_link(f, d.name)) continue;
       const h5::Shape shape = h5::dataset_shape(f, d.name);
       if (shape.columns != static_cast<std::uint64_t>(d.columns)) return std::string(d.name) + " has the wrong shape";
       // Bounds before anything is allocated: no array is longer than the particles at t = 0
@@ -394,9 +413,19 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
   const auto h = h5::read_rows<double>(f, "Particles/SmoothingLength", first, count, 1, true);
   const auto rho = h5::read_rows<double>(f, "Particles/Density", first, count, 1, true);
   const auto w = h5::read_rows<double>(f, "Particles/Work", first, count, 1, true);
+  const auto optional_rows = [&](const char* name, int columns) {
+    return h5::has_link(f, name) ? h5::read_rows<double>(f, name, first, count, columns, true)
+                                 : std::vector<double>(count * static_cast<std::uint64_t>(columns), 0.0);
+  };
+  const auto u = optional_rows("Particles/InternalEnergy", 1);
+  const auto half = optional_rows("Particles/HalfStep", 4);
+  // Kept whatever the EOS and integrator: the run drops u when its EOS does not evolve it.
+  s.particles.evolves_internal_energy = true;
+  s.particles.carries_half_step = true;
   for (std::uint64_t k = 0; k < count; ++k) {
     s.particles.add_local(id[k], Vec3(x[3 * k], x[3 * k + 1], x[3 * k + 2]),
-                          Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]), m[k], rho[k], w[k]);
+                          Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]), m[k], rho[k], w[k], u[k],
+                          Vec3(half[4 * k], half[4 * k + 1], half[4 * k + 2]), half[4 * k + 3]);
     s.particles.smoothing_length[k] = h[k];
   }
 

@@ -68,6 +68,10 @@ bool sets_initial_conditions(const std::string& key) {
   return false;
 }
 
+// The EOS decides what a particle's state is (with adiabatic, its u): a checkpoint of one
+// cannot continue as the other.
+bool changes_state_variables(const std::string& key) { return key.rfind("hydro.eos ", 0) == 0; }
+
 std::string join(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
@@ -125,6 +129,10 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
   std::vector<std::string> refused;
   for (const auto& k : changed)
     if (sets_initial_conditions(k)) refused.push_back(k);
+  for (const auto& k : changed)
+    if (changes_state_variables(k))
+      throw tidesph::InputError("--set " + k + ": a checkpoint of one equation of state cannot "
+                                "continue with another (the adiabatic EOS evolves u, the polytropic has none)");
   if (!refused.empty())
     throw tidesph::InputError("--set " + join(refused) +
                               ": these keys only set the initial conditions, which a restart does not draw again");

@@ -101,11 +101,13 @@ OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene&
 }
 
 Particles initial_local_particles(const std::vector<scene::InitialParticle>& all,
-                                  const domain::Communicator& comm) {
+                                  const domain::Communicator& comm, bool adiabatic) {
   const auto [first, last] = scene::initial_block(all.size(), comm.rank(), comm.size());
   Particles p;
+  p.evolves_internal_energy = adiabatic;
   for (std::size_t k = first; k < last; ++k)
-    p.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, all[k].density, 1.0);
+    p.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, all[k].density, 1.0,
+                all[k].internal_energy);
   return p;
 }
 
@@ -129,6 +131,9 @@ timestep::StepChoice decide_step(const domain::Communicator& comm,
 std::vector<double> specific_internal_energies(const integrate::Physics& physics,
                                                const Particles& particles) {
   if (!physics.hydro) return {};
+  if (physics.adiabatic)
+    return std::vector<double>(particles.internal_energy.begin(),
+                               particles.internal_energy.begin() + static_cast<std::ptrdiff_t>(particles.n_local));
   std::vector<double> u(particles.n_local);
   for (std::size_t i = 0; i < particles.n_local; ++i)
     u[i] = physics.eos.specific_internal_energy(particles.density[i]);
@@ -224,8 +229,7 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   std::vector<double> u(n, 0.0), pressure(n, 0.0), potential(n, 0.0);
   if (physics.hydro) {
     u = specific_energy;
-    for (std::size_t i = 0; i < n; ++i)  // c_s^2 = gamma P / rho for P = K rho^gamma
-      pressure[i] = p.density[i] * forces.sound_speed[i] * forces.sound_speed[i] / physics.eos.gamma;
+    pressure = forces.pressure;
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!forces.potential.empty()) potential[i] += forces.potential[i];
@@ -286,9 +290,16 @@ RunState fresh_state(const scene::Scene& scene, const std::vector<scene::Initial
   for (const auto& p : initial) state.initial_gas_mass += p.mass;
   const integrate::Physics physics = integrate::Physics::from_scene(scene, state.initial_gas_mass);
   state.accretion.mass_bh = physics.black_hole.mass;
-  state.particles = initial_local_particles(initial, comm);
+  state.particles = initial_local_particles(initial, comm, physics.adiabatic);
   decompose(comm, state);
   integrate::settle_smoothing_lengths(comm, physics, state.particles, scene.kernel.initial_passes);
+  // A body without its own u starts on the polytrope through c_s0 (the seed's isentropic gas).
+  Particles& p = state.particles;
+  if (p.evolves_internal_energy)
+    for (std::size_t i = 0; i < p.n_local; ++i)
+      if (std::isnan(p.internal_energy[i]))
+        p.internal_energy[i] = physics.eos.sound_speed_squared(p.density[i]) /
+                               (physics.eos.gamma * (physics.eos.gamma - 1.0));
   return state;
 }
 
@@ -500,6 +511,10 @@ RunResult run_simulation(const scene::Scene& scene,
 
 RunResult resume_simulation(const scene::Scene& scene, RunState state,
                             const domain::Communicator& comm, const RunOptions& options) {
+  // The checkpoint holds u whatever the EOS (zeros for a polytropic gas).
+  state.particles.evolves_internal_energy =
+      scene.hydro.model == scene::HydroModel::sph && scene.hydro.eos == scene::EquationOfState::adiabatic;
+  if (!state.particles.evolves_internal_energy) state.particles.internal_energy.clear();
   return advance(scene, std::move(state), comm, options, true);
 }
 

@@ -22,7 +22,12 @@ void Particles::drop_ghosts() {
 }
 
 void Particles::add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho,
-                          double w) {
+                          double w, double u, const Vec3& v_half, double u_half) {
+  if (evolves_internal_energy) internal_energy.push_back(u);
+  if (carries_half_step) {
+    half_step_velocity.push_back(v_half);
+    half_step_internal_energy.push_back(u_half);
+  }
   id.push_back(pid);
   position.push_back(x);
   velocity.push_back(v);
@@ -52,6 +57,11 @@ void Particles::reorder_local(const std::vector<std::size_t>& order) {
   apply_order(smoothing_length, order);
   apply_order(density, order);
   apply_order(work, order);
+  if (evolves_internal_energy) apply_order(internal_energy, order);
+  if (carries_half_step) {
+    apply_order(half_step_velocity, order);
+    apply_order(half_step_internal_energy, order);
+  }
   n_local = order.size();
 }
 

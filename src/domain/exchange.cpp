@@ -17,6 +17,8 @@ struct MigrantRecord {
   double mass;
   double density;
   double work;
+  double internal_energy;  // 0 unless the particles evolve it
+  double half_step[4];  // leapfrog's half-step v and u, 0 unless carried
 };
 
 struct GhostRecord {
@@ -60,12 +62,16 @@ void migrate_particles(const Communicator& comm, const Decomposition& decomposit
     r.mass = particles.mass[i];
     r.density = particles.density[i];
     r.work = particles.work[i];
+    r.internal_energy = particles.evolves_internal_energy ? particles.internal_energy[i] : 0.0;
+    for (int d = 0; d < 3; ++d) r.half_step[d] = particles.carries_half_step ? particles.half_step_velocity[i][d] : 0.0;
+    r.half_step[3] = particles.carries_half_step ? particles.half_step_internal_energy[i] : 0.0;
     outgoing[static_cast<std::size_t>(owner)].push_back(r);
   }
   const std::vector<MigrantRecord> incoming = comm.exchange(outgoing);
   particles.keep_local(stays);
   for (const MigrantRecord& r : incoming)
-    particles.add_local(r.id, to_vec(r.position), to_vec(r.velocity), r.mass, r.density, r.work);
+    particles.add_local(r.id, to_vec(r.position), to_vec(r.velocity), r.mass, r.density, r.work,
+                        r.internal_energy, Vec3(r.half_step[0], r.half_step[1], r.half_step[2]), r.half_step[3]);
   particles.sort_local_by_id();
 }
 
@@ -135,8 +141,9 @@ std::vector<std::uint32_t> particles_in_reach(const tree::Octree& octree, double
 }  // namespace
 
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, const DomainMap& map,
-                            Particles& particles) {
+                            Particles& particles, GhostPlan* plan) {
   particles.drop_ghosts();
+  if (plan) plan->sent.assign(static_cast<std::size_t>(comm.size()), {});
   if (comm.size() == 1) return 0;
   std::vector<std::vector<GhostRecord>> outgoing(static_cast<std::size_t>(comm.size()));
   for (int rank = 0; rank < comm.size(); ++rank) {
@@ -151,6 +158,7 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
       r.mass = particles.mass[i];
       r.smoothing_length = particles.smoothing_length[i];
       outgoing[ur].push_back(r);
+      if (plan) plan->sent[ur].push_back(i);
     }
   }
   const std::vector<GhostRecord> incoming = comm.exchange(outgoing, &particles.ghost_owner);
@@ -162,6 +170,15 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
     particles.smoothing_length.push_back(r.smoothing_length);
   }
   return incoming.size();
+}
+
+std::vector<GhostFields> exchange_ghost_fields(const Communicator& comm, const GhostPlan& plan,
+                                               const std::vector<GhostFields>& local) {
+  if (comm.size() == 1) return {};
+  std::vector<std::vector<GhostFields>> outgoing(plan.sent.size());
+  for (std::size_t r = 0; r < plan.sent.size(); ++r)
+    for (std::uint32_t i : plan.sent[r]) outgoing[r].push_back(local[i]);
+  return comm.exchange(outgoing);
 }
 
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles) {
@@ -181,6 +198,7 @@ GravityEssentials exchange_gravity_essentials(const Communicator& comm, const Do
     if (static_cast<int>(r) == comm.rank()) continue;
     gravity::TargetRegion region;
     region.extent = map.extent[r].box;
+    region.h_max = map.extent[r].h_max;
     for (const tree::Region& part : map.regions[r]) region.boxes.push_back(part.box);
     local_tree.export_essentials(region, points[r], cells[r]);
   }

@@ -19,7 +19,7 @@ constexpr double two_over_sqrt_pi = 2.0 / sqrt_pi;
 // One bucket's interaction lists, as structures of arrays.
 struct Lists {
   // Points: exact softened pairs.
-  std::vector<double> px, py, pz, pm, pinv_h;
+  std::vector<double> px, py, pz, pm, pinv_h, ph2;
   std::vector<std::uint32_t> pslot;
   // Cells: monopole and quadrupole.
   std::vector<double> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
@@ -33,12 +33,13 @@ struct Lists {
     (v.resize(n), ...);
   }
   void add_point(double x, double y, double z, double m, double h, std::uint32_t slot) {
-    if (n_points == px.size()) grow(2 * n_points + 64, px, py, pz, pm, pinv_h, pslot);
+    if (n_points == px.size()) grow(2 * n_points + 64, px, py, pz, pm, pinv_h, ph2, pslot);
     px[n_points] = x;
     py[n_points] = y;
     pz[n_points] = z;
     pm[n_points] = m;
     pinv_h[n_points] = 1.0 / h;
+    ph2[n_points] = h * h;
     pslot[n_points] = slot;
     ++n_points;
   }
@@ -80,6 +81,16 @@ struct Pull {
   Vec3 acceleration;
   double potential;
 };
+
+// Symmetric softening: each point's 1/h becomes 1/h_ij for the target of squared h `target_h2`.
+TIDESPH_VECTOR_CLONES
+void symmetrise_softening(Lists& l, double target_h2) {
+  const std::size_t n = l.n_points;
+  const double* __restrict ph2 = l.ph2.data();
+  double* __restrict pinv_h = l.pinv_h.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) pinv_h[k] = 1.0 / std::sqrt(0.5 * (ph2[k] + target_h2));
+}
 
 TIDESPH_VECTOR_CLONES
 Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
@@ -303,9 +314,11 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
   }
 }
 
-bool GravityTree::accepts(const Opening& cell, const tree::Box& targets) {
+bool GravityTree::accepts(const Opening& cell, const tree::Box& targets, double target_clear2) const {
   if (tree::distance_squared(targets, cell.com) <= cell.open2) return false;
-  return tree::distance_squared(targets, cell.box) > cell.clear2;
+  const double clear2 =
+      settings_.symmetric_softening ? 0.5 * (cell.clear2 + target_clear2) : cell.clear2;
+  return tree::distance_squared(targets, cell.box) > clear2;
 }
 
 void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acceleration,
@@ -320,9 +333,15 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   for (std::uint32_t bucket_node : tree::covering_nodes(octree_, bucket_size)) {
     const tree::Node& bucket = tree_nodes[bucket_node];
     tree::Box targets;
+    double h_targets = 0.0;
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s)
-      if (order[s] < n_local_) targets.add(octree_.x[s], octree_.y[s], octree_.z[s]);
+      if (order[s] < n_local_) {
+        targets.add(octree_.x[s], octree_.y[s], octree_.z[s]);
+        h_targets = std::max(h_targets, octree_.h[s]);
+      }
     if (targets.empty()) continue;
+    const double clear_targets = settings_.softening_clearance * h_targets;
+    const double target_clear2 = clear_targets * clear_targets;
 
     l.clear();
     stack.assign(1, 0);
@@ -330,7 +349,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const auto k = static_cast<std::size_t>(stack.back());
       stack.pop_back();
       const tree::Node& node = tree_nodes[k];
-      if (accepts(opening_[k], targets)) {
+      if (accepts(opening_[k], targets, target_clear2)) {
         const Moments& cell = nodes_[k];
         l.add_cell(cell.com, cell.mass, cell.quadrupole);
       } else if (node.leaf()) {
@@ -354,6 +373,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const std::uint32_t i = order[s];
       if (i >= n_local_) continue;
       const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
+      if (settings_.symmetric_softening) symmetrise_softening(l, octree_.h[s] * octree_.h[s]);
       const Pull near = point_terms(l, x, y, z, s, want_potential);
       const Pull far = cell_terms(l, x, y, z, want_potential);
       acceleration[i] += gravitational_constant * (near.acceleration + far.acceleration);
@@ -370,9 +390,11 @@ void GravityTree::export_essentials(const TargetRegion& region, std::vector<Poin
   const auto& tree_nodes = octree_.nodes();
   if (tree_nodes.empty() || region.boxes.empty()) return;
   const auto acceptable = [&](const Opening& cell) {
-    if (accepts(cell, region.extent)) return true;
+    const double clear_targets = settings_.softening_clearance * region.h_max;
+    const double target_clear2 = clear_targets * clear_targets;
+    if (accepts(cell, region.extent, target_clear2)) return true;
     return std::all_of(region.boxes.begin(), region.boxes.end(),
-                       [&](const tree::Box& b) { return accepts(cell, b); });
+                       [&](const tree::Box& b) { return accepts(cell, b, target_clear2); });
   };
   const auto send_point = [&](std::uint32_t s) {
     PointRecord r{};

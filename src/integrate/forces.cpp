@@ -17,6 +17,14 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   Physics p;
   p.hydro = s.hydro.model == scene::HydroModel::sph;
   p.viscosity = p.hydro && s.hydro.viscosity == scene::Viscosity::seed;
+  p.monaghan = p.hydro && s.hydro.viscosity == scene::Viscosity::monaghan;
+  p.alpha = s.hydro.alpha;
+  p.beta = s.hydro.beta;
+  p.balsara = s.hydro.balsara;
+  p.conservative = p.hydro && s.hydro.formulation == scene::Formulation::conservative;
+  p.adiabatic = p.hydro && s.hydro.eos == scene::EquationOfState::adiabatic;
+  p.adiabatic_eos.gamma = s.hydro.gamma;
+  p.tree.symmetric_softening = p.conservative;
   p.self_gravity = s.gravity.self;
   p.tree.opening_angle = s.gravity.opening_angle;
   p.tree.softening_clearance = s.gravity.softening_clearance;
@@ -68,6 +76,8 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
       msg << "density " << particles.density[i];
     else if (!ev.acceleration[i].allFinite())
       msg << "acceleration (" << ev.acceleration[i].transpose() << ")";
+    else if (!ev.energy_rate.empty() && !std::isfinite(ev.energy_rate[i]))
+      msg << "du/dt " << ev.energy_rate[i];
     else  // positions, velocities and h were checked before the sums (check_positions)
       continue;
     std::ostringstream where;
@@ -84,14 +94,24 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
 // Positions and h must be finite before any octree is built: a non-finite coordinate would make
 // the global cube infinite and every Morton key equal, turning the walks O(N^2) before the
 // finite-check after the sums could name the particle.
-void check_positions(const domain::Communicator& comm, const Particles& particles) {
+// `energies`: u too (not before the run has set it: at t = 0 it follows the settled density).
+void check_positions(const domain::Communicator& comm, const Particles& particles, bool energies) {
   std::string problem;
   for (std::size_t i = 0; i < particles.n_local && problem.empty(); ++i) {
+    std::ostringstream msg;
+    msg.precision(6);
+    if (energies && particles.evolves_internal_energy &&
+        !(particles.internal_energy[i] >= 0.0 && std::isfinite(particles.internal_energy[i]))) {
+      // A step too long for the energy equation drives u below zero: P and c_s have no meaning.
+      msg << "particle " << particles.id[i] << " has a negative or non-finite specific internal energy "
+          << particles.internal_energy[i] << " at position (" << particles.position[i].transpose()
+          << "), h " << particles.smoothing_length[i];
+      problem = msg.str();
+      continue;
+    }
     if (particles.position[i].allFinite() && particles.velocity[i].allFinite() &&
         std::isfinite(particles.smoothing_length[i]))
       continue;
-    std::ostringstream msg;
-    msg.precision(6);
     msg << "particle " << particles.id[i] << " has a non-finite position, velocity or h: x ("
         << particles.position[i].transpose() << "), v (" << particles.velocity[i].transpose()
         << "), h " << particles.smoothing_length[i];
@@ -107,13 +127,14 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
                               Particles& particles, int passes) {
   for (int pass = 0; pass < passes; ++pass) {
     set_smoothing_lengths(physics, particles);
-    check_positions(comm, particles);
+    check_positions(comm, particles, false);
     const tree::Cube cube = domain::global_cube(comm, particles);
     domain::exchange_ghosts(comm, physics.q_max, particles);
     std::vector<double> density(particles.n_local);
     sph::NeighbourSettings settings;
     settings.q_max = physics.q_max;
     settings.hydro = false;
+    settings.symmetric = physics.conservative;
     sph::sum_neighbours(source_view(particles), cube, settings,
                         {density, {}, {}, {}, {}, {}, particles.work});
     std::copy(density.begin(), density.end(), particles.density.begin());
@@ -133,10 +154,12 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
 
   // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
   // cube is global, so every rank orders neighbours alike.
-  check_positions(comm, particles);
+  check_positions(comm, particles, true);
   const tree::Cube cube = domain::global_cube(comm, particles);
   const domain::DomainMap map = domain::map_domains(comm, particles, cube);
-  out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles);
+  const bool second_pass = physics.conservative || physics.monaghan;
+  domain::GhostPlan plan;
+  out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
 
   std::vector<double> interactions(n, 0.0);
   std::vector<double> density(n);
@@ -147,6 +170,9 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   settings.viscosity_softening = physics.viscosity_softening;
   settings.step_bounds = want_extras;
   settings.pair_separation_floor = physics.pair_separation_floor;
+  settings.symmetric = physics.conservative;
+  settings.vorticity = physics.monaghan && physics.balsara;
+  std::vector<double> vorticity(settings.vorticity ? n : 0);
   if (physics.hydro) {
     out.density_gradient.resize(n);
     out.density_rate.resize(n);
@@ -161,15 +187,63 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   // The viscosity is accumulated into the (zeroed) acceleration; pressure is added after.
   sph::sum_neighbours(source_view(particles), cube, settings,
                       {density, out.density_gradient, out.density_rate, out.acceleration,
-                       out.approach_time, out.separation, interactions});
+                       out.approach_time, out.separation, interactions, vorticity});
 
   if (physics.hydro) {
+    out.pressure.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
-      const double cs2 = physics.eos.sound_speed_squared(density[i]);
+      double cs2;
+      if (physics.adiabatic) {
+        cs2 = physics.adiabatic_eos.sound_speed_squared(particles.internal_energy[i]);
+        out.pressure[i] = physics.adiabatic_eos.pressure(density[i], particles.internal_energy[i]);
+      } else {
+        cs2 = physics.eos.sound_speed_squared(density[i]);
+        out.pressure[i] = density[i] * cs2 / physics.eos.gamma;  // c_s^2 = gamma P / rho
+      }
       out.sound_speed[i] = std::sqrt(cs2);
-      out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
+      // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
+      if (!physics.conservative) out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
     }
+  } else {
+    out.pressure.clear();
+  }
+  if (physics.adiabatic)
+    out.energy_rate.assign(n, 0.0);
+  else
+    out.energy_rate.clear();
+
+  if (second_pass) {
+    // Exchange 1b: each ghost's density, P / rho^2, sound speed and Balsara factor, from its
+    // owner, along the same plan.
+    std::vector<domain::GhostFields> local(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      local[i].density = density[i];
+      local[i].pressure_term = physics.conservative ? out.pressure[i] / (density[i] * density[i]) : 0.0;
+      local[i].sound_speed = out.sound_speed[i];
+      // div v = -rho-dot / rho (3.3.3)
+      local[i].balsara = settings.vorticity
+                             ? sph::balsara_factor(out.density_rate[i] / density[i], vorticity[i],
+                                                   out.sound_speed[i], particles.smoothing_length[i])
+                             : 1.0;
+    }
+    const std::vector<domain::GhostFields> ghosts = domain::exchange_ghost_fields(comm, plan, local);
+    local.insert(local.end(), ghosts.begin(), ghosts.end());
+    const std::size_t n_all = local.size();
+    std::vector<double> rho_all(n_all), a_all(n_all), c_all(n_all), f_all(n_all);
+    for (std::size_t k = 0; k < n_all; ++k) {
+      rho_all[k] = local[k].density;
+      a_all[k] = local[k].pressure_term;
+      c_all[k] = local[k].sound_speed;
+      f_all[k] = local[k].balsara;
+    }
+    sph::PairSettings pair;
+    pair.q_max = physics.q_max;
+    pair.viscosity = physics.monaghan;
+    pair.alpha = physics.alpha;
+    pair.beta = physics.beta;
+    pair.energy = physics.adiabatic;
+    sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all}, cube, pair,
+                         {out.acceleration, out.energy_rate, interactions});
   }
 
   if (want_extras && physics.self_gravity != scene::SelfGravity::none)
@@ -186,7 +260,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     const domain::GatheredParticles all = domain::allgather_gravity_sources(comm, particles);
     gravity::add_direct_gravity({all.id, all.position, all.mass, all.smoothing_length}, local_id,
                                 local_position, physics.gravitational_constant, out.acceleration,
-                                potential);
+                                potential, physics.conservative ? local_h : std::span<const double>());
   } else if (physics.self_gravity == scene::SelfGravity::tree) {
     // Exchange 2: the locally essential tree. Each rank sends every other the cells of its own
     // tree that are far enough from all of that rank's regions, and the points of the rest.

@@ -79,12 +79,18 @@ void write_header(hid_t file, const SnapshotHeader& h, std::uint64_t n_gas) {
   h5::write_attribute(g, "SmoothingLengthDefinition",
                       std::string("h of the Gaussian kernel W(r, h) = exp(-(r/h)^2) / (pi^1.5 h^3), "
                                   "truncated at r = KernelSupport * h"));
-  h5::write_attribute(g, "GravitationalSoftening",
-                      std::string("erf-softened with the source's h (Gaussian mass distribution)"));
   const bool hydro = s.hydro.model == scene::HydroModel::sph;
-  h5::write_attribute(g, "Hydro", std::string(hydro ? "sph" : "none (pure N-body)"));
+  const bool conservative = hydro && s.hydro.formulation == scene::Formulation::conservative;
+  h5::write_attribute(g, "GravitationalSoftening",
+                      std::string(conservative ? "erf-softened with h_ij = sqrt((h_i^2 + h_j^2) / 2)"
+                                               : "erf-softened with the source's h (Gaussian mass distribution)"));
+  h5::write_attribute(g, "Hydro", std::string(!hydro ? "none (pure N-body)"
+                                              : conservative ? "sph (conservative formulation)"
+                                                             : "sph (the seed's formulation)"));
+  const bool adiabatic = hydro && s.hydro.eos == scene::EquationOfState::adiabatic;
   h5::write_attribute(g, "EquationOfState",
-                      std::string(s.hydro.gamma == 1.0 ? "isothermal: P = c_s0^2 rho"
+                      std::string(adiabatic ? "adiabatic: P = (gamma - 1) rho u, u evolved"
+                                  : s.hydro.gamma == 1.0 ? "isothermal: P = c_s0^2 rho"
                                                         : "barotropic: P = K rho^gamma, c_s^2 = c_s0^2 rho^(gamma-1)"));
   h5::write_attribute(g, "Gamma", s.hydro.gamma);
   h5::write_attribute(g, "SoundSpeed0", s.hydro.sound_speed);

@@ -59,6 +59,11 @@ class Section {
     throw InputError(source_ + ": " + key + ": expected " + expected + ", got " + describe(got));
   }
 
+  // A value valid alone that does not go with another key's.
+  [[noreturn]] void conflict(const std::string& key, const std::string& why) const {
+    throw InputError(source_ + ": " + key + ": " + why);
+  }
+
   std::string key_path(const std::string& key) const {
     return path_.empty() ? key : path_ + "." + key;
   }
@@ -220,6 +225,11 @@ double Scene::particle_mass() const {
   return 4.0 * pi / (3.0 * static_cast<double>(particle_count()));
 }
 
+double Scene::particle_mass(const Body& body) const {
+  if (body.mass) return *body.mass / static_cast<double>(body.count);
+  return particle_mass();
+}
+
 std::string read_scene_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -285,6 +295,18 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
       b.radius = s.number("radius", 1.0, positive, "a positive number");
       b.center = s.vector3("center", b.center);
       b.velocity = s.vector3("velocity", b.velocity);
+      b.profile = s.choice("profile", b.profile,
+                           {{"uniform", Profile::uniform}, {"inverse_r", Profile::inverse_r}});
+      if (bodies[k]["mass"].IsDefined())
+        b.mass = s.number("mass", 1.0, positive, "a positive number (the body's total mass)");
+      if (bodies[k]["internal_energy"].IsDefined())
+        b.internal_energy = s.number("internal_energy", 0.0, non_negative,
+                                     "a number >= 0 (specific internal energy)");
+      b.blast_energy = s.number("blast_energy", b.blast_energy, non_negative, "a number >= 0");
+      b.blast_particles = s.integer("blast_particles", b.blast_particles,
+                                    [](std::int64_t v) { return v > 0; }, "a positive integer");
+      if (b.blast_energy > 0.0 && b.blast_particles > b.count)
+        s.fail(s.key_path("blast_particles"), "at most the body's count", bodies[k]["blast_particles"]);
       s.finish();
       scene.bodies.push_back(b);
     }
@@ -296,10 +318,45 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     h.model = s.choice("model", h.model, {{"sph", HydroModel::sph}, {"none", HydroModel::none}});
     h.gamma = s.number("gamma", h.gamma, [](double v) { return v >= 1.0; }, "a number >= 1");
     h.sound_speed = s.number("sound_speed", h.sound_speed, non_negative, "a number >= 0");
-    h.viscosity = s.choice("viscosity", h.viscosity, {{"seed", Viscosity::seed}, {"none", Viscosity::none}});
+    h.viscosity = s.choice("viscosity", h.viscosity,
+                           {{"seed", Viscosity::seed}, {"monaghan", Viscosity::monaghan}, {"none", Viscosity::none}});
     h.viscosity_softening = s.number("viscosity_softening", h.viscosity_softening, non_negative,
                                      "a number >= 0 (0: the seed's exact form)");
+    h.formulation = s.choice("formulation", h.formulation,
+                             {{"seed", Formulation::seed}, {"conservative", Formulation::conservative}});
+    h.eos = s.choice("eos", h.eos,
+                     {{"polytropic", EquationOfState::polytropic}, {"adiabatic", EquationOfState::adiabatic}});
+    h.alpha = s.number("alpha", h.alpha, non_negative, "a number >= 0");
+    h.beta = s.number("beta", h.beta, non_negative, "a number >= 0");
+    h.balsara = s.choice("balsara", h.balsara, {{"true", true}, {"false", false}});
+    if (h.model == HydroModel::sph) {
+      // The combinations that have no consistent meaning stop here, naming the key to change.
+      if (h.eos == EquationOfState::adiabatic && h.formulation != Formulation::conservative)
+        s.conflict("hydro.eos", "adiabatic needs hydro.formulation = conservative (the seed's "
+                   "pressure term -(c_s^2 / rho) grad rho holds only for P = P(rho))");
+      if (h.eos == EquationOfState::adiabatic && h.gamma <= 1.0)
+        s.conflict("hydro.gamma", "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
+      if (h.formulation == Formulation::conservative && h.viscosity == Viscosity::seed)
+        s.conflict("hydro.viscosity", "seed (the default) is not pairwise antisymmetric, so "
+                   "hydro.formulation = conservative needs monaghan or none");
+      // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
+      // meant only in the seed's units.
+      if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
+        s.conflict("hydro.viscosity", "seed (the default) is defined only in the seed's units "
+                   "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
+    }
     s.finish();
+  }
+  for (std::size_t k = 0; k < scene.bodies.size(); ++k) {
+    const Body& b = scene.bodies[k];
+    const bool adiabatic = scene.hydro.model == HydroModel::sph && scene.hydro.eos == EquationOfState::adiabatic;
+    const std::string body = "bodies." + std::to_string(k);
+    if (adiabatic && b.blast_energy > 0.0 && !b.internal_energy)
+      top.conflict(body + ".internal_energy", "must be set with blast_energy (the energy of the "
+                   "gas the blast goes into)");
+    if (!adiabatic && (b.internal_energy || b.blast_energy > 0.0))
+      top.conflict(body + (b.internal_energy ? ".internal_energy" : ".blast_energy"),
+                   "applies only with hydro.eos = adiabatic (a polytropic gas's u follows from its density)");
   }
 
   {
@@ -436,6 +493,11 @@ std::string to_yaml(const Scene& s) {
     vec(b.center);
     out << YAML::Key << "velocity" << YAML::Value;
     vec(b.velocity);
+    out << YAML::Key << "profile" << YAML::Value << (b.profile == Profile::uniform ? "uniform" : "inverse_r");
+    if (b.mass) out << YAML::Key << "mass" << YAML::Value << *b.mass;
+    if (b.internal_energy) out << YAML::Key << "internal_energy" << YAML::Value << *b.internal_energy;
+    out << YAML::Key << "blast_energy" << YAML::Value << b.blast_energy;
+    out << YAML::Key << "blast_particles" << YAML::Value << b.blast_particles;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -443,8 +505,16 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "model" << YAML::Value << (s.hydro.model == HydroModel::sph ? "sph" : "none");
   out << YAML::Key << "gamma" << YAML::Value << s.hydro.gamma;
   out << YAML::Key << "sound_speed" << YAML::Value << s.hydro.sound_speed;
-  out << YAML::Key << "viscosity" << YAML::Value << (s.hydro.viscosity == Viscosity::seed ? "seed" : "none");
+  const char* viscosity_names[] = {"seed", "monaghan", "none"};
+  out << YAML::Key << "viscosity" << YAML::Value << viscosity_names[static_cast<int>(s.hydro.viscosity)];
   out << YAML::Key << "viscosity_softening" << YAML::Value << s.hydro.viscosity_softening;
+  out << YAML::Key << "formulation" << YAML::Value
+      << (s.hydro.formulation == Formulation::seed ? "seed" : "conservative");
+  out << YAML::Key << "eos" << YAML::Value
+      << (s.hydro.eos == EquationOfState::polytropic ? "polytropic" : "adiabatic");
+  out << YAML::Key << "alpha" << YAML::Value << s.hydro.alpha;
+  out << YAML::Key << "beta" << YAML::Value << s.hydro.beta;
+  out << YAML::Key << "balsara" << YAML::Value << (s.hydro.balsara ? "true" : "false");
   out << YAML::EndMap;
   out << YAML::Key << "kernel" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "eta" << YAML::Value << s.kernel.eta;

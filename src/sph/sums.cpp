@@ -22,6 +22,7 @@ struct Slots {
   std::vector<double> vx, vy, vz;
   std::vector<double> inv_h2;  // 1 / h_j^2
   std::vector<double> norm;    // m_j / (pi^(3/2) h_j^3): W's prefactor times the mass
+  std::vector<double> m;       // m_j (the symmetrised kernel only)
 };
 
 // Per-neighbour terms of one target, in neighbour order.
@@ -29,12 +30,13 @@ struct Scratch {
   std::vector<std::uint32_t> slot;
   // Per neighbour: x_j - x_i, r^2, 1/h_j^2, v_i - v_j (gathered once, read by every pass).
   std::vector<double> dx, dy, dz, r2, ih2, ux, uy, uz;
-  std::vector<double> w, gx, gy, gz, rate, ax, ay, az, floored, approach;
+  // gf: the factor with m_j grad_i W_ij = (x_j - x_i) gf (of W(h_j), or of the symmetrised W).
+  std::vector<double> w, gf, gx, gy, gz, rate, ax, ay, az, floored, approach;
   void fit(std::size_t n) {
     if (slot.size() >= n) return;
     const std::size_t m = n + n / 2 + 64;
     slot.resize(m);
-    for (auto* v : {&dx, &dy, &dz, &r2, &ih2, &ux, &uy, &uz, &w, &gx, &gy, &gz, &rate, &ax, &ay, &az,
+    for (auto* v : {&dx, &dy, &dz, &r2, &ih2, &ux, &uy, &uz, &w, &gf, &gx, &gy, &gz, &rate, &ax, &ay, &az,
                     &floored, &approach})
       v->resize(m);
   }
@@ -84,11 +86,13 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
     r2[k] = rr;
     ih2[k] = ihh;
   }
+  double* __restrict gf = b.gf.data();
 #pragma omp simd reduction(+ : pairs)
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
     const bool inside = r2[k] * ih2[k] < q2;
     w[k] = inside ? norm[j] * w[k] : 0.0;
+    gf[k] = 2.0 * w[k] * ih2[k];
     pairs += inside ? 1 : 0;
   }
   if (with_velocity) {
@@ -109,20 +113,50 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
   return {lane_sum(w, n), pairs};
 }
 
+// The conservative formulation's symmetrised kernel (Hernquist & Katz 1989; Monaghan 1992,
+// section 3): W_ij = (W(x_ij, h_i) + W(x_ij, h_j)) / 2, each half cut at q_max of its own h, so
+// rho_i = sum_j m_j W_ij and m_j grad_i W_ij = (x_j - x_i) m_j (W(h_i) / h_i^2 + W(h_j) / h_j^2).
+// Replaces the w and gf that density_terms left (its exp of h_j is reused) and returns rho_i.
+TIDESPH_VECTOR_CLONES
+double symmetrise_terms(const Slots& s, const Target& t, std::size_t n, double q2, Scratch& b) {
+  const std::uint32_t* __restrict slot = b.slot.data();
+  const double* __restrict m = s.m.data();
+  const double* __restrict r2 = b.r2.data();
+  const double* __restrict ih2 = b.ih2.data();
+  double* __restrict w = b.w.data();
+  double* __restrict gf = b.gf.data();
+  const double inv_hi2 = 1.0 / (t.h * t.h);
+  const double norm_i = 1.0 / (pi_to_1_5 * t.h * t.h * t.h);
+  const double cut_i2 = q2 * t.h * t.h;
+  // exp stored before the cut, as in density_terms (GCC would sink it under the select).
+  double* __restrict e = b.floored.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) e[k] = exp(std::max(-r2[k] * inv_hi2, -700.0));
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = slot[k];
+    const double wi = r2[k] < cut_i2 ? m[j] * norm_i * e[k] : 0.0;
+    const double wj = w[k];  // m_j W(x_ij, h_j), cut
+    w[k] = 0.5 * (wi + wj);
+    gf[k] = wi * inv_hi2 + wj * ih2[k];
+  }
+  return lane_sum(w, n);
+}
+
 struct GradientResult {
   Vec3 gradient;
   double rate;
+  Vec3 curl;  // sum_j v_ij x m_j grad_i W_ij = rho_i curl v_i (Monaghan 1992), when asked
 };
 
 // grad rho_i = sum_j grad_i (m_j W) = sum_j 2 (x_j - x_i) m_j W / h_j^2 (3.3.18 with its sign
 // erratum) and rho-dot_i = sum_j v_ij . grad_i (m_j W), v_ij = v_i - v_j (3.3.3).
 TIDESPH_VECTOR_CLONES
-GradientResult gradient_terms(std::size_t n, Scratch& b) {
-  const double* __restrict ih2 = b.ih2.data();
+GradientResult gradient_terms(std::size_t n, bool with_curl, Scratch& b) {
+  const double* __restrict gf = b.gf.data();
   const double* __restrict ux = b.ux.data();
   const double* __restrict uy = b.uy.data();
   const double* __restrict uz = b.uz.data();
-  const double* __restrict w = b.w.data();
   const double* __restrict dx = b.dx.data();
   const double* __restrict dy = b.dy.data();
   const double* __restrict dz = b.dz.data();
@@ -133,14 +167,30 @@ GradientResult gradient_terms(std::size_t n, Scratch& b) {
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
-    const double g = 2.0 * w[k] * ih2[k];
+    const double g = gf[k];
     const double gx = g * dx[k], gy = g * dy[k], gz = g * dz[k];
     gx_out[k] = gx;
     gy_out[k] = gy;
     gz_out[k] = gz;
     rate[k] = ux[k] * gx + uy[k] * gy + uz[k] * gz;
   }
-  return {Vec3(lane_sum(gx_out, n), lane_sum(gy_out, n), lane_sum(gz_out, n)), lane_sum(rate, n)};
+  GradientResult out{Vec3(lane_sum(gx_out, n), lane_sum(gy_out, n), lane_sum(gz_out, n)),
+                     lane_sum(rate, n), Vec3::Zero()};
+  if (with_curl) {
+    // The gradient's terms are read back before they are overwritten by the curl's.
+    double* __restrict cx = b.ax.data();
+    double* __restrict cy = b.ay.data();
+    double* __restrict cz = b.az.data();
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const double gx = gx_out[k], gy = gy_out[k], gz = gz_out[k];
+      cx[k] = uy[k] * gz - uz[k] * gy;
+      cy[k] = uz[k] * gx - ux[k] * gz;
+      cz[k] = ux[k] * gy - uy[k] * gx;
+    }
+    out.curl = Vec3(lane_sum(cx, n), lane_sum(cy, n), lane_sum(cz, n));
+  }
+  return out;
 }
 
 struct ViscosityResult {
@@ -223,6 +273,134 @@ BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q
   return {lane_min(floored, n), lane_min(approach, n)};
 }
 
+// What the second pass reads of each source beyond Slots, in slot order with the dummy last.
+struct PairSlots {
+  std::vector<double> rho, a, c, f;
+};
+
+struct PairTarget {
+  double x, y, z, vx, vy, vz, h, rho, a, c, f;
+};
+
+struct PairResult {
+  Vec3 acceleration;
+  double energy_rate;
+  std::size_t pairs;
+};
+
+// The terms of sum_pair_forces for one target (sums.hpp gives the equations).
+TIDESPH_VECTOR_CLONES
+PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, std::size_t n,
+                      double q2, bool viscosity, double alpha, double beta, Scratch& b) {
+  const std::uint32_t* __restrict slot = b.slot.data();
+  const double* __restrict x = s.x.data();
+  const double* __restrict y = s.y.data();
+  const double* __restrict z = s.z.data();
+  const double* __restrict h = s.h.data();
+  const double* __restrict vx = s.vx.data();
+  const double* __restrict vy = s.vy.data();
+  const double* __restrict vz = s.vz.data();
+  const double* __restrict inv_h2 = s.inv_h2.data();
+  const double* __restrict norm = s.norm.data();
+  const double* __restrict m = s.m.data();
+  const double* __restrict rho = p.rho.data();
+  const double* __restrict a = p.a.data();
+  const double* __restrict c = p.c.data();
+  const double* __restrict f = p.f.data();
+  double* __restrict dx = b.dx.data();
+  double* __restrict dy = b.dy.data();
+  double* __restrict dz = b.dz.data();
+  double* __restrict r2 = b.r2.data();
+  double* __restrict ei = b.w.data();
+  double* __restrict ej = b.gf.data();
+  double* __restrict ax = b.ax.data();
+  double* __restrict ay = b.ay.data();
+  double* __restrict az = b.az.data();
+  double* __restrict du = b.rate.data();
+  const double inv_hi2 = 1.0 / (t.h * t.h);
+  const double norm_i = 1.0 / (pi_to_1_5 * t.h * t.h * t.h);
+  const double cut_i2 = q2 * t.h * t.h;
+  // Both exps stored before any cut (GCC would sink a call under the select; libmvec has no
+  // masked exp).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = slot[k];
+    const double ex = x[j] - t.x, ey = y[j] - t.y, ez = z[j] - t.z;
+    const double rr = ex * ex + ey * ey + ez * ez;
+    dx[k] = ex;
+    dy[k] = ey;
+    dz[k] = ez;
+    r2[k] = rr;
+    ei[k] = exp(std::max(-rr * inv_hi2, -700.0));
+    ej[k] = exp(std::max(-rr * inv_h2[j], -700.0));
+  }
+  std::size_t pairs = 0;
+#pragma omp simd reduction(+ : pairs)
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = slot[k];
+    const double rr = r2[k];
+    const bool in_i = rr < cut_i2;
+    const bool in_j = rr * inv_h2[j] < q2;
+    // m_j grad_i W_ij = (x_j - x_i) g
+    const double g = (in_i ? m[j] * norm_i * ei[k] * inv_hi2 : 0.0) +
+                     (in_j ? norm[j] * ej[k] * inv_h2[j] : 0.0);
+    const double ux = t.vx - vx[j], uy = t.vy - vy[j], uz = t.vz - vz[j];
+    const double closing = ux * dx[k] + uy * dy[k] + uz * dz[k];  // v_ij . (x_j - x_i)
+    double pi_ij = 0.0;
+    if (viscosity) {
+      // v_ij . x_ij = -closing < 0: the pair approaches
+      const double hm = 0.5 * (t.h + h[j]);
+      const double mu = closing > 0.0 ? -hm * closing / (rr + 0.01 * hm * hm) : 0.0;
+      pi_ij = (-alpha * 0.5 * (t.c + c[j]) * mu + beta * mu * mu) / (0.5 * (t.rho + rho[j])) *
+              (0.5 * (t.f + f[j]));
+    }
+    const double force = (t.a + a[j] + pi_ij) * g;
+    ax[k] = -force * dx[k];
+    ay[k] = -force * dy[k];
+    az[k] = -force * dz[k];
+    du[k] = (t.a + 0.5 * pi_ij) * g * closing;
+    pairs += (in_i || in_j) ? 1 : 0;
+  }
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(du, n), pairs};
+}
+
+// Slot-ordered copies of what the passes read, with the far massless dummy at index n_slots.
+Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocities, bool masses) {
+  const std::size_t n_slots = octree.size();
+  const auto& order = octree.order();
+  const double far = 1e150;  // r^2 ~ 3e300 stays finite; the dummy's mass is 0
+  Slots s;
+  s.x.assign(n_slots + 1, far);
+  s.y.assign(n_slots + 1, far);
+  s.z.assign(n_slots + 1, far);
+  s.h.assign(n_slots + 1, 1.0);
+  std::copy(octree.x.begin(), octree.x.end(), s.x.begin());
+  std::copy(octree.y.begin(), octree.y.end(), s.y.begin());
+  std::copy(octree.z.begin(), octree.z.end(), s.z.begin());
+  std::copy(octree.h.begin(), octree.h.end(), s.h.begin());
+  s.inv_h2.assign(n_slots + 1, 1.0);
+  s.norm.assign(n_slots + 1, 0.0);
+  if (masses) s.m.assign(n_slots + 1, 0.0);
+  if (velocities) {
+    s.vx.assign(n_slots + 1, 0.0);
+    s.vy.assign(n_slots + 1, 0.0);
+    s.vz.assign(n_slots + 1, 0.0);
+  }
+  for (std::size_t k = 0; k < n_slots; ++k) {
+    const std::uint32_t i = order[k];
+    const double h = octree.h[k];
+    s.inv_h2[k] = 1.0 / (h * h);
+    s.norm[k] = src.mass[i] / (pi_to_1_5 * h * h * h);
+    if (masses) s.m[k] = src.mass[i];
+    if (velocities) {
+      s.vx[k] = src.velocity[i][0];
+      s.vy[k] = src.velocity[i][1];
+      s.vz[k] = src.velocity[i][2];
+    }
+  }
+  return s;
+}
+
 }  // namespace pass_kernels
 
 using namespace pass_kernels;
@@ -236,36 +414,9 @@ void sum_neighbours(const SourceView& src, const tree::Cube& cube,
   const std::size_t n_slots = octree.size();
   if (n_slots == 0) return;
 
-  const std::size_t dummy = n_slots;
-  const double far = 1e150;  // r^2 ~ 3e300 stays finite; the dummy's mass is 0
-  Slots s;
-  s.x.assign(n_slots + 1, far);
-  s.y.assign(n_slots + 1, far);
-  s.z.assign(n_slots + 1, far);
-  s.h.assign(n_slots + 1, 1.0);
-  std::copy(octree.x.begin(), octree.x.end(), s.x.begin());
-  std::copy(octree.y.begin(), octree.y.end(), s.y.begin());
-  std::copy(octree.z.begin(), octree.z.end(), s.z.begin());
-  std::copy(octree.h.begin(), octree.h.end(), s.h.begin());
-  s.inv_h2.assign(n_slots + 1, 1.0);
-  s.norm.assign(n_slots + 1, 0.0);
   const bool velocities = settings.hydro || settings.step_bounds;
-  if (velocities) {
-    s.vx.assign(n_slots + 1, 0.0);
-    s.vy.assign(n_slots + 1, 0.0);
-    s.vz.assign(n_slots + 1, 0.0);
-  }
-  for (std::size_t k = 0; k < n_slots; ++k) {
-    const std::uint32_t i = order[k];
-    const double h = octree.h[k];
-    s.inv_h2[k] = 1.0 / (h * h);
-    s.norm[k] = src.mass[i] / (pi_to_1_5 * h * h * h);
-    if (velocities) {
-      s.vx[k] = src.velocity[i][0];
-      s.vy[k] = src.velocity[i][1];
-      s.vz[k] = src.velocity[i][2];
-    }
-  }
+  const std::size_t dummy = n_slots;
+  const Slots s = make_slots(octree, src, velocities, settings.symmetric);
 
   const double q2 = settings.q_max * settings.q_max;
   const bool viscosity = settings.hydro && settings.viscosity;
@@ -299,13 +450,15 @@ void sum_neighbours(const SourceView& src, const tree::Cube& cube,
       std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
                 b.slot.begin() + static_cast<std::ptrdiff_t>(n), static_cast<std::uint32_t>(dummy));
 
-      const DensityResult density = density_terms(s, t, n, q2, velocities, b);
+      DensityResult density = density_terms(s, t, n, q2, velocities, b);
+      if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
       out.density[i] = density.density;
       double pairs = static_cast<double>(density.pairs);
       if (settings.hydro) {
-        const GradientResult gradient = gradient_terms(n, b);
+        const GradientResult gradient = gradient_terms(n, settings.vorticity, b);
         out.density_gradient[i] = gradient.gradient;
         out.density_rate[i] = gradient.rate;
+        if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;
         // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
         const double compression = gradient.rate / density.density;
         if (viscosity && compression >= 0.0) {
@@ -324,6 +477,62 @@ void sum_neighbours(const SourceView& src, const tree::Cube& cube,
         out.approach_time[i] = bounds.approach_time;
       }
       out.interactions[i] = pairs;
+    }
+  }
+}
+
+void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree::Cube& cube,
+                     const PairSettings& settings, const PairSums& out) {
+  constexpr std::uint32_t leaf_size = 32;
+  const tree::Octree octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
+  const auto& nodes = octree.nodes();
+  const auto& order = octree.order();
+  const std::size_t n_slots = octree.size();
+  if (n_slots == 0) return;
+  const std::size_t dummy = n_slots;
+  const Slots s = make_slots(octree, src, true, true);
+  PairSlots p;
+  p.rho.assign(n_slots + 1, 1.0);
+  p.a.assign(n_slots + 1, 0.0);
+  p.c.assign(n_slots + 1, 0.0);
+  p.f.assign(n_slots + 1, 0.0);
+  for (std::size_t k = 0; k < n_slots; ++k) {
+    const std::uint32_t i = order[k];
+    p.rho[k] = fields.density[i];
+    p.a[k] = fields.pressure_term.empty() ? 0.0 : fields.pressure_term[i];
+    p.c[k] = fields.sound_speed[i];
+    p.f[k] = fields.balsara.empty() ? 1.0 : fields.balsara[i];
+  }
+
+  const double q2 = settings.q_max * settings.q_max;
+  Scratch b;
+  tree::NeighbourFinder finder(octree, settings.q_max);
+  constexpr std::uint32_t bucket_size = 32;
+  for (std::uint32_t bucket_node : tree::covering_nodes(octree, bucket_size)) {
+    const tree::Node& bucket = nodes[bucket_node];
+    tree::Box targets;
+    double h_targets = 0.0;
+    for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
+      if (order[t] >= src.n_local) continue;
+      targets.add(s.x[t], s.y[t], s.z[t]);
+      h_targets = std::max(h_targets, s.h[t]);
+    }
+    if (targets.empty()) continue;
+    b.fit(finder.gather_candidates(targets, h_targets) + 16);
+    for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
+      const std::uint32_t i = order[ts];
+      if (i >= src.n_local) continue;
+      const PairTarget t{s.x[ts], s.y[ts], s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts], s.h[ts],
+                         p.rho[ts], p.a[ts], p.c[ts], p.f[ts]};
+      const std::size_t found = finder.find(ts, b.slot.data());
+      const std::size_t n = (found + 15) / 16 * 16;
+      std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
+                b.slot.begin() + static_cast<std::ptrdiff_t>(n), static_cast<std::uint32_t>(dummy));
+      const PairResult r =
+          pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
+      out.acceleration[i] += r.acceleration;
+      if (settings.energy) out.energy_rate[i] = r.energy_rate;
+      out.interactions[i] += static_cast<double>(r.pairs);
     }
   }
 }

@@ -54,7 +54,8 @@ expect 2 "bodies.1.count: expected a positive integer (at most 2^40), got '-5'" 
 expect 2 "hydro.gamma: expected a number >= 1, got '0.9'" "$good" --set hydro.gamma=0.9
 expect 2 "kernel.q_max: expected a positive number, got '0'" "$good" --set kernel.q_max=0
 expect 2 "time.end: expected a positive end time" "$good" --set time.end=-1
-expect 2 "hydro.viscosity: expected one of seed | none, got 'monaghan'" "$good" --set hydro.viscosity=monaghan
+expect 2 "hydro.viscosity: expected one of seed | monaghan | none, got 'cullen'" "$good" --set hydro.viscosity=cullen
+expect 2 "hydro.eos: adiabatic needs hydro.formulation = conservative" "$good" --set hydro.eos=adiabatic
 expect 2 "expected KEY=VALUE" "$good" --set time.end
 expect 2 "time.dt_fixed: expected 0 or a number of at least time.dt_min" "$good" --set time.dt_fixed=1e-12
 expect 2 "tidesph --help" "$good" --no-such-flag

@@ -66,6 +66,11 @@ restarts_identically tree gravity.self=tree
 # velocities and says so (HalfKickPending), and the restarted run closes the kick as the
 # uninterrupted one does.
 restarts_identically leapfrog time.integrator=leapfrog
+# The adiabatic EOS: u is state (Particles/InternalEnergy), and between leapfrog's kicks the
+# checkpoint holds the predicted v and u beside the half-step ones (Particles/HalfStep).
+restarts_identically adiabatic-leapfrog time.integrator=leapfrog hydro.formulation=conservative \
+  hydro.viscosity=monaghan hydro.eos=adiabatic
+restarts_identically adiabatic-rk4 hydro.formulation=conservative hydro.viscosity=monaghan hydro.eos=adiabatic
 
 # --- output never changes the physics: no snapshots or checkpoints between, the same rows --------
 "${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" output.dir="$work/bare" output.snapshot_every=0 output.checkpoint_every=0 >/dev/null 2>&1
@@ -178,6 +183,7 @@ expect 2 "attributes do not match their checksum" --restart "$work/edited.h5"
 expect 2 "no valid checkpoint" --restart "$work/empty"
 expect 2 "differs from the scene of .* in bodies.0.count (100 vs 200)" --restart "$good" "$scene"
 expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.count=5
+expect 2 "a checkpoint of one equation of state cannot continue with another" --restart "$good" --set hydro.eos=adiabatic hydro.formulation=conservative hydro.viscosity=monaghan
 # A damaged newest checkpoint in a directory is skipped with a warning; the one before is used.
 mkdir -p "$work/skip"
 cp "$(ls "$work"/full/checkpoint_*.h5 | tail -2 | head -1)" "$work/skip/"

@@ -77,13 +77,39 @@ TEST(Scene, DifferingKeysNameEachChangeWithBothValues) {
 TEST(Scene, UnitsGiveTheTimeThatMakesGConsistent) {
   // The Sun as the unit: L = R_sun, M = M_sun. With G = 1 the time unit is sqrt(R^3 / (G M)),
   // 1593 s for these values (computed by hand: sqrt(6.957e10^3 / (6.6743e-8 * 1.989e33))).
-  const Scene s = parse_scene(minimal, "s.yaml", {"units.G=1", "units.length_in_cm=6.957e10", "units.mass_in_g=1.989e33"});
+  const Scene s = parse_scene(minimal, "s.yaml", {"units.G=1", "units.length_in_cm=6.957e10", "units.mass_in_g=1.989e33",
+                                                  "hydro.viscosity=monaghan"});
   EXPECT_NEAR(s.units.time_in_s(), 1593.0, 1.0);
   const double L = s.units.length_in_cm, M = s.units.mass_in_g, T = s.units.time_in_s();
   EXPECT_NEAR(gravitational_constant_cgs * M * T * T / (L * L * L), 1.0, 1e-12);
   EXPECT_NEAR(s.units.velocity_in_cm_per_s(), L / T, 1e-9 * L / T);
   EXPECT_NE(error_of(minimal, {"units.mass_in_g=0"}).find("units.mass_in_g: expected a positive number"),
             std::string::npos);
+}
+
+TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
+  // Each option is valid alone; these pairs are not, and the message names the key to change.
+  const auto refused = [&](std::vector<std::string> sets, const std::string& key) {
+    EXPECT_NE(error_of(minimal, sets).find(key), std::string::npos) << key;
+  };
+  refused({"hydro.eos=adiabatic"}, "hydro.eos: adiabatic needs hydro.formulation = conservative");
+  refused({"hydro.formulation=conservative"}, "hydro.viscosity: seed (the default) is not pairwise");
+  refused({"units.G=1"}, "hydro.viscosity: seed (the default) is defined only in the seed's units");
+  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan", "hydro.gamma=1"},
+          "hydro.gamma: must be above 1");
+  refused({"bodies.0.internal_energy=1"}, "bodies.0.internal_energy: applies only with hydro.eos = adiabatic");
+  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+           "bodies.0.blast_energy=1", "bodies.0.blast_particles=5"},
+          "bodies.0.internal_energy: must be set with blast_energy");
+  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+           "bodies.0.internal_energy=1", "bodies.0.blast_energy=1", "bodies.0.blast_particles=1000"},
+          "bodies.0.blast_particles: expected at most the body's count");
+  refused({"bodies.0.profile=cubic"}, "bodies.0.profile: expected one of");
+  // The same keys in a meaningful combination parse, with the body's own mass.
+  const Scene ok = parse_scene(minimal, "s.yaml",
+                               {"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+                                "bodies.0.internal_energy=0.05", "bodies.0.mass=1", "bodies.0.profile=inverse_r"});
+  EXPECT_DOUBLE_EQ(ok.particle_mass(ok.bodies[0]), 1.0 / static_cast<double>(ok.bodies[0].count));
 }
 
 TEST(Scene, EveryShippedSceneParses) {

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numeric>
 #include <random>
 
+#include "tidesph/core/constants.hpp"
 #include "tidesph/sph/kernel.hpp"
 #include "tidesph/sph/sums.hpp"
 
@@ -224,6 +226,86 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
   EXPECT_LT(worst_acc, 1e-11);  // the viscosity sums terms of both signs: 10x the margin
   std::printf("worst relative differences: density %.2e, gradient %.2e, viscosity %.2e\n",
               worst_rho, worst_grad, worst_acc);
+}
+
+
+TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
+  // The conservative formulation (sums.hpp) on a random cloud, every particle a target: the
+  // symmetrised density and the pair pass (pressure, Monaghan viscosity with Balsara factors,
+  // du/dt) against the same equations summed over all pairs by hand; then the two exact
+  // balances the forms are built for: sum_i m_i a_i = 0 (each pair's forces are opposite) and
+  // sum_i m_i (v_i . a_i + du_i/dt) = 0 (each pair's heating is the work its forces do). Both
+  // to round-off: 1e-12 of the sums of magnitudes.
+  std::mt19937_64 gen(7);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const std::size_t n = 300;
+  std::vector<ParticleId> id(n);
+  std::vector<Vec3> x(n), v(n);
+  std::vector<double> m(n), h(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    id[i] = i;
+    x[i] = Vec3(normal(gen), normal(gen), normal(gen));
+    v[i] = Vec3(normal(gen), normal(gen), normal(gen));
+    m[i] = 0.5 + uniform(gen);
+    h[i] = 0.3 + 0.4 * uniform(gen);
+  }
+  const SourceView view{id, x, v, m, h, n};
+  const double q = 3.0;
+  Results got(n);
+  run(view, {.q_max = q, .symmetric = true}, got);
+  const auto W = [&](double r2, double hh) {
+    return r2 < q * q * hh * hh ? std::exp(-r2 / (hh * hh)) / (pi_to_1_5 * hh * hh * hh) : 0.0;
+  };
+  std::vector<double> rho(n, 0.0), a_term(n), c(n), f(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      const double r2 = (x[i] - x[j]).squaredNorm();
+      rho[i] += m[j] * 0.5 * (W(r2, h[i]) + W(r2, h[j]));
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(got.rho[i], rho[i], 1e-12 * rho[i]) << i;
+    const double pressure = 0.7 * std::pow(rho[i], 5.0 / 3.0);
+    a_term[i] = pressure / (rho[i] * rho[i]);
+    c[i] = std::sqrt(5.0 / 3.0 * pressure / rho[i]);
+    f[i] = uniform(gen);
+  }
+  const double alpha = 1.0, beta = 2.0;
+  std::vector<Vec3> acc(n, Vec3::Zero());
+  std::vector<double> du(n, 0.0), pairs(n, 0.0);
+  sum_pair_forces(view, {rho, a_term, c, f}, tree::bounding_cube(x),
+                  {.q_max = q, .viscosity = true, .alpha = alpha, .beta = beta, .energy = true},
+                  {acc, du, pairs});
+  double momentum_scale = 0, work = 0, work_scale = 0;
+  Vec3 momentum = Vec3::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 want_a = Vec3::Zero();
+    double want_du = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const Vec3 xij = x[i] - x[j], vij = v[i] - v[j];
+      const double r2 = xij.squaredNorm();
+      // grad_i W_ij = -x_ij (W(h_i) / h_i^2 + W(h_j) / h_j^2)
+      const Vec3 grad = -xij * (W(r2, h[i]) / (h[i] * h[i]) + W(r2, h[j]) / (h[j] * h[j]));
+      double pi_ij = 0.0;
+      if (vij.dot(xij) < 0) {
+        const double hm = 0.5 * (h[i] + h[j]);
+        const double mu = hm * vij.dot(xij) / (r2 + 0.01 * hm * hm);
+        pi_ij = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j])) * 0.5 * (f[i] + f[j]);
+      }
+      want_a -= m[j] * (a_term[i] + a_term[j] + pi_ij) * grad;
+      want_du += m[j] * (a_term[i] + 0.5 * pi_ij) * vij.dot(grad);
+    }
+    EXPECT_LT((acc[i] - want_a).norm(), 1e-12 * (want_a.norm() + 1e-300) + 1e-14) << i;
+    EXPECT_NEAR(du[i], want_du, 1e-11 * std::abs(want_du) + 1e-14) << i;
+    momentum += m[i] * acc[i];
+    momentum_scale += m[i] * acc[i].norm();
+    work += m[i] * (v[i].dot(acc[i]) + du[i]);
+    work_scale += m[i] * (std::abs(v[i].dot(acc[i])) + std::abs(du[i]));
+  }
+  std::printf("sum m a: %.2e of %.2e; sum m (v.a + du): %.2e of %.2e\n", momentum.norm(), momentum_scale,
+              work, work_scale);
+  EXPECT_LT(momentum.norm(), 1e-12 * momentum_scale);
+  EXPECT_LT(std::abs(work), 1e-12 * work_scale);
 }
 
 }  // namespace

@@ -13,8 +13,10 @@
 
 namespace tidesph::app {
 
-// 2: HalfKickPending (the leapfrog integrator).
-inline constexpr std::int64_t checkpoint_format_version = 2;
+// 2: HalfKickPending (the leapfrog integrator). 3: Particles/InternalEnergy (the adiabatic
+// EOS's u; zeros when the EOS is polytropic) and Particles/HalfStep (leapfrog's half-step v
+// and u while HalfKickPending, the velocities then being the predicted ones; zeros otherwise).
+inline constexpr std::int64_t checkpoint_format_version = 3;
 
 // Writes DIR/<prefix>_<step>.h5; with the prefix "checkpoint" it then removes the oldest
 // beyond `keep` (of those at or before this step). Collective; returns the path. Throws IoError.

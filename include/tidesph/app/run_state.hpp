@@ -23,8 +23,8 @@ struct RunState {
   timestep::StepChoice last_step;  // its dt is the growth cap's previous dt
   double smallest_dt = std::numeric_limits<double>::infinity();
   std::uint64_t evaluations = 0;
-  // Leapfrog: the velocities are the half-step ones of the last step's opening kick; its closing
-  // kick (by last_step.dt / 2, with the forces at the new positions) is still to come.
+  // Leapfrog: the last step's closing kick (by last_step.dt / 2, with the forces at the new
+  // positions) is still to come; the particles hold the predicted v and u and the half-step ones.
   bool half_kick_pending = false;
 
   std::uint64_t initial_particle_count = 0;

@@ -29,6 +29,15 @@ struct Particles {
   std::vector<double> density;
   // Interactions counted at the last evaluation: the load-balance weight (never a timing).
   std::vector<double> work;
+  // Specific internal energy, evolved (the adiabatic EOS); empty unless evolves_internal_energy.
+  std::vector<double> internal_energy;
+  bool evolves_internal_energy = false;
+  // Leapfrog, between a step's drift and its closing kick: the half-step v and u, from which
+  // the closing kick starts while velocity and u hold the predicted full-step values
+  // (integrate/steppers.hpp). Meaningless otherwise; empty unless carries_half_step.
+  std::vector<Vec3> half_step_velocity;
+  std::vector<double> half_step_internal_energy;
+  bool carries_half_step = false;
 
   std::size_t n_local = 0;
 
@@ -37,8 +46,10 @@ struct Particles {
 
   // Drops the ghosts, keeping the local particles.
   void drop_ghosts();
-  // Appends one local particle (only valid while there are no ghosts).
-  void add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho, double w);
+  // Appends one local particle (only valid while there are no ghosts); u is kept only when
+  // evolves_internal_energy.
+  void add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho, double w,
+                 double u = 0.0, const Vec3& v_half = Vec3::Zero(), double u_half = 0.0);
   // Keeps the local particles for which keep[i] is true, in order.
   void keep_local(const std::vector<bool>& keep);
   // Orders local particles by id, so that rank-local reductions run in a reproducible order.

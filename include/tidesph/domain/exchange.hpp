@@ -32,8 +32,25 @@ DomainMap map_domains(const Communicator& comm, const Particles& particles, cons
 // goes to rank A when its distance to one of A's regions is below q_max * max(h_j, the region's
 // largest h), which covers both the density cut (q_max h_j) and the viscosity and time-step cut
 // (q_max h_i). Needs smoothing_length set on local particles. Returns the ghosts received.
+// With `plan`, also which local particles went to which rank, in order, so that fields computed
+// after the exchange can follow the same ghosts (exchange_ghost_fields).
+struct GhostPlan {
+  std::vector<std::vector<std::uint32_t>> sent;  // per rank: local indices, in sending order
+};
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, const DomainMap& map,
-                            Particles& particles);
+                            Particles& particles, GhostPlan* plan = nullptr);
+
+// Per-particle values that the second SPH pass reads of its neighbours.
+struct GhostFields {
+  double density;
+  double pressure_term;  // P / rho^2
+  double sound_speed;
+  double balsara;
+};
+// Sends local[i] along `plan`; returns the ghosts' values, in the order of the ghosts that
+// exchange_ghosts appended (each rank's records arrive in sending order, ranks ascending).
+std::vector<GhostFields> exchange_ghost_fields(const Communicator& comm, const GhostPlan& plan,
+                                               const std::vector<GhostFields>& local);
 // The same, planning with a map of its own.
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles);
 

@@ -27,6 +27,10 @@ struct TreeSettings {
   double opening_angle = 0.5;
   double softening_clearance = 3.5;
   std::uint32_t leaf_size = 16;
+  // The conservative formulation: near pairs softened by h_ij = sqrt((h_i^2 + h_j^2) / 2)
+  // (gravity/direct.hpp), and cells act as points only beyond softening_clearance times the
+  // largest such h_ij (the cell's h_max with the targets' largest h).
+  bool symmetric_softening = false;
 };
 
 // A point source as another rank sends it.
@@ -52,6 +56,7 @@ struct MultipoleRecord {
 struct TargetRegion {
   tree::Box extent;
   std::vector<tree::Box> boxes;
+  double h_max = 0.0;  // the targets' largest h (read with symmetric softening)
 };
 
 class GravityTree {
@@ -90,7 +95,8 @@ class GravityTree {
     tree::Box box;
     double clear2;  // (softening_clearance h_max)^2
   };
-  static bool accepts(const Opening& cell, const tree::Box& targets);
+  // target_clear2: (softening_clearance * the targets' largest h)^2, read with symmetric softening.
+  bool accepts(const Opening& cell, const tree::Box& targets, double target_clear2) const;
 
   TreeSettings settings_;
   std::size_t n_local_ = 0;

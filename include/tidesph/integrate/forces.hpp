@@ -6,6 +6,7 @@
 
 #include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
+#include "tidesph/eos/adiabatic.hpp"
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/external/point_mass.hpp"
 #include "tidesph/gravity/tree.hpp"
@@ -18,9 +19,20 @@ namespace tidesph::integrate {
 struct Physics {
   bool hydro = true;        // pressure, rho-dot (SPEC 2); off: pure N-body (SPEC 5)
   bool viscosity = true;    // the seed's viscosity (SPEC 4); needs hydro
+  // Monaghan's viscosity (sph/sums.hpp), with alpha, beta and the Balsara switch.
+  bool monaghan = false;
+  double alpha = 1.0;
+  double beta = 2.0;
+  bool balsara = true;
+  // The conservative formulation: symmetrised kernel, pairwise pressure force, symmetric
+  // gravitational softening (sph/sums.hpp, gravity/direct.hpp).
+  bool conservative = false;
+  // The adiabatic EOS: particles carry u, P = (gamma - 1) rho u, du/dt from the second pass.
+  bool adiabatic = false;
   scene::SelfGravity self_gravity = scene::SelfGravity::direct;  // erf-softened (SPEC 3)
   gravity::TreeSettings tree;  // with SelfGravity::tree
-  eos::Polytropic eos;
+  eos::Polytropic eos;           // the polytropic EOS (and gamma for both)
+  eos::Adiabatic adiabatic_eos;  // with adiabatic
   double gravitational_constant = seed_gravitational_constant;
   double eta = 1.0;
   double q_max = 4.0;
@@ -43,6 +55,8 @@ struct Evaluation {
   std::vector<double> sound_speed;
   std::vector<Vec3> density_gradient;
   std::vector<double> density_rate;
+  std::vector<double> pressure;
+  std::vector<double> energy_rate;  // du/dt, with the adiabatic EOS
   // Filled only when asked for (the first evaluation of a step, which sets dt and diagnostics):
   std::vector<double> potential;
   std::vector<double> approach_time;

@@ -1,7 +1,10 @@
 #pragma once
-// Initial particles of a scene: uniform-random positions in each body's sphere from a GSL
-// generator seeded by the scene (SPEC 8), so a scene is reproducible on any rank count.
+// Initial particles of a scene: random positions in each body's sphere from a GSL generator
+// seeded by the scene (SPEC 8), so a scene is reproducible on any rank count. A uniform body's
+// points are uniform in the ball; an inverse_r body's are the same draws stretched radially,
+// r = R s^(3/2) for a uniform point at R s, so that the enclosed mass grows as r^2.
 
+#include <limits>
 #include <vector>
 
 #include "tidesph/core/particles.hpp"
@@ -14,7 +17,11 @@ struct InitialParticle {
   Vec3 position;
   Vec3 velocity;
   double mass;
-  double density;  // the body's mean density: where SPEC 2's h starts
+  double density;  // the body's density where the particle is: where SPEC 2's h starts
+  // Adiabatic EOS: the body's internal_energy plus the particle's share of the body's
+  // blast_energy, per unit mass; NaN where the body sets none (the run takes the polytropic
+  // relation at the settled density).
+  double internal_energy = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Every particle of the scene, ids 0..N-1 in body order. `draws`, if given, receives how many

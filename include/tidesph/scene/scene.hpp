@@ -14,7 +14,17 @@
 namespace tidesph::scene {
 
 enum class HydroModel { sph, none };     // none: pure N-body (SPEC 5)
-enum class Viscosity { seed, none };     // SPEC 4
+// seed: SPEC 4's form; monaghan: Monaghan (1992) with the Balsara (1995) switch (sph/sums.hpp)
+enum class Viscosity { seed, monaghan, none };
+// seed: SPEC 2's non-symmetric forms; conservative: pairwise antisymmetric forms with the
+// symmetrised kernel (sph/sums.hpp), conserving momentum to round-off with direct gravity.
+enum class Formulation { seed, conservative };
+// polytropic: the seed's barotropic P = K rho^gamma; adiabatic: each particle evolves its
+// specific internal energy u by the SPH energy equation, P = (gamma - 1) rho u.
+enum class EquationOfState { polytropic, adiabatic };
+// How a body's particles are spread: uniform density (the seed), or rho proportional to 1/r
+// inside the radius (the Evrard (1988) sphere).
+enum class Profile { uniform, inverse_r };
 enum class SelfGravity { direct, tree, none }; // SPEC 3; tree: Barnes-Hut (gravity/tree.hpp)
 
 struct ParticlesSection {
@@ -27,6 +37,16 @@ struct Body {
   double radius = 1.0;
   std::array<double, 3> center{0.0, 0.0, 0.0};
   std::array<double, 3> velocity{0.0, 0.0, 0.0};
+  Profile profile = Profile::uniform;
+  // The body's total mass; unset: count times particles.mass.
+  std::optional<double> mass;
+  // Adiabatic EOS only: every particle's starting specific internal energy; unset: the
+  // polytropic relation u = c_s0^2 (rho/rho0)^(gamma-1) / (gamma (gamma-1)) at its starting density.
+  std::optional<double> internal_energy;
+  // Adiabatic EOS only: thermal energy added in equal shares to the blast_particles particles
+  // nearest the body's centre (a Sedov-Taylor blast).
+  double blast_energy = 0.0;
+  std::int64_t blast_particles = 32;
 };
 
 struct HydroSection {
@@ -38,6 +58,13 @@ struct HydroSection {
   Viscosity viscosity = Viscosity::seed;
   // s in (x.v) / (x^2 + s^2 h^2): 0 is the seed's exact, singular form (SPEC 6 regularisation).
   double viscosity_softening = 0.1;
+  Formulation formulation = Formulation::seed;
+  EquationOfState eos = EquationOfState::polytropic;
+  // Monaghan viscosity: Pi_ij = (-alpha c mu + beta mu^2) / rho, Monaghan (1992)'s 1 and 2;
+  // balsara: times the mean of the pair's Balsara (1995) factors, which quiets shear flows.
+  double alpha = 1.0;
+  double beta = 2.0;
+  bool balsara = true;
 };
 
 struct KernelSection {
@@ -130,7 +157,9 @@ struct Scene {
   DomainSection domain;
 
   std::int64_t particle_count() const;
+  // particles.mass, or its default 4 pi / (3 N); a body with its own mass overrides it.
   double particle_mass() const;
+  double particle_mass(const Body& body) const;
 };
 
 // Parses scene text; `source` names it in messages (a file name). Overrides are "a.b.c=value"

@@ -5,6 +5,7 @@
 // result does not depend on how particles are spread over ranks, nor on which extra ghosts are
 // present (a source beyond every cut is never a neighbour).
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -32,6 +33,10 @@ struct NeighbourSettings {
   double viscosity_softening = 0.1;
   bool step_bounds = false;     // pair bounds for dT3 and dT4
   double pair_separation_floor = 1.0;
+  // The conservative formulation: density, gradient and rate with the symmetrised kernel
+  // W_ij = (W(x_ij, h_i) + W(x_ij, h_j)) / 2 in place of W(x_ij, h_j).
+  bool symmetric = false;
+  bool vorticity = false;       // |curl v| for the Balsara switch (needs hydro)
 };
 
 // Outputs per local particle; spans of what is off may be empty.
@@ -55,6 +60,8 @@ struct NeighbourSums {
   std::span<double> separation;
   // Pairs inside the density cut plus pairs inside the viscosity cut: the load-balance weight.
   std::span<double> interactions;
+  // |curl v_i| = |sum_j m_j v_ij x grad_i W_ij| / rho_i (Monaghan 1992), with `vorticity`.
+  std::span<double> vorticity = {};
 };
 
 // One pass over every local target's neighbours j, those with x_ij < q_max max(h_i, h_j).
@@ -63,5 +70,49 @@ void sum_neighbours(const SourceView& sources, const tree::Cube& cube,
                     const NeighbourSettings& settings, const NeighbourSums& out);
 
 inline constexpr double no_bound = std::numeric_limits<double>::infinity();
+
+// The second pass, over the same neighbours, for the terms that need each neighbour's density,
+// pressure and sound speed (computed from the first pass, and for ghosts sent by their owners):
+// the conservative formulation's pressure force and energy equation, and Monaghan's viscosity.
+// With the symmetrised kernel gradient G_ij = grad_i W_ij (see NeighbourSettings::symmetric),
+// v_ij = v_i - v_j, x_ij = x_i - x_j, A = P / rho^2 (Monaghan 1992, eqs. 2.10, 2.23, 4.1):
+//   a_i     -= sum_j m_j (A_i + A_j + Pi_ij) G_ij
+//   du_i/dt  = sum_j m_j (A_i + Pi_ij / 2) v_ij . G_ij
+//   Pi_ij    = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij * (f_i + f_j) / 2  where v_ij.x_ij < 0,
+//   mu_ij    = h_ij v_ij.x_ij / (x_ij^2 + 0.01 h_ij^2),  else 0,
+// with c_ij, rho_ij, h_ij the pair's means and f the Balsara (1995) factors. Each pair's force
+// is equal and opposite, and the energy it exchanges matches the work it does, so with direct
+// gravity momentum is conserved to round-off and energy to the integrator's accuracy.
+struct PairFields {
+  std::span<const double> density;
+  std::span<const double> pressure_term;  // P / rho^2; empty: no pressure term (seed formulation)
+  std::span<const double> sound_speed;
+  std::span<const double> balsara;        // empty: 1 (no switch)
+};
+
+struct PairSettings {
+  double q_max = 4.0;
+  bool viscosity = false;  // Monaghan's
+  double alpha = 1.0;
+  double beta = 2.0;
+  bool energy = false;     // du/dt (adiabatic EOS)
+};
+
+struct PairSums {
+  std::span<Vec3> acceleration;    // added to
+  std::span<double> energy_rate;   // set, with energy
+  std::span<double> interactions;  // pairs inside the cut added
+};
+
+void sum_pair_forces(const SourceView& sources, const PairFields& fields, const tree::Cube& cube,
+                     const PairSettings& settings, const PairSums& out);
+
+// The Balsara (1995) factor |div v| / (|div v| + |curl v| + 1e-4 c / h): near 1 in compression,
+// near 0 in shear; 1 where the flow gives no measure (all three zero).
+inline double balsara_factor(double divergence, double curl, double sound_speed, double h) {
+  const double d = std::abs(divergence);
+  const double denominator = d + curl + 1e-4 * sound_speed / h;
+  return denominator > 0.0 ? d / denominator : 1.0;
+}
 
 }  // namespace tidesph::sph
