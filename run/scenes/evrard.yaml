@@ -1,0 +1,26 @@
+# The Evrard (1988) collapse, the standard test of SPH with self-gravity: a cold gas sphere of
+# mass M = 1, radius R = 1, rho = M / (2 pi R^2 r), u = 0.05 G M / R, gamma = 5/3, at rest, in
+# G = M = R = 1. It falls in, bounces at t ~ 0.8-1 and sends a shock outwards. Reference at
+# t = 0.8 (a converged 1-D calculation): kinetic 0.411, thermal 0.465, potential -1.493, total
+# -0.617. The seed's options do not apply here (the seed viscosity is defined only in the
+# seed's units, SPEC 4): the conservative formulation, Monaghan's viscosity and the adiabatic EOS.
+name: evrard
+units:
+  G: 1
+particles:
+  seed: 1
+bodies:
+  - {count: 10000, radius: 1.0, mass: 1.0, profile: inverse_r, internal_energy: 0.05}
+hydro:
+  model: sph
+  gamma: 5/3
+  eos: adiabatic
+  formulation: conservative
+  viscosity: monaghan
+gravity:
+  self: tree
+time:
+  end: 3
+  integrator: leapfrog
+output:
+  snapshot_every: 0.1
