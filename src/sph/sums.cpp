@@ -401,6 +401,40 @@ Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocit
   return s;
 }
 
+// Calls visit(slot, index, found, n) for every local target, in slot order, once its
+// neighbours (found of them, ascending slot order) fill b.slot[0, found) and the far dummy pads
+// them to n, a multiple of 16 (the loops run 16 wide on 32-bit slot indices: no remainder).
+template <class Visit>
+void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_local, double q_max,
+                     Scratch& b, Visit visit) {
+  const auto& nodes = octree.nodes();
+  const auto& order = octree.order();
+  const auto dummy = static_cast<std::uint32_t>(octree.size());
+  tree::NeighbourFinder finder(octree, q_max);
+  constexpr std::uint32_t bucket_size = 32;
+  for (std::uint32_t bucket_node : tree::covering_nodes(octree, bucket_size)) {
+    const tree::Node& bucket = nodes[bucket_node];
+    tree::Box targets;
+    double h_targets = 0.0;
+    for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
+      if (order[t] >= n_local) continue;
+      targets.add(s.x[t], s.y[t], s.z[t]);
+      h_targets = std::max(h_targets, s.h[t]);
+    }
+    if (targets.empty()) continue;  // only ghosts here
+    b.fit(finder.gather_candidates(targets, h_targets) + 16);
+    for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
+      const std::uint32_t i = order[ts];
+      if (i >= n_local) continue;
+      const std::size_t found = finder.find(ts, b.slot.data());
+      const std::size_t n = (found + 15) / 16 * 16;
+      std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
+                b.slot.begin() + static_cast<std::ptrdiff_t>(n), dummy);
+      visit(ts, i, found, n);
+    }
+  }
+}
+
 }  // namespace pass_kernels
 
 using namespace pass_kernels;
@@ -409,87 +443,57 @@ void sum_neighbours(const SourceView& src, const tree::Cube& cube,
                     const NeighbourSettings& settings, const NeighbourSums& out) {
   constexpr std::uint32_t leaf_size = 32;
   const tree::Octree octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
-  const auto& nodes = octree.nodes();
-  const auto& order = octree.order();
-  const std::size_t n_slots = octree.size();
-  if (n_slots == 0) return;
-
+  if (octree.size() == 0) return;
   const bool velocities = settings.hydro || settings.step_bounds;
-  const std::size_t dummy = n_slots;
   const Slots s = make_slots(octree, src, velocities, settings.symmetric);
-
   const double q2 = settings.q_max * settings.q_max;
   const bool viscosity = settings.hydro && settings.viscosity;
   Scratch b;
-  tree::NeighbourFinder finder(octree, settings.q_max);
-  constexpr std::uint32_t bucket_size = 32;
-  for (std::uint32_t bucket_node : tree::covering_nodes(octree, bucket_size)) {
-    const tree::Node& bucket = nodes[bucket_node];
-    tree::Box targets;
-    double h_targets = 0.0;
-    for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
-      if (order[t] >= src.n_local) continue;
-      targets.add(s.x[t], s.y[t], s.z[t]);
-      h_targets = std::max(h_targets, s.h[t]);
+  for_each_target(octree, s, src.n_local, settings.q_max, b,
+                  [&](std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
+    Target t{s.x[ts], s.y[ts], s.z[ts], 0, 0, 0, s.h[ts]};
+    if (velocities) {
+      t.vx = s.vx[ts];
+      t.vy = s.vy[ts];
+      t.vz = s.vz[ts];
     }
-    if (targets.empty()) continue;  // only ghosts here
-    b.fit(finder.gather_candidates(targets, h_targets) + 16);
-
-    for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
-      const std::uint32_t i = order[ts];
-      if (i >= src.n_local) continue;
-      Target t{s.x[ts], s.y[ts], s.z[ts], 0, 0, 0, s.h[ts]};
-      if (velocities) {
-        t.vx = s.vx[ts];
-        t.vy = s.vy[ts];
-        t.vz = s.vz[ts];
+    DensityResult density = density_terms(s, t, n, q2, velocities, b);
+    if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
+    out.density[i] = density.density;
+    double pairs = static_cast<double>(density.pairs);
+    if (settings.hydro) {
+      const GradientResult gradient = gradient_terms(n, settings.vorticity, b);
+      out.density_gradient[i] = gradient.gradient;
+      out.density_rate[i] = gradient.rate;
+      if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;
+      // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
+      const double compression = gradient.rate / density.density;
+      if (viscosity && compression >= 0.0) {
+        const ViscosityResult v =
+            viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
+        pairs += static_cast<double>(v.pairs);
+        out.acceleration[i] -= v.q_sum;
       }
-      const std::size_t found = finder.find(ts, b.slot.data());
-      // 16: the loops run 16 wide (32-bit slot indices), so this leaves them no remainder.
-      const std::size_t n = (found + 15) / 16 * 16;
-      std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
-                b.slot.begin() + static_cast<std::ptrdiff_t>(n), static_cast<std::uint32_t>(dummy));
-
-      DensityResult density = density_terms(s, t, n, q2, velocities, b);
-      if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
-      out.density[i] = density.density;
-      double pairs = static_cast<double>(density.pairs);
-      if (settings.hydro) {
-        const GradientResult gradient = gradient_terms(n, settings.vorticity, b);
-        out.density_gradient[i] = gradient.gradient;
-        out.density_rate[i] = gradient.rate;
-        if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;
-        // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
-        const double compression = gradient.rate / density.density;
-        if (viscosity && compression >= 0.0) {
-          const ViscosityResult v =
-              viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
-          pairs += static_cast<double>(v.pairs);
-          out.acceleration[i] -= v.q_sum;
-        }
-      }
-      if (settings.step_bounds) {
-        const auto self = static_cast<std::size_t>(
-            std::lower_bound(b.slot.begin(), b.slot.begin() + static_cast<std::ptrdiff_t>(found), ts) -
-            b.slot.begin());
-        const BoundResult bounds = bound_terms(s, t, n, q2, settings.pair_separation_floor, self, b);
-        out.separation[i] = bounds.separation;
-        out.approach_time[i] = bounds.approach_time;
-      }
-      out.interactions[i] = pairs;
     }
-  }
+    if (settings.step_bounds) {
+      const auto self = static_cast<std::size_t>(
+          std::lower_bound(b.slot.begin(), b.slot.begin() + static_cast<std::ptrdiff_t>(found), ts) -
+          b.slot.begin());
+      const BoundResult bounds = bound_terms(s, t, n, q2, settings.pair_separation_floor, self, b);
+      out.separation[i] = bounds.separation;
+      out.approach_time[i] = bounds.approach_time;
+    }
+    out.interactions[i] = pairs;
+  });
 }
 
 void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree::Cube& cube,
                      const PairSettings& settings, const PairSums& out) {
   constexpr std::uint32_t leaf_size = 32;
   const tree::Octree octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
-  const auto& nodes = octree.nodes();
   const auto& order = octree.order();
   const std::size_t n_slots = octree.size();
   if (n_slots == 0) return;
-  const std::size_t dummy = n_slots;
   const Slots s = make_slots(octree, src, true, true);
   PairSlots p;
   p.rho.assign(n_slots + 1, 1.0);
@@ -506,35 +510,15 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
 
   const double q2 = settings.q_max * settings.q_max;
   Scratch b;
-  tree::NeighbourFinder finder(octree, settings.q_max);
-  constexpr std::uint32_t bucket_size = 32;
-  for (std::uint32_t bucket_node : tree::covering_nodes(octree, bucket_size)) {
-    const tree::Node& bucket = nodes[bucket_node];
-    tree::Box targets;
-    double h_targets = 0.0;
-    for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
-      if (order[t] >= src.n_local) continue;
-      targets.add(s.x[t], s.y[t], s.z[t]);
-      h_targets = std::max(h_targets, s.h[t]);
-    }
-    if (targets.empty()) continue;
-    b.fit(finder.gather_candidates(targets, h_targets) + 16);
-    for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
-      const std::uint32_t i = order[ts];
-      if (i >= src.n_local) continue;
-      const PairTarget t{s.x[ts], s.y[ts], s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts], s.h[ts],
-                         p.rho[ts], p.a[ts], p.c[ts], p.f[ts]};
-      const std::size_t found = finder.find(ts, b.slot.data());
-      const std::size_t n = (found + 15) / 16 * 16;
-      std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
-                b.slot.begin() + static_cast<std::ptrdiff_t>(n), static_cast<std::uint32_t>(dummy));
-      const PairResult r =
-          pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
-      out.acceleration[i] += r.acceleration;
-      if (settings.energy) out.energy_rate[i] = r.energy_rate;
-      out.interactions[i] += static_cast<double>(r.pairs);
-    }
-  }
+  for_each_target(octree, s, src.n_local, settings.q_max, b,
+                  [&](std::uint32_t ts, std::uint32_t i, std::size_t, std::size_t n) {
+    const PairTarget t{s.x[ts], s.y[ts], s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts], s.h[ts],
+                       p.rho[ts], p.a[ts], p.c[ts], p.f[ts]};
+    const PairResult r = pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
+    out.acceleration[i] += r.acceleration;
+    if (settings.energy) out.energy_rate[i] = r.energy_rate;
+    out.interactions[i] += static_cast<double>(r.pairs);
+  });
 }
 
 }  // namespace tidesph::sph

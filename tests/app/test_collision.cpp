@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "run_measures.hpp"
 #include "shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
 
@@ -13,15 +14,7 @@ using tidesph::testing::shipped_scene;
 
 const RunOptions in_memory = RunOptions::in_memory();
 
-// Largest |P| over the run, relative to the momentum scale sqrt(2 M E_kin) >= sum m |v| / sqrt(N).
-double largest_relative_momentum(const RunResult& r) {
-  double worst = 0;
-  for (const auto& row : r.history) {
-    if (row.totals.e_kin == 0) continue;
-    worst = std::max(worst, row.totals.momentum.norm() / std::sqrt(2 * row.totals.mass_gas * row.totals.e_kin));
-  }
-  return worst;
-}
+using tidesph::testing::largest_relative_momentum;
 
 TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
   // Star B is the point reflection of star A, so the seed's forces, though not pairwise

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "run_measures.hpp"
 #include "shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
 
@@ -14,6 +15,9 @@ namespace {
 
 using tidesph::testing::shipped_scene;
 using tidesph::testing::testing_tree_gravity;
+using tidesph::testing::largest_energy_change;
+using tidesph::testing::largest_lz_change;
+using tidesph::testing::largest_relative_momentum;
 
 const std::vector<std::string> conservative = {"hydro.formulation=conservative",
                                                "hydro.viscosity=monaghan"};
@@ -21,30 +25,6 @@ const std::vector<std::string> conservative = {"hydro.formulation=conservative",
 std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
-}
-
-// Largest |P| over the run, relative to the momentum scale sqrt(2 M E_kin).
-double largest_relative_momentum(const RunResult& r) {
-  double worst = 0;
-  for (const auto& row : r.history) {
-    if (row.totals.e_kin == 0) continue;
-    worst = std::max(worst, row.totals.momentum.norm() / std::sqrt(2 * row.totals.mass_gas * row.totals.e_kin));
-  }
-  return worst;
-}
-
-double largest_lz_change(const RunResult& r) {
-  const double lz0 = r.history.front().totals.lz;
-  double worst = 0;
-  for (const auto& row : r.history) worst = std::max(worst, std::abs(row.totals.lz - lz0) / std::abs(lz0));
-  return worst;
-}
-
-double largest_energy_change(const RunResult& r) {
-  const double e0 = r.history.front().totals.e_tot();
-  double worst = 0;
-  for (const auto& row : r.history) worst = std::max(worst, std::abs(row.totals.e_tot() - e0) / std::abs(e0));
-  return worst;
 }
 
 TEST(Conservative, MomentumToRoundOffWithEitherIntegrator) {

@@ -1,0 +1,235 @@
+#!/usr/bin/python3
+"""Run time against error: a work-precision study (issue 7).
+
+For each scene (and particle count) it runs the scene's own settings, then one knob at a time:
+kernel.q_max, gravity (direct; tree at four opening angles), the four time-step constants
+scaled together, the integrator and the formulation. Each run is compared with a reference run
+of the same scene (the smallest step, the largest q_max, direct gravity), and the reference
+with a finer one to show it is converged. Measured per run: wall time; the particle position
+error at the end (median and 90th percentile over particles matched by id, in the scene's
+length unit); the largest error of the r80(t) and M(t) curves; the drift of total energy and
+of angular momentum L_z. Writes accuracy.csv, one PNG per scene (error against wall time, one
+curve per knob, the Pareto front marked) and, with --doc, docs/accuracy.md.
+
+Usage: accuracy.py TIDESPH OUTDIR "MPIRUN" [--quick] [--doc PATH] [--scenes a,b]
+"""
+import argparse
+import csv
+import glob
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+
+parser = argparse.ArgumentParser()
+parser.add_argument("tidesph")
+parser.add_argument("outdir")
+parser.add_argument("mpirun")
+parser.add_argument("--quick", action="store_true", help="a tenth of the end times, to try the pipeline")
+parser.add_argument("--doc", help="write the markdown report here")
+parser.add_argument("--scenes", default="collision-sph,tidal-v3,evrard")
+parser.add_argument("--full", action="store_true",
+                    help="also ten times the particles (hours on 2 cores: the references are RK4 at a quarter of the step)")
+args = parser.parse_args()
+
+# scene -> (particle counts, with --full, end time, count override keys). tidal-v3 ends at
+# t = 3, past its pericentre (t ~ 1) and the disruption: its point-mass criterion makes every
+# t_ff cost ~300 steps. What ran is what the tables list.
+SCENES = {
+    "collision-sph": ([400], [4000], 5.0, lambda n: [f"bodies.0.count={n // 2}", f"bodies.1.count={n // 2}"]),
+    "tidal-v3": ([399], [3990], 3.0, lambda n: [f"bodies.0.count={n}"]),
+    "evrard": ([2000], [10000], 0.8, lambda n: [f"bodies.0.count={n}"]),
+}
+
+
+def step_scale(scale):
+    c = 0.3 * scale
+    return [f"time.fffl={c}", f"time.fhcc={c}", f"time.frcv={c}", f"time.fhcv={c}"]
+
+
+def knobs(scene):
+    """(knob, label, --set list) of every run of one scene; the reference last."""
+    out = [("default", "scene's settings", [])]
+    for q in (2, 2.5, 3, 5):
+        out.append(("q_max", f"q_max {q:g}", [f"kernel.q_max={q}"]))
+    out.append(("gravity", "direct", ["gravity.self=direct"]))
+    for angle in (0.3, 0.5, 0.7, 1.0):
+        out.append(("gravity", f"tree {angle:g}", ["gravity.self=tree", f"gravity.opening_angle={angle}"]))
+    for s in (4, 2, 0.5, 0.25):
+        out.append(("time step", f"steps x{s:g}", step_scale(s)))
+    out.append(("integrator", "leapfrog", ["time.integrator=leapfrog"]))
+    out.append(("integrator", "rk4", ["time.integrator=rk4"]))
+    if scene != "evrard":  # the adiabatic Evrard gas has no seed formulation (scene.cpp)
+        out.append(("formulation", "conservative + monaghan",
+                    ["hydro.formulation=conservative", "hydro.viscosity=monaghan"]))
+    return out
+
+
+REFERENCE = ["kernel.q_max=5", "gravity.self=direct", "time.integrator=rk4"] + step_scale(0.25)
+FINER = ["kernel.q_max=5", "gravity.self=direct", "time.integrator=rk4"] + step_scale(0.125)
+
+
+def run(scene, n, end, count_sets, tag, sets):
+    d = os.path.join(args.outdir, f"{scene}-{n}", tag)
+    path = os.path.join(ROOT, "run", "scenes", scene + ".yaml")
+    cmd = args.mpirun.split() + [args.tidesph, path, "-q", "--set", f"time.end={end}",
+                                 "--set", f"output.dir={d}", "--set", "output.snapshot_every=0"]
+    for s in count_sets + sets:
+        cmd += ["--set", s]
+    t0 = time.time()
+    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    wall = time.time() - t0
+    if done.returncode != 0:
+        print(f"  {tag}: exit {done.returncode}: {done.stdout.strip().splitlines()[-1:]}", file=sys.stderr)
+        return None
+    with open(os.path.join(d, "timeseries.csv")) as f:
+        rows = list(csv.DictReader(f))
+    import h5py
+    last = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1]
+    with h5py.File(last) as h:
+        ids = h["PartType0/ParticleIDs"][:]
+        x = h["PartType0/Coordinates"][:]
+    order = np.argsort(ids)
+    col = lambda k: np.array([float(r[k]) for r in rows])
+    return dict(tag=tag, wall=wall, steps=len(rows) - 1, t=col("time"), r80=col("r80"),
+                mass=col("mass_gas"), e=col("e_tot") + col("e_absorbed"), lz=col("lz") + col("lz_absorbed"),
+                e_grav0=abs(float(rows[0]["e_grav"])), ids=ids[order], x=x[order])
+
+
+def compare(r, ref):
+    """Errors of run r against the reference run."""
+    common = np.intersect1d(r["ids"], ref["ids"])
+    a = r["x"][np.searchsorted(r["ids"], common)]
+    b = ref["x"][np.searchsorted(ref["ids"], common)]
+    dx = np.linalg.norm(a - b, axis=1) if len(common) else np.array([np.nan])
+    end = min(r["t"][-1], ref["t"][-1])
+    grid = np.linspace(0.0, end, 201)
+    r80 = np.max(np.abs(np.interp(grid, r["t"], r["r80"]) - np.interp(grid, ref["t"], ref["r80"])))
+    m0 = ref["mass"][0]
+    mass = np.max(np.abs(np.interp(grid, r["t"], r["mass"]) - np.interp(grid, ref["t"], ref["mass"]))) / m0
+    lz_scale = max(abs(r["lz"][0]), 1e-300)
+    return dict(median_dx=float(np.median(dx)), p90_dx=float(np.percentile(dx, 90)), r80_error=float(r80),
+                mass_error=float(mass), energy_drift=float(abs(r["e"][-1] - r["e"][0]) / r["e_grav0"]),
+                lz_drift=float(abs(r["lz"][-1] - r["lz"][0]) / lz_scale) if abs(r["lz"][0]) > 1e-12 else float("nan"),
+                lost=int(len(ref["ids"]) - len(common)))
+
+
+def pareto(points):
+    """Indices of the points no other point beats in both wall time and error."""
+    front = []
+    for i, (w, e) in enumerate(points):
+        if not np.isfinite(e):
+            continue
+        if not any((w2 <= w and e2 <= e) and (w2 < w or e2 < e) for j, (w2, e2) in enumerate(points) if j != i and np.isfinite(e2)):
+            front.append(i)
+    return front
+
+
+os.makedirs(args.outdir, exist_ok=True)
+table = []
+for scene in args.scenes.split(","):
+    counts, more, end, count_sets = SCENES[scene]
+    if args.full:
+        counts = counts + more
+    if args.quick:
+        end /= 10
+    for n in counts:
+        print(f"{scene} N = {n} to t = {end:g}", flush=True)
+        ref = run(scene, n, end, count_sets(n), "reference", REFERENCE)
+        finer = run(scene, n, end, count_sets(n), "finer", FINER)
+        results = [("reference", "finer reference (steps x1/8)", finer)]
+        for knob, label, sets in knobs(scene):
+            results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
+        for knob, label, r in results:
+            if r is None:
+                table.append(dict(scene=scene, n=n, end=end, knob=knob, label=label, failed=True))
+                continue
+            row = dict(scene=scene, n=n, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
+                       failed=False, **compare(r, ref))
+            table.append(row)
+            print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
+                  f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}", flush=True)
+        table.append(dict(scene=scene, n=n, end=end, knob="reference", label="reference", wall=ref["wall"],
+                          steps=ref["steps"], failed=False, median_dx=0.0, p90_dx=0.0, r80_error=0.0,
+                          mass_error=0.0, energy_drift=compare(ref, ref)["energy_drift"],
+                          lz_drift=compare(ref, ref)["lz_drift"], lost=0))
+
+fields = ["scene", "n", "end", "knob", "label", "wall", "steps", "median_dx", "p90_dx", "r80_error",
+          "mass_error", "energy_drift", "lz_drift", "lost", "failed", "pareto"]
+groups = {}
+for row in table:
+    groups.setdefault((row["scene"], row["n"]), []).append(row)
+for rows in groups.values():
+    live = [r for r in rows if not r["failed"] and r["knob"] not in ("reference",)]
+    for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
+        live[i]["pareto"] = True
+with open(os.path.join(args.outdir, "accuracy.csv"), "w") as f:
+    w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+    w.writeheader()
+    for row in table:
+        w.writerow({k: row.get(k, "") for k in fields})
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+pngs = []
+for (scene, n), rows in groups.items():
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    live = [r for r in rows if not r["failed"] and r["knob"] != "reference"]
+    default = next((r for r in live if r["knob"] == "default"), None)
+    for knob in ("q_max", "gravity", "time step", "integrator", "formulation"):
+        pts = [r for r in live if r["knob"] == knob]
+        if default is not None and knob != "formulation":
+            pts = pts + [default]
+        pts.sort(key=lambda r: r["wall"])
+        if pts:
+            ax.plot([r["wall"] for r in pts], [max(r["median_dx"], 1e-12) for r in pts], "o-", label=knob)
+            for r in pts:
+                if r is not default:
+                    ax.annotate(r["label"], (r["wall"], max(r["median_dx"], 1e-12)), fontsize=7,
+                                xytext=(3, 3), textcoords="offset points")
+    front = sorted([r for r in live if r.get("pareto")], key=lambda r: r["wall"])
+    ax.plot([r["wall"] for r in front], [max(r["median_dx"], 1e-12) for r in front], "k--", lw=1, label="Pareto front")
+    ax.scatter([r["wall"] for r in front], [max(r["median_dx"], 1e-12) for r in front], s=90,
+               facecolors="none", edgecolors="k")
+    if default is not None:
+        ax.scatter([default["wall"]], [max(default["median_dx"], 1e-12)], marker="*", s=200, c="red",
+                   zorder=5, label="scene's settings")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time of the run [s] (2 ranks)")
+    ax.set_ylabel("median particle position error at the end [R]")
+    ax.set_title(f"{scene}, N = {n}, to t = {rows[0]['end']:g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png = os.path.join(args.outdir, f"accuracy-{scene}-{n}.png")
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    pngs.append(png)
+print("wrote", os.path.join(args.outdir, "accuracy.csv"), *pngs)
+
+if args.doc:
+    import shutil
+    docdir = os.path.join(os.path.dirname(args.doc), "accuracy")
+    os.makedirs(docdir, exist_ok=True)
+    for p in pngs:
+        shutil.copy(p, docdir)
+    with open(args.doc + ".table", "w") as f:
+        for (scene, n), rows in groups.items():
+            f.write(f"\n### {scene}, N = {n}, to t = {rows[0]['end']:g}\n\n")
+            f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | dE/|W0| | dLz/Lz | Pareto |\n")
+            f.write("|---|---|---|---|---|---|---|---|---|---|\n")
+            for r in rows:
+                if r["failed"]:
+                    f.write(f"| {r['label']} | failed | | | | | | | | |\n")
+                    continue
+                f.write(f"| {r['label']} | {r['wall']:.2f} | {r['steps']} | {r['median_dx']:.2e} | {r['p90_dx']:.2e} | "
+                        f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {r['energy_drift']:.1e} | {r['lz_drift']:.1e} | "
+                        f"{'yes' if r.get('pareto') else ''} |\n")
+            f.write(f"\n![{scene}](accuracy/{os.path.basename(next(p for p in pngs if f'-{scene}-{n}.' in p))})\n")
+    print("wrote", args.doc + ".table")
