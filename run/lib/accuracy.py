@@ -32,23 +32,36 @@ parser.add_argument("mpirun")
 parser.add_argument("--quick", action="store_true", help="a tenth of the end times, to try the pipeline")
 parser.add_argument("--doc", help="write the markdown report here")
 parser.add_argument("--scenes", default="collision-sph,tidal-v3,evrard")
+parser.add_argument("--count", action="append", default=[], metavar="SCENE=N",
+                    help="run SCENE at N particles in place of its counts (repeatable)")
+parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, integrator, formulation)")
+parser.add_argument("--report", nargs="+", metavar="CSV",
+                    help="no runs: redraw the plots and tables from these accuracy.csv files")
 parser.add_argument("--full", action="store_true",
                     help="also ten times the particles (hours on 2 cores: the references are RK4 at a quarter of the step)")
 args = parser.parse_args()
 
-# scene -> (particle counts, with --full, end time, count override keys). tidal-v3 ends at
-# t = 3, past its pericentre (t ~ 1) and the disruption: its point-mass criterion makes every
-# t_ff cost ~300 steps. What ran is what the tables list.
+# scene -> (particle counts, with --full, end time, count override keys). collision-sph ends at
+# t = 2, through the stars' first contact (t ~ 1.5): later the merged star's particles mix
+# chaotically and any two runs' positions differ by ~0.1 R0 whatever their accuracy (measured to
+# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 3, past its pericentre
+# (t ~ 1) and the disruption: its point-mass criterion makes every t_ff cost ~300 steps.
 SCENES = {
-    "collision-sph": ([400], [4000], 5.0, lambda n: [f"bodies.0.count={n // 2}", f"bodies.1.count={n // 2}"]),
+    "collision-sph": ([400], [4000], 2.0, lambda n: [f"bodies.0.count={n // 2}", f"bodies.1.count={n // 2}"]),
     "tidal-v3": ([399], [3990], 3.0, lambda n: [f"bodies.0.count={n}"]),
     "evrard": ([2000], [10000], 0.8, lambda n: [f"bodies.0.count={n}"]),
 }
 
 
-def step_scale(scale):
+def step_scale(scale, scene):
+    """The four constants of dT1..dT4 scaled together, and with a point mass time.fext too (it
+    sets nearly every step of the black-hole scenes, so scaling the four alone changes nothing
+    there)."""
     c = 0.3 * scale
-    return [f"time.fffl={c}", f"time.fhcc={c}", f"time.frcv={c}", f"time.fhcv={c}"]
+    sets = [f"time.fffl={c}", f"time.fhcc={c}", f"time.frcv={c}", f"time.fhcv={c}"]
+    if scene.startswith(("tidal", "pw")):
+        sets.append(f"time.fext={0.05 * scale}")
+    return sets
 
 
 def knobs(scene):
@@ -60,7 +73,7 @@ def knobs(scene):
     for angle in (0.3, 0.5, 0.7, 1.0):
         out.append(("gravity", f"tree {angle:g}", ["gravity.self=tree", f"gravity.opening_angle={angle}"]))
     for s in (4, 2, 0.5, 0.25):
-        out.append(("time step", f"steps x{s:g}", step_scale(s)))
+        out.append(("time step", f"steps x{s:g}", step_scale(s, scene)))
     out.append(("integrator", "leapfrog", ["time.integrator=leapfrog"]))
     out.append(("integrator", "rk4", ["time.integrator=rk4"]))
     if scene != "evrard":  # the adiabatic Evrard gas has no seed formulation (scene.cpp)
@@ -69,8 +82,11 @@ def knobs(scene):
     return out
 
 
-REFERENCE = ["kernel.q_max=5", "gravity.self=direct", "time.integrator=rk4"] + step_scale(0.25)
-FINER = ["kernel.q_max=5", "gravity.self=direct", "time.integrator=rk4"] + step_scale(0.125)
+def reference_sets(scene, n, scale):
+    """The reference: RK4 at `scale` of the default step, q_max 5, direct gravity up to 10^4
+    particles and the tree at opening angle 0.2 above (the direct sum's cost is O(N^2))."""
+    gravity = ["gravity.self=direct"] if n <= 10000 else ["gravity.self=tree", "gravity.opening_angle=0.2"]
+    return ["kernel.q_max=5", "time.integrator=rk4"] + gravity + step_scale(scale, scene)
 
 
 def run(scene, n, end, count_sets, tag, sets):
@@ -131,32 +147,53 @@ def pareto(points):
 
 os.makedirs(args.outdir, exist_ok=True)
 table = []
-for scene in args.scenes.split(","):
-    counts, more, end, count_sets = SCENES[scene]
-    if args.full:
-        counts = counts + more
-    if args.quick:
-        end /= 10
-    for n in counts:
-        print(f"{scene} N = {n} to t = {end:g}", flush=True)
-        ref = run(scene, n, end, count_sets(n), "reference", REFERENCE)
-        finer = run(scene, n, end, count_sets(n), "finer", FINER)
-        results = [("reference", "finer reference (steps x1/8)", finer)]
-        for knob, label, sets in knobs(scene):
-            results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
-        for knob, label, r in results:
-            if r is None:
-                table.append(dict(scene=scene, n=n, end=end, knob=knob, label=label, failed=True))
-                continue
-            row = dict(scene=scene, n=n, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
-                       failed=False, **compare(r, ref))
-            table.append(row)
-            print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
-                  f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}", flush=True)
-        table.append(dict(scene=scene, n=n, end=end, knob="reference", label="reference", wall=ref["wall"],
-                          steps=ref["steps"], failed=False, median_dx=0.0, p90_dx=0.0, r80_error=0.0,
-                          mass_error=0.0, energy_drift=compare(ref, ref)["energy_drift"],
-                          lz_drift=compare(ref, ref)["lz_drift"], lost=0))
+if not args.report:
+    for scene in args.scenes.split(","):
+        counts, more, end, count_sets = SCENES[scene]
+        if args.full:
+            counts = counts + more
+        given = [int(c.split("=")[1]) for c in args.count if c.split("=")[0] == scene]
+        if given:
+            counts = given
+        if args.quick:
+            end /= 10
+        for n in counts:
+            print(f"{scene} N = {n} to t = {end:g}", flush=True)
+            ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
+            finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
+            results = [("reference", "finer reference (steps x1/8)", finer)]
+            chosen = args.knobs.split(",") if args.knobs else None
+            for knob, label, sets in knobs(scene):
+                if chosen and knob not in chosen and knob != "default":
+                    continue
+                results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
+            for knob, label, r in results:
+                if r is None:
+                    table.append(dict(scene=scene, n=n, end=end, knob=knob, label=label, failed=True))
+                    continue
+                row = dict(scene=scene, n=n, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
+                           failed=False, **compare(r, ref))
+                table.append(row)
+                print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
+                      f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}", flush=True)
+            table.append(dict(scene=scene, n=n, end=end, knob="reference", label="reference", wall=ref["wall"],
+                              steps=ref["steps"], failed=False, median_dx=0.0, p90_dx=0.0, r80_error=0.0,
+                              mass_error=0.0, energy_drift=compare(ref, ref)["energy_drift"],
+                              lz_drift=compare(ref, ref)["lz_drift"], lost=0))
+
+else:
+    # Rows of earlier runs' CSVs, merged: redraws the plots and tables without running.
+    numeric = {"n": int, "end": float, "wall": float, "steps": int, "median_dx": float, "p90_dx": float,
+               "r80_error": float, "mass_error": float, "energy_drift": float, "lz_drift": float, "lost": int}
+    for path in args.report:
+        with open(path) as f:
+            for row in csv.DictReader(f):
+                row["failed"] = row["failed"] == "True"
+                row.pop("pareto", None)
+                for k, conv in numeric.items():
+                    if row.get(k, "") != "":
+                        row[k] = conv(row[k])
+                table.append(row)
 
 fields = ["scene", "n", "end", "knob", "label", "wall", "steps", "median_dx", "p90_dx", "r80_error",
           "mass_error", "energy_drift", "lz_drift", "lost", "failed", "pareto"]
@@ -167,7 +204,7 @@ for rows in groups.values():
     live = [r for r in rows if not r["failed"] and r["knob"] not in ("reference",)]
     for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
         live[i]["pareto"] = True
-with open(os.path.join(args.outdir, "accuracy.csv"), "w") as f:
+with open(os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv"), "w") as f:
     w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
     w.writeheader()
     for row in table:
@@ -218,7 +255,9 @@ if args.doc:
     docdir = os.path.join(os.path.dirname(args.doc), "accuracy")
     os.makedirs(docdir, exist_ok=True)
     for p in pngs:
-        shutil.copy(p, docdir)
+        if not (os.path.exists(os.path.join(docdir, os.path.basename(p))) and
+                os.path.samefile(p, os.path.join(docdir, os.path.basename(p)))):
+            shutil.copy(p, docdir)
     with open(args.doc + ".table", "w") as f:
         for (scene, n), rows in groups.items():
             f.write(f"\n### {scene}, N = {n}, to t = {rows[0]['end']:g}\n\n")

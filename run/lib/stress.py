@@ -27,6 +27,9 @@ KEPLER = ("particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center
 PERIOD = 2 * math.pi * (1.0 / (2.0 - 0.64)) ** 1.5
 
 
+CONSERVATIVE = ["hydro.formulation=conservative", "hydro.viscosity=monaghan"]
+
+
 def case(ident, what, expect, scene=None, text=None, sets=(), ranks=2, limit=600, quick=True):
     return dict(ident=ident, what=what, expect=expect, scene=scene, text=text, sets=list(sets),
                 ranks=ranks, limit=limit, quick=quick)
@@ -80,6 +83,18 @@ CASES = [
     case("migrating-2", "the same on 2 ranks (particles cross the cut every step)", "completes",
          scene="collision-sph", sets=["bodies.0.velocity=[-10,0,0]", "bodies.1.velocity=[10,0,0]", "time.end=0.4"],
          ranks=2),
+    # The adiabatic EOS and the conservative forms (issue 7).
+    case("sedov-fixed-step", "sedov (5000) with dt_fixed = 0.02, ~8x the criteria's step at the blast",
+         "completes or stops", scene="sedov", sets=["bodies.0.count=5000", "time.dt_fixed=0.02", "time.end=0.2"]),
+    case("adiabatic-gamma-3", "collision-sph, conservative + monaghan + adiabatic, gamma = 3, to t = 5",
+         "completes", scene="collision-sph",
+         sets=CONSERVATIVE + ["hydro.eos=adiabatic", "hydro.gamma=3", "time.end=5"]),
+    case("adiabatic-coincident", "two particles at one position, conservative + adiabatic",
+         "completes or stops",
+         text="bodies:\n  - {count: 1, radius: 1e-200}\n  - {count: 1, radius: 1e-200}\n",
+         sets=CONSERVATIVE + ["hydro.eos=adiabatic", "time.end=1"]),
+    case("evrard-bounce", "evrard (2000) through the bounce to t = 3", "completes",
+         scene="evrard", sets=["bodies.0.count=2000", "time.end=3"]),
 ]
 
 

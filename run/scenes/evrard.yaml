@@ -3,7 +3,8 @@
 # G = M = R = 1. It falls in, bounces at t ~ 0.8-1 and sends a shock outwards. Reference at
 # t = 0.8 (a converged 1-D calculation): kinetic 0.411, thermal 0.465, potential -1.493, total
 # -0.617. The seed's options do not apply here (the seed viscosity is defined only in the
-# seed's units, SPEC 4): the conservative formulation, Monaghan's viscosity and the adiabatic EOS.
+# seed's units, SPEC 4): the conservative formulation, Monaghan's viscosity and the adiabatic
+# EOS, with the choices README recommends for new work.
 name: evrard
 units:
   G: 1
@@ -17,6 +18,8 @@ hydro:
   eos: adiabatic
   formulation: conservative
   viscosity: monaghan
+kernel:
+  q_max: 3      # on the Pareto front of docs/accuracy.md: q_max 4's error at 0.65 of its time
 gravity:
   self: tree
 time:

@@ -145,7 +145,7 @@ TEST(Sedov, ShockRadiusFollowsTheSimilaritySolution) {
 TEST(Evrard, CollapseConvergesTowardsTheReferenceEnergies) {
   // The Evrard collapse to t = 0.8 against the converged 1-D energies (kinetic 0.411, thermal
   // 0.465, potential -1.493) at N = 2000 and 4000. Low resolution smooths the bounce (each
-  // energy was 12-23 % short at 2000, 0.368 / 0.453 / -1.438 at 10^4, docs/accuracy.md), so
+  // energy was 12-23 % short at 2000, 0.367 / 0.446 / -1.436 at 10^4, docs/accuracy.md), so
   // the test asserts what must hold however coarse: W(0) = -(2/3) G M^2 / R of the 1/r sphere
   // (to the 3 % a random sample of 2000 and the softening give), every energy nearer the
   // reference at 4000 than at 2000, each within 30 % at 4000, and E_tot conserved to 3 % (the
