@@ -113,7 +113,9 @@ def run(scene, n, end, count_sets, tag, sets):
     col = lambda k: np.array([float(r[k]) for r in rows])
     return dict(tag=tag, wall=wall, steps=len(rows) - 1, t=col("time"), r80=col("r80"),
                 mass=col("mass_gas"), e=col("e_tot") + col("e_absorbed"), lz=col("lz") + col("lz_absorbed"),
-                e_grav0=abs(float(rows[0]["e_grav"])), ids=ids[order], x=x[order])
+                # the energy scale: |W(0)|, or |E(0)| without self-gravity
+                e_grav0=abs(float(rows[0]["e_grav"])) or abs(float(rows[0]["e_tot"])) or 1.0,
+                ids=ids[order], x=x[order])
 
 
 def compare(r, ref):
@@ -160,6 +162,8 @@ if not args.report:
         for n in counts:
             print(f"{scene} N = {n} to t = {end:g}", flush=True)
             ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
+        if ref is None:
+            sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
             finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
             results = [("reference", "finer reference (steps x1/8)", finer)]
             chosen = args.knobs.split(",") if args.knobs else None

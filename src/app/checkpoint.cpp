@@ -418,6 +418,7 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
                                  : std::vector<double>(count * static_cast<std::uint64_t>(columns), 0.0);
   };
   const auto u = optional_rows("Particles/InternalEnergy", 1);
+  s.internal_energy_stored = h5::has_link(f, "Particles/InternalEnergy");
   const auto half = optional_rows("Particles/HalfStep", 4);
   // Kept whatever the EOS and integrator: the run drops u when its EOS does not evolve it.
   s.particles.evolves_internal_energy = true;

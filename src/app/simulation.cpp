@@ -511,9 +511,12 @@ RunResult run_simulation(const scene::Scene& scene,
 
 RunResult resume_simulation(const scene::Scene& scene, RunState state,
                             const domain::Communicator& comm, const RunOptions& options) {
-  // The checkpoint holds u whatever the EOS (zeros for a polytropic gas).
+  // u reads as zeros from a checkpoint that has none (a polytropic or pure N-body run's).
   state.particles.evolves_internal_energy =
       scene.hydro.model == scene::HydroModel::sph && scene.hydro.eos == scene::EquationOfState::adiabatic;
+  if (state.particles.evolves_internal_energy && !state.internal_energy_stored)
+    throw InputError("the checkpoint holds no Particles/InternalEnergy (its run did not evolve u), so it "
+                     "cannot go on with hydro.model = sph and hydro.eos = adiabatic");
   if (!state.particles.evolves_internal_energy) state.particles.internal_energy.clear();
   return advance(scene, std::move(state), comm, options, true);
 }

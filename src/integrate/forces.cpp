@@ -21,7 +21,9 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   p.alpha = s.hydro.alpha;
   p.beta = s.hydro.beta;
   p.balsara = s.hydro.balsara;
-  p.conservative = p.hydro && s.hydro.formulation == scene::Formulation::conservative;
+  // Without hydro the formulation still decides the density kernel and the softening (pure
+  // N-body runs get the symmetric pull too).
+  p.conservative = s.hydro.formulation == scene::Formulation::conservative;
   p.adiabatic = p.hydro && s.hydro.eos == scene::EquationOfState::adiabatic;
   p.adiabatic_eos.gamma = s.hydro.gamma;
   p.tree.symmetric_softening = p.conservative;
@@ -98,11 +100,11 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
 void check_positions(const domain::Communicator& comm, const Particles& particles, bool energies) {
   std::string problem;
   for (std::size_t i = 0; i < particles.n_local && problem.empty(); ++i) {
-    std::ostringstream msg;
-    msg.precision(6);
     if (energies && particles.evolves_internal_energy &&
         !(particles.internal_energy[i] >= 0.0 && std::isfinite(particles.internal_energy[i]))) {
       // A step too long for the energy equation drives u below zero: P and c_s have no meaning.
+      std::ostringstream msg;
+      msg.precision(6);
       msg << "particle " << particles.id[i] << " has a negative or non-finite specific internal energy "
           << particles.internal_energy[i] << " at position (" << particles.position[i].transpose()
           << "), h " << particles.smoothing_length[i];
@@ -112,6 +114,8 @@ void check_positions(const domain::Communicator& comm, const Particles& particle
     if (particles.position[i].allFinite() && particles.velocity[i].allFinite() &&
         std::isfinite(particles.smoothing_length[i]))
       continue;
+    std::ostringstream msg;
+    msg.precision(6);
     msg << "particle " << particles.id[i] << " has a non-finite position, velocity or h: x ("
         << particles.position[i].transpose() << "), v (" << particles.velocity[i].transpose()
         << "), h " << particles.smoothing_length[i];
@@ -157,7 +161,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   check_positions(comm, particles, true);
   const tree::Cube cube = domain::global_cube(comm, particles);
   const domain::DomainMap map = domain::map_domains(comm, particles, cube);
-  const bool second_pass = physics.conservative || physics.monaghan;
+  const bool second_pass = physics.hydro && (physics.conservative || physics.monaghan);
   domain::GhostPlan plan;
   out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
 

@@ -80,7 +80,7 @@ void write_header(hid_t file, const SnapshotHeader& h, std::uint64_t n_gas) {
                       std::string("h of the Gaussian kernel W(r, h) = exp(-(r/h)^2) / (pi^1.5 h^3), "
                                   "truncated at r = KernelSupport * h"));
   const bool hydro = s.hydro.model == scene::HydroModel::sph;
-  const bool conservative = hydro && s.hydro.formulation == scene::Formulation::conservative;
+  const bool conservative = s.hydro.formulation == scene::Formulation::conservative;
   h5::write_attribute(g, "GravitationalSoftening",
                       std::string(conservative ? "erf-softened with h_ij = sqrt((h_i^2 + h_j^2) / 2)"
                                                : "erf-softened with the source's h (Gaussian mass distribution)"));

@@ -306,7 +306,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
       b.blast_particles = s.integer("blast_particles", b.blast_particles,
                                     [](std::int64_t v) { return v > 0; }, "a positive integer");
       if (b.blast_energy > 0.0 && b.blast_particles > b.count)
-        s.fail(s.key_path("blast_particles"), "at most the body's count", bodies[k]["blast_particles"]);
+        s.conflict(s.key_path("blast_particles"),
+                   std::to_string(b.blast_particles) + (bodies[k]["blast_particles"].IsDefined() ? "" : " (the default)") +
+                       " is more than the body's count " + std::to_string(b.count));
       s.finish();
       scene.bodies.push_back(b);
     }
@@ -356,7 +358,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
                    "gas the blast goes into)");
     if (!adiabatic && (b.internal_energy || b.blast_energy > 0.0))
       top.conflict(body + (b.internal_energy ? ".internal_energy" : ".blast_energy"),
-                   "applies only with hydro.eos = adiabatic (a polytropic gas's u follows from its density)");
+                   "applies only with hydro.model = sph and hydro.eos = adiabatic (a polytropic gas's u "
+                   "follows from its density)");
   }
 
   {

@@ -184,6 +184,11 @@ expect 2 "no valid checkpoint" --restart "$work/empty"
 expect 2 "differs from the scene of .* in bodies.0.count (100 vs 200)" --restart "$good" "$scene"
 expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.count=5
 expect 2 "a checkpoint of one equation of state cannot continue with another" --restart "$good" --set hydro.eos=adiabatic hydro.formulation=conservative hydro.viscosity=monaghan
+# A pure N-body run with hydro.eos = adiabatic stored evolves no u, so switching hydro on at a
+# restart would start a gas at u = 0: refused.
+"${mpirun[@]}" "$tidesph" "$scene" "${small[@]}" hydro.model=none hydro.eos=adiabatic hydro.formulation=conservative \
+  hydro.viscosity=monaghan time.end=0.05 output.dir="$work/nbody-adiabatic" >/dev/null 2>&1 && pass || fail "the N-body run"
+expect 2 "holds no Particles/InternalEnergy" --restart "$work/nbody-adiabatic" --set hydro.model=sph time.end=0.1
 # A damaged newest checkpoint in a directory is skipped with a warning; the one before is used.
 mkdir -p "$work/skip"
 cp "$(ls "$work"/full/checkpoint_*.h5 | tail -2 | head -1)" "$work/skip/"

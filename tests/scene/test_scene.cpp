@@ -97,13 +97,16 @@ TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
   refused({"units.G=1"}, "hydro.viscosity: seed (the default) is defined only in the seed's units");
   refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan", "hydro.gamma=1"},
           "hydro.gamma: must be above 1");
-  refused({"bodies.0.internal_energy=1"}, "bodies.0.internal_energy: applies only with hydro.eos = adiabatic");
+  refused({"bodies.0.internal_energy=1"}, "bodies.0.internal_energy: applies only with hydro.model = sph and hydro.eos = adiabatic");
   refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
            "bodies.0.blast_energy=1", "bodies.0.blast_particles=5"},
           "bodies.0.internal_energy: must be set with blast_energy");
   refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
            "bodies.0.internal_energy=1", "bodies.0.blast_energy=1", "bodies.0.blast_particles=1000"},
-          "bodies.0.blast_particles: expected at most the body's count");
+          "bodies.0.blast_particles: 1000 is more than the body's count 10");
+  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+           "bodies.0.internal_energy=1", "bodies.0.blast_energy=1"},
+          "bodies.0.blast_particles: 32 (the default) is more than the body's count 10");
   refused({"bodies.0.profile=cubic"}, "bodies.0.profile: expected one of");
   // The same keys in a meaningful combination parse, with the body's own mass.
   const Scene ok = parse_scene(minimal, "s.yaml",

@@ -26,6 +26,9 @@ struct RunState {
   // Leapfrog: the last step's closing kick (by last_step.dt / 2, with the forces at the new
   // positions) is still to come; the particles hold the predicted v and u and the half-step ones.
   bool half_kick_pending = false;
+  // Read from a checkpoint: whether it held Particles/InternalEnergy (a run that evolves u
+  // cannot go on from one that did not: its u would be zeros).
+  bool internal_energy_stored = false;
 
   std::uint64_t initial_particle_count = 0;
   // The random generator (GSL mt19937 seeded by particles.seed): numbers drawn so far, which

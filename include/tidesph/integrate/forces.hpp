@@ -25,7 +25,8 @@ struct Physics {
   double beta = 2.0;
   bool balsara = true;
   // The conservative formulation: symmetrised kernel, pairwise pressure force, symmetric
-  // gravitational softening (sph/sums.hpp, gravity/direct.hpp).
+  // gravitational softening (sph/sums.hpp, gravity/direct.hpp); without hydro the kernel and
+  // the softening only.
   bool conservative = false;
   // The adiabatic EOS: particles carry u, P = (gamma - 1) rho u, du/dt from the second pass.
   bool adiabatic = false;
