@@ -278,8 +278,10 @@ std::string check_checkpoint(const std::string& path) {
     }
     if (h5::read_string(f, "Format") != format_name) return "an HDF5 file that is not a tidesph checkpoint";
     const std::int64_t format = h5::read_int64(f, "FormatVersion");
-    if (format != checkpoint_format_version)
-      return "checkpoint format version " + std::to_string(format) + "; this build reads version " +
+    // Version 2 differs only in lacking the optional datasets (and its leapfrog velocities between
+    // the kicks are the half-step ones): read too, so a long run survives the upgrade.
+    if (format != checkpoint_format_version && format != 2)
+      return "checkpoint format version " + std::to_string(format) + "; this build reads versions 2 and " +
              std::to_string(checkpoint_format_version);
     const Scalars scalars = Scalars::read(f);
     if (scalars.checksum() != h5::read_uint64(f, "StateChecksum"))
@@ -287,7 +289,7 @@ std::string check_checkpoint(const std::string& path) {
     const std::int64_t limiter = scalars.signed_values[1];
     if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::fixed)) return "PreviousLimiter out of range";
     if (scalars.signed_values[3] != 0 && scalars.signed_values[3] != 1) return "HalfKickPending is not 0 or 1";
-    if (scalars.signed_values[3] == 1 && !h5::has_link(f, "Particles/HalfStep"))
+    if (format >= 3 && scalars.signed_values[3] == 1 && !h5::has_link(f, "Particles/HalfStep"))
       return "HalfKickPending is 1 but Particles/HalfStep is missing: the file is damaged";
     const std::int64_t ranks = scalars.signed_values[2];
     const std::uint64_t particles = scalars.counts[3];  // InitialParticleCount
@@ -419,7 +421,12 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
   };
   const auto u = optional_rows("Particles/InternalEnergy", 1);
   s.internal_energy_stored = h5::has_link(f, "Particles/InternalEnergy");
-  const auto half = optional_rows("Particles/HalfStep", 4);
+  auto half = optional_rows("Particles/HalfStep", 4);
+  if (s.half_kick_pending && !h5::has_link(f, "Particles/HalfStep"))
+    // A version-2 file: its velocities are the half-step ones, and the next evaluation sees
+    // them (as version 2's leapfrog did) in place of the predicted ones.
+    for (std::uint64_t k = 0; k < count; ++k)
+      for (int d = 0; d < 3; ++d) half[4 * k + static_cast<std::uint64_t>(d)] = v[3 * k + static_cast<std::uint64_t>(d)];
   // Kept whatever the EOS and integrator: the run drops u when its EOS does not evolve it.
   s.particles.evolves_internal_energy = true;
   s.particles.carries_half_step = true;
