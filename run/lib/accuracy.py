@@ -37,6 +37,10 @@ parser.add_argument("--count", action="append", default=[], metavar="SCENE=N",
 parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, integrator, formulation)")
 parser.add_argument("--report", nargs="+", metavar="CSV",
                     help="no runs: redraw the plots and tables from these accuracy.csv files")
+parser.add_argument("--no-finer", action="store_true",
+                    help="skip the finer reference (its convergence check): for the large sizes")
+parser.add_argument("--reuse", action="store_true",
+                    help="take runs already complete in OUTDIR (their wall time from wall.txt) instead of running them")
 parser.add_argument("--full", action="store_true",
                     help="also ten times the particles (hours on 2 cores: the references are RK4 at a quarter of the step)")
 args = parser.parse_args()
@@ -96,14 +100,26 @@ def run(scene, n, end, count_sets, tag, sets):
                                  "--set", f"output.dir={d}", "--set", "output.snapshot_every=0"]
     for s in count_sets + sets:
         cmd += ["--set", s]
-    t0 = time.time()
-    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    wall = time.time() - t0
-    if done.returncode != 0:
-        print(f"  {tag}: exit {done.returncode}: {done.stdout.strip().splitlines()[-1:]}", file=sys.stderr)
-        return None
-    with open(os.path.join(d, "timeseries.csv")) as f:
-        rows = list(csv.DictReader(f))
+    series = os.path.join(d, "timeseries.csv")
+    reused = False
+    if args.reuse and os.path.exists(series):
+        with open(series) as f:
+            rows = list(csv.DictReader(f))
+        reused = bool(rows) and abs(float(rows[-1]["time"]) - end) < 1e-12 * end
+    if reused:
+        wall_file = os.path.join(d, "wall.txt")
+        wall = float(open(wall_file).read()) if os.path.exists(wall_file) else float("nan")
+    else:
+        t0 = time.time()
+        done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        wall = time.time() - t0
+        if done.returncode != 0:
+            print(f"  {tag}: exit {done.returncode}: {done.stdout.strip().splitlines()[-1:]}", file=sys.stderr)
+            return None
+        with open(os.path.join(d, "wall.txt"), "w") as f:
+            f.write(repr(wall))
+        with open(series) as f:
+            rows = list(csv.DictReader(f))
     import h5py
     last = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1]
     with h5py.File(last) as h:
@@ -162,10 +178,12 @@ if not args.report:
         for n in counts:
             print(f"{scene} N = {n} to t = {end:g}", flush=True)
             ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
-        if ref is None:
-            sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
-            finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
-            results = [("reference", "finer reference (steps x1/8)", finer)]
+            if ref is None:
+                sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
+            results = []
+            if not args.no_finer:
+                finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
+                results.append(("reference", "finer reference (steps x1/8)", finer))
             chosen = args.knobs.split(",") if args.knobs else None
             for knob, label, sets in knobs(scene):
                 if chosen and knob not in chosen and knob != "default":
