@@ -298,8 +298,7 @@ RunState fresh_state(const scene::Scene& scene, const std::vector<scene::Initial
   if (p.evolves_internal_energy)
     for (std::size_t i = 0; i < p.n_local; ++i)
       if (std::isnan(p.internal_energy[i]))
-        p.internal_energy[i] = physics.eos.sound_speed_squared(p.density[i]) /
-                               (physics.eos.gamma * (physics.eos.gamma - 1.0));
+        p.internal_energy[i] = physics.eos.specific_internal_energy(p.density[i]);
   return state;
 }
 

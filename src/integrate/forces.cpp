@@ -189,7 +189,9 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     out.separation.resize(n);
   }
   // The viscosity is accumulated into the (zeroed) acceleration; pressure is added after.
-  sph::sum_neighbours(source_view(particles), cube, settings,
+  // Both SPH passes walk one octree of the local particles and ghosts.
+  const tree::Octree neighbours = sph::neighbour_octree(source_view(particles), cube);
+  sph::sum_neighbours(source_view(particles), neighbours, settings,
                       {density, out.density_gradient, out.density_rate, out.acceleration,
                        out.approach_time, out.separation, interactions, vorticity});
 
@@ -246,7 +248,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     pair.alpha = physics.alpha;
     pair.beta = physics.beta;
     pair.energy = physics.adiabatic;
-    sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all}, cube, pair,
+    sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all}, neighbours, pair,
                          {out.acceleration, out.energy_rate, interactions});
   }
 

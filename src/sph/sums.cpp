@@ -439,10 +439,23 @@ void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_l
 
 using namespace pass_kernels;
 
+tree::Octree neighbour_octree(const SourceView& src, const tree::Cube& cube) {
+  constexpr std::uint32_t leaf_size = 32;
+  return tree::Octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
+}
+
 void sum_neighbours(const SourceView& src, const tree::Cube& cube,
                     const NeighbourSettings& settings, const NeighbourSums& out) {
-  constexpr std::uint32_t leaf_size = 32;
-  const tree::Octree octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
+  sum_neighbours(src, neighbour_octree(src, cube), settings, out);
+}
+
+void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree::Cube& cube,
+                     const PairSettings& settings, const PairSums& out) {
+  sum_pair_forces(src, fields, neighbour_octree(src, cube), settings, out);
+}
+
+void sum_neighbours(const SourceView& src, const tree::Octree& octree,
+                    const NeighbourSettings& settings, const NeighbourSums& out) {
   if (octree.size() == 0) return;
   const bool velocities = settings.hydro || settings.step_bounds;
   const Slots s = make_slots(octree, src, velocities, settings.symmetric);
@@ -487,10 +500,8 @@ void sum_neighbours(const SourceView& src, const tree::Cube& cube,
   });
 }
 
-void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree::Cube& cube,
+void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree::Octree& octree,
                      const PairSettings& settings, const PairSums& out) {
-  constexpr std::uint32_t leaf_size = 32;
-  const tree::Octree octree(src.position, src.smoothing_length, src.id, cube, leaf_size);
   const auto& order = octree.order();
   const std::size_t n_slots = octree.size();
   if (n_slots == 0) return;

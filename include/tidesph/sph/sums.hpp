@@ -69,6 +69,12 @@ struct NeighbourSums {
 void sum_neighbours(const SourceView& sources, const tree::Cube& cube,
                     const NeighbourSettings& settings, const NeighbourSums& out);
 
+// The octree the passes walk, over all of `sources` in `cube`: an evaluation with both passes
+// builds it once and hands it to each (the overloads below).
+tree::Octree neighbour_octree(const SourceView& sources, const tree::Cube& cube);
+void sum_neighbours(const SourceView& sources, const tree::Octree& octree,
+                    const NeighbourSettings& settings, const NeighbourSums& out);
+
 inline constexpr double no_bound = std::numeric_limits<double>::infinity();
 
 // The second pass, over the same neighbours, for the terms that need each neighbour's density,
@@ -105,6 +111,8 @@ struct PairSums {
 };
 
 void sum_pair_forces(const SourceView& sources, const PairFields& fields, const tree::Cube& cube,
+                     const PairSettings& settings, const PairSums& out);
+void sum_pair_forces(const SourceView& sources, const PairFields& fields, const tree::Octree& octree,
                      const PairSettings& settings, const PairSums& out);
 
 // The Balsara (1995) factor |div v| / (|div v| + |curl v| + 1e-4 c / h): near 1 in compression,
