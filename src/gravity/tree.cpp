@@ -23,11 +23,13 @@ struct Lists {
   std::vector<std::uint32_t> pslot;
   // Cells: monopole and quadrupole.
   std::vector<double> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
+  // Far points: point masses (beyond the softening clearance of every target).
+  std::vector<double> fx, fy, fz, fm;
   // Per-interaction results of one target.
   std::vector<double> ax, ay, az, phi;
-  std::size_t n_points = 0, n_cells = 0;
+  std::size_t n_points = 0, n_cells = 0, n_far = 0;
 
-  void clear() { n_points = n_cells = 0; }
+  void clear() { n_points = n_cells = n_far = 0; }
   template <class... V>
   static void grow(std::size_t n, V&... v) {
     (v.resize(n), ...);
@@ -57,6 +59,14 @@ struct Lists {
     qyz[n_cells] = q[5];
     ++n_cells;
   }
+  void add_far(const double (&x)[3], double m) {
+    if (n_far == fx.size()) grow(2 * n_far + 64, fx, fy, fz, fm);
+    fx[n_far] = x[0];
+    fy[n_far] = x[1];
+    fz[n_far] = x[2];
+    fm[n_far] = m;
+    ++n_far;
+  }
   // Massless entries far away up to a multiple of 16 (the loops run 16 wide): their terms are
   // exactly zero, and no scalar remainder (with scalar erf and exp) runs.
   void pad() {
@@ -64,10 +74,11 @@ struct Lists {
     const double none[6] = {0, 0, 0, 0, 0, 0};
     while (n_points % 16 != 0) add_point(far[0], far[1], far[2], 0.0, 1.0, 0xffffffffu);
     while (n_cells % 16 != 0) add_cell(far, 0.0, none);
+    while (n_far % 16 != 0) add_far(far, 0.0);
   }
   void fit_results() {
     pad();
-    const std::size_t n = std::max(n_points, n_cells);
+    const std::size_t n = std::max({n_points, n_cells, n_far});
     if (ax.size() < n) grow(n + n / 2, ax, ay, az, phi);
   }
 };
@@ -174,6 +185,34 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
     ay[k] = radial * dy - qy * inv_r5;
     az[k] = radial * dz - qz * inv_r5;
     if (want_potential) phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
+  }
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
+          want_potential ? lane_sum(phi, n) : 0.0};
+}
+
+// Point masses: phi = -G m / r, a = G m d / r^3 (d = x_j - x).
+TIDESPH_VECTOR_CLONES
+Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
+  const std::size_t n = l.n_far;
+  const double* __restrict fx = l.fx.data();
+  const double* __restrict fy = l.fy.data();
+  const double* __restrict fz = l.fz.data();
+  const double* __restrict fm = l.fm.data();
+  double* __restrict ax = l.ax.data();
+  double* __restrict ay = l.ay.data();
+  double* __restrict az = l.az.data();
+  double* __restrict phi = l.phi.data();
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = fx[k] - x, dy = fy[k] - y, dz = fz[k] - z;
+    const double inv_r = 1.0 / std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double m_inv_r = fm[k] * inv_r;
+    const double f = m_inv_r * inv_r * inv_r;
+    ax[k] = f * dx;
+    ay[k] = f * dy;
+    az[k] = f * dz;
+    if (want_potential) phi[k] = -m_inv_r;
   }
   return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
           want_potential ? lane_sum(phi, n) : 0.0};
@@ -330,8 +369,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   Lists l;
   std::vector<std::int32_t> stack;
   constexpr std::uint32_t bucket_size = 32;
-  for (std::uint32_t bucket_node : tree::covering_nodes(octree_, bucket_size)) {
-    const tree::Node& bucket = tree_nodes[bucket_node];
+  for (const tree::SlotRange& bucket : tree::target_groups(octree_, bucket_size)) {
     tree::Box targets;
     double h_targets = 0.0;
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s)
@@ -356,7 +394,18 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
         for (std::uint32_t s = node.begin; s < node.end; ++s) {
           const std::uint32_t item = order[s];
           if (item < n_points_) {
-            l.add_point(octree_.x[s], octree_.y[s], octree_.z[s], slot_mass_[s], octree_.h[s], s);
+            // A point beyond the clearance of every target acts as a point mass, by the test
+            // that accepts cells (a cell of one point): its pull is the monopole's, without
+            // the erf and exp that the near points cost.
+            const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
+            const double clear = settings_.softening_clearance * octree_.h[s];
+            const double clear2 = settings_.symmetric_softening
+                                      ? 0.5 * (clear * clear + target_clear2)
+                                      : clear * clear;
+            if (tree::distance_squared(targets, position) > clear2)
+              l.add_far(position, slot_mass_[s]);
+            else
+              l.add_point(position[0], position[1], position[2], slot_mass_[s], octree_.h[s], s);
           } else {  // a remote cell: accepted for all of this rank's domain when it was sent
             const Moments& m = multipoles_[item - n_points_];
             l.add_cell(m.com, m.mass, m.quadrupole);
@@ -366,7 +415,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
         for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
       }
     }
-    const std::size_t real_points = l.n_points, real_cells = l.n_cells;
+    const std::size_t real_points = l.n_points + l.n_far, real_cells = l.n_cells;
     l.fit_results();
 
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
@@ -375,9 +424,12 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
       if (settings_.symmetric_softening) symmetrise_softening(l, octree_.h[s] * octree_.h[s]);
       const Pull near = point_terms(l, x, y, z, s, want_potential);
-      const Pull far = cell_terms(l, x, y, z, want_potential);
-      acceleration[i] += gravitational_constant * (near.acceleration + far.acceleration);
-      if (want_potential) potential[i] = gravitational_constant * (near.potential + far.potential);
+      const Pull far = far_terms(l, x, y, z, want_potential);
+      const Pull cells = cell_terms(l, x, y, z, want_potential);
+      acceleration[i] +=
+          gravitational_constant * (near.acceleration + far.acceleration + cells.acceleration);
+      if (want_potential)
+        potential[i] = gravitational_constant * (near.potential + far.potential + cells.potential);
       interactions[i] += static_cast<double>(real_points + real_cells);
     }
   }

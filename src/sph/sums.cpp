@@ -407,13 +407,11 @@ Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocit
 template <class Visit>
 void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_local, double q_max,
                      Scratch& b, Visit visit) {
-  const auto& nodes = octree.nodes();
   const auto& order = octree.order();
   const auto dummy = static_cast<std::uint32_t>(octree.size());
   tree::NeighbourFinder finder(octree, q_max);
   constexpr std::uint32_t bucket_size = 32;
-  for (std::uint32_t bucket_node : tree::covering_nodes(octree, bucket_size)) {
-    const tree::Node& bucket = nodes[bucket_node];
+  for (const tree::SlotRange& bucket : tree::target_groups(octree, bucket_size)) {
     tree::Box targets;
     double h_targets = 0.0;
     for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {

@@ -154,6 +154,44 @@ std::vector<std::uint32_t> covering_nodes(const Octree& octree, std::uint32_t mo
   return covering;
 }
 
+namespace {
+
+void add_target_groups(const std::vector<Node>& nodes, std::size_t k, std::uint32_t most_points,
+                       std::vector<SlotRange>& groups) {
+  const Node& node = nodes[k];
+  if (node.leaf() || node.count() <= most_points) {
+    groups.push_back({node.begin, node.end});
+    return;
+  }
+  // Children in slot order: runs of small ones merged, large ones walked into where they lie,
+  // so the groups stay in slot order.
+  SlotRange run{node.begin, node.begin};
+  for (int c = 0; c < node.n_children; ++c) {
+    const auto child_index = static_cast<std::size_t>(node.first_child + c);
+    const Node& child = nodes[child_index];
+    const bool fits = child.count() <= most_points || child.leaf();
+    if (!fits || run.end - run.begin + child.count() > most_points) {
+      if (run.end > run.begin) groups.push_back(run);
+      run = {child.begin, child.begin};
+    }
+    if (fits) {
+      run.end = child.end;
+    } else {
+      add_target_groups(nodes, child_index, most_points, groups);
+      run = {child.end, child.end};
+    }
+  }
+  if (run.end > run.begin) groups.push_back(run);
+}
+
+}  // namespace
+
+std::vector<SlotRange> target_groups(const Octree& octree, std::uint32_t most_points) {
+  std::vector<SlotRange> groups;
+  if (!octree.nodes().empty()) add_target_groups(octree.nodes(), 0, most_points, groups);
+  return groups;
+}
+
 std::vector<Region> covering_regions(const Octree& octree, std::uint32_t most_points) {
   std::vector<Region> regions;
   for (std::uint32_t k : covering_nodes(octree, most_points))

@@ -122,6 +122,35 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
   }
 }
 
+TEST(TreeGravity, SymmetricSofteningAndCoincidentPointsMatchDirect) {
+  // The conservative formulation's softening, h_ij = sqrt((h_i^2 + h_j^2) / 2), which the near
+  // pairs, the far points' and the cells' clearance tests all read; and pairs of particles at
+  // one place, whose potentials must leave out only the target itself (each other's
+  // -G m 2 / (sqrt(pi) h_ij) term stays). Same bounds as the test above.
+  Cloud c = cloud(6000, 5);
+  for (std::size_t k = 2; k < 60; k += 10) c.x[k + 1] = c.x[k];  // six pairs in the sphere
+  std::vector<ParticleId> tid = c.id;
+  std::vector<Vec3> want(c.x.size(), Vec3::Zero());
+  std::vector<double> want_phi(c.x.size(), 0.0);
+  add_direct_gravity({c.id, c.x, c.m, c.h}, tid, c.x, 1.0, want, want_phi, c.h);
+  const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x),
+                         {.opening_angle = 0.5, .symmetric_softening = true});
+  std::vector<Vec3> a(c.x.size(), Vec3::Zero());
+  std::vector<double> phi(c.x.size()), work(c.x.size());
+  tree.add_forces(1.0, a, phi, work);
+  const Errors e = compare(a, phi, want, want_phi);
+  std::printf("symmetric softening: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e\n",
+              e.p99, e.largest_over_rms, e.potential_p99);
+  EXPECT_LT(e.p99, 3e-3);
+  EXPECT_LT(e.largest_over_rms, 3e-2);
+  EXPECT_LT(e.potential_p99, 3e-3);
+  // The coincident pairs: the tree's potential is the direct sum's to the tree's accuracy
+  // (without the partner's term it would be off by 2 m / (sqrt(pi) h |phi|), ~3e-3 here).
+  for (std::size_t k = 2; k < 60; k += 10)
+    for (const std::size_t i : {k, k + 1})
+      EXPECT_NEAR(phi[i], want_phi[i], 1e-3 * std::abs(want_phi[i])) << "particle " << i;
+}
+
 TEST(TreeGravity, LocallyEssentialTreeFromAnotherPartMatchesDirect) {
   // Two "ranks" in one process: each part's targets get the other part's essentials (cells
   // acceptable for all of the target part's covering boxes, points elsewhere), and the forces

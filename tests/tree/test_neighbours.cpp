@@ -113,5 +113,87 @@ TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
   EXPECT_LT(total, c.x.size() * c.x.size() / 4);
 }
 
+// Checks target_groups(t, most): the groups cover every slot once, in slot order; each is a
+// run of whole covering nodes of one parent (or one node), at most `most` points unless it is a
+// single leaf that holds more; and the merge is greedy: two neighbouring groups of one parent
+// could not have been one. Returns the mean points per group.
+double check_target_groups(const Octree& t, std::uint32_t most) {
+  const auto& nodes = t.nodes();
+  std::vector<std::int32_t> parent(nodes.size(), -1);
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    for (int c = 0; c < nodes[k].n_children; ++c)
+      parent[static_cast<std::size_t>(nodes[k].first_child + c)] = static_cast<std::int32_t>(k);
+  const std::vector<std::uint32_t> covering = covering_nodes(t, most);
+  const std::vector<SlotRange> groups = target_groups(t, most);
+  std::uint32_t next = 0;
+  std::size_t node = 0;  // covering nodes are in slot order too
+  std::vector<std::int32_t> group_parent;
+  for (const SlotRange& g : groups) {
+    EXPECT_EQ(g.begin, next);
+    EXPECT_GT(g.end, g.begin);
+    // Whole covering nodes, all children of one parent.
+    std::set<std::int32_t> parents;
+    std::uint32_t at = g.begin;
+    while (node < covering.size() && nodes[covering[node]].begin < g.end) {
+      const Node& n = nodes[covering[node]];
+      EXPECT_EQ(n.begin, at) << "a covering node split between groups";
+      at = n.end;
+      parents.insert(parent[covering[node]]);
+      ++node;
+    }
+    EXPECT_EQ(at, g.end);
+    EXPECT_EQ(parents.size(), 1u);
+    group_parent.push_back(*parents.begin());
+    if (g.end - g.begin > most) {
+      bool one_leaf = false;
+      for (const Node& n : nodes) one_leaf |= n.leaf() && n.begin == g.begin && n.end == g.end;
+      EXPECT_TRUE(one_leaf) << "a group of " << g.end - g.begin << " > " << most;
+    }
+    next = g.end;
+  }
+  EXPECT_EQ(next, t.size());
+  EXPECT_EQ(node, covering.size());
+  for (std::size_t k = 1; k < groups.size(); ++k) {
+    if (group_parent[k] == group_parent[k - 1] && groups[k - 1].end == groups[k].begin) {
+      EXPECT_GT(groups[k].end - groups[k - 1].begin, most) << "groups " << k - 1 << " and " << k;
+    }
+  }
+  return static_cast<double>(t.size()) / static_cast<double>(groups.size());
+}
+
+// A uniform ball's covering nodes of 32 hold ~6 points on average (6.2 measured at 10^5): an
+// octree node of a few times 32 splits into octants of a few each. Its groups hold over 20.
+TEST(Octree, TargetGroupsCoverEverySlotOnceAndAreFull) {
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  Cloud ball;
+  while (ball.x.size() < 20000) {
+    const Vec3 p(uniform(gen), uniform(gen), uniform(gen));
+    if (p.squaredNorm() < 1.0) ball.x.push_back(p);
+  }
+  ball.h.assign(ball.x.size(), 0.05);
+  ball.id.resize(ball.x.size());
+  std::iota(ball.id.begin(), ball.id.end(), ParticleId{0});
+  const Octree t(ball.x, ball.h, ball.id, bounding_cube(ball.x), 16);
+  for (const std::uint32_t most : {8u, 32u, 100u}) check_target_groups(t, most);
+  const double mean_group = check_target_groups(t, 32);
+  const double mean_node =
+      static_cast<double>(t.size()) / static_cast<double>(covering_nodes(t, 32).size());
+  std::printf("points per bucket: covering nodes %.1f, groups %.1f\n", mean_node, mean_group);
+  EXPECT_LT(mean_node, 10.0);
+  EXPECT_GT(mean_group, 20.0);
+
+  // The clustered cloud, with 40 more points at one place: a leaf at the tree's depth limit
+  // that holds more than any group may, which stays a group of its own.
+  Cloud c = cloud(5000, 3);
+  for (std::size_t k = 0; k < 40; ++k) c.x[100 + k] = c.x[1];
+  const Octree clustered(c.x, c.h, c.id, bounding_cube(c.x), 8);
+  check_target_groups(clustered, 32);
+  std::uint32_t largest = 0;
+  for (const SlotRange& g : target_groups(clustered, 32))
+    largest = std::max(largest, g.end - g.begin);
+  EXPECT_GE(largest, 41u);
+}
+
 }  // namespace
 }  // namespace tidesph::tree

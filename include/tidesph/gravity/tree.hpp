@@ -4,8 +4,9 @@
 // A tree's items are points (particles, exact erf-softened pair terms when near) and, on more
 // than one rank, multipoles received from other ranks: cells of their trees that passed the
 // opening test for every part of this rank's domain. Far cells act by monopole and traceless
-// quadrupole about their centre of mass. A cell is accepted for a group of targets (a leaf,
-// "bucket") when, with d the distance from the bucket's box,
+// quadrupole about their centre of mass. A cell is accepted for a group of targets (a few
+// neighbouring octree nodes, "bucket": tree::target_groups) when, with d the distance from
+// the bucket's box,
 //   d(com) > l / opening_angle + delta   (l: the cell box's longest side; delta: the offset of
 //                                     its centre of mass from the box's centre, which opens
 //                                     off-centre masses sooner: Barnes & Hut 1989), and

@@ -1,6 +1,6 @@
 #pragma once
 // Neighbour search in an octree: every point j with |x_i - x_j| < q_max max(h_i, h_j), by one
-// walk per bucket of targets (a covering node of a few tens of points), which copies the
+// walk per bucket of targets (tree::target_groups: a few tens of points), which copies the
 // candidates' positions and h into contiguous arrays, then one vectorised filter per target.
 
 #include <cstdint>

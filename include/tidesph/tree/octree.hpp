@@ -109,11 +109,23 @@ struct Region {
   double h_max = 0.0;
 };
 // The first nodes, depth first (so in slot order), holding at most `most_points` points each (or
-// leaves): together they hold every point once. Morton leaves average a few points, so walks
-// are made per covering node ("bucket") rather than per leaf.
+// leaves): together they hold every point once. They average far fewer than most_points
+// (target_groups below merges them for the walks).
 std::vector<std::uint32_t> covering_nodes(const Octree& octree, std::uint32_t most_points);
 // Their boxes: together they hold every point, more tightly than one box around all of them.
 std::vector<Region> covering_regions(const Octree& octree, std::uint32_t most_points);
+
+// A run of consecutive slots that walks treat as one group of targets.
+struct SlotRange {
+  std::uint32_t begin = 0, end = 0;
+};
+// Groups of targets for the walks ("buckets"), in slot order, holding every point once: the
+// covering nodes of `most_points`, with siblings consecutive in slot (Morton) order merged
+// while together they hold at most `most_points` (a leaf that holds more stays alone), so a
+// group's box lies inside its parent's. An octree node of a few times most_points splits into
+// octants of a few points each (a uniform ball's covering nodes of 32 hold 6 on average), and
+// each walk's cost is shared by the targets of its group: merged, they hold over 3 times more.
+std::vector<SlotRange> target_groups(const Octree& octree, std::uint32_t most_points);
 
 // Morton key of a point in the cube: 21 bits per axis, interleaved (x lowest).
 std::uint64_t morton_key(const Vec3& x, const Cube& cube);
