@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <iterator>
 #include <cstdio>
@@ -90,6 +91,12 @@ struct Scalars {
     return s;
   }
 };
+
+// PointMassState is an attribute beside the scalars, with its own checksum (added after format
+// 3 files with the state but no checksum were written: those are read unchecked).
+std::uint64_t point_mass_checksum(const double* hole) {
+  return io::h5::row_checksum(0, 1, 9 * sizeof(double), hole);
+}
 
 // Each scalar's slot in Scalars beside its field in RunState, once, in the order of the names
 // above: writing and reading a checkpoint go through this one list, so they cannot disagree.
@@ -197,6 +204,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
                             state.hole_half_step_velocity.x(), state.hole_half_step_velocity.y(),
                             state.hole_half_step_velocity.z()};
     io::h5::write_attribute(f, "PointMassState", std::span<const double>(hole, 9));
+    io::h5::write_attribute(f, "PointMassChecksum", point_mass_checksum(hole));
     // The generator's state is its seed (in the scene) and RandomDraws; today only the initial
     // positions draw from it (scene/initial_conditions.cpp).
     h5::write_attribute(f, "RandomGenerator",
@@ -292,6 +300,14 @@ std::string check_checkpoint(const std::string& path) {
     const Scalars scalars = Scalars::read(f);
     if (scalars.checksum() != h5::read_uint64(f, "StateChecksum"))
       return "the run state's attributes do not match their checksum: the file is damaged";
+    if (h5::has_attribute(f, "PointMassState")) {
+      const std::vector<double> hole = h5::read_doubles(f, "PointMassState", 9);
+      if (h5::has_attribute(f, "PointMassChecksum") &&
+          point_mass_checksum(hole.data()) != h5::read_uint64(f, "PointMassChecksum"))
+        return "PointMassState does not match its checksum: the file is damaged";
+      if (!std::all_of(hole.begin(), hole.end(), [](double v) { return std::isfinite(v); }))
+        return "PointMassState is not finite: the file is damaged";
+    }
     const std::int64_t limiter = scalars.signed_values[1];
     if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::fixed)) return "PreviousLimiter out of range";
     if (scalars.signed_values[3] != 0 && scalars.signed_values[3] != 1) return "HalfKickPending is not 0 or 1";

@@ -186,6 +186,11 @@ expect 2 "damaged" --restart "$work/damaged.h5"
 # An attribute of the run state changed (as a stray byte or a hand edit would): refused.
 "$python" -c "import h5py, shutil, sys; shutil.copy(sys.argv[1], sys.argv[2]); h5py.File(sys.argv[2], 'r+').attrs['Time'] = 0.25" "$good" "$work/edited.h5"
 expect 2 "attributes do not match their checksum" --restart "$work/edited.h5"
+# A live point mass's state has its own checksum: a changed hole position is refused.
+hole_checkpoint=$(ls "$work"/live-hole-rk4-parts/checkpoint_*.h5 | tail -1)
+"$python" -c "import h5py, shutil, sys; shutil.copy(sys.argv[1], sys.argv[2]); f = h5py.File(sys.argv[2], 'r+'); s = f.attrs['PointMassState']; s[0] += 1e-9; f.attrs['PointMassState'] = s" \
+  "$hole_checkpoint" "$work/hole-edited.h5"
+expect 2 "PointMassState does not match its checksum" --restart "$work/hole-edited.h5"
 expect 2 "no valid checkpoint" --restart "$work/empty"
 expect 2 "differs from the scene of .* in bodies.0.count (100 vs 200)" --restart "$good" "$scene"
 expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.count=5
