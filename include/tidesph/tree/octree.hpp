@@ -123,8 +123,8 @@ struct SlotRange {
 // covering nodes of `most_points`, with siblings consecutive in slot (Morton) order merged
 // while together they hold at most `most_points` (a leaf that holds more stays alone), so a
 // group's box lies inside its parent's. An octree node of a few times most_points splits into
-// octants of a few points each (a uniform ball's covering nodes of 32 hold 6 on average), and
-// each walk's cost is shared by the targets of its group: merged, they hold over 3 times more.
+// octants of a few points each (a uniform ball's covering nodes of 32 hold 6 to 9 on average),
+// and each walk's cost is shared by the targets of its group: merged, they hold ~3 times more.
 std::vector<SlotRange> target_groups(const Octree& octree, std::uint32_t most_points);
 
 // Morton key of a point in the cube: 21 bits per axis, interleaved (x lowest).
