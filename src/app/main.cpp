@@ -40,8 +40,6 @@ constexpr const char* description =
     "Exit status: 0 done or stopped with a checkpoint, 2 bad input, 3 numerical failure,\n"
     "4 output could not be written.";
 
-// Rank 0 reads the file and every rank parses the same text, so every rank reaches the same
-// verdict on bad input.
 // Parses on every rank (a scene may read star files), and every rank learns the first rank's
 // verdict: a file one rank cannot see must not leave the others waiting in a collective.
 tidesph::scene::Scene agreed_scene(const tidesph::domain::Communicator& comm, const std::string& text,
@@ -58,6 +56,8 @@ tidesph::scene::Scene agreed_scene(const tidesph::domain::Communicator& comm, co
   return scene;
 }
 
+// Rank 0 reads the file and every rank parses the same text, so every rank reaches the same
+// verdict on bad input.
 tidesph::scene::Scene load_scene(const tidesph::domain::Communicator& comm,
                                  const CommandLine& cl) {
   std::string text;

@@ -93,6 +93,12 @@ struct Pull {
   double potential;
 };
 
+// The sums of the first n per-interaction results, in lane_sum's fixed order.
+inline Pull summed(const Lists& l, std::size_t n, bool want_potential) {
+  return {Vec3(lane_sum(l.ax.data(), n), lane_sum(l.ay.data(), n), lane_sum(l.az.data(), n)),
+          want_potential ? lane_sum(l.phi.data(), n) : 0.0};
+}
+
 // Symmetric softening: each point's 1/h becomes 1/h_ij for the target of squared h `target_h2`.
 TIDESPH_VECTOR_CLONES
 void symmetrise_softening(Lists& l, double target_h2) {
@@ -144,8 +150,7 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, boo
       phi[k] = pslot[k] == self ? 0.0 : -pm[k] * p;
     }
   }
-  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
-          want_potential ? lane_sum(phi, n) : 0.0};
+  return summed(l, n, want_potential);
 }
 
 // Monopole and quadrupole of far cells: with d = com - x and r = -d,
@@ -186,8 +191,7 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
     az[k] = radial * dz - qz * inv_r5;
     if (want_potential) phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
   }
-  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
-          want_potential ? lane_sum(phi, n) : 0.0};
+  return summed(l, n, want_potential);
 }
 
 // Point masses: phi = -G m / r, a = G m d / r^3 (d = x_j - x).
@@ -214,8 +218,7 @@ Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
     az[k] = f * dz;
     if (want_potential) phi[k] = -m_inv_r;
   }
-  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)),
-          want_potential ? lane_sum(phi, n) : 0.0};
+  return summed(l, n, want_potential);
 }
 
 // The distance from a target inside which a cell must be opened: l / theta + delta, with l the

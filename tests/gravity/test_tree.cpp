@@ -79,6 +79,20 @@ void direct(const Cloud& c, std::span<const std::size_t> targets, std::vector<Ve
   add_direct_gravity({c.id, c.x, c.m, c.h}, tid, tx, 1.0, a, phi);
 }
 
+struct TreeForces {
+  std::vector<Vec3> a;
+  std::vector<double> phi, work;
+};
+
+// The pull and potential on every particle of c by one tree of them all.
+TreeForces tree_forces(const Cloud& c, const TreeSettings& settings) {
+  const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x), settings);
+  TreeForces f{std::vector<Vec3>(c.x.size(), Vec3::Zero()), std::vector<double>(c.x.size()),
+               std::vector<double>(c.x.size())};
+  tree.add_forces(1.0, f.a, f.phi, f.work);
+  return f;
+}
+
 TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
   // Issue 6's target: at opening angle 0.5 the 99th percentile of |da|/|a| under 3e-3 and the
   // largest |da| under 3e-2 of the rms |a| (|a| vanishes at a sphere's centre).
@@ -89,13 +103,9 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
   std::vector<double> want_phi;
   direct(c, all, want, want_phi);
   for (const double theta : {0.5, 0.3, 0.7}) {
-    const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x),
-                           {.opening_angle = theta});
-    std::vector<Vec3> a(c.x.size(), Vec3::Zero());
-    std::vector<double> phi(c.x.size()), work(c.x.size());
-    tree.add_forces(1.0, a, phi, work);
-    const Errors e = compare(a, phi, want, want_phi);
-    const double mean_work = std::accumulate(work.begin(), work.end(), 0.0) / 6000.0;
+    const TreeForces f = tree_forces(c, {.opening_angle = theta});
+    const Errors e = compare(f.a, f.phi, want, want_phi);
+    const double mean_work = std::accumulate(f.work.begin(), f.work.end(), 0.0) / 6000.0;
     std::printf("theta %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e, "
                 "%.0f interactions per particle\n",
                 theta, e.p99, e.largest_over_rms, e.potential_p99, mean_work);
@@ -109,15 +119,11 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
   }
   // The softening clearance: how near a cell may act as a point (docs/scaling.md).
   for (const double clearance : {3.0, 4.5}) {
-    const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x),
-                           {.opening_angle = 0.5, .softening_clearance = clearance});
-    std::vector<Vec3> a(c.x.size(), Vec3::Zero());
-    std::vector<double> phi(c.x.size()), work(c.x.size());
-    tree.add_forces(1.0, a, phi, work);
-    const Errors e = compare(a, phi, want, want_phi);
+    const TreeForces f = tree_forces(c, {.opening_angle = 0.5, .softening_clearance = clearance});
+    const Errors e = compare(f.a, f.phi, want, want_phi);
     std::printf("clearance %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, %.0f interactions per "
                 "particle\n", clearance, e.p99, e.largest_over_rms,
-                std::accumulate(work.begin(), work.end(), 0.0) / 6000.0);
+                std::accumulate(f.work.begin(), f.work.end(), 0.0) / 6000.0);
     EXPECT_LT(e.p99, 3e-3);
   }
 }
@@ -133,12 +139,8 @@ TEST(TreeGravity, SymmetricSofteningAndCoincidentPointsMatchDirect) {
   std::vector<Vec3> want(c.x.size(), Vec3::Zero());
   std::vector<double> want_phi(c.x.size(), 0.0);
   add_direct_gravity({c.id, c.x, c.m, c.h}, tid, c.x, 1.0, want, want_phi, c.h);
-  const GravityTree tree(c.id, c.x, c.m, c.h, {}, {}, tree::bounding_cube(c.x),
-                         {.opening_angle = 0.5, .symmetric_softening = true});
-  std::vector<Vec3> a(c.x.size(), Vec3::Zero());
-  std::vector<double> phi(c.x.size()), work(c.x.size());
-  tree.add_forces(1.0, a, phi, work);
-  const Errors e = compare(a, phi, want, want_phi);
+  const TreeForces f = tree_forces(c, {.opening_angle = 0.5, .symmetric_softening = true});
+  const Errors e = compare(f.a, f.phi, want, want_phi);
   std::printf("symmetric softening: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e\n",
               e.p99, e.largest_over_rms, e.potential_p99);
   EXPECT_LT(e.p99, 3e-3);
@@ -148,7 +150,7 @@ TEST(TreeGravity, SymmetricSofteningAndCoincidentPointsMatchDirect) {
   // (without the partner's term it would be off by 2 m / (sqrt(pi) h |phi|), ~3e-3 here).
   for (std::size_t k = 2; k < 60; k += 10)
     for (const std::size_t i : {k, k + 1})
-      EXPECT_NEAR(phi[i], want_phi[i], 1e-3 * std::abs(want_phi[i])) << "particle " << i;
+      EXPECT_NEAR(f.phi[i], want_phi[i], 1e-3 * std::abs(want_phi[i])) << "particle " << i;
 }
 
 TEST(TreeGravity, LocallyEssentialTreeFromAnotherPartMatchesDirect) {
