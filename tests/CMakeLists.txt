@@ -7,6 +7,7 @@ add_executable(tidesph_unit_tests
   sph/test_sums.cpp
   tree/test_neighbours.cpp
   gravity/test_softened_pair.cpp
+  gravity/test_direct.cpp
   gravity/test_tree.cpp
   timestep/test_criteria.cpp
   scene/test_scene.cpp

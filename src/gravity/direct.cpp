@@ -1,34 +1,162 @@
 #include "tidesph/gravity/direct.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
+#include "tidesph/core/vector_math.hpp"
 #include "tidesph/gravity/softened_pair.hpp"
+#include "tidesph/tree/octree.hpp"
 
 namespace tidesph::gravity {
+
+// Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
+// linkage (and a function taking a type of internal linkage has internal linkage).
+namespace direct_kernels {
+
+// Sources are taken a chunk at a time, so one target's per-pair terms stay in L1 cache.
+constexpr std::size_t chunk = 256;
+
+// The sources as structures of arrays in (Morton key, id) order in the cube around them all
+// (the same order on every rank, which all hold every source), so a chunk of consecutive
+// sources is compact in space; padded to a whole number of chunks with massless entries far
+// away (their terms are exactly zero) under an id no particle has, so no loop has a scalar
+// remainder. Per chunk: the box of its sources and their largest h.
+struct Sources {
+  std::vector<double> x, y, z, m, inv_h, h2;
+  std::vector<ParticleId> id;
+  std::vector<tree::Box> box;
+  std::vector<double> h_max;
+};
+
+Sources sorted_sources(const GravitySources& in) {
+  const std::size_t n_in = in.id.size();
+  const tree::Cube cube = tree::bounding_cube(in.position);
+  std::vector<std::pair<std::uint64_t, std::size_t>> key(n_in);
+  for (std::size_t j = 0; j < n_in; ++j) key[j] = {tree::morton_key(in.position[j], cube), j};
+  // Ties of key are broken by index, that is by id: the sources come in ascending id.
+  std::sort(key.begin(), key.end());
+  const std::size_t n = (n_in + chunk - 1) / chunk * chunk;
+  const double far = 1e150;  // r^2 ~ 3e300 stays finite
+  Sources s;
+  s.x.assign(n, far);
+  s.y.assign(n, far);
+  s.z.assign(n, far);
+  s.m.assign(n, 0.0);
+  s.inv_h.assign(n, 1.0);
+  s.h2.assign(n, 1.0);
+  s.id.assign(n, std::numeric_limits<ParticleId>::max());
+  s.box.resize(n / chunk);
+  s.h_max.assign(n / chunk, 0.0);
+  for (std::size_t k = 0; k < n_in; ++k) {
+    const std::size_t j = key[k].second;
+    const double h = in.smoothing_length[j];
+    s.x[k] = in.position[j][0];
+    s.y[k] = in.position[j][1];
+    s.z[k] = in.position[j][2];
+    s.m[k] = in.mass[j];
+    s.inv_h[k] = 1.0 / h;
+    s.h2[k] = h * h;
+    s.id[k] = in.id[j];
+    s.box[k / chunk].add(s.x[k], s.y[k], s.z[k]);
+    s.h_max[k / chunk] = std::max(s.h_max[k / chunk], h);
+  }
+  return s;
+}
+
+struct Terms {
+  double ax[chunk], ay[chunk], az[chunk], phi[chunk];
+};
+
+// One chunk's terms for the target at (x, y, z) of id `self` (its own term has no pull, x_j - x_i
+// = 0, and its potential is dropped). `target_h2` > 0: symmetric softening by h_ij.
+TIDESPH_VECTOR_CLONES
+void softened_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
+                    ParticleId self, double target_h2, bool want_potential, Terms& out) {
+  const double* __restrict sx = s.x.data() + begin;
+  const double* __restrict sy = s.y.data() + begin;
+  const double* __restrict sz = s.z.data() + begin;
+  const double* __restrict sm = s.m.data() + begin;
+  const double* __restrict sinv_h = s.inv_h.data() + begin;
+  const double* __restrict sh2 = s.h2.data() + begin;
+  const ParticleId* __restrict sid = s.id.data() + begin;
+  double* __restrict ax = out.ax;
+  double* __restrict ay = out.ay;
+  double* __restrict az = out.az;
+  double* __restrict phi = out.phi;
+  const bool symmetric = target_h2 > 0.0;
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+#pragma omp simd
+  for (std::size_t k = 0; k < chunk; ++k) {
+    const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
+    const double inv_h = symmetric ? 1.0 / std::sqrt(0.5 * (sh2[k] + target_h2)) : sinv_h[k];
+    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h, sm[k]);
+    ax[k] = t.force * dx;
+    ay[k] = t.force * dy;
+    az[k] = t.force * dz;
+    if (want_potential) phi[k] = sid[k] == self ? 0.0 : -sm[k] * t.potential;
+  }
+}
+
+// A chunk whose every pair is beyond u = newtonian_beyond_u: point masses, no erf or exp.
+TIDESPH_VECTOR_CLONES
+void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
+                     bool want_potential, Terms& out) {
+  const double* __restrict sx = s.x.data() + begin;
+  const double* __restrict sy = s.y.data() + begin;
+  const double* __restrict sz = s.z.data() + begin;
+  const double* __restrict sm = s.m.data() + begin;
+  double* __restrict ax = out.ax;
+  double* __restrict ay = out.ay;
+  double* __restrict az = out.az;
+  double* __restrict phi = out.phi;
+#pragma omp simd
+  for (std::size_t k = 0; k < chunk; ++k) {
+    const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
+    const SoftenedTerms t = newtonian_terms(dx * dx + dy * dy + dz * dz, sm[k]);
+    ax[k] = t.force * dx;
+    ay[k] = t.force * dy;
+    az[k] = t.force * dz;
+    if (want_potential) phi[k] = -sm[k] * t.potential;
+  }
+}
+
+}  // namespace direct_kernels
+
+using namespace direct_kernels;
 
 void add_direct_gravity(const GravitySources& sources, std::span<const ParticleId> target_id,
                         std::span<const Vec3> target_position, double gravitational_constant,
                         std::span<Vec3> acceleration, std::span<double> potential,
                         std::span<const double> target_h) {
-  const std::size_t n_sources = sources.id.size();
   const bool want_potential = !potential.empty();
   const bool symmetric = !target_h.empty();
+  const Sources s = sorted_sources(sources);
+  Terms terms;
   for (std::size_t i = 0; i < target_id.size(); ++i) {
     const Vec3 xi = target_position[i];
     const double hi2 = symmetric ? target_h[i] * target_h[i] : 0.0;
-    Vec3 a = Vec3::Zero();
-    double phi = 0.0;
-    for (std::size_t j = 0; j < n_sources; ++j) {
-      if (sources.id[j] == target_id[i]) continue;
-      const Vec3 xij = xi - sources.position[j];
-      const double hj = sources.smoothing_length[j];
-      const double h = symmetric ? std::sqrt(0.5 * (hi2 + hj * hj)) : hj;
-      a += softened_acceleration(xij, sources.mass[j], h, gravitational_constant);
-      if (want_potential)
-        phi += softened_potential(xij.norm(), sources.mass[j], h, gravitational_constant);
+    const double position[3] = {xi[0], xi[1], xi[2]};
+    // Every source in the same order on any rank count, in lane_sum's fixed lanes.
+    LaneSum ax, ay, az, phi;
+    for (std::size_t c = 0; c < s.box.size(); ++c) {
+      const std::size_t begin = c * chunk;
+      // h_ij <= max(h_i, h_j): beyond newtonian_beyond_u of the larger, every pair is.
+      const double h = symmetric ? std::max(s.h_max[c], target_h[i]) : s.h_max[c];
+      const double reach = newtonian_beyond_u * h;
+      if (tree::distance_squared(s.box[c], position) > reach * reach)
+        newtonian_chunk(s, begin, xi[0], xi[1], xi[2], want_potential, terms);
+      else
+        softened_chunk(s, begin, xi[0], xi[1], xi[2], target_id[i], hi2, want_potential, terms);
+      ax.add(terms.ax, chunk);
+      ay.add(terms.ay, chunk);
+      az.add(terms.az, chunk);
+      if (want_potential) phi.add(terms.phi, chunk);
     }
-    acceleration[i] += a;
-    if (want_potential) potential[i] = phi;
+    acceleration[i] += gravitational_constant * Vec3(ax.total(), ay.total(), az.total());
+    if (want_potential) potential[i] = gravitational_constant * phi.total();
   }
 }
 

@@ -14,8 +14,6 @@ namespace tidesph::gravity {
 // linkage (and a function taking a type of internal linkage has internal linkage).
 namespace walk_kernels {
 
-constexpr double two_over_sqrt_pi = 2.0 / sqrt_pi;
-
 // One bucket's interaction lists, as structures of arrays.
 struct Lists {
   // Points: exact softened pairs.
@@ -83,10 +81,6 @@ struct Lists {
   }
 };
 
-// Pull of the softened points on a target at (x, y, z) (SPEC 3):
-//   a = G m (x_j - x_i) [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),  phi = -G m erf(u) / r,
-// with the bracket's series below u = 0.1 (softened_pair.hpp), -G m 2 / (sqrt(pi) h) at r = 0,
-// and no term for the target itself (slot `self`).
 // Sums of one target's terms: acceleration / G and potential / G.
 struct Pull {
   Vec3 acceleration;
@@ -109,6 +103,8 @@ void symmetrise_softening(Lists& l, double target_h2) {
   for (std::size_t k = 0; k < n; ++k) pinv_h[k] = 1.0 / std::sqrt(0.5 * (ph2[k] + target_h2));
 }
 
+// Pull of the softened points on a target at (x, y, z) (SPEC 3, softened_terms), with no
+// potential from the target itself (slot `self`).
 TIDESPH_VECTOR_CLONES
 Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
   const std::size_t n = l.n_points;
@@ -122,33 +118,15 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, boo
   double* __restrict ay = l.ay.data();
   double* __restrict az = l.az.data();
   double* __restrict phi = l.phi.data();
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12). One division a
-  // pair (1/u): 1/r = (1/h) / u and the bracket over u^3 both follow from it.
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double inv_h = pinv_h[k];
-    const double u2 = r2 * inv_h * inv_h;
-    const double u = std::sqrt(u2);
-    const double inv_u = 1.0 / u;  // inf at u = 0, where the series and the limit take over
-    // Clamped into the range where libmvec stays vectorised (it hands other lanes to the
-    // scalar functions): erf(6) is 1 to double precision, and e^-700 u is far below erf's ulp.
-    const double ef = erf(std::min(u, 6.0));
-    const double e = exp(std::max(-u2, -700.0));
-    const double series =
-        two_over_sqrt_pi *
-        (2.0 / 3.0 + u2 * (-2.0 / 5.0 + u2 * (1.0 / 7.0 + u2 * (-1.0 / 27.0 + u2 / 132.0))));
-    const double full = (ef - two_over_sqrt_pi * u * e) * (inv_u * inv_u * inv_u);
-    const double bracket = u < series_below_u ? series : full;
-    const double f = pm[k] * inv_h * inv_h * inv_h * bracket;
-    ax[k] = f * dx;
-    ay[k] = f * dy;
-    az[k] = f * dz;
-    if (want_potential) {
-      const double p = u > 0.0 ? ef * inv_h * inv_u : two_over_sqrt_pi * inv_h;
-      phi[k] = pslot[k] == self ? 0.0 : -pm[k] * p;
-    }
+    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, pinv_h[k], pm[k]);
+    ax[k] = t.force * dx;
+    ay[k] = t.force * dy;
+    az[k] = t.force * dz;
+    if (want_potential) phi[k] = pslot[k] == self ? 0.0 : -pm[k] * t.potential;
   }
   return summed(l, n, want_potential);
 }
@@ -210,13 +188,11 @@ Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = fx[k] - x, dy = fy[k] - y, dz = fz[k] - z;
-    const double inv_r = 1.0 / std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double m_inv_r = fm[k] * inv_r;
-    const double f = m_inv_r * inv_r * inv_r;
-    ax[k] = f * dx;
-    ay[k] = f * dy;
-    az[k] = f * dz;
-    if (want_potential) phi[k] = -m_inv_r;
+    const SoftenedTerms t = newtonian_terms(dx * dx + dy * dy + dz * dz, fm[k]);
+    ax[k] = t.force * dx;
+    ay[k] = t.force * dy;
+    az[k] = t.force * dz;
+    if (want_potential) phi[k] = -fm[k] * t.potential;
   }
   return summed(l, n, want_potential);
 }

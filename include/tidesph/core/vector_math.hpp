@@ -27,15 +27,27 @@ namespace tidesph {
 
 inline constexpr std::size_t vector_lanes = 8;
 
-// Sum of v[0..n) in 8 lanes (element k into lane k mod 8) added pairwise: a fixed order that the
-// compiler can vectorise without reassociating.
-inline double lane_sum(const double* v, std::size_t n) {
+// Sums in 8 lanes (element k into lane k mod 8) added pairwise at the end: a fixed order that
+// the compiler can vectorise without reassociating. Blocks added one after another sum as their
+// concatenation would, when every block but the last is a whole number of lanes long.
+struct LaneSum {
   double acc[vector_lanes] = {0, 0, 0, 0, 0, 0, 0, 0};
-  std::size_t k = 0;
-  for (; k + vector_lanes <= n; k += vector_lanes)
-    for (std::size_t l = 0; l < vector_lanes; ++l) acc[l] += v[k + l];
-  for (std::size_t l = 0; k < n; ++k, ++l) acc[l] += v[k];
-  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  void add(const double* v, std::size_t n) {
+    std::size_t k = 0;
+    for (; k + vector_lanes <= n; k += vector_lanes)
+      for (std::size_t l = 0; l < vector_lanes; ++l) acc[l] += v[k + l];
+    for (std::size_t l = 0; l < vector_lanes && k < n; ++k, ++l) acc[l] += v[k];
+  }
+  double total() const {
+    return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  }
+};
+
+// Sum of v[0..n) in LaneSum's order.
+inline double lane_sum(const double* v, std::size_t n) {
+  LaneSum s;
+  s.add(v, n);
+  return s.total();
 }
 
 // Smallest of v[0..n), +inf when n = 0 (order-free, so any lane layout gives the same answer).

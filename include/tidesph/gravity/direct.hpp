@@ -1,7 +1,10 @@
 #pragma once
 // Direct O(N^2) self-gravity: every local target against every particle (SPEC 3). Pure: the
-// sources are whatever the caller gathered, in ascending id, so the sum order is the same on
-// every rank count.
+// sources are whatever the caller gathered, all of them in ascending id on every rank; they are
+// summed in chunks of 256 in Morton order (ties by id) within the cube around them all, so the
+// sum order is the same on every rank count. A chunk whose box lies beyond u = 6.5 of its
+// largest h pulls as point masses (exact to rounding there); the others by the vectorised
+// softened pair (softened_terms).
 
 #include <span>
 

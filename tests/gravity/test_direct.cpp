@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <random>
+
+#include "tidesph/gravity/direct.hpp"
+#include "tidesph/gravity/softened_pair.hpp"
+
+namespace tidesph::gravity {
+namespace {
+
+// A uniform ball with h from its spacing, a clump of small h, a halo of large h, and one pair
+// of coincident particles: pairs from u = 0 through the series, the erf branch and the
+// Newtonian chunks.
+struct Cloud {
+  std::vector<ParticleId> id;
+  std::vector<Vec3> x;
+  std::vector<double> m, h;
+};
+
+Cloud cloud(std::size_t n) {
+  Cloud c;
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  while (c.x.size() < n) {
+    const Vec3 p(u(gen), u(gen), u(gen));
+    if (p.squaredNorm() > 1.0) continue;
+    const std::size_t k = c.x.size();
+    c.x.push_back(k % 7 == 0 ? Vec3(0.4, -0.3, 0.1) + 0.05 * p : k % 7 == 1 ? 4.0 * p : p);
+    c.h.push_back(k % 7 == 0 ? 0.01 : k % 7 == 1 ? 0.5 : 0.08);
+    c.m.push_back((1.0 + 0.5 * u(gen)) / static_cast<double>(n));
+  }
+  c.x[5] = c.x[4];  // coincident: no pull on each other, and each other's potential
+  c.id.resize(n);
+  std::iota(c.id.begin(), c.id.end(), ParticleId{100});
+  return c;
+}
+
+// The pair functions of softened_pair.hpp summed one pair at a time in long double: the sum
+// computed another way (scalar erf and exp, the Newtonian branch beyond u = 6.5, no chunks).
+void pairwise(const Cloud& c, bool symmetric, std::vector<Vec3>& a, std::vector<double>& phi) {
+  const std::size_t n = c.x.size();
+  a.assign(n, Vec3::Zero());
+  phi.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    long double sum[4] = {0, 0, 0, 0};
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double h = symmetric ? std::sqrt(0.5 * (c.h[i] * c.h[i] + c.h[j] * c.h[j])) : c.h[j];
+      const Vec3 pull = softened_acceleration(c.x[i] - c.x[j], c.m[j], h, 1.0);
+      for (int d = 0; d < 3; ++d) sum[d] += pull[d];
+      sum[3] += softened_potential((c.x[i] - c.x[j]).norm(), c.m[j], h, 1.0);
+    }
+    a[i] = Vec3(static_cast<double>(sum[0]), static_cast<double>(sum[1]),
+                static_cast<double>(sum[2]));
+    phi[i] = static_cast<double>(sum[3]);
+  }
+}
+
+TEST(DirectGravity, MatchesThePairFunctionsSummedOneByOne) {
+  // 1500 particles: 6 chunks of 256 with a padded last one. The vectorised sum differs from the
+  // pairwise one only by rounding: libmvec's erf and exp (4 ulp), 1/r^3 as (1/h)^3 (1/u)^3, and
+  // the order of ~1500 terms. Measured: up to 1.3e-15 of the rms pull; 1e-13 of it (and of
+  // |phi|) leaves a factor 80, while a wrong branch or a lost chunk errs by > 1e-4.
+  const Cloud c = cloud(1500);
+  const double G = 0.7;
+  for (bool symmetric : {false, true}) {
+    std::vector<Vec3> want;
+    std::vector<double> want_phi;
+    pairwise(c, symmetric, want, want_phi);
+    std::vector<Vec3> got(c.x.size(), Vec3::Zero());
+    std::vector<double> got_phi(c.x.size(), 0.0);
+    add_direct_gravity({c.id, c.x, c.m, c.h}, c.id, c.x, G, got, got_phi,
+                       symmetric ? std::span<const double>(c.h) : std::span<const double>());
+    double rms = 0;
+    for (const Vec3& w : want) rms += w.squaredNorm();
+    rms = G * std::sqrt(rms / static_cast<double>(want.size()));
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+      EXPECT_LT((got[i] - G * want[i]).norm(), 1e-13 * rms) << "i = " << i << " sym " << symmetric;
+      EXPECT_NEAR(got_phi[i], G * want_phi[i], 1e-13 * std::abs(G * want_phi[i])) << "i = " << i;
+    }
+    // The coincident pair pulls neither way: their accelerations equal those computed with
+    // the other of the two removed.
+    EXPECT_LT((got[4] - got[5]).norm(), 1e-11 * rms);
+  }
+}
+
+TEST(DirectGravity, AnySubsetOfTargetsGetsTheSameBits) {
+  // A rank passes only its own targets, against every source: each target's sum must not
+  // depend on which others are evaluated with it (Collision.OneAndTwoRanksAgree relies on it).
+  const Cloud c = cloud(700);
+  std::vector<Vec3> all(c.x.size(), Vec3::Zero());
+  std::vector<double> all_phi(c.x.size(), 0.0);
+  add_direct_gravity({c.id, c.x, c.m, c.h}, c.id, c.x, 1.0, all, all_phi);
+  std::vector<ParticleId> odd_id;
+  std::vector<Vec3> odd_x;
+  for (std::size_t i = 1; i < c.x.size(); i += 2) {
+    odd_id.push_back(c.id[i]);
+    odd_x.push_back(c.x[i]);
+  }
+  std::vector<Vec3> odd(odd_id.size(), Vec3::Zero());
+  std::vector<double> odd_phi(odd_id.size(), 0.0);
+  add_direct_gravity({c.id, c.x, c.m, c.h}, odd_id, odd_x, 1.0, odd, odd_phi);
+  for (std::size_t k = 0; k < odd.size(); ++k) {
+    EXPECT_EQ(odd[k], all[2 * k + 1]);
+    EXPECT_EQ(odd_phi[k], all_phi[2 * k + 1]);
+  }
+}
+
+}  // namespace
+}  // namespace tidesph::gravity
