@@ -87,12 +87,13 @@ void softened_chunk(const Sources& s, std::size_t begin, double x, double y, dou
   double* __restrict az = out.az;
   double* __restrict phi = out.phi;
   const bool symmetric = target_h2 > 0.0;
+  const ArgumentBounds bounds;
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < chunk; ++k) {
     const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
     const double inv_h = symmetric ? 1.0 / std::sqrt(0.5 * (sh2[k] + target_h2)) : sinv_h[k];
-    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h, sm[k]);
+    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h, sm[k], bounds);
     ax[k] = t.force * dx;
     ay[k] = t.force * dy;
     az[k] = t.force * dz;

@@ -118,11 +118,12 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, boo
   double* __restrict ay = l.ay.data();
   double* __restrict az = l.az.data();
   double* __restrict phi = l.phi.data();
+  const ArgumentBounds bounds;
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
-    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, pinv_h[k], pm[k]);
+    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, pinv_h[k], pm[k], bounds);
     ax[k] = t.force * dx;
     ay[k] = t.force * dy;
     az[k] = t.force * dz;

@@ -69,6 +69,7 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
   double* __restrict ih2 = b.ih2.data();
   double* __restrict w = b.w.data();
   std::size_t pairs = 0;
+  const ArgumentBounds bounds;
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
@@ -79,7 +80,7 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
     // by lane to the scalar exp, 10x slower), stored before the cut is applied: a select right
     // after the call lets GCC sink the call under the select, and libmvec has no masked exp.
     const double ihh = inv_h2[j];
-    w[k] = exp(std::max(-rr * ihh, -700.0));
+    w[k] = exp(std::max(-rr * ihh, bounds.exp_floor));
     dx[k] = ex;
     dy[k] = ey;
     dz[k] = ez;
@@ -130,8 +131,9 @@ double symmetrise_terms(const Slots& s, const Target& t, std::size_t n, double q
   const double cut_i2 = q2 * t.h * t.h;
   // exp stored before the cut, as in density_terms (GCC would sink it under the select).
   double* __restrict e = b.floored.data();
+  const ArgumentBounds bounds;
 #pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) e[k] = exp(std::max(-r2[k] * inv_hi2, -700.0));
+  for (std::size_t k = 0; k < n; ++k) e[k] = exp(std::max(-r2[k] * inv_hi2, bounds.exp_floor));
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
@@ -216,6 +218,7 @@ ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2,
   const double cut2 = q2 * t.h * t.h;
   const double soft2 = softening * softening * t.h * t.h;
   const double third = compression / 3.0;
+  const ArgumentBounds bounds;
   std::size_t pairs = 0;
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd reduction(+ : pairs)
@@ -224,8 +227,9 @@ ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2,
     // x_ji . v_ji, with v_ji = v_j - v_i = -u
     const double approach = -(dx[k] * ux[k] + dy[k] * uy[k] + dz[k] * uz[k]);
     const double rate = approach / (rr + soft2);
-    // Clamped: libmvec's exp is slow beyond |x| ~ 700; only pairs inside q_max h_i act.
-    const double q = (rate * rate - third) * exp(std::max(-rr * inv_h2, -700.0));
+    // Clamped (ArgumentBounds): libmvec's exp is slow beyond |x| ~ 700; only pairs inside
+    // q_max h_i act.
+    const double q = (rate * rate - third) * exp(std::max(-rr * inv_h2, bounds.exp_floor));
     // r = 0: self, or a force along no direction
     const bool inside = rr < cut2 && rr > 0.0;
     const bool acts = inside && approach <= 0.0 && q > 0.0;
@@ -322,6 +326,7 @@ PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, s
   const double cut_i2 = q2 * t.h * t.h;
   // Both exps stored before any cut (GCC would sink a call under the select; libmvec has no
   // masked exp).
+  const ArgumentBounds bounds;
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
@@ -331,8 +336,8 @@ PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, s
     dy[k] = ey;
     dz[k] = ez;
     r2[k] = rr;
-    ei[k] = exp(std::max(-rr * inv_hi2, -700.0));
-    ej[k] = exp(std::max(-rr * inv_h2[j], -700.0));
+    ei[k] = exp(std::max(-rr * inv_hi2, bounds.exp_floor));
+    ej[k] = exp(std::max(-rr * inv_h2[j], bounds.exp_floor));
   }
   std::size_t pairs = 0;
 #pragma omp simd reduction(+ : pairs)

@@ -27,6 +27,26 @@ namespace tidesph {
 
 inline constexpr std::size_t vector_lanes = 8;
 
+// A value the optimiser cannot see through. GCC 12 rewrites exp(std::max(x, c)) for a constant c
+// into x < c ? exp(c) : exp(x), folding exp(c), and so hands the unclamped x to libmvec, which
+// gives the lanes beyond its fast range to the scalar function one by one (the padding entries
+// far away, every far pair of the direct sum). A bound made opaque before the loop keeps the
+// clamp (one vmaxpd) inside it.
+inline double opaque(double c) {
+#if defined(__GNUC__)
+  asm("" : "+m"(c));
+#endif
+  return c;
+}
+
+// The clamps of exp's and erf's arguments in the vectorised loops, where the result cannot
+// change: e^-700 is below any term's ulp, and erf(6) is 1 in double precision. Made once
+// before a loop, so that they stay (see opaque).
+struct ArgumentBounds {
+  double exp_floor = opaque(-700.0);
+  double erf_ceiling = opaque(6.0);
+};
+
 // Sums in 8 lanes (element k into lane k mod 8) added pairwise at the end: a fixed order that
 // the compiler can vectorise without reassociating. Blocks added one after another sum as their
 // concatenation would, when every block but the last is a whole number of lanes long.

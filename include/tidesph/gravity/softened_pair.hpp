@@ -63,22 +63,23 @@ inline double softened_potential(double distance, double source_mass,
 //   pull = force * (x_j - x_i), force = m [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),
 //   phi = -m * potential, potential = erf(u) / r, and 2 / (sqrt(pi) h) at r = 0.
 // Branch-free: erf and exp run on every lane (their vector forms have no masked variant) with
-// their arguments clamped into the range where libmvec stays vectorised (it hands other lanes
-// to the scalar functions): erf(6) is 1 in double precision, and e^-700 u is far below erf's
-// ulp. At r = 0 the series is taken and the pull is zero (x_j - x_i = 0). One division a pair:
-// 1/r = (1/h) / u and the bracket over u^3 both follow from 1/u.
+// their arguments clamped by `bounds` (made before the loop) into the range where libmvec stays
+// vectorised: erf(6) is 1 in double precision, and e^-700 u is far below erf's ulp. At r = 0
+// the series is taken and the pull is zero (x_j - x_i = 0). One division a pair: 1/r =
+// (1/h) / u and the bracket over u^3 both follow from 1/u.
 struct SoftenedTerms {
   double force;
   double potential;
 };
 
-inline SoftenedTerms softened_terms(double r2, double inv_h, double m) {
+inline SoftenedTerms softened_terms(double r2, double inv_h, double m,
+                                    const ArgumentBounds& bounds) {
   constexpr double two_over_sqrt_pi = 2.0 / sqrt_pi;
   const double u2 = r2 * inv_h * inv_h;
   const double u = std::sqrt(u2);
   const double inv_u = 1.0 / u;  // inf at u = 0, where the series and the limit take over
-  const double ef = erf(std::min(u, 6.0));
-  const double e = exp(std::max(-u2, -700.0));
+  const double ef = erf(std::min(u, bounds.erf_ceiling));
+  const double e = exp(std::max(-u2, bounds.exp_floor));
   const double series =
       two_over_sqrt_pi *
       (2.0 / 3.0 + u2 * (-2.0 / 5.0 + u2 * (1.0 / 7.0 + u2 * (-1.0 / 27.0 + u2 / 132.0))));
