@@ -53,7 +53,7 @@ args = parser.parse_args()
 SCENES = {
     "collision-sph": ([400], [4000], 2.0, lambda n: [f"bodies.0.count={n // 2}", f"bodies.1.count={n // 2}"]),
     "tidal-v3": ([399], [3990], 3.0, lambda n: [f"bodies.0.count={n}"]),
-    "evrard": ([2000], [10000], 0.8, lambda n: [f"bodies.0.count={n}"]),
+    "evrard": ([10000], [100000], 0.8, lambda n: [f"bodies.0.count={n}"]),
 }
 
 
@@ -96,30 +96,52 @@ def reference_sets(scene, n, scale):
 def run(scene, n, end, count_sets, tag, sets):
     d = os.path.join(args.outdir, f"{scene}-{n}", tag)
     path = os.path.join(ROOT, "run", "scenes", scene + ".yaml")
+    # A checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken
+    # away) loses at most that much: --reuse goes on from it.
     cmd = args.mpirun.split() + [args.tidesph, path, "-q", "--set", f"time.end={end}",
-                                 "--set", f"output.dir={d}", "--set", "output.snapshot_every=0"]
+                                 "--set", f"output.dir={d}", "--set", "output.snapshot_every=0",
+                                 "--set", "output.checkpoint_wall=600"]
     for s in count_sets + sets:
         cmd += ["--set", s]
     series = os.path.join(d, "timeseries.csv")
-    reused = False
-    if args.reuse and os.path.exists(series):
+    pieces_file = os.path.join(d, "wall_pieces.txt")
+
+    def complete():
+        if not os.path.exists(series):
+            return None
         with open(series) as f:
             rows = list(csv.DictReader(f))
-        reused = bool(rows) and abs(float(rows[-1]["time"]) - end) < 1e-12 * end
-    if reused:
+        return rows if rows and abs(float(rows[-1]["time"]) - end) < 1e-12 * end else None
+
+    rows = complete() if args.reuse else None
+    if rows is not None:
         wall_file = os.path.join(d, "wall.txt")
         wall = float(open(wall_file).read()) if os.path.exists(wall_file) else float("nan")
     else:
+        if args.reuse and glob.glob(os.path.join(d, "checkpoint_*.h5")):
+            # A run stopped part way goes on from its newest checkpoint, bit for bit as if never
+            # stopped (docs/output.md). Its wall time is the sum of the pieces timed here; a piece
+            # stopped with this script is not counted, so the figure is marked as resumed.
+            cmd = args.mpirun.split() + [args.tidesph, "--restart", d, "-q"]
+            print(f"  {tag}: going on from its last checkpoint", flush=True)
+            with open(os.path.join(d, "resumed"), "w") as f:
+                f.write("resumed from a checkpoint: wall time is the sum of the timed pieces\n")
+        elif os.path.exists(pieces_file):
+            os.remove(pieces_file)
         t0 = time.time()
         done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        wall = time.time() - t0
+        with open(pieces_file, "a") as f:
+            f.write(f"{time.time() - t0!r}\n")
         if done.returncode != 0:
             print(f"  {tag}: exit {done.returncode}: {done.stdout.strip().splitlines()[-1:]}", file=sys.stderr)
             return None
+        rows = complete()
+        if rows is None:
+            print(f"  {tag}: stopped before t = {end:g} (resume with --reuse)", file=sys.stderr)
+            return None
+        wall = sum(float(w) for w in open(pieces_file).read().split())
         with open(os.path.join(d, "wall.txt"), "w") as f:
             f.write(repr(wall))
-        with open(series) as f:
-            rows = list(csv.DictReader(f))
     import h5py
     last = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1]
     with h5py.File(last) as h:
@@ -127,7 +149,8 @@ def run(scene, n, end, count_sets, tag, sets):
         x = h["PartType0/Coordinates"][:]
     order = np.argsort(ids)
     col = lambda k: np.array([float(r[k]) for r in rows])
-    return dict(tag=tag, wall=wall, steps=len(rows) - 1, t=col("time"), r80=col("r80"),
+    return dict(tag=tag, wall=wall, resumed=os.path.exists(os.path.join(d, "resumed")),
+                steps=len(rows) - 1, t=col("time"), r80=col("r80"),
                 mass=col("mass_gas"), e=col("e_tot") + col("e_absorbed"), lz=col("lz") + col("lz_absorbed"),
                 # the energy scale: |W(0)|, or |E(0)| without self-gravity
                 e_grav0=abs(float(rows[0]["e_grav"])) or abs(float(rows[0]["e_tot"])) or 1.0,
@@ -194,12 +217,12 @@ if not args.report:
                     table.append(dict(scene=scene, n=n, end=end, knob=knob, label=label, failed=True))
                     continue
                 row = dict(scene=scene, n=n, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
-                           failed=False, **compare(r, ref))
+                           resumed=r["resumed"], failed=False, **compare(r, ref))
                 table.append(row)
                 print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
                       f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}", flush=True)
             table.append(dict(scene=scene, n=n, end=end, knob="reference", label="reference", wall=ref["wall"],
-                              steps=ref["steps"], failed=False, median_dx=0.0, p90_dx=0.0, r80_error=0.0,
+                              steps=ref["steps"], resumed=ref["resumed"], failed=False, median_dx=0.0, p90_dx=0.0, r80_error=0.0,
                               mass_error=0.0, energy_drift=compare(ref, ref)["energy_drift"],
                               lz_drift=compare(ref, ref)["lz_drift"], lost=0))
 
@@ -211,6 +234,7 @@ else:
         with open(path) as f:
             for row in csv.DictReader(f):
                 row["failed"] = row["failed"] == "True"
+                row["resumed"] = row.get("resumed", "") == "True"
                 row.pop("pareto", None)
                 for k, conv in numeric.items():
                     if row.get(k, "") != "":
@@ -218,7 +242,7 @@ else:
                 table.append(row)
 
 fields = ["scene", "n", "end", "knob", "label", "wall", "steps", "median_dx", "p90_dx", "r80_error",
-          "mass_error", "energy_drift", "lz_drift", "lost", "failed", "pareto"]
+          "mass_error", "energy_drift", "lz_drift", "lost", "failed", "resumed", "pareto"]
 groups = {}
 for row in table:
     groups.setdefault((row["scene"], row["n"]), []).append(row)
@@ -289,7 +313,8 @@ if args.doc:
                 if r["failed"]:
                     f.write(f"| {r['label']} | failed | | | | | | | | |\n")
                     continue
-                f.write(f"| {r['label']} | {r['wall']:.2f} | {r['steps']} | {r['median_dx']:.2e} | {r['p90_dx']:.2e} | "
+                wall = f"{r['wall']:.2f}" + (" (resumed)" if r.get("resumed") else "")
+                f.write(f"| {r['label']} | {wall} | {r['steps']} | {r['median_dx']:.2e} | {r['p90_dx']:.2e} | "
                         f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {r['energy_drift']:.1e} | {r['lz_drift']:.1e} | "
                         f"{'yes' if r.get('pareto') else ''} |\n")
             f.write(f"\n![{scene}](accuracy/{os.path.basename(next(p for p in pngs if f'-{scene}-{n}.' in p))})\n")
