@@ -89,9 +89,8 @@ inline SoftenedTerms softened_terms(double r2, double inv_h, double m,
           u > 0.0 ? ef * inv_h * inv_u : two_over_sqrt_pi * inv_h};
 }
 
-// A point mass's terms in the same form (G = 1): beyond u = newtonian_beyond_u of every pair
-// the softened terms equal these to rounding. The far points and cells of the tree, far
-// chunks of the direct sum.
+// A point mass's terms in the same form (G = 1): beyond u = newtonian_beyond_u the softened
+// terms equal these to rounding. The tree's far points and the direct sum's far chunks.
 inline SoftenedTerms newtonian_terms(double r2, double m) {
   const double inv_r = 1.0 / std::sqrt(r2);
   const double m_inv_r = m * inv_r;
