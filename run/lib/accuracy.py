@@ -126,8 +126,10 @@ def run(scene, n, end, count_sets, tag, sets):
             print(f"  {tag}: going on from its last checkpoint", flush=True)
             with open(os.path.join(d, "resumed"), "w") as f:
                 f.write("resumed from a checkpoint: wall time is the sum of the timed pieces\n")
-        elif os.path.exists(pieces_file):
-            os.remove(pieces_file)
+        else:
+            for stale in (pieces_file, os.path.join(d, "resumed")):
+                if os.path.exists(stale):
+                    os.remove(stale)
         t0 = time.time()
         done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         with open(pieces_file, "a") as f:
