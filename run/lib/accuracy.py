@@ -105,24 +105,30 @@ def run(scene, n, end, count_sets, tag, sets):
         cmd += ["--set", s]
     series = os.path.join(d, "timeseries.csv")
     pieces_file = os.path.join(d, "wall_pieces.txt")
+    wall_file = os.path.join(d, "wall.txt")  # written only once a run has ended well
 
-    def complete():
+    def reached_end():
         if not os.path.exists(series):
             return None
         with open(series) as f:
             rows = list(csv.DictReader(f))
         return rows if rows and abs(float(rows[-1]["time"]) - end) < 1e-12 * end else None
 
-    rows = complete() if args.reuse else None
+    rows = reached_end() if args.reuse and os.path.exists(wall_file) else None
     if rows is not None:
-        wall_file = os.path.join(d, "wall.txt")
-        wall = float(open(wall_file).read()) if os.path.exists(wall_file) else float("nan")
+        wall = float(open(wall_file).read())
     else:
+        if os.path.exists(wall_file):
+            os.remove(wall_file)
         if args.reuse and glob.glob(os.path.join(d, "checkpoint_*.h5")):
             # A run stopped part way goes on from its newest checkpoint, bit for bit as if never
-            # stopped (docs/output.md). Its wall time is the sum of the pieces timed here; a piece
-            # stopped with this script is not counted, so the figure is marked as resumed.
-            cmd = args.mpirun.split() + [args.tidesph, "--restart", d, "-q"]
+            # stopped (docs/output.md), given the same scene and settings (tidesph refuses a
+            # scene whose initial conditions differ from the checkpoint's). Its wall time is the
+            # sum of the pieces timed here; a piece stopped with this script is not counted, so
+            # the figure is marked as resumed and kept off the Pareto front.
+            cmd = args.mpirun.split() + [args.tidesph, "--restart", d, path, "-q"]
+            for s in ["output.snapshot_every=0", "output.checkpoint_wall=600", f"time.end={end}"] + count_sets + sets:
+                cmd += ["--set", s]
             print(f"  {tag}: going on from its last checkpoint", flush=True)
             with open(os.path.join(d, "resumed"), "w") as f:
                 f.write("resumed from a checkpoint: wall time is the sum of the timed pieces\n")
@@ -137,12 +143,16 @@ def run(scene, n, end, count_sets, tag, sets):
         if done.returncode != 0:
             print(f"  {tag}: exit {done.returncode}: {done.stdout.strip().splitlines()[-1:]}", file=sys.stderr)
             return None
-        rows = complete()
+        if "changed keys" in done.stdout:
+            print(f"  {tag}: its settings differ from the stopped run's; remove {d} to start afresh",
+                  file=sys.stderr)
+            return None
+        rows = reached_end()
         if rows is None:
             print(f"  {tag}: stopped before t = {end:g} (resume with --reuse)", file=sys.stderr)
             return None
         wall = sum(float(w) for w in open(pieces_file).read().split())
-        with open(os.path.join(d, "wall.txt"), "w") as f:
+        with open(wall_file, "w") as f:
             f.write(repr(wall))
     import h5py
     last = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1]
@@ -249,7 +259,8 @@ groups = {}
 for row in table:
     groups.setdefault((row["scene"], row["n"]), []).append(row)
 for rows in groups.values():
-    live = [r for r in rows if not r["failed"] and r["knob"] not in ("reference",)]
+    # A resumed run's wall time is not a measurement of one run: it stays off the front.
+    live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference",)]
     for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
         live[i]["pareto"] = True
 with open(os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv"), "w") as f:

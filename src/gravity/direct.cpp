@@ -39,7 +39,7 @@ Sources sorted_sources(const GravitySources& in) {
   // Ties of key are broken by index, that is by id: the sources come in ascending id.
   std::sort(key.begin(), key.end());
   const std::size_t n = (n_in + chunk - 1) / chunk * chunk;
-  const double far = 1e150;  // r^2 ~ 3e300 stays finite
+  const double far = 1e100;  // r^2 and 1/r^3 stay normal numbers (no slow subnormals)
   Sources s;
   s.x.assign(n, far);
   s.y.assign(n, far);
@@ -70,8 +70,8 @@ struct Terms {
   double ax[chunk], ay[chunk], az[chunk], phi[chunk];
 };
 
-// One chunk's terms for the target at (x, y, z) of id `self` (its own term has no pull, x_j - x_i
-// = 0, and its potential is dropped). `target_h2` > 0: symmetric softening by h_ij.
+// One chunk's terms for the target at (x, y, z) of id `self` (its own term, if the chunk holds
+// it, is dropped). `target_h2` > 0: symmetric softening by h_ij.
 TIDESPH_VECTOR_CLONES
 void softened_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
                     ParticleId self, double target_h2, bool want_potential, Terms& out) {
@@ -94,14 +94,16 @@ void softened_chunk(const Sources& s, std::size_t begin, double x, double y, dou
     const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
     const double inv_h = symmetric ? 1.0 / std::sqrt(0.5 * (sh2[k] + target_h2)) : sinv_h[k];
     const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h, sm[k], bounds);
-    ax[k] = t.force * dx;
-    ay[k] = t.force * dy;
-    az[k] = t.force * dz;
+    const double force = sid[k] == self ? 0.0 : t.force;
+    ax[k] = force * dx;
+    ay[k] = force * dy;
+    az[k] = force * dz;
     if (want_potential) phi[k] = sid[k] == self ? 0.0 : -sm[k] * t.potential;
   }
 }
 
-// A chunk whose every pair is beyond u = newtonian_beyond_u: point masses, no erf or exp.
+// A chunk whose every pair is beyond u = newtonian_beyond_u: point masses, no erf or exp. It
+// never holds the target itself (which lies inside its own chunk's box).
 TIDESPH_VECTOR_CLONES
 void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
                      bool want_potential, Terms& out) {

@@ -30,7 +30,7 @@ Cloud cloud(std::size_t n) {
     c.h.push_back(k % 7 == 0 ? 0.01 : k % 7 == 1 ? 0.5 : 0.08);
     c.m.push_back((1.0 + 0.5 * u(gen)) / static_cast<double>(n));
   }
-  c.x[5] = c.x[4];  // coincident: no pull on each other, and each other's potential
+  c.x[5] = c.x[4];  // coincident: no pull on each other, each other's potential at u = 0
   c.id.resize(n);
   std::iota(c.id.begin(), c.id.end(), ParticleId{100});
   return c;
@@ -79,9 +79,32 @@ TEST(DirectGravity, MatchesThePairFunctionsSummedOneByOne) {
       EXPECT_LT((got[i] - G * want[i]).norm(), 1e-13 * rms) << "i = " << i << " sym " << symmetric;
       EXPECT_NEAR(got_phi[i], G * want_phi[i], 1e-13 * std::abs(G * want_phi[i])) << "i = " << i;
     }
-    // The coincident pair pulls neither way: their accelerations equal those computed with
-    // the other of the two removed.
-    EXPECT_LT((got[4] - got[5]).norm(), 1e-11 * rms);
+  }
+}
+
+TEST(DirectGravity, OneSourceAndNoneAgainstThePairFunction) {
+  // A target that is not a source feels every source, itself included at its position: one
+  // source at u = 0.05 (series), 2 (erf branch) and 20 (a point-mass chunk); 1e-14 relative is
+  // a few ulp of the pair function. With no sources nothing is added.
+  const double m = 0.3, h = 0.2, G = 1.7;
+  const std::vector<ParticleId> id{7};
+  const std::vector<Vec3> source{Vec3(0.1, -0.2, 0.3)};
+  const std::vector<double> mass{m}, smoothing{h};
+  for (double u : {0.05, 2.0, 20.0}) {
+    const std::vector<ParticleId> target_id{8};
+    const std::vector<Vec3> target{source[0] + Vec3(0.6, 0.0, 0.8) * (u * h)};
+    std::vector<Vec3> a(1, Vec3(1.0, 2.0, 3.0));
+    std::vector<double> phi(1, 0.0);
+    add_direct_gravity({id, source, mass, smoothing}, target_id, target, G, a, phi);
+    const Vec3 want = Vec3(1.0, 2.0, 3.0) + softened_acceleration(target[0] - source[0], m, h, G);
+    EXPECT_LT((a[0] - want).norm(), 1e-14 * (want - Vec3(1.0, 2.0, 3.0)).norm()) << "u = " << u;
+    const double want_phi = softened_potential(u * h, m, h, G);
+    EXPECT_NEAR(phi[0], want_phi, 1e-14 * std::abs(want_phi)) << "u = " << u;
+    std::vector<Vec3> none(1, Vec3(1.0, 2.0, 3.0));
+    std::vector<double> none_phi(1, 5.0);
+    add_direct_gravity({{}, {}, {}, {}}, target_id, target, G, none, none_phi);
+    EXPECT_EQ(none[0], Vec3(1.0, 2.0, 3.0));
+    EXPECT_EQ(none_phi[0], 0.0);
   }
 }
 

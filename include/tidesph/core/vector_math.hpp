@@ -34,7 +34,7 @@ inline constexpr std::size_t vector_lanes = 8;
 // clamp (one vmaxpd) inside it.
 inline double opaque(double c) {
 #if defined(__GNUC__)
-  asm("" : "+m"(c));
+  __asm__("" : "+m"(c));
 #endif
   return c;
 }

@@ -3,8 +3,9 @@
 // sources are whatever the caller gathered, all of them in ascending id on every rank; they are
 // summed in chunks of 256 in Morton order (ties by id) within the cube around them all, so the
 // sum order is the same on every rank count. A chunk whose box lies beyond u = 6.5 of its
-// largest h pulls as point masses (exact to rounding there); the others by the vectorised
-// softened pair (softened_terms).
+// largest h (with symmetric softening, of the larger of that and the target's h) pulls as point
+// masses (exact to rounding there); the others by the vectorised softened pair
+// (softened_terms). A target among the sources must be given at its source's position.
 
 #include <span>
 
