@@ -98,11 +98,10 @@ def run(scene, n, end, count_sets, tag, sets):
     path = os.path.join(ROOT, "run", "scenes", scene + ".yaml")
     # A checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken
     # away) loses at most that much: --reuse goes on from it.
-    cmd = args.mpirun.split() + [args.tidesph, path, "-q", "--set", f"time.end={end}",
-                                 "--set", f"output.dir={d}", "--set", "output.snapshot_every=0",
-                                 "--set", "output.checkpoint_wall=600"]
-    for s in count_sets + sets:
-        cmd += ["--set", s]
+    settings = [f"time.end={end}", f"output.dir={d}", "output.snapshot_every=0",
+                "output.checkpoint_wall=600"] + count_sets + sets
+    given = [word for s in settings for word in ("--set", s)]
+    cmd = args.mpirun.split() + [args.tidesph, path, "-q"] + given
     series = os.path.join(d, "timeseries.csv")
     pieces_file = os.path.join(d, "wall_pieces.txt")
     wall_file = os.path.join(d, "wall.txt")  # written only once a run has ended well
@@ -126,9 +125,7 @@ def run(scene, n, end, count_sets, tag, sets):
             # scene whose initial conditions differ from the checkpoint's). Its wall time is the
             # sum of the pieces timed here; a piece stopped with this script is not counted, so
             # the figure is marked as resumed and kept off the Pareto front.
-            cmd = args.mpirun.split() + [args.tidesph, "--restart", d, path, "-q"]
-            for s in ["output.snapshot_every=0", "output.checkpoint_wall=600", f"time.end={end}"] + count_sets + sets:
-                cmd += ["--set", s]
+            cmd = args.mpirun.split() + [args.tidesph, "--restart", d, path, "-q"] + given
             print(f"  {tag}: going on from its last checkpoint", flush=True)
             with open(os.path.join(d, "resumed"), "w") as f:
                 f.write("resumed from a checkpoint: wall time is the sum of the timed pieces\n")

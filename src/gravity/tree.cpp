@@ -333,11 +333,13 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
   }
 }
 
+double GravityTree::clearance2(double source_clear2, double target_clear2) const {
+  return settings_.symmetric_softening ? 0.5 * (source_clear2 + target_clear2) : source_clear2;
+}
+
 bool GravityTree::accepts(const Opening& cell, const tree::Box& targets, double target_clear2) const {
   if (tree::distance_squared(targets, cell.com) <= cell.open2) return false;
-  const double clear2 =
-      settings_.symmetric_softening ? 0.5 * (cell.clear2 + target_clear2) : cell.clear2;
-  return tree::distance_squared(targets, cell.box) > clear2;
+  return tree::distance_squared(targets, cell.box) > clearance2(cell.clear2, target_clear2);
 }
 
 void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acceleration,
@@ -379,10 +381,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
             // the erf and exp that the near points cost.
             const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
             const double clear = settings_.softening_clearance * octree_.h[s];
-            const double clear2 = settings_.symmetric_softening
-                                      ? 0.5 * (clear * clear + target_clear2)
-                                      : clear * clear;
-            if (tree::distance_squared(targets, position) > clear2)
+            if (tree::distance_squared(targets, position) > clearance2(clear * clear, target_clear2))
               l.add_far(position, slot_mass_[s]);
             else
               l.add_point(position[0], position[1], position[2], slot_mass_[s], octree_.h[s], s);

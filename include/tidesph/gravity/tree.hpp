@@ -96,6 +96,9 @@ class GravityTree {
     tree::Box box;
     double clear2;  // (softening_clearance h_max)^2
   };
+  // The squared distance beyond which a source of squared clearance `source_clear2` acts as a
+  // point on every target (with symmetric softening, h_ij^2 averages the two h^2).
+  double clearance2(double source_clear2, double target_clear2) const;
   // target_clear2: (softening_clearance * the targets' largest h)^2, read with symmetric softening.
   bool accepts(const Opening& cell, const tree::Box& targets, double target_clear2) const;
 
