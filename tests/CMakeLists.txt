@@ -36,6 +36,7 @@ endfunction()
 tidesph_mpi_test(domain_tests domain/test_decomposition.cpp domain/test_exchange.cpp gravity/test_tree_ranks.cpp)
 tidesph_mpi_test(diagnostics_tests diagnostics/test_totals.cpp)
 tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp app/test_hydro_options.cpp
+                 app/test_individual_steps.cpp
                  external/test_orbits.cpp)
 tidesph_mpi_test(io_tests io/test_snapshot.cpp)
 # The physics tests again with tree gravity in place of the direct sum, at the same tolerances.

@@ -34,7 +34,7 @@ parser.add_argument("--doc", help="write the markdown report here")
 parser.add_argument("--scenes", default="collision-sph,tidal-v3,evrard")
 parser.add_argument("--count", action="append", default=[], metavar="SCENE=N",
                     help="run SCENE at N particles in place of its counts (repeatable)")
-parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, integrator, formulation)")
+parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, step levels, integrator, formulation)")
 parser.add_argument("--report", nargs="+", metavar="CSV",
                     help="no runs: redraw the plots and tables from these accuracy.csv files")
 parser.add_argument("--no-finer", action="store_true",
@@ -78,8 +78,11 @@ def knobs(scene):
         out.append(("gravity", f"tree {angle:g}", ["gravity.self=tree", f"gravity.opening_angle={angle}"]))
     for s in (4, 2, 0.5, 0.25):
         out.append(("time step", f"steps x{s:g}", step_scale(s, scene)))
+    if scene == "evrard":  # individual time steps are leapfrog's, without an absorbing hole
+        for levels in (0, 3, 5, 8):
+            out.append(("step levels", f"levels {levels}", [f"time.step_levels={levels}"]))
     out.append(("integrator", "leapfrog", ["time.integrator=leapfrog"]))
-    out.append(("integrator", "rk4", ["time.integrator=rk4"]))
+    out.append(("integrator", "rk4", ["time.integrator=rk4", "time.step_levels=0"]))
     if scene != "evrard":  # the adiabatic Evrard gas has no seed formulation (scene.cpp)
         out.append(("formulation", "conservative + monaghan",
                     ["hydro.formulation=conservative", "hydro.viscosity=monaghan"]))
@@ -90,7 +93,7 @@ def reference_sets(scene, n, scale):
     """The reference: RK4 at `scale` of the default step, q_max 5, direct gravity up to 10^4
     particles and the tree at opening angle 0.2 above (the direct sum's cost is O(N^2))."""
     gravity = ["gravity.self=direct"] if n <= 10000 else ["gravity.self=tree", "gravity.opening_angle=0.2"]
-    return ["kernel.q_max=5", "time.integrator=rk4"] + gravity + step_scale(scale, scene)
+    return ["kernel.q_max=5", "time.integrator=rk4", "time.step_levels=0"] + gravity + step_scale(scale, scene)
 
 
 def run(scene, n, end, count_sets, tag, sets):
@@ -275,7 +278,7 @@ for (scene, n), rows in groups.items():
     fig, ax = plt.subplots(figsize=(7.5, 5))
     live = [r for r in rows if not r["failed"] and r["knob"] != "reference"]
     default = next((r for r in live if r["knob"] == "default"), None)
-    for knob in ("q_max", "gravity", "time step", "integrator", "formulation"):
+    for knob in ("q_max", "gravity", "time step", "step levels", "integrator", "formulation"):
         pts = [r for r in live if r["knob"] == knob]
         if default is not None and knob != "formulation":
             pts = pts + [default]

@@ -45,6 +45,7 @@ const DatasetSpec datasets[] = {
     {"Particles/Work", f64, 8, 1, "Particles/ID"},
     {"Particles/InternalEnergy", f64, 8, 1, "Particles/ID", true},  // the adiabatic EOS's u
     {"Particles/HalfStep", f64, 8, 4, "Particles/ID", true},  // leapfrog's half-step v and u
+    {"Particles/StepLength", f64, 8, 1, "Particles/ID", true},  // individual steps' own steps
     {"Accretion/ID", u64, 8, 1, ""},
     {"Accretion/Rank", i64, 8, 1, "Accretion/ID"},
     {"Accretion/Values", f64, 8, 7, "Accretion/ID"},  // time, mass, energy, lz, x, y, z
@@ -235,6 +236,8 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
         if (p.evolves_internal_energy) half_step[4 * i + 3] = p.half_step_internal_energy[i];
       }
       write_checked(comm, f, "Particles/HalfStep", block, 4, half_step.data());
+      if (p.carries_step_length)  // the same on every rank: the stepper sets it everywhere
+        write_checked(comm, f, "Particles/StepLength", block, 1, p.step_length.data());
     }
 
     // Global records: rank 0 writes them all, the others take part with no rows.
@@ -455,13 +458,17 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
     // them (as version 2's leapfrog did) in place of the predicted ones.
     for (std::uint64_t k = 0; k < count; ++k)
       for (int d = 0; d < 3; ++d) half[4 * k + static_cast<std::uint64_t>(d)] = v[3 * k + static_cast<std::uint64_t>(d)];
+  // Each particle's own step for its closing kick, from a run with individual time steps.
+  s.particles.carries_step_length = h5::has_link(f, "Particles/StepLength");
+  const auto step = optional_rows("Particles/StepLength", 1);
   // Kept whatever the EOS and integrator: the run drops u when its EOS does not evolve it.
   s.particles.evolves_internal_energy = true;
   s.particles.carries_half_step = true;
   for (std::uint64_t k = 0; k < count; ++k) {
     s.particles.add_local(id[k], Vec3(x[3 * k], x[3 * k + 1], x[3 * k + 2]),
                           Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]), m[k], rho[k], w[k], u[k],
-                          Vec3(half[4 * k], half[4 * k + 1], half[4 * k + 2]), half[4 * k + 3]);
+                          Vec3(half[4 * k], half[4 * k + 1], half[4 * k + 2]), half[4 * k + 3],
+                          step[k]);
     s.particles.smoothing_length[k] = h[k];
   }
 

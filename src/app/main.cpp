@@ -178,14 +178,18 @@ void report_end(const tidesph::domain::Communicator& comm, const tidesph::scene:
   const double per_step = ran ? r.wall_seconds / static_cast<double>(ran) : 0.0;
   const double per_particle_step =
       r.particle_count ? per_step / static_cast<double>(r.particle_count) : 0.0;
+  // A particle update: one particle's forces once (a step of leapfrog, a stage of RK4; with
+  // individual time steps only the active particles' count).
+  const double per_update =
+      r.particle_updates ? r.wall_seconds / static_cast<double>(r.particle_updates) : 0.0;
   const std::string since =
       r.first_step ? " (" + std::to_string(ran) + " since the restart)" : std::string();
   std::printf(
       "tidesph: done, t = %g in %llu steps%s (%llu force evaluations), smallest dt %.3e, "
-      "wall %.3f s, %.4g ms/step, %.4g us/particle-step; output in %s\n",
+      "wall %.3f s, %.4g ms/step, %.4g us/particle-step, %.4g us/particle-update; output in %s\n",
       r.time, static_cast<unsigned long long>(r.steps), since.c_str(),
       static_cast<unsigned long long>(r.evaluations), r.smallest_dt, r.wall_seconds,
-      per_step * 1e3, per_particle_step * 1e6, scene.output.dir.c_str());
+      per_step * 1e3, per_particle_step * 1e6, per_update * 1e6, scene.output.dir.c_str());
 }
 
 int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {

@@ -427,6 +427,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
                            files.accretion.get(), state.absorbed) > 0)
         ++state.evaluations;
       if (options.write_output) last_good = std::move(candidate);
+      const std::uint64_t n_now = comm.sum(static_cast<std::uint64_t>(particles.n_local));
+      result.particle_updates += n_now;
       const std::vector<double> u = specific_internal_energies(physics, particles);
       io::TimeseriesRow row;
       row.step = state.step;
@@ -472,17 +474,32 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
         throw NumericalError(describe_small_step(choice, scene.time.dt_min));
 
-      if (scene.time.integrator == scene::Integrator::leapfrog) {
+      timestep::StepChoice taken = choice;
+      double smallest = choice.dt;
+      if (scene.time.integrator == scene::Integrator::leapfrog && scene.time.step_levels > 0) {
+        // Individual time steps: one base step, choice.dt its shortest particle step at the start.
+        const integrate::BlockStep block = integrate::block_leapfrog_step(
+            comm, physics, particles, choice, scene.time.step_levels,
+            state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, scene.time.dt_min,
+            first, scratch);
+        state.half_kick_pending = true;
+        state.evaluations += block.evaluations;
+        result.particle_updates += block.updates;
+        taken.dt = block.base;
+        smallest = block.smallest;
+        if (block.base == end_time - state.time) taken.limiter = timestep::Limiter::end;
+      } else if (scene.time.integrator == scene::Integrator::leapfrog) {
         integrate::open_leapfrog_step(particles, physics, choice.dt, first);
         state.half_kick_pending = true;
       } else {
         integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
         state.evaluations += 3;
+        result.particle_updates += 3 * n_now;
       }
-      state.time = choice.limiter == timestep::Limiter::end ? end_time : state.time + choice.dt;
+      state.time = taken.limiter == timestep::Limiter::end ? end_time : state.time + taken.dt;
       ++state.step;
-      if (choice.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, choice.dt);
-      state.last_step = choice;
+      if (taken.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, smallest);
+      state.last_step = taken;
       state.hole_position = physics.black_hole.position;
       state.hole_velocity = physics.black_hole.velocity;
       state.hole_half_step_velocity = physics.black_hole.half_step_velocity;

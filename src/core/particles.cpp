@@ -22,12 +22,13 @@ void Particles::drop_ghosts() {
 }
 
 void Particles::add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho,
-                          double w, double u, const Vec3& v_half, double u_half) {
+                          double w, double u, const Vec3& v_half, double u_half, double step) {
   if (evolves_internal_energy) internal_energy.push_back(u);
   if (carries_half_step) {
     half_step_velocity.push_back(v_half);
     half_step_internal_energy.push_back(u_half);
   }
+  if (carries_step_length) step_length.push_back(step);
   id.push_back(pid);
   position.push_back(x);
   velocity.push_back(v);
@@ -62,6 +63,7 @@ void Particles::reorder_local(const std::vector<std::size_t>& order) {
     apply_order(half_step_velocity, order);
     apply_order(half_step_internal_energy, order);
   }
+  if (carries_step_length) apply_order(step_length, order);
   n_local = order.size();
 }
 

@@ -19,6 +19,7 @@ struct MigrantRecord {
   double work;
   double internal_energy;  // 0 unless the particles evolve it
   double half_step[4];  // leapfrog's half-step v and u, 0 unless carried
+  double step_length;   // individual time steps' own step, 0 unless carried
 };
 
 struct GhostRecord {
@@ -65,13 +66,15 @@ void migrate_particles(const Communicator& comm, const Decomposition& decomposit
     r.internal_energy = particles.evolves_internal_energy ? particles.internal_energy[i] : 0.0;
     for (int d = 0; d < 3; ++d) r.half_step[d] = particles.carries_half_step ? particles.half_step_velocity[i][d] : 0.0;
     r.half_step[3] = particles.carries_half_step ? particles.half_step_internal_energy[i] : 0.0;
+    r.step_length = particles.carries_step_length ? particles.step_length[i] : 0.0;
     outgoing[static_cast<std::size_t>(owner)].push_back(r);
   }
   const std::vector<MigrantRecord> incoming = comm.exchange(outgoing);
   particles.keep_local(stays);
   for (const MigrantRecord& r : incoming)
     particles.add_local(r.id, to_vec(r.position), to_vec(r.velocity), r.mass, r.density, r.work,
-                        r.internal_energy, Vec3(r.half_step[0], r.half_step[1], r.half_step[2]), r.half_step[3]);
+                        r.internal_energy, Vec3(r.half_step[0], r.half_step[1], r.half_step[2]), r.half_step[3],
+                        r.step_length);
   particles.sort_local_by_id();
 }
 

@@ -343,10 +343,12 @@ bool GravityTree::accepts(const Opening& cell, const tree::Box& targets, double 
 }
 
 void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acceleration,
-                             std::span<double> potential, std::span<double> interactions) const {
+                             std::span<double> potential, std::span<double> interactions,
+                             std::span<const std::uint8_t> active) const {
   const auto& tree_nodes = octree_.nodes();
   if (tree_nodes.empty()) return;
   const auto& order = octree_.order();
+  const auto is_target = [&](std::uint32_t i) { return i < n_local_ && (active.empty() || active[i]); };
   const bool want_potential = !potential.empty();
   Lists l;
   std::vector<std::int32_t> stack;
@@ -355,7 +357,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
     tree::Box targets;
     double h_targets = 0.0;
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s)
-      if (order[s] < n_local_) {
+      if (is_target(order[s])) {
         targets.add(octree_.x[s], octree_.y[s], octree_.z[s]);
         h_targets = std::max(h_targets, octree_.h[s]);
       }
@@ -399,7 +401,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
 
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
       const std::uint32_t i = order[s];
-      if (i >= n_local_) continue;
+      if (!is_target(i)) continue;
       const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
       if (settings_.symmetric_softening) symmetrise_softening(l, octree_.h[s] * octree_.h[s]);
       const Pull near = point_terms(l, x, y, z, s, want_potential);

@@ -154,7 +154,7 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
 
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                      Particles& particles, Extras extras, Evaluation& out,
-                     SmoothingLengths smoothing) {
+                     SmoothingLengths smoothing, std::span<const std::uint8_t> active) {
   const std::size_t n = particles.n_local;
   out.acceleration.assign(n, Vec3::Zero());
   out.sound_speed.assign(n, 0.0);
@@ -173,7 +173,10 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
 
   std::vector<double> interactions(n, 0.0);
-  std::vector<double> density(n);
+  // Inactive particles (individual steps) keep the density the caller predicted.
+  std::vector<double> density = active.empty() ? std::vector<double>(n)
+                                               : std::vector<double>(particles.density.begin(),
+                                                                     particles.density.begin() + static_cast<std::ptrdiff_t>(n));
   sph::NeighbourSettings settings;
   settings.q_max = physics.q_max;
   settings.hydro = physics.hydro;
@@ -183,6 +186,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   settings.pair_separation_floor = physics.pair_separation_floor;
   settings.symmetric = physics.conservative;
   settings.vorticity = physics.monaghan && physics.balsara;
+  settings.active = active;
   std::vector<double> vorticity(settings.vorticity ? n : 0);
   if (physics.hydro) {
     out.density_gradient.resize(n);
@@ -229,15 +233,16 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     // Exchange 1b: each ghost's density, P / rho^2, sound speed and Balsara factor, from its
     // owner, along the same plan.
     std::vector<domain::GhostFields> local(n);
+    if (settings.vorticity) out.balsara.resize(n, 1.0);
     for (std::size_t i = 0; i < n; ++i) {
       local[i].density = density[i];
       local[i].pressure_term = physics.conservative ? out.pressure[i] / (density[i] * density[i]) : 0.0;
       local[i].sound_speed = out.sound_speed[i];
-      // div v = -rho-dot / rho (3.3.3)
-      local[i].balsara = settings.vorticity
-                             ? sph::balsara_factor(out.density_rate[i] / density[i], vorticity[i],
-                                                   out.sound_speed[i], particles.smoothing_length[i])
-                             : 1.0;
+      // div v = -rho-dot / rho (3.3.3); an inactive particle's as the caller left it
+      if (settings.vorticity && (active.empty() || active[i]))
+        out.balsara[i] = sph::balsara_factor(out.density_rate[i] / density[i], vorticity[i],
+                                             out.sound_speed[i], particles.smoothing_length[i]);
+      local[i].balsara = settings.vorticity ? out.balsara[i] : 1.0;
     }
     const std::vector<domain::GhostFields> ghosts = domain::exchange_ghost_fields(comm, plan, local);
     local.insert(local.end(), ghosts.begin(), ghosts.end());
@@ -255,6 +260,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     pair.alpha = physics.alpha;
     pair.beta = physics.beta;
     pair.energy = physics.adiabatic;
+    pair.active = active;
     sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all}, neighbours, pair,
                          {out.acceleration, out.energy_rate, interactions});
   }
@@ -271,23 +277,47 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   if (physics.self_gravity == scene::SelfGravity::direct) {
     // Exchange 2: every particle's position, mass and h, for the direct sum.
     const domain::GatheredParticles all = domain::allgather_gravity_sources(comm, particles);
-    gravity::add_direct_gravity({all.id, all.position, all.mass, all.smoothing_length}, local_id,
-                                local_position, physics.gravitational_constant, out.acceleration,
-                                potential, physics.conservative ? local_h : std::span<const double>());
+    const gravity::GravitySources sources{all.id, all.position, all.mass, all.smoothing_length};
+    if (active.empty()) {
+      gravity::add_direct_gravity(sources, local_id, local_position, physics.gravitational_constant,
+                                  out.acceleration, potential,
+                                  physics.conservative ? local_h : std::span<const double>());
+    } else {  // the active targets only, gathered and scattered back
+      std::vector<std::size_t> index;
+      for (std::size_t i = 0; i < n; ++i)
+        if (active[i]) index.push_back(i);
+      const std::size_t m = index.size();
+      std::vector<ParticleId> id(m);
+      std::vector<Vec3> position(m), pull(m, Vec3::Zero());
+      std::vector<double> h(m), phi(potential.empty() ? 0 : m, 0.0);
+      for (std::size_t k = 0; k < m; ++k) {
+        id[k] = local_id[index[k]];
+        position[k] = local_position[index[k]];
+        h[k] = local_h[index[k]];
+      }
+      gravity::add_direct_gravity(sources, id, position, physics.gravitational_constant, pull, phi,
+                                  physics.conservative ? std::span<const double>(h) : std::span<const double>());
+      for (std::size_t k = 0; k < m; ++k) {
+        out.acceleration[index[k]] += pull[k];
+        if (!phi.empty()) potential[index[k]] = phi[k];
+      }
+    }
   } else if (physics.self_gravity == scene::SelfGravity::tree) {
     // Exchange 2: the locally essential tree. Each rank sends every other the cells of its own
     // tree that are far enough from all of that rank's regions, and the points of the rest.
     const gravity::GravityTree local_tree(local_id, local_position, local_mass, local_h, {}, {},
                                           cube, physics.tree);
     if (comm.size() == 1) {
-      local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions);
+      local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions,
+                            active);
     } else {
       const domain::GravityEssentials essentials =
           domain::exchange_gravity_essentials(comm, map, local_tree);
       const gravity::GravityTree full_tree(local_id, local_position, local_mass, local_h,
                                            essentials.points, essentials.multipoles, cube,
                                            physics.tree);
-      full_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions);
+      full_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions,
+                           active);
     }
   }
 

@@ -1,5 +1,12 @@
 #include "tidesph/integrate/steppers.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "tidesph/core/errors.hpp"
+
 namespace tidesph::integrate {
 
 void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles,
@@ -82,6 +89,8 @@ void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const
     hole.velocity = hole.half_step_velocity + kick;  // predicted
   }
   particles.carries_half_step = true;
+  particles.carries_step_length = false;  // one step for all (a run resumed without levels)
+  particles.step_length.clear();
   particles.half_step_velocity.resize(n);
   particles.half_step_internal_energy.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -103,12 +112,159 @@ void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const
 void close_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first) {
   if (physics.live_hole)
     physics.black_hole.velocity = physics.black_hole.half_step_velocity + (0.5 * dt) * first.hole_acceleration;
-  for (std::size_t i = 0; i < particles.n_local; ++i)
-    particles.velocity[i] = particles.half_step_velocity[i] + (0.5 * dt) * first.acceleration[i];
-  if (particles.evolves_internal_energy)
-    for (std::size_t i = 0; i < particles.n_local; ++i)
-      particles.internal_energy[i] =
-          particles.half_step_internal_energy[i] + (0.5 * dt) * first.energy_rate[i];
+  const bool own = particles.carries_step_length;
+  for (std::size_t i = 0; i < particles.n_local; ++i) {
+    const double half = 0.5 * (own ? particles.step_length[i] : dt);
+    particles.velocity[i] = particles.half_step_velocity[i] + half * first.acceleration[i];
+    if (particles.evolves_internal_energy)
+      particles.internal_energy[i] = particles.half_step_internal_energy[i] + half * first.energy_rate[i];
+  }
+}
+
+namespace {
+
+timestep::LocalFields step_fields(const Particles& p, const Evaluation& ev) {
+  const std::size_t n = p.n_local;
+  return {std::span<const ParticleId>(p.id.data(), n), std::span<const double>(p.density.data(), n),
+          std::span<const double>(p.smoothing_length.data(), n), ev.sound_speed, ev.approach_time,
+          ev.separation, ev.external_step};
+}
+
+// A particle's level for its bound, or the reason it has none; `problem` is left as it is when
+// it has one.
+int checked_level(int level, double base, double dt_min, ParticleId id, double bound,
+                  std::string& problem) {
+  if (level <= timestep::deepest_level && std::ldexp(base, -level) >= dt_min) return level;
+  if (problem.empty()) {
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "particle " << id << "'s own time step (its bound " << bound
+        << ") fell under time.dt_min = " << dt_min << " or base / 2^" << timestep::deepest_level
+        << " (base " << base << ")";
+    problem = msg.str();
+  }
+  return std::min(level, timestep::deepest_level);
+}
+
+}  // namespace
+
+BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& physics,
+                              Particles& particles, const timestep::StepChoice& choice, int levels,
+                              double previous_dt, double time, double end_time, double dt_min,
+                              const Evaluation& first, Evaluation& scratch) {
+  const std::size_t n = particles.n_local;
+  const double G = physics.gravitational_constant;
+  const bool energy = particles.evolves_internal_energy;
+
+  // Each particle's bound: its criteria, and at most twice its last step (the run's last step
+  // where the particles carry none, the first step's bound at the start).
+  std::vector<double> bound(n);
+  double largest = 0.0;
+  {
+    const timestep::LocalFields fields = step_fields(particles, first);
+    const double cap = previous_dt > 0.0 ? 2.0 * previous_dt : physics.step.initial;
+    for (std::size_t i = 0; i < n; ++i) {
+      bound[i] = std::min(timestep::particle_step(fields, i, physics.step, G),
+                          particles.carries_step_length ? 2.0 * particles.step_length[i] : cap);
+      largest = std::max(largest, bound[i]);
+    }
+  }
+  largest = comm.max(largest);
+  BlockStep out;
+  // The largest bound, within 2^levels of the step rank 0 chose; the particle with the
+  // smallest bound takes that step or less (the levels are powers of two below the base).
+  out.base = std::max(choice.dt, std::min(largest, std::ldexp(choice.dt, levels)));
+  const double remaining = end_time - time;
+  if (choice.limiter == timestep::Limiter::end || out.base >= remaining * (1.0 - 1e-9)) out.base = remaining;
+  const double base = out.base;
+
+  std::vector<int> level(n);
+  std::vector<std::int64_t> start(n, 0);
+  std::vector<Vec3> kick_acceleration(first.acceleration.begin(), first.acceleration.begin() + static_cast<std::ptrdiff_t>(n));
+  std::vector<double> kick_rate;
+  if (energy) kick_rate.assign(first.energy_rate.begin(), first.energy_rate.begin() + static_cast<std::ptrdiff_t>(n));
+  // An inactive particle's density, predicted from its last evaluation by rho-dot / rho = -div v:
+  // rho(t) = rho_0 exp((rho-dot / rho) (t - t_0)) (Springel 2005, section 3).
+  std::vector<double> start_density(particles.density.begin(), particles.density.begin() + static_cast<std::ptrdiff_t>(n));
+  std::vector<double> density_rate(n, 0.0);
+  const bool hydro = !first.density_rate.empty();
+  if (hydro)
+    for (std::size_t i = 0; i < n; ++i) density_rate[i] = first.density_rate[i] / start_density[i];
+  scratch.balsara = first.balsara;  // what the inactive particles' neighbours read of them
+  // The load-balance weight: each particle's interactions summed over the evaluations it took
+  // part in, the opening one (`first`, every particle) and those it was active in.
+  std::vector<double> work(particles.work.begin(), particles.work.begin() + static_cast<std::ptrdiff_t>(n));
+  particles.carries_half_step = true;
+  particles.carries_step_length = true;
+  particles.half_step_velocity.resize(n);
+  particles.half_step_internal_energy.assign(n, 0.0);
+  particles.step_length.resize(n);
+  std::string problem;
+  int deepest = 0;
+  const auto open = [&](std::size_t i, int k) {
+    level[i] = k;
+    deepest = std::max(deepest, k);
+    const double length = std::ldexp(base, -k);
+    particles.step_length[i] = length;
+    particles.half_step_velocity[i] = particles.velocity[i] + (0.5 * length) * kick_acceleration[i];
+    if (energy) particles.half_step_internal_energy[i] = particles.internal_energy[i] + (0.5 * length) * kick_rate[i];
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    open(i, checked_level(timestep::level_for(base, bound[i]), base, dt_min, particles.id[i], bound[i], problem));
+
+  std::vector<std::uint8_t> active(n, 0);
+  std::int64_t now = 0;
+  while (true) {
+    problem = comm.first_message(problem);
+    if (!problem.empty()) throw NumericalError(problem);
+    // The next tick at which some particle's step ends, on any rank (ticks are exact in a double).
+    std::int64_t next = timestep::ticks_per_base;
+    for (std::size_t i = 0; i < n; ++i) next = std::min(next, start[i] + (timestep::ticks_per_base >> level[i]));
+    next = static_cast<std::int64_t>(comm.min(static_cast<double>(next)));
+    const double drift = base * std::ldexp(static_cast<double>(next - now), -timestep::deepest_level);
+    now = next;
+    for (std::size_t i = 0; i < n; ++i) {
+      particles.position[i] += drift * particles.half_step_velocity[i];
+      // Predicted to now: v_half + (t - t_mid) a, which at the step's end is v_half + dt/2 a.
+      const double length = particles.step_length[i];
+      const double since_mid =
+          base * std::ldexp(static_cast<double>(now - start[i]), -timestep::deepest_level) - 0.5 * length;
+      particles.velocity[i] = particles.half_step_velocity[i] + since_mid * kick_acceleration[i];
+      if (energy) particles.internal_energy[i] = particles.half_step_internal_energy[i] + since_mid * kick_rate[i];
+      if (hydro)
+        particles.density[i] = start_density[i] * std::exp(density_rate[i] * (since_mid + 0.5 * length));
+    }
+    if (now == timestep::ticks_per_base) break;
+
+    std::uint64_t count = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      active[i] = start[i] + (timestep::ticks_per_base >> level[i]) == now ? 1 : 0;
+      count += active[i];
+    }
+    evaluate_forces(comm, physics, particles, Extras::step_bounds_and_potential, scratch,
+                    SmoothingLengths::update, active);
+    ++out.evaluations;
+    out.updates += comm.sum(count);
+    const timestep::LocalFields fields = step_fields(particles, scratch);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!active[i]) continue;
+      work[i] += particles.work[i];
+      const double half = 0.5 * particles.step_length[i];
+      particles.velocity[i] = particles.half_step_velocity[i] + half * scratch.acceleration[i];
+      if (energy) particles.internal_energy[i] = particles.half_step_internal_energy[i] + half * scratch.energy_rate[i];
+      const double b = std::min(timestep::particle_step(fields, i, physics.step, G), 2.0 * particles.step_length[i]);
+      kick_acceleration[i] = scratch.acceleration[i];
+      if (energy) kick_rate[i] = scratch.energy_rate[i];
+      start_density[i] = particles.density[i];
+      if (hydro) density_rate[i] = scratch.density_rate[i] / particles.density[i];
+      start[i] = now;
+      open(i, checked_level(timestep::next_level(base, b, level[i], now), base, dt_min, particles.id[i], b, problem));
+    }
+  }
+  std::copy(work.begin(), work.end(), particles.work.begin());
+  out.deepest = static_cast<int>(comm.max(static_cast<double>(deepest)));
+  out.smallest = std::ldexp(base, -out.deepest);
+  return out;
 }
 
 }  // namespace tidesph::integrate

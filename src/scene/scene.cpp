@@ -616,6 +616,21 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
                           "a number >= 0 (0: the step criteria choose dt)");
     if (t.dt_fixed > 0.0 && t.dt_fixed < t.dt_min)
       s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", root["time"]["dt_fixed"]);
+    t.step_levels = static_cast<int>(
+        s.integer("step_levels", t.step_levels, [](std::int64_t v) { return v >= 0 && v <= 20; },
+                  "an integer from 0 (one global step) to 20"));
+    if (t.step_levels > 0) {
+      // The block scheme kicks each particle on its own step: that is the leapfrog's kick, and
+      // a fixed step, a moving point mass (stepped with the gas) and absorption (at the ends
+      // of base steps only) are not part of it yet.
+      if (t.integrator != Integrator::leapfrog)
+        s.conflict("time.step_levels", "individual steps need time.integrator = leapfrog");
+      if (t.dt_fixed > 0.0) s.conflict("time.step_levels", "individual steps and time.dt_fixed exclude each other");
+      if (scene.black_hole.potential != external::Potential::none &&
+          (scene.black_hole.live || scene.black_hole.absorb))
+        s.conflict("time.step_levels", "individual steps need a fixed point mass that does not "
+                                       "absorb (black_hole.live = false, black_hole.absorb = false)");
+    }
     if (t.dt_min >= t.dt_initial)
       s.fail("time.dt_min", "a number below time.dt_initial",
              root["time"]["dt_min"]);
@@ -765,6 +780,7 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "integrator" << YAML::Value
       << (s.time.integrator == Integrator::rk4 ? "rk4" : "leapfrog");
   out << YAML::Key << "dt_fixed" << YAML::Value << s.time.dt_fixed;
+  out << YAML::Key << "step_levels" << YAML::Value << s.time.step_levels;
   out << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "dir" << YAML::Value << s.output.dir;

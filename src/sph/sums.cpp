@@ -406,13 +406,15 @@ Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocit
   return s;
 }
 
-// Calls visit(slot, index, found, n) for every local target, in slot order, once its
+// Calls visit(slot, index, found, n) for every local target (with `active` not empty, every
+// local target with active[index] != 0), in slot order, once its
 // neighbours (found of them, ascending slot order) fill b.slot[0, found) and the far dummy pads
 // them to n, a multiple of 16 (the loops run 16 wide on 32-bit slot indices: no remainder).
 template <class Visit>
-void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_local, double q_max,
-                     Scratch& b, Visit visit) {
+void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_local,
+                     std::span<const std::uint8_t> active, double q_max, Scratch& b, Visit visit) {
   const auto& order = octree.order();
+  const auto is_target = [&](std::uint32_t i) { return i < n_local && (active.empty() || active[i]); };
   const auto dummy = static_cast<std::uint32_t>(octree.size());
   tree::NeighbourFinder finder(octree, q_max);
   constexpr std::uint32_t bucket_size = 32;
@@ -420,15 +422,15 @@ void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_l
     tree::Box targets;
     double h_targets = 0.0;
     for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
-      if (order[t] >= n_local) continue;
+      if (!is_target(order[t])) continue;
       targets.add(s.x[t], s.y[t], s.z[t]);
       h_targets = std::max(h_targets, s.h[t]);
     }
-    if (targets.empty()) continue;  // only ghosts here
+    if (targets.empty()) continue;  // only ghosts (or inactive targets) here
     b.fit(finder.gather_candidates(targets, h_targets) + 16);
     for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
       const std::uint32_t i = order[ts];
-      if (i >= n_local) continue;
+      if (!is_target(i)) continue;
       const std::size_t found = finder.find(ts, b.slot.data());
       const std::size_t n = (found + 15) / 16 * 16;
       std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
@@ -465,7 +467,7 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
   const double q2 = settings.q_max * settings.q_max;
   const bool viscosity = settings.hydro && settings.viscosity;
   Scratch b;
-  for_each_target(octree, s, src.n_local, settings.q_max, b,
+  for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
                   [&](std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
     Target t{s.x[ts], s.y[ts], s.z[ts], 0, 0, 0, s.h[ts]};
     if (velocities) {
@@ -524,7 +526,7 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
 
   const double q2 = settings.q_max * settings.q_max;
   Scratch b;
-  for_each_target(octree, s, src.n_local, settings.q_max, b,
+  for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
                   [&](std::uint32_t ts, std::uint32_t i, std::size_t, std::size_t n) {
     const PairTarget t{s.x[ts], s.y[ts], s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts], s.h[ts],
                        p.rho[ts], p.a[ts], p.c[ts], p.f[ts]};

@@ -1,5 +1,6 @@
 #include "tidesph/timestep/criteria.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "tidesph/core/constants.hpp"
@@ -34,20 +35,49 @@ Candidates combine(const Candidates& a, const Candidates& b) {
   return out;
 }
 
+namespace {
+// Particle i's five terms, in Candidates' order; infinity where a term gives no bound.
+std::array<double, 5> particle_terms(const LocalFields& f, std::size_t i, const Constants& c,
+                                     double gravitational_constant) {
+  constexpr double none = std::numeric_limits<double>::infinity();
+  std::array<double, 5> t{c.fffl * free_fall_time(gravitational_constant, f.density[i]), none,
+                          c.frcv * f.approach_time[i], none, none};
+  const double cs = f.sound_speed[i];
+  if (cs > 0.0) {
+    t[1] = c.fhcc * f.smoothing_length[i] / cs;
+    t[3] = c.fhcv * f.separation[i] / cs;
+  }
+  if (c.fext > 0.0 && !f.external_step.empty()) t[4] = c.fext * f.external_step[i];
+  return t;
+}
+}  // namespace
+
 Candidates local_candidates(const LocalFields& f, const Constants& c, double gravitational_constant) {
   Candidates out;
   for (std::size_t i = 0; i < f.id.size(); ++i) {
-    const ParticleId pid = f.id[i];
-    lower(out[0], c.fffl * free_fall_time(gravitational_constant, f.density[i]), pid);
-    const double cs = f.sound_speed[i];
-    if (cs > 0.0) {
-      lower(out[1], c.fhcc * f.smoothing_length[i] / cs, pid);
-      lower(out[3], c.fhcv * f.separation[i] / cs, pid);
-    }
-    lower(out[2], c.frcv * f.approach_time[i], pid);
-    if (c.fext > 0.0 && !f.external_step.empty()) lower(out[4], c.fext * f.external_step[i], pid);
+    const std::array<double, 5> t = particle_terms(f, i, c, gravitational_constant);
+    for (std::size_t k = 0; k < t.size(); ++k) lower(out[k], t[k], f.id[i]);
   }
   return out;
+}
+
+double particle_step(const LocalFields& f, std::size_t i, const Constants& c,
+                     double gravitational_constant) {
+  const std::array<double, 5> t = particle_terms(f, i, c, gravitational_constant);
+  return *std::min_element(t.begin(), t.end());
+}
+
+int level_for(double base, double bound, int shallowest) {
+  int k = std::max(shallowest, 0);
+  // base / 2^k exactly (a power-of-two scaling), against the bound.
+  while (k <= deepest_level && std::ldexp(base, -k) > bound) ++k;
+  return k;
+}
+
+int next_level(double base, double bound, int previous, std::int64_t tick) {
+  int k = level_for(base, bound, previous - 1);
+  while (k <= deepest_level && tick % (ticks_per_base >> k) != 0) ++k;
+  return k;
 }
 
 StepChoice choose_step(const Candidates& global, const Constants& c, double previous_dt,

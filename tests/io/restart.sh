@@ -71,6 +71,18 @@ restarts_identically leapfrog time.integrator=leapfrog
 restarts_identically adiabatic-leapfrog time.integrator=leapfrog hydro.formulation=conservative \
   hydro.viscosity=monaghan hydro.eos=adiabatic
 restarts_identically adiabatic-rk4 hydro.formulation=conservative hydro.viscosity=monaghan hydro.eos=adiabatic
+# Individual time steps: a checkpoint at a base step's end holds each particle's own step
+# (Particles/StepLength), which its closing kick and its next step's growth cap read. The
+# Evrard sphere (500 particles to t = 0.6: 16 evaluations in 10 base steps), whose centre takes
+# shorter steps than its edge from the start.
+evrard=(-q --set bodies.0.count=500 time.end=0.6 output.snapshot_every=0.2 time.step_levels=3)
+"${mpirun[@]}" "$tidesph" "$scenes/evrard.yaml" "${evrard[@]}" output.dir="$work/levels-full" >/dev/null 2>&1 \
+  && "${mpirun[@]}" "$tidesph" "$scenes/evrard.yaml" "${evrard[@]}" output.dir="$work/levels-parts" --stop-at 0.3 >/dev/null 2>&1 \
+  && "${mpirun[@]}" "$tidesph" -q --restart "$work/levels-parts" >"$work/levels.log" 2>&1 \
+  && pass || fail "individual-steps runs: $(cat "$work/levels.log")"
+same_h5 "$work/levels-full/snapshot_0003.h5" "$work/levels-parts/snapshot_0003.h5" \
+  && cmp -s "$work/levels-full/timeseries.csv" "$work/levels-parts/timeseries.csv" \
+  && pass || fail "individual steps: the restarted run differs from the uninterrupted one"
 # A live point mass: its position, velocity and half-step velocity are state (PointMassState);
 # here 100 times the gas mass, 3 R0 below the colliding stars, so that it moves visibly.
 restarts_identically live-hole-leapfrog time.integrator=leapfrog black_hole.potential=newtonian \

@@ -88,5 +88,61 @@ TEST(TimeStep, CombineTakesTheMinimumAndBreaksTiesBySmallerId) {
   EXPECT_EQ(combine(b, a)[0].particle, 0u);
 }
 
+TEST(TimeStep, ParticleStepIsTheSmallestOfItsOwnTerms) {
+  // The same two particles as LocalCandidatesFollowSpecSix: particle 7's terms are dT1 0.15,
+  // dT2 0.08, dT3 0.07, dT4 0.04; particle 8's 0.3, 0.03, 0.09, 0.02; with an external bound
+  // fext * 0.5 = 0.025 for 7 (0.5 for 8): each particle takes its own smallest.
+  Constants c;
+  c.fffl = 0.3;
+  c.fhcc = 0.2;
+  c.frcv = 0.1;
+  c.fhcv = 0.4;
+  c.fext = 0.05;
+  const std::vector<ParticleId> id{7, 8};
+  const std::vector<double> rho{4.0, 1.0}, h{0.2, 0.3}, cs{0.5, 2.0}, approach{0.7, 0.9}, sep{0.05, 0.1};
+  const std::vector<double> ext{0.5, 10.0};
+  const double G = 3 * M_PI / 32;
+  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, {}}, 0, c, G), 0.04, 1e-15);
+  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, {}}, 1, c, G), 0.02, 1e-15);
+  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, ext}, 0, c, G), 0.025, 1e-15);
+  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, ext}, 1, c, G), 0.02, 1e-15);
+}
+
+TEST(TimeStep, LevelIsTheShallowestWhoseStepFitsTheBound) {
+  // base / 2^k <= bound: 1 fits 1 at level 0; 0.3 needs 0.25 (level 2); a bound above the base
+  // stays at 0; `shallowest` is a floor; no level fits a bound under base / 2^40.
+  EXPECT_EQ(level_for(1.0, 1.0), 0);
+  EXPECT_EQ(level_for(1.0, 0.3), 2);
+  EXPECT_EQ(level_for(1.0, 0.25), 2);
+  EXPECT_EQ(level_for(1.0, 0.2499), 3);
+  EXPECT_EQ(level_for(1.0, 5.0), 0);
+  EXPECT_EQ(level_for(1.0, 5.0, 3), 3);
+  EXPECT_EQ(level_for(1.0, std::ldexp(1.0, -40)), deepest_level);
+  EXPECT_EQ(level_for(1.0, std::ldexp(0.9, -40)), deepest_level + 1);
+}
+
+TEST(TimeStep, NextLevelGrowsOneLevelAtMostAndOnlyWhereAligned) {
+  const std::int64_t quarter = ticks_per_base / 4, eighth = ticks_per_base / 8;
+  // At a quarter of the base, a level-3 particle (steps of base / 8) whose bound now allows the
+  // whole base may go to level 2 (base / 4: a quarter is a multiple of it), not further.
+  EXPECT_EQ(next_level(1.0, 10.0, 3, quarter), 2);
+  // At three eighths it cannot: base / 4 does not divide 3/8, so it stays at base / 8.
+  EXPECT_EQ(next_level(1.0, 10.0, 3, 3 * eighth), 3);
+  // At the start of the base, anything: level 0 is at most one above level 1.
+  EXPECT_EQ(next_level(1.0, 10.0, 1, 0), 0);
+  // A falling bound deepens it whatever the alignment (any finer step divides the tick).
+  EXPECT_EQ(next_level(1.0, 0.01, 3, 3 * eighth), 7);
+  // Every step it is given ends within the base, on a multiple of itself.
+  for (int previous = 0; previous <= 6; ++previous)
+    for (std::int64_t tick = eighth; tick < ticks_per_base; tick += eighth) {
+      const int k = next_level(1.0, 0.3, previous, tick);
+      const std::int64_t step = ticks_per_base >> k;
+      EXPECT_EQ(tick % step, 0);
+      EXPECT_LE(tick + step, ticks_per_base);
+      EXPECT_LE(std::ldexp(1.0, -k), 0.3);
+      EXPECT_GE(k, previous - 1);
+    }
+}
+
 }  // namespace
 }  // namespace tidesph::timestep

@@ -53,6 +53,9 @@ struct RunResult {
   std::uint64_t steps = 0;       // the step count reached (over every restart of the run)
   std::uint64_t first_step = 0;  // where this run began: 0, or the checkpoint's step
   std::uint64_t evaluations = 0;
+  // Particles' force evaluations summed, in this process's part of the run (since a restart):
+  // N per evaluation of every particle, only the active ones with individual time steps.
+  std::uint64_t particle_updates = 0;
   double time = 0.0;
   double wall_seconds = 0.0;
   double smallest_dt = 0.0;

@@ -38,6 +38,11 @@ struct Particles {
   std::vector<Vec3> half_step_velocity;
   std::vector<double> half_step_internal_energy;
   bool carries_half_step = false;
+  // Individual time steps (time.step_levels > 0), between a base step's drift and its closing
+  // kicks: each particle's own step, of which the closing kick is half. Empty unless
+  // carries_step_length; without it every particle closes the run's one step.
+  std::vector<double> step_length;
+  bool carries_step_length = false;
 
   std::size_t n_local = 0;
 
@@ -49,7 +54,8 @@ struct Particles {
   // Appends one local particle (only valid while there are no ghosts); u is kept only when
   // evolves_internal_energy.
   void add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho, double w,
-                 double u = 0.0, const Vec3& v_half = Vec3::Zero(), double u_half = 0.0);
+                 double u = 0.0, const Vec3& v_half = Vec3::Zero(), double u_half = 0.0,
+                 double step = 0.0);
   // Keeps the local particles for which keep[i] is true, in order.
   void keep_local(const std::vector<bool>& keep);
   // Orders local particles by id, so that rank-local reductions run in a reproducible order.

@@ -70,9 +70,12 @@ class GravityTree {
               const TreeSettings& settings);
 
   // Adds to acceleration[i] the pull on local particle i; fills potential[i] (without its own
-  // self-energy) when not empty; adds the pairs and cells it took to interactions[i].
+  // self-energy) when not empty; adds the pairs and cells it took to interactions[i]. With
+  // `active` not empty, only for the local particles with active[i] != 0 (individual time
+  // steps): the others' entries are left as they are.
   void add_forces(double gravitational_constant, std::span<Vec3> acceleration,
-                  std::span<double> potential, std::span<double> interactions) const;
+                  std::span<double> potential, std::span<double> interactions,
+                  std::span<const std::uint8_t> active = {}) const;
 
   // What a rank with targets in `region` needs of this tree: cells acceptable for all of its
   // boxes, and the points of leaves that are not.

@@ -63,6 +63,7 @@ struct Evaluation {
   std::vector<double> density_rate;
   std::vector<double> pressure;
   std::vector<double> energy_rate;  // du/dt, with the adiabatic EOS
+  std::vector<double> balsara;      // the Balsara factor, with Monaghan's viscosity and the switch
   // Filled only when asked for (the first evaluation of a step, which sets dt and diagnostics):
   std::vector<double> potential;
   std::vector<double> approach_time;
@@ -82,9 +83,15 @@ enum class SmoothingLengths { update, keep };
 // Sets h from the previous density, exchanges ghosts, sums density (overwriting
 // particles.density) and accelerations. Throws NumericalError (on every rank) naming the first
 // particle with a non-finite density or acceleration.
+// `active` (individual time steps): empty, every local particle; else only the particles with
+// active[i] != 0 are summed. The others are the active ones' neighbours as the caller predicted
+// them: their particles.density is kept (h follows it), their pressure and sound speed follow
+// it and their u, and out.balsara[i] is read as the caller left it; their acceleration and
+// du/dt come out zero, their gradient, rate and step bounds as they were in `out`.
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                      Particles& particles, Extras extras, Evaluation& out,
-                     SmoothingLengths smoothing = SmoothingLengths::update);
+                     SmoothingLengths smoothing = SmoothingLengths::update,
+                     std::span<const std::uint8_t> active = {});
 
 // SPEC 2 at t = 0: `passes` rounds of h -> rho -> h from the starting density.
 void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,

@@ -24,6 +24,40 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
 // (Particles::half_step_velocity) and the closing kick starts from them, so with a fixed dt
 // and position-only forces the scheme is the symplectic leapfrog, bit for bit.
 void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first);
+// With particles.carries_step_length (individual steps), each particle closes its own step.
 void close_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first);
+
+// Individual time steps (time.step_levels > 0), the block scheme of GADGET-2 (Springel 2005,
+// section 3) and Phantom (Price et al. 2018, section 2.3.4) on the leapfrog above. From a state
+// where every particle is synchronised (`first` evaluated there), one base step: each particle
+// takes steps of base / 2^k, k its level, the shallowest whose step its bound allows: its own
+// criteria (timestep::particle_step: the seed's dT1..dT4 and ext, per particle) and at most
+// twice its last step (twice `previous_dt`, the run's last step, where the particles carry
+// none; time.dt_initial when previous_dt is 0). The base is the largest bound, but at most
+// 2^levels times the step rank 0 chose (`choice`: the smallest bound, with the growth cap), or
+// what is left to end_time; the particle of the smallest bound takes the chosen step or less.
+// Each particle is kicked, drifted and kicked as by the leapfrog above on its own step. Every
+// particle drifts at every substep (x += dt v_half) and carries its predicted v and u
+// (v_half + (t - t_mid) a) and density (rho_0 exp((rho-dot / rho) (t - t_0)), from its last
+// evaluation; Springel 2005, section 3), which the active particles' forces read. Between
+// substeps only the active particles are summed (evaluate_forces' `active`); after that an
+// active particle closes its step, takes its new level (next_level: aligned, so that every step
+// ends on the base's end) and opens the next. The base ends with every particle drifted and
+// predicted, its closing kick pending (close_leapfrog_step after the caller's next evaluation,
+// as above), and particles.work the interactions each particle took part in over the base
+// (the decomposition's weight: the centre of a collapse does most of the work); particles stay
+// on their rank throughout. Throws NumericalError, on every rank,
+// when a particle's step would fall under dt_min or below base / 2^40.
+struct BlockStep {
+  double base = 0.0;               // the base step taken
+  double smallest = 0.0;           // the shortest particle step in it
+  int deepest = 0;                 // its level
+  std::uint64_t evaluations = 0;   // evaluations inside the base (the next one not counted)
+  std::uint64_t updates = 0;       // active particles summed over those, on every rank
+};
+BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& physics,
+                              Particles& particles, const timestep::StepChoice& choice, int levels,
+                              double previous_dt, double time, double end_time, double dt_min,
+                              const Evaluation& first, Evaluation& scratch);
 
 }  // namespace tidesph::integrate

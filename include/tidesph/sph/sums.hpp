@@ -37,6 +37,9 @@ struct NeighbourSettings {
   // W_ij = (W(x_ij, h_i) + W(x_ij, h_j)) / 2 in place of W(x_ij, h_j).
   bool symmetric = false;
   bool vorticity = false;       // |curl v| for the Balsara switch (needs hydro)
+  // Individual time steps: empty, every local target; else only those with active[i] != 0
+  // (the others' outputs are left as they are).
+  std::span<const std::uint8_t> active = {};
 };
 
 // Outputs per local particle; spans of what is off may be empty.
@@ -102,6 +105,9 @@ struct PairSettings {
   double alpha = 1.0;
   double beta = 2.0;
   bool energy = false;     // du/dt (adiabatic EOS)
+  // Individual time steps: empty, every local target; else only those with active[i] != 0
+  // (the others' outputs are left as they are).
+  std::span<const std::uint8_t> active = {};
 };
 
 struct PairSums {

@@ -56,6 +56,26 @@ struct LocalFields {
 Candidates local_candidates(const LocalFields& fields, const Constants& constants,
                             double gravitational_constant);
 
+// Particle i's own bound: the smallest of its dT1..dT4 and ext terms above (individual steps).
+double particle_step(const LocalFields& fields, std::size_t i, const Constants& constants,
+                     double gravitational_constant);
+
+// Individual time steps on a power-of-two hierarchy (Springel 2005, section 3; Price et al.
+// 2018, section 2.3.4): a base step is `ticks_per_base` integer ticks, and a particle of level k
+// takes steps of ticks_per_base >> k ticks, base / 2^k in time.
+inline constexpr int deepest_level = 40;
+inline constexpr std::int64_t ticks_per_base = std::int64_t{1} << deepest_level;
+
+// The shallowest level whose step base / 2^k is at most `bound`, and at least `shallowest`; a
+// bound under base / 2^deepest_level gives deepest_level + 1 (no level fits).
+int level_for(double base, double bound, int shallowest = 0);
+
+// The level of a particle whose step ends at `tick` (0 <= tick < ticks_per_base), whose last
+// level was `previous` and whose criteria now bound its step by `bound`: the level for the bound,
+// at most one shallower than `previous` (a step at most doubles), and deeper still until `tick`
+// is a multiple of its step (steps stay aligned, so every particle ends on the base's end).
+int next_level(double base, double bound, int previous, std::int64_t tick);
+
 struct StepChoice {
   double dt = 0.0;
   Limiter limiter = Limiter::start;
