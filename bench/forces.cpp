@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "tidesph/core/allocator.hpp"
 #include "tidesph/domain/decomposition.hpp"
 #include "tidesph/domain/exchange.hpp"
 #include "tidesph/integrate/forces.hpp"
@@ -67,6 +68,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tidesph::keep_freed_memory();
   MPI_Init(&argc, &argv);
   {
     const domain::Communicator comm(MPI_COMM_WORLD);

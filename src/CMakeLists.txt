@@ -1,5 +1,6 @@
 # One library with every concern; the executable is only the command line around it.
 add_library(tidesph_lib
+  core/allocator.cpp
   core/particles.cpp
   core/version.cpp
   tree/octree.cpp

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <limits>
 
+#include "tidesph/core/allocator.hpp"
 #include "tidesph/app/checkpoint.hpp"
 #include "tidesph/app/simulation.hpp"
 #include "tidesph/app/stop_request.hpp"
@@ -250,6 +251,7 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tidesph::keep_freed_memory();
   MPI_Init(&argc, &argv);
   int status = tidesph::exit_ok;
   {
