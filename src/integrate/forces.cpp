@@ -78,16 +78,20 @@ void check_finite(const domain::Communicator& comm, const Particles& particles,
                   const Evaluation& ev) {
   std::string problem;
   for (std::size_t i = 0; i < particles.n_local && problem.empty(); ++i) {
+    const bool bad_density = !std::isfinite(particles.density[i]) || !(particles.density[i] > 0.0);
+    const bool bad_acceleration = !ev.acceleration[i].allFinite();
+    const bool bad_rate = !ev.energy_rate.empty() && !std::isfinite(ev.energy_rate[i]);
+    // Positions, velocities and h were checked before the sums (check_positions). The streams
+    // are made only for a bad particle: a stream per particle cost 2 % of an evaluation.
+    if (!bad_density && !bad_acceleration && !bad_rate) continue;
     std::ostringstream msg;
     msg.precision(17);
-    if (!std::isfinite(particles.density[i]) || !(particles.density[i] > 0.0))
+    if (bad_density)
       msg << "density " << particles.density[i];
-    else if (!ev.acceleration[i].allFinite())
+    else if (bad_acceleration)
       msg << "acceleration (" << ev.acceleration[i].transpose() << ")";
-    else if (!ev.energy_rate.empty() && !std::isfinite(ev.energy_rate[i]))
+    else
       msg << "du/dt " << ev.energy_rate[i];
-    else  // positions, velocities and h were checked before the sums (check_positions)
-      continue;
     std::ostringstream where;
     where.precision(6);
     where << "particle " << particles.id[i] << " has a non-finite or invalid " << msg.str()
