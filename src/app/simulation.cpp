@@ -487,7 +487,11 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
         result.particle_updates += block.updates;
         taken.dt = block.base;
         smallest = block.smallest;
-        if (block.base == end_time - state.time) taken.limiter = timestep::Limiter::end;
+        if (block.base == end_time - state.time) {
+          taken.limiter = timestep::Limiter::end;
+          // A landing base's own sliver is no step of the criteria; its deeper levels are.
+          if (block.deepest > 0) state.smallest_dt = std::min(state.smallest_dt, smallest);
+        }
       } else if (scene.time.integrator == scene::Integrator::leapfrog) {
         integrate::open_leapfrog_step(particles, physics, choice.dt, first);
         state.half_kick_pending = true;

@@ -163,7 +163,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   out.acceleration.assign(n, Vec3::Zero());
   out.sound_speed.assign(n, 0.0);
   out.hole_acceleration = Vec3::Zero();
-  const bool want_extras = extras == Extras::step_bounds_and_potential;
+  const bool want_extras = extras != Extras::none;  // the step bounds
+  const bool want_potential = extras == Extras::step_bounds_and_potential;
 
   if (smoothing == SmoothingLengths::update) out.h_capped = set_smoothing_lengths(physics, particles);
 
@@ -269,11 +270,11 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                          {out.acceleration, out.energy_rate, interactions});
   }
 
-  if (want_extras && physics.self_gravity != scene::SelfGravity::none)
+  if (want_potential && physics.self_gravity != scene::SelfGravity::none)
     out.potential.assign(n, 0.0);
   else
     out.potential.clear();
-  const std::span<double> potential = want_extras ? std::span<double>(out.potential) : std::span<double>();
+  const std::span<double> potential = want_potential ? std::span<double>(out.potential) : std::span<double>();
   const std::span<const ParticleId> local_id(particles.id.data(), n);
   const std::span<const Vec3> local_position(particles.position.data(), n);
   const std::span<const double> local_mass(particles.mass.data(), n);

@@ -134,13 +134,14 @@ timestep::LocalFields step_fields(const Particles& p, const Evaluation& ev) {
 // it has one.
 int checked_level(int level, double base, double dt_min, ParticleId id, double bound,
                   std::string& problem) {
-  if (level <= timestep::deepest_level && std::ldexp(base, -level) >= dt_min) return level;
+  // As the global step's check, on what the criteria ask (not on a step shortened to land on
+  // end_time, nor on the power of two below the bound).
+  if (level <= timestep::deepest_level && bound >= dt_min) return level;
   if (problem.empty()) {
     std::ostringstream msg;
     msg.precision(6);
-    msg << "particle " << id << "'s own time step (its bound " << bound
-        << ") fell under time.dt_min = " << dt_min << " or base / 2^" << timestep::deepest_level
-        << " (base " << base << ")";
+    msg << "particle " << id << "'s own time step bound " << bound << " fell under time.dt_min = "
+        << dt_min << " or base / 2^" << timestep::deepest_level << " (base " << base << ")";
     problem = msg.str();
   }
   return std::min(level, timestep::deepest_level);
@@ -173,7 +174,7 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
   BlockStep out;
   // The largest bound, within 2^levels of the step rank 0 chose; the particle with the
   // smallest bound takes that step or less (the levels are powers of two below the base).
-  out.base = std::max(choice.dt, std::min(largest, std::ldexp(choice.dt, levels)));
+  out.base = std::min(largest, std::ldexp(choice.dt, levels));
   const double remaining = end_time - time;
   if (choice.limiter == timestep::Limiter::end || out.base >= remaining * (1.0 - 1e-9)) out.base = remaining;
   const double base = out.base;
@@ -241,8 +242,8 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
       active[i] = start[i] + (timestep::ticks_per_base >> level[i]) == now ? 1 : 0;
       count += active[i];
     }
-    evaluate_forces(comm, physics, particles, Extras::step_bounds_and_potential, scratch,
-                    SmoothingLengths::update, active);
+    evaluate_forces(comm, physics, particles, Extras::step_bounds, scratch, SmoothingLengths::update,
+                    active);
     ++out.evaluations;
     out.updates += comm.sum(count);
     const timestep::LocalFields fields = step_fields(particles, scratch);

@@ -145,11 +145,12 @@ TEST(Sedov, ShockRadiusFollowsTheSimilaritySolution) {
 TEST(Evrard, CollapseConvergesTowardsTheReferenceEnergies) {
   // The Evrard collapse to t = 0.8 against the converged 1-D energies (kinetic 0.411, thermal
   // 0.465, potential -1.493) at N = 2000 and 4000. Low resolution smooths the bounce (each
-  // energy was 12-23 % short at 2000, 0.367 / 0.446 / -1.436 at 10^4, docs/accuracy.md), so
+  // energy was 11-21 % short at 2000, 0.369 / 0.451 / -1.439 at 10^4, docs/accuracy.md), so
   // the test asserts what must hold however coarse: W(0) = -(2/3) G M^2 / R of the 1/r sphere
   // (to the 3 % a random sample of 2000 and the softening give), every energy nearer the
-  // reference at 4000 than at 2000, each within 30 % at 4000, and E_tot conserved to 3 % (the
-  // tree's force error and h lagging the positions: measured 1.9e-2 and 1.2e-2, the same by RK4).
+  // reference at 4000 than at 2000, each within 30 % at 4000, and E_tot conserved to 1 % (the
+  // tree's force error and the block steps: measured 3.9e-3 and 1.3e-3 with the scene's
+  // individual steps; 1.9e-2 and 1.2e-2 with one global step, h lagging the density).
   const domain::Communicator comm(MPI_COMM_WORLD);
   const double reference[3] = {0.411, 0.465, -1.493};
   double error[2][3];
@@ -166,7 +167,7 @@ TEST(Evrard, CollapseConvergesTowardsTheReferenceEnergies) {
       std::printf("N %s, t 0.8: kinetic %.4f thermal %.4f potential %.4f; largest |dE|/|E0| %.2e\n",
                   n.c_str(), end.e_kin, end.e_int, end.e_grav, de);
     EXPECT_NEAR(start.e_grav, -2.0 / 3.0, 0.03 * 2.0 / 3.0);
-    EXPECT_LT(de, 3e-2);
+    EXPECT_LT(de, 1e-2);
   }
   for (int e = 0; e < 3; ++e) {
     EXPECT_LT(error[1][e], error[0][e]) << "energy " << e;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <mpi.h>
 
 #include "run_measures.hpp"
 #include "shipped_scene.hpp"
@@ -19,19 +20,19 @@ using tidesph::testing::shipped_scene;
 
 TEST(IndividualSteps, EvrardTakesFewerUpdatesForTheSameCollapse) {
   // N = 2000 to t = 0.8 (the bounce), five levels against one global step. Measured (2 ranks,
-  // tree and direct alike): 3.9 times fewer particle updates (38232 against 148000); the
-  // largest energy error 1.9e-2 with the global step, where h lags the density by one
-  // evaluation (SPEC 2), 3.9e-3 with levels, whose inactive particles' h follows their
-  // predicted density at every substep; and so each energy 2.3 % higher (kinetic 0.325 against
-  // 0.318), nearer the converged 1-D figures (0.411, 0.465, -1.493; both runs fall short of
-  // them at this resolution, docs/accuracy.md). Asserted: at least 3 times fewer updates, an
-  // energy error no larger than the global step's, each energy within 5 % of the global step's
-  // run (the same collapse) and no farther than it from the 1-D figures.
+  // tree and direct alike): 3.9 times fewer particle updates (38232 against 148000); each
+  // energy 2.3 % higher with levels (kinetic 0.325 against 0.318); the largest energy error
+  // 3.9e-3 with levels and 1.9e-2 with the global step (at 10^4 the levels' drift grows
+  // towards the model's own as the step shrinks, docs/accuracy.md: not a gain in accuracy).
+  // Asserted: at least 3 times fewer updates (3.9 measured), each energy within 5 % of the
+  // global step's run (the same collapse; twice the difference measured), and the energy
+  // error under the 1 % that Evrard.CollapseConvergesTowardsTheReferenceEnergies allows.
   const domain::Communicator comm(MPI_COMM_WORLD);
   const std::vector<std::string> common = {"bodies.0.count=2000", "time.end=0.8"};
-  std::vector<std::string> with_levels = common;
+  std::vector<std::string> with_levels = common, with_one_step = common;
   with_levels.push_back("time.step_levels=5");
-  const RunResult global = run_simulation(shipped_scene("evrard", common), comm, RunOptions::in_memory());
+  with_one_step.push_back("time.step_levels=0");
+  const RunResult global = run_simulation(shipped_scene("evrard", with_one_step), comm, RunOptions::in_memory());
   const RunResult levels = run_simulation(shipped_scene("evrard", with_levels), comm, RunOptions::in_memory());
   const auto& a = global.history.back().totals;
   const auto& b = levels.history.back().totals;
@@ -43,13 +44,10 @@ TEST(IndividualSteps, EvrardTakesFewerUpdatesForTheSameCollapse) {
                 static_cast<unsigned long long>(levels.particle_updates), de_global, de_levels, a.e_kin,
                 b.e_kin, a.e_int, b.e_int, a.e_grav, b.e_grav);
   EXPECT_LT(3 * levels.particle_updates, global.particle_updates);
-  EXPECT_LE(de_levels, de_global);
-  const double reference[3] = {0.411, 0.465, -1.493};
+  EXPECT_LT(de_levels, 1e-2);
   const double global_energy[3] = {a.e_kin, a.e_int, a.e_grav}, levels_energy[3] = {b.e_kin, b.e_int, b.e_grav};
-  for (int e = 0; e < 3; ++e) {
+  for (int e = 0; e < 3; ++e)
     EXPECT_NEAR(levels_energy[e], global_energy[e], 0.05 * std::abs(global_energy[e])) << "energy " << e;
-    EXPECT_LE(std::abs(levels_energy[e] - reference[e]), std::abs(global_energy[e] - reference[e])) << "energy " << e;
-  }
 }
 
 TEST(IndividualSteps, OneAndTwoRanksAgree) {
@@ -79,6 +77,66 @@ TEST(IndividualSteps, OneAndTwoRanksAgree) {
   worst = world.max(worst);
   if (world.is_root()) std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
   EXPECT_EQ(worst, 0.0);
+}
+
+TEST(IndividualSteps, KeplerOrbitsOnTwoLevelsStayOnTheirCircles) {
+  // Two test particles on circular orbits about a point mass (G M = 1), at r = 1 and r = 4,
+  // hydro and self-gravity off: the external-force criterion (fext sqrt(r / |a|) = 0.05 r^1.5)
+  // gives the outer one 8 times the inner one's bound, three levels shallower, and both the
+  // same omega dt. Each is then a leapfrog on its own step: its circle keeps its radius to
+  // O((omega dt)^2), bounded, and its phase falls behind omega t by a fixed amount per radian.
+  // Over 10 inner orbits (t = 20 pi), measured on 1 and 2 ranks: the largest |r - r0| / r0
+  // 1.22e-3 (inner) and 1.25e-3 (outer), where one global step (every particle on the inner's)
+  // gives 1.23e-3 and 2e-5; the phase lag per radian travelled 4.7e-4 and 6.7e-4; 1.08 updates
+  // per evaluation (1.125 for an 8 to 1 ratio, 2 on one level). Asserted: radii to 2e-3, lag
+  // per radian under 1.5e-3, under 1.25 updates per evaluation.
+  const domain::Communicator comm(MPI_COMM_WORLD);
+  constexpr double G = seed_gravitational_constant, m = 1e-6;
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "particles: {mass: 1e-6}\nbodies:\n  - {count: 2}\nhydro: {model: none}\n"
+                "gravity: {self: none}\nblack_hole: {potential: newtonian, mass_ratio: %.17g, absorb: false}\n"
+                "time: {end: %.17g, integrator: leapfrog, step_levels: 6}\n",
+                1.0 / (G * 2 * m), 20 * M_PI);
+  const scene::Scene s = scene::parse_scene(text, "kepler.yaml");
+  const double radius[2] = {1.0, 4.0};
+  std::vector<scene::InitialParticle> initial;
+  for (int k = 0; k < 2; ++k)
+    initial.push_back({static_cast<ParticleId>(k), Vec3(radius[k], 0, 0), Vec3(0, 1 / std::sqrt(radius[k]), 0), m, 1.0});
+  std::vector<double> times, rows;  // rows: x, y of both particles per row
+  RunOptions options = RunOptions::in_memory();
+  options.on_row = [&](double t, const Particles& p) {
+    times.push_back(t);
+    double xy[4] = {0, 0, 0, 0};
+    for (std::size_t i = 0; i < p.n_local; ++i) {
+      xy[2 * p.id[i]] = p.position[i].x();
+      xy[2 * p.id[i] + 1] = p.position[i].y();
+    }
+    rows.insert(rows.end(), xy, xy + 4);
+  };
+  const RunResult r = run_simulation(s, initial, comm, options);
+  MPI_Allreduce(MPI_IN_PLACE, rows.data(), static_cast<int>(rows.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  double worst_radius[2] = {0, 0}, phase[2] = {0, 0};
+  for (std::size_t k = 0; k < times.size(); ++k)
+    for (int j = 0; j < 2; ++j) {
+      const double x = rows[4 * k + 2 * j], y = rows[4 * k + 2 * j + 1];
+      worst_radius[j] = std::max(worst_radius[j], std::abs(std::hypot(x, y) - radius[j]) / radius[j]);
+      // The angle, unwrapped against the exact one omega t (omega = r^-1.5).
+      const double exact = times[k] * std::pow(radius[j], -1.5);
+      phase[j] = std::remainder(std::atan2(y, x) - exact, 2 * M_PI);
+    }
+  const double per_evaluation = static_cast<double>(r.particle_updates) / static_cast<double>(r.evaluations);
+  if (comm.is_root())
+    std::printf("largest |r - r0| / r0 %.2e (inner) %.2e (outer); phase at the end %.2e %.2e rad "
+                "(of %.1f and %.1f); %.3f updates per evaluation\n",
+                worst_radius[0], worst_radius[1], phase[0], phase[1], times.back(), times.back() / 8,
+                per_evaluation);
+  for (int j = 0; j < 2; ++j) {
+    const double radians = times.back() * std::pow(radius[j], -1.5);
+    EXPECT_LT(worst_radius[j], 2e-3) << "particle " << j;
+    EXPECT_LT(std::abs(phase[j]) / radians, 1.5e-3) << "particle " << j;
+  }
+  EXPECT_LT(per_evaluation, 1.25);
 }
 
 }  // namespace

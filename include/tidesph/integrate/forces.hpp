@@ -75,7 +75,8 @@ struct Evaluation {
   std::size_t ghosts = 0;
 };
 
-enum class Extras { none, step_bounds_and_potential };
+// step_bounds: approach_time, separation and external_step only (individual steps' substeps).
+enum class Extras { none, step_bounds, step_bounds_and_potential };
 // `keep` reuses the h of the evaluation before (after an absorption, the same state minus the
 // absorbed particles must not take an extra h -> rho -> h step).
 enum class SmoothingLengths { update, keep };
@@ -87,7 +88,8 @@ enum class SmoothingLengths { update, keep };
 // active[i] != 0 are summed. The others are the active ones' neighbours as the caller predicted
 // them: their particles.density is kept (h follows it), their pressure and sound speed follow
 // it and their u, and out.balsara[i] is read as the caller left it; their acceleration and
-// du/dt come out zero, their gradient, rate and step bounds as they were in `out`.
+// du/dt are not meaningful (zero or partial), their gradient, rate and step bounds as they were
+// in `out`.
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                      Particles& particles, Extras extras, Evaluation& out,
                      SmoothingLengths smoothing = SmoothingLengths::update,

@@ -39,7 +39,10 @@ void close_leapfrog_step(Particles& particles, Physics& physics, double dt, cons
 // Each particle is kicked, drifted and kicked as by the leapfrog above on its own step. Every
 // particle drifts at every substep (x += dt v_half) and carries its predicted v and u
 // (v_half + (t - t_mid) a) and density (rho_0 exp((rho-dot / rho) (t - t_0)), from its last
-// evaluation; Springel 2005, section 3), which the active particles' forces read. Between
+// evaluation; Springel 2005, section 3), which the active particles' forces read, and from which
+// every evaluation takes h: where SPEC 2 takes h from the density of the evaluation before, a
+// particle's h here follows its density predicted to the evaluation's time (as GADGET-2's;
+// step_levels = 0 keeps the seed's lag). Between
 // substeps only the active particles are summed (evaluate_forces' `active`); after that an
 // active particle closes its step, takes its new level (next_level: aligned, so that every step
 // ends on the base's end) and opens the next. The base ends with every particle drifted and

@@ -134,10 +134,10 @@ struct TimeSection {
   Integrator integrator = Integrator::rk4;
   // > 0: every step is this long (landing on end), in place of every criterion.
   double dt_fixed = 0.0;
-  // Individual time steps (leapfrog only): > 0 lets each particle take its own step, base / 2^k
-  // with k = 0..step_levels at the start of each base step (deeper where a particle's criteria
-  // fall during one), base the smallest particle step times up to 2^step_levels
-  // (integrate/steppers.hpp). 0: one global step for every particle (SPEC 6, the seed).
+  // Individual time steps (leapfrog only): > 0 lets each particle take its own step, base / 2^k,
+  // the base at most 2^step_levels times the step rank 0 chose (the smallest bound, with the
+  // growth cap), k as deep as the particle's own bounds need (integrate/steppers.hpp). 0: one
+  // global step for every particle (SPEC 6, the seed).
   int step_levels = 0;
   double end = 15.0;
   double dt_initial = 0.01;
