@@ -65,16 +65,7 @@ TEST(IndividualSteps, OneAndTwoRanksAgree) {
   ASSERT_EQ(many.steps, one.steps);
   EXPECT_EQ(many.evaluations, one.evaluations);
   EXPECT_GT(one.evaluations, one.steps + 1) << "every particle took the base step: no levels tested";
-  double worst = 0;
-  for (std::size_t i = 0; i < many.particles.n_local; ++i) {
-    const ParticleId id = many.particles.id[i];
-    const auto it = std::lower_bound(one.particles.id.begin(), one.particles.id.end(), id);
-    const auto j = static_cast<std::size_t>(it - one.particles.id.begin());
-    ASSERT_EQ(one.particles.id[j], id);
-    worst = std::max({worst, (many.particles.position[i] - one.particles.position[j]).norm(),
-                      (many.particles.velocity[i] - one.particles.velocity[j]).norm()});
-  }
-  worst = world.max(worst);
+  const double worst = tidesph::testing::largest_difference_by_id(many, one, world);
   if (world.is_root()) std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
   EXPECT_EQ(worst, 0.0);
 }
