@@ -117,7 +117,8 @@ void close_leapfrog_step(Particles& particles, Physics& physics, double dt, cons
     const double half = 0.5 * (own ? particles.step_length[i] : dt);
     particles.velocity[i] = particles.half_step_velocity[i] + half * first.acceleration[i];
     if (particles.evolves_internal_energy)
-      particles.internal_energy[i] = particles.half_step_internal_energy[i] + half * first.energy_rate[i];
+      particles.internal_energy[i] =
+          particles.half_step_internal_energy[i] + half * first.energy_rate[i];
   }
 }
 
@@ -176,17 +177,19 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
   // smallest bound takes that step or less (the levels are powers of two below the base).
   out.base = std::min(largest, std::ldexp(choice.dt, levels));
   const double remaining = end_time - time;
-  if (choice.limiter == timestep::Limiter::end || out.base >= remaining * (1.0 - 1e-9)) out.base = remaining;
+  if (choice.limiter == timestep::Limiter::end || out.base >= remaining * (1.0 - 1e-9))
+    out.base = remaining;
   const double base = out.base;
 
   std::vector<int> level(n);
   std::vector<std::int64_t> start(n, 0);
-  std::vector<Vec3> kick_acceleration(first.acceleration.begin(), first.acceleration.begin() + static_cast<std::ptrdiff_t>(n));
+  const auto end = static_cast<std::ptrdiff_t>(n);
+  std::vector<Vec3> kick_acceleration(first.acceleration.begin(), first.acceleration.begin() + end);
   std::vector<double> kick_rate;
-  if (energy) kick_rate.assign(first.energy_rate.begin(), first.energy_rate.begin() + static_cast<std::ptrdiff_t>(n));
+  if (energy) kick_rate.assign(first.energy_rate.begin(), first.energy_rate.begin() + end);
   // An inactive particle's density, predicted from its last evaluation by rho-dot / rho = -div v:
   // rho(t) = rho_0 exp((rho-dot / rho) (t - t_0)) (Springel 2005, section 3).
-  std::vector<double> start_density(particles.density.begin(), particles.density.begin() + static_cast<std::ptrdiff_t>(n));
+  std::vector<double> start_density(particles.density.begin(), particles.density.begin() + end);
   std::vector<double> density_rate(n, 0.0);
   const bool hydro = !first.density_rate.empty();
   if (hydro)
@@ -194,7 +197,7 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
   scratch.balsara = first.balsara;  // what the inactive particles' neighbours read of them
   // The load-balance weight: each particle's interactions summed over the evaluations it took
   // part in, the opening one (`first`, every particle) and those it was active in.
-  std::vector<double> work(particles.work.begin(), particles.work.begin() + static_cast<std::ptrdiff_t>(n));
+  std::vector<double> work(particles.work.begin(), particles.work.begin() + end);
   particles.carries_half_step = true;
   particles.carries_step_length = true;
   particles.half_step_velocity.resize(n);
@@ -208,10 +211,12 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
     const double length = std::ldexp(base, -k);
     particles.step_length[i] = length;
     particles.half_step_velocity[i] = particles.velocity[i] + (0.5 * length) * kick_acceleration[i];
-    if (energy) particles.half_step_internal_energy[i] = particles.internal_energy[i] + (0.5 * length) * kick_rate[i];
+    if (energy)
+      particles.half_step_internal_energy[i] = particles.internal_energy[i] + (0.5 * length) * kick_rate[i];
   };
   for (std::size_t i = 0; i < n; ++i)
-    open(i, checked_level(timestep::level_for(base, bound[i]), base, dt_min, particles.id[i], bound[i], problem));
+    open(i, checked_level(timestep::level_for(base, bound[i]), base, dt_min, particles.id[i], bound[i],
+                          problem));
 
   std::vector<std::uint8_t> active(n, 0);
   std::int64_t now = 0;
@@ -220,7 +225,8 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
     if (!problem.empty()) throw NumericalError(problem);
     // The next tick at which some particle's step ends, on any rank (ticks are exact in a double).
     std::int64_t next = timestep::ticks_per_base;
-    for (std::size_t i = 0; i < n; ++i) next = std::min(next, start[i] + (timestep::ticks_per_base >> level[i]));
+    for (std::size_t i = 0; i < n; ++i)
+      next = std::min(next, start[i] + (timestep::ticks_per_base >> level[i]));
     next = static_cast<std::int64_t>(comm.min(static_cast<double>(next)));
     const double drift = base * std::ldexp(static_cast<double>(next - now), -timestep::deepest_level);
     now = next;
@@ -231,7 +237,8 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
       const double since_mid =
           base * std::ldexp(static_cast<double>(now - start[i]), -timestep::deepest_level) - 0.5 * length;
       particles.velocity[i] = particles.half_step_velocity[i] + since_mid * kick_acceleration[i];
-      if (energy) particles.internal_energy[i] = particles.half_step_internal_energy[i] + since_mid * kick_rate[i];
+      if (energy)
+        particles.internal_energy[i] = particles.half_step_internal_energy[i] + since_mid * kick_rate[i];
       if (hydro)
         particles.density[i] = start_density[i] * std::exp(density_rate[i] * (since_mid + 0.5 * length));
     }
@@ -252,14 +259,17 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
       work[i] += particles.work[i];
       const double half = 0.5 * particles.step_length[i];
       particles.velocity[i] = particles.half_step_velocity[i] + half * scratch.acceleration[i];
-      if (energy) particles.internal_energy[i] = particles.half_step_internal_energy[i] + half * scratch.energy_rate[i];
-      const double b = std::min(timestep::particle_step(fields, i, physics.step, G), 2.0 * particles.step_length[i]);
+      if (energy)
+        particles.internal_energy[i] = particles.half_step_internal_energy[i] + half * scratch.energy_rate[i];
+      const double b =
+          std::min(timestep::particle_step(fields, i, physics.step, G), 2.0 * particles.step_length[i]);
       kick_acceleration[i] = scratch.acceleration[i];
       if (energy) kick_rate[i] = scratch.energy_rate[i];
       start_density[i] = particles.density[i];
       if (hydro) density_rate[i] = scratch.density_rate[i] / particles.density[i];
       start[i] = now;
-      open(i, checked_level(timestep::next_level(base, b, level[i], now), base, dt_min, particles.id[i], b, problem));
+      open(i, checked_level(timestep::next_level(base, b, level[i], now), base, dt_min, particles.id[i], b,
+                            problem));
     }
   }
   std::copy(work.begin(), work.end(), particles.work.begin());
