@@ -477,7 +477,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       timestep::StepChoice taken = choice;
       double smallest = choice.dt;
       if (scene.time.integrator == scene::Integrator::leapfrog && scene.time.step_levels > 0) {
-        // Individual time steps: one base step, choice.dt its shortest particle step at the start.
+        // Individual time steps: one base step, at most 2^levels times choice.dt.
         const integrate::BlockStep block = integrate::block_leapfrog_step(
             comm, physics, particles, choice, scene.time.step_levels,
             state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, scene.time.dt_min,

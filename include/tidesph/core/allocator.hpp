@@ -5,8 +5,9 @@
 // pages back one fault at a time: measured on evrard at 10^4 with individual time steps (190
 // evaluations, most over few particles), 12 % of the run in the kernel's page-fault path and
 // 5 % in memset of fresh pages. keep_freed_memory() keeps up to 1 GiB of freed memory in the
-// process and serves blocks up to 32 MiB from the heap: the peak resident size is unchanged
-// (a freed block is reused, not added to), only its return to the system is deferred.
+// process and serves blocks up to 32 MiB from the heap: a freed block is reused, not added to,
+// so the peak resident size grows little (457 against 437 bytes per particle at 10^6,
+// docs/scaling.md); only the return of memory to the system is deferred.
 namespace tidesph {
 void keep_freed_memory();
 }

@@ -35,7 +35,7 @@ void close_leapfrog_step(Particles& particles, Physics& physics, double dt, cons
 // twice its last step (twice `previous_dt`, the run's last step, where the particles carry
 // none; time.dt_initial when previous_dt is 0). The base is the largest bound, but at most
 // 2^levels times the step rank 0 chose (`choice`: the smallest bound, with the growth cap), or
-// what is left to end_time; the particle of the smallest bound takes the chosen step or less.
+// what is left to end_time; no particle's step exceeds its own bound.
 // Each particle is kicked, drifted and kicked as by the leapfrog above on its own step. Every
 // particle drifts at every substep (x += dt v_half) and carries its predicted v and u
 // (v_half + (t - t_mid) a) and density (rho_0 exp((rho-dot / rho) (t - t_0)), from its last
@@ -50,7 +50,7 @@ void close_leapfrog_step(Particles& particles, Physics& physics, double dt, cons
 // as above), and particles.work the interactions each particle took part in over the base
 // (the decomposition's weight: the centre of a collapse does most of the work); particles stay
 // on their rank throughout. Throws NumericalError, on every rank,
-// when a particle's step would fall under dt_min or below base / 2^40.
+// when a particle's bound falls under dt_min, or its step would be below base / 2^40.
 struct BlockStep {
   double base = 0.0;               // the base step taken
   double smallest = 0.0;           // the shortest particle step in it
