@@ -427,7 +427,7 @@ void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_l
       h_targets = std::max(h_targets, s.h[t]);
     }
     if (targets.empty()) continue;  // only ghosts (or inactive targets) here
-    b.fit(finder.gather_candidates(targets, h_targets) + 16);
+    b.fit(finder.gather_candidates(targets, h_targets) + tree::NeighbourFinder::out_spare);
     for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
       const std::uint32_t i = order[ts];
       if (!is_target(i)) continue;

@@ -4,7 +4,62 @@
 
 #include "tidesph/core/vector_math.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define TIDESPH_COMPRESS_FIND 1
+#endif
+
 namespace tidesph::tree {
+
+#if TIDESPH_COMPRESS_FIND
+namespace {
+
+// Which of the 8 candidates from k on are neighbours of p: the portable loop's test.
+__attribute__((target("avx512f"))) inline __mmask8 kept8(const double* x, const double* y,
+                                                         const double* z, const double* h2,
+                                                         std::size_t k, const double (&p)[3],
+                                                         double q2, double hi2) {
+  const __m512d ex = _mm512_sub_pd(_mm512_loadu_pd(x + k), _mm512_set1_pd(p[0]));
+  const __m512d ey = _mm512_sub_pd(_mm512_loadu_pd(y + k), _mm512_set1_pd(p[1]));
+  const __m512d ez = _mm512_sub_pd(_mm512_loadu_pd(z + k), _mm512_set1_pd(p[2]));
+  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ex, ex)));
+  // hi2 > h2 ? hi2 : h2, as the portable loop writes it
+  const __m512d vhi2 = _mm512_set1_pd(hi2), vh2 = _mm512_loadu_pd(h2 + k);
+  const __m512d h = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vhi2, vh2, _CMP_GT_OQ), vh2, vhi2);
+  return _mm512_cmp_pd_mask(r2, _mm512_mul_pd(_mm512_set1_pd(q2), h), _CMP_LT_OQ);
+}
+
+// find()'s filter where AVX-512 is present (issue 6: the compaction loop was a tenth of an
+// evaluation). Per 16 candidates, two 8-wide comparisons give a mask, and the kept slots are
+// packed in a register and stored whole (vpcompressd to memory is slow on some AMD cores); the
+// lanes stored past the kept ones are overwritten next, or lie in out_spare. The test is the
+// portable loop's expression. If the compiler fused that loop's multiply-adds in another
+// order, the two could differ on a pair whose r^2 rounds to the cut itself: a last-bit
+// difference of the kind the clones already have (vector_math.hpp). On this machine the two
+// give the same lists (the tests compare them) and bit-identical runs.
+__attribute__((target("avx512f"))) std::size_t compress_neighbours(
+    const double* x, const double* y, const double* z, const double* h2,
+    const std::uint32_t* slots, std::size_t padded, const double (&p)[3], double q2, double hi2,
+    std::uint32_t* out) {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < padded; k += 16) {
+    const auto mask = static_cast<__mmask16>(
+        kept8(x, y, z, h2, k, p, q2, hi2) |
+        (static_cast<unsigned>(kept8(x, y, z, h2, k + 8, p, q2, hi2)) << 8));
+    const __m512i packed = _mm512_maskz_compress_epi32(mask, _mm512_loadu_si512(slots + k));
+    _mm512_storeu_si512(out + n, packed);
+    n += static_cast<std::size_t>(__builtin_popcount(mask));
+  }
+  return n;
+}
+
+bool compress_available() {
+  static const bool available = __builtin_cpu_supports("avx512f");
+  return available;
+}
+
+}  // namespace
+#endif
 
 std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targets) {
   const auto& nodes = octree_.nodes();
@@ -27,10 +82,11 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
     // Children pushed last-first, so leaves are collected in slot order.
     for (int c = node.n_children - 1; c >= 0; --c) stack_.push_back(node.first_child + c);
   }
-  if (slot_.size() < m) {
-    for (auto* v : {&x_, &y_, &z_, &h2_}) v->resize(2 * m);
-    slot_.resize(2 * m);
-    keep_.resize(2 * m);
+  const std::size_t padded = (m + 15) / 16 * 16;
+  if (slot_.size() < padded) {
+    for (auto* v : {&x_, &y_, &z_, &h2_}) v->resize(2 * padded);
+    slot_.resize(2 * padded);
+    keep_.resize(2 * padded);
   }
   // Their points copied into contiguous arrays, run by run.
   std::size_t at = 0;
@@ -44,12 +100,31 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
       h2_[at] = octree_.h[j] * octree_.h[j];
     }
   }
+  // Padded to whole blocks of 16 by points that are no one's neighbour (far away, h = 0).
+  for (; at < padded; ++at) {
+    slot_[at] = 0;
+    x_[at] = y_[at] = z_[at] = 1e150;
+    h2_[at] = 0.0;
+  }
   count_ = m;
   return m;
 }
 
+std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path path) const {
+#if TIDESPH_COMPRESS_FIND
+  if (path == Path::best && compress_available()) {
+    const double p[3] = {octree_.x[slot], octree_.y[slot], octree_.z[slot]};
+    const double hi2 = octree_.h[slot] * octree_.h[slot];
+    return compress_neighbours(x_.data(), y_.data(), z_.data(), h2_.data(), slot_.data(),
+                               (count_ + 15) / 16 * 16, p, q_max_ * q_max_, hi2, out);
+  }
+#endif
+  (void)path;
+  return find_portable(slot, out);
+}
+
 TIDESPH_VECTOR_CLONES
-std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out) const {
+std::size_t NeighbourFinder::find_portable(std::uint32_t slot, std::uint32_t* out) const {
   const std::size_t m = count_;
   const double px = octree_.x[slot], py = octree_.y[slot], pz = octree_.z[slot];
   const double q2 = q_max_ * q_max_;

@@ -82,7 +82,8 @@ TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
   const double q_max = 3.0;
   const Octree t(c.x, c.h, c.id, bounding_cube(c.x), 12);
   NeighbourFinder finder(t, q_max);
-  std::vector<std::uint32_t> found(c.x.size());
+  std::vector<std::uint32_t> found(c.x.size() + NeighbourFinder::out_spare);
+  std::vector<std::uint32_t> portable(found.size());
   std::size_t total = 0;
   for (const Node& bucket : t.nodes()) {
     if (!bucket.leaf()) continue;
@@ -96,6 +97,10 @@ TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
       const std::size_t n = finder.find(s, found.data());
       ASSERT_LE(n, bound);
+      // The CPU's fastest filter (AVX-512 where present) and the portable loop agree.
+      ASSERT_EQ(finder.find(s, portable.data(), NeighbourFinder::Path::portable), n);
+      ASSERT_TRUE(std::equal(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(n),
+                             portable.begin()));
       EXPECT_TRUE(std::is_sorted(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(n)));
       std::set<std::uint32_t> mine;
       for (std::size_t k = 0; k < n; ++k) mine.insert(t.order()[found[k]]);

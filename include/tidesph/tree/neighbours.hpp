@@ -19,10 +19,16 @@ class NeighbourFinder {
   // neighbours a target can have.
   std::size_t gather_candidates(const Box& targets, double h_targets);
 
+  // How find() filters the candidates: the fastest the CPU offers (AVX-512's compress, where
+  // present), or the portable vectorised loop. Both give the same neighbours.
+  enum class Path { best, portable };
+  // Room `out` needs beyond gather_candidates' bound: the AVX-512 path stores blocks of 16.
+  static constexpr std::size_t out_spare = 16;
+
   // The neighbours of the point in `slot` (which gather_candidates must have covered), in
   // ascending slot order, the point itself included; returns their number. `out` must hold at
-  // least the bound gather_candidates returned.
-  std::size_t find(std::uint32_t slot, std::uint32_t* out) const;
+  // least the bound gather_candidates returned plus out_spare.
+  std::size_t find(std::uint32_t slot, std::uint32_t* out, Path path = Path::best) const;
 
  private:
   const Octree& octree_;
@@ -30,10 +36,12 @@ class NeighbourFinder {
   std::vector<std::int32_t> stack_;
   std::vector<std::uint32_t> leaves_;
   std::size_t count_ = 0;
-  // The bucket's candidates: slot, position, h^2; and per target which of them are neighbours.
+  // The bucket's candidates: slot, position, h^2 (padded to a multiple of 16 by points that are
+  // no one's neighbour); and per target which of them are neighbours.
   std::vector<std::uint32_t> slot_;
   std::vector<double> x_, y_, z_, h2_;
   mutable std::vector<std::uint32_t> keep_;
+  std::size_t find_portable(std::uint32_t slot, std::uint32_t* out) const;
 };
 
 }  // namespace tidesph::tree
