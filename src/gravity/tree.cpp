@@ -8,6 +8,10 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/gravity/softened_pair.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#endif
+
 namespace tidesph::gravity {
 
 // Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
@@ -16,9 +20,18 @@ namespace walk_kernels {
 
 // One bucket's interaction lists, as structures of arrays.
 struct Lists {
-  // Points: exact softened pairs.
-  std::vector<double> px, py, pz, pm, pinv_h, ph2;
+  // Points within reach of some target of the bucket: for each target, split into exact
+  // softened pairs and point masses (split, below).
+  std::vector<double> px, py, pz, pm, pinv_h, ph2, pclear2;
   std::vector<std::uint32_t> pslot;
+  // Per target: the points within their softening clearance of it (exact softened pairs), as
+  // indices padded to a multiple of 16 by the index of a massless point far away, and their
+  // 1/h (1/h_ij with symmetric softening). The others act on it as point masses.
+  std::vector<std::uint32_t> near;
+  std::vector<double> near_inv_h;
+  std::size_t n_near = 0;
+  // Per point, for the same target: 1 where it acts as a point mass, 0 where it is near.
+  std::vector<double> beyond;
   // Cells: monopole and quadrupole.
   std::vector<double> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
   // Far points: point masses (beyond the softening clearance of every target).
@@ -32,14 +45,16 @@ struct Lists {
   static void grow(std::size_t n, V&... v) {
     (v.resize(n), ...);
   }
-  void add_point(double x, double y, double z, double m, double h, std::uint32_t slot) {
-    if (n_points == px.size()) grow(2 * n_points + 64, px, py, pz, pm, pinv_h, ph2, pslot);
+  void add_point(double x, double y, double z, double m, double h, double clear2,
+                 std::uint32_t slot) {
+    if (n_points == px.size()) grow(2 * n_points + 64, px, py, pz, pm, pinv_h, ph2, pclear2, pslot);
     px[n_points] = x;
     py[n_points] = y;
     pz[n_points] = z;
     pm[n_points] = m;
     pinv_h[n_points] = 1.0 / h;
     ph2[n_points] = h * h;
+    pclear2[n_points] = clear2;
     pslot[n_points] = slot;
     ++n_points;
   }
@@ -66,11 +81,14 @@ struct Lists {
     ++n_far;
   }
   // Massless entries far away up to a multiple of 16 (the loops run 16 wide): their terms are
-  // exactly zero, and no scalar remainder (with scalar erf and exp) runs.
+  // exactly zero, and no scalar remainder (with scalar erf and exp) runs. One point more, past
+  // n_points, pads the near indices.
   void pad() {
     const double far[3] = {1e150, 1e150, 1e150};
     const double none[6] = {0, 0, 0, 0, 0, 0};
-    while (n_points % 16 != 0) add_point(far[0], far[1], far[2], 0.0, 1.0, 0xffffffffu);
+    while (n_points % 16 != 0) add_point(far[0], far[1], far[2], 0.0, 1.0, 0.0, 0xffffffffu);
+    add_point(far[0], far[1], far[2], 0.0, 1.0, 0.0, 0xffffffffu);
+    --n_points;
     while (n_cells % 16 != 0) add_cell(far, 0.0, none);
     while (n_far % 16 != 0) add_far(far, 0.0);
   }
@@ -78,6 +96,7 @@ struct Lists {
     pad();
     const std::size_t n = std::max({n_points, n_cells, n_far});
     if (ax.size() < n) grow(n + n / 2, ax, ay, az, phi);
+    if (near.size() < n_points + 16) grow(n_points + n_points / 2 + 16, near, near_inv_h, beyond);
   }
 };
 
@@ -93,26 +112,118 @@ inline Pull summed(const Lists& l, std::size_t n, bool want_potential) {
           want_potential ? lane_sum(l.phi.data(), n) : 0.0};
 }
 
-// Symmetric softening: each point's 1/h becomes 1/h_ij for the target of squared h `target_h2`.
-TIDESPH_VECTOR_CLONES
-void symmetrise_softening(Lists& l, double target_h2) {
-  const std::size_t n = l.n_points;
-  const double* __restrict ph2 = l.ph2.data();
-  double* __restrict pinv_h = l.pinv_h.data();
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) pinv_h[k] = 1.0 / std::sqrt(0.5 * (ph2[k] + target_h2));
+// The squared distance from a target beyond which a point of squared clearance `clear2` acts
+// on it as a point mass, half * clear2 + target: the walk's test for the bucket, applied to one
+// target (half = 1 and target = 0; with symmetric softening the squared clearances average:
+// half = 0.5 and target = half the target's). Exact either way, fused or not.
+struct Clearance {
+  double half, target;
+  Clearance(bool symmetric, double target_clear2)
+      : half(symmetric ? 0.5 : 1.0), target(symmetric ? 0.5 * target_clear2 : 0.0) {}
+  double of(double clear2) const { return half * clear2 + target; }
+};
+
+// Pads the n near indices to a multiple of 16 by the massless point past n_points.
+inline void pad_near(Lists& l, std::size_t n) {
+  l.n_near = (n + 15) / 16 * 16;
+  for (std::size_t k = n; k < l.n_near; ++k) l.near[k] = static_cast<std::uint32_t>(l.n_points);
 }
 
-// Pull of the softened points on a target at (x, y, z) (SPEC 3, softened_terms), with no
+// Lists the points within their clearance of a target at (x, y, z), and marks the others in
+// l.beyond. The walk's near points are those within reach of some target of the bucket; for
+// one target three in four of them lie beyond (tidal-v3 at 10^5: 153 of 618), and those cost
+// no erf or exp. Portable form: every index written, counted only when kept.
+void split_points(Lists& l, double x, double y, double z, const Clearance& clearance) {
+  std::size_t a = 0;
+  for (std::size_t k = 0; k < l.n_points; ++k) {
+    const double dx = l.px[k] - x, dy = l.py[k] - y, dz = l.pz[k] - z;
+    const bool near = dx * dx + dy * dy + dz * dz <= clearance.of(l.pclear2[k]);
+    l.near[a] = static_cast<std::uint32_t>(k);
+    l.beyond[k] = near ? 0.0 : 1.0;
+    a += near ? 1 : 0;
+  }
+  pad_near(l, a);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Which of the 8 points from k on lie within their clearance of (x, y, z), marking the others
+// in l.beyond.
+__attribute__((target("avx512f"))) inline __mmask8 near8(Lists& l, std::size_t k, double x,
+                                                         double y, double z,
+                                                         const Clearance& clearance) {
+  const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.px.data() + k), _mm512_set1_pd(x));
+  const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.py.data() + k), _mm512_set1_pd(y));
+  const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.pz.data() + k), _mm512_set1_pd(z));
+  const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+  const __m512d c2 = _mm512_fmadd_pd(_mm512_set1_pd(clearance.half),
+                                     _mm512_loadu_pd(l.pclear2.data() + k),
+                                     _mm512_set1_pd(clearance.target));
+  const __mmask8 near = _mm512_cmp_pd_mask(r2, c2, _CMP_LE_OQ);
+  _mm512_storeu_pd(l.beyond.data() + k, _mm512_maskz_mov_pd(static_cast<__mmask8>(~near),
+                                                            _mm512_set1_pd(1.0)));
+  return near;
+}
+
+// The same list where the CPU has AVX-512: 16 points a step, their kept indices packed in a
+// register (vpcompressd) and stored whole (the list has room for a block past its end).
+__attribute__((target("avx512f"))) void split_points_avx512(Lists& l, double x, double y, double z,
+                                                            const Clearance& clearance) {
+  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i step = _mm512_set1_epi32(16);
+  std::size_t a = 0;
+  for (std::size_t k = 0; k < l.n_points; k += 16) {  // n_points: a multiple of 16
+    const auto mask = static_cast<__mmask16>(
+        near8(l, k, x, y, z, clearance) |
+        (static_cast<unsigned>(near8(l, k + 8, x, y, z, clearance)) << 8));
+    _mm512_storeu_si512(l.near.data() + a, _mm512_maskz_compress_epi32(mask, index));
+    a += static_cast<std::size_t>(__builtin_popcount(mask));
+    index = _mm512_add_epi32(index, step);
+  }
+  pad_near(l, a);
+}
+
+void split(Lists& l, double x, double y, double z, const Clearance& clearance, bool portable) {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (avx512 && !portable)
+    split_points_avx512(l, x, y, z, clearance);
+  else
+    split_points(l, x, y, z, clearance);
+}
+#else
+void split(Lists& l, double x, double y, double z, const Clearance& clearance, bool) {
+  split_points(l, x, y, z, clearance);
+}
+#endif
+
+// Each near point's 1/h, or with symmetric softening 1/h_ij for the target of squared h
+// `target_h2`.
+TIDESPH_VECTOR_CLONES
+void near_softening(Lists& l, bool symmetric, double target_h2) {
+  const std::size_t n = l.n_near;
+  const std::uint32_t* __restrict near = l.near.data();
+  const double* __restrict h2 = l.ph2.data();
+  const double* __restrict own = l.pinv_h.data();
+  double* __restrict inv_h = l.near_inv_h.data();
+  if (symmetric) {
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) inv_h[k] = 1.0 / std::sqrt(0.5 * (h2[near[k]] + target_h2));
+  } else {
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) inv_h[k] = own[near[k]];
+  }
+}
+
+// Pull of the near points on a target at (x, y, z) (SPEC 3, softened_terms), with no
 // potential from the target itself (slot `self`).
 TIDESPH_VECTOR_CLONES
-Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
-  const std::size_t n = l.n_points;
+Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
+  const std::size_t n = l.n_near;
+  const std::uint32_t* __restrict near = l.near.data();
   const double* __restrict px = l.px.data();
   const double* __restrict py = l.py.data();
   const double* __restrict pz = l.pz.data();
   const double* __restrict pm = l.pm.data();
-  const double* __restrict pinv_h = l.pinv_h.data();
+  const double* __restrict inv_h = l.near_inv_h.data();
   const std::uint32_t* __restrict pslot = l.pslot.data();
   double* __restrict ax = l.ax.data();
   double* __restrict ay = l.ay.data();
@@ -122,12 +233,71 @@ Pull point_terms(Lists& l, double x, double y, double z, std::uint32_t self, boo
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
-    const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
-    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, pinv_h[k], pm[k], bounds);
+    const std::uint32_t j = near[k];
+    const double dx = px[j] - x, dy = py[j] - y, dz = pz[j] - z;
+    const double m = pm[j];
+    const bool is_self = pslot[j] == self;
+    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h[k], m, bounds);
     ax[k] = t.force * dx;
     ay[k] = t.force * dy;
     az[k] = t.force * dz;
-    if (want_potential) phi[k] = pslot[k] == self ? 0.0 : -pm[k] * t.potential;
+    if (want_potential) phi[k] = is_self ? 0.0 : -m * t.potential;
+  }
+  return summed(l, n, want_potential);
+}
+
+// Points beyond their clearance of a target at (x, y, z) (l.beyond, from split) act as point
+// masses; the near ones contribute nothing here.
+TIDESPH_VECTOR_CLONES
+Pull beyond_terms(Lists& l, double x, double y, double z, bool want_potential) {
+  const std::size_t n = l.n_points;
+  const double* __restrict px = l.px.data();
+  const double* __restrict py = l.py.data();
+  const double* __restrict pz = l.pz.data();
+  const double* __restrict pm = l.pm.data();
+  const double* __restrict is_beyond = l.beyond.data();
+  double* __restrict ax = l.ax.data();
+  double* __restrict ay = l.ay.data();
+  double* __restrict az = l.az.data();
+  double* __restrict phi = l.phi.data();
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const bool beyond = is_beyond[k] != 0.0;
+    // A near lane (the target itself at r = 0 among them) is computed and dropped.
+    const SoftenedTerms t = newtonian_terms(r2, pm[k]);
+    const double force = beyond ? t.force : 0.0;
+    ax[k] = force * dx;
+    ay[k] = force * dy;
+    az[k] = force * dz;
+    if (want_potential) phi[k] = beyond ? -pm[k] * t.potential : 0.0;
+  }
+  return summed(l, n, want_potential);
+}
+
+// Point masses: phi = -G m / r, a = G m d / r^3 (d = x_j - x): the bucket's far points.
+TIDESPH_VECTOR_CLONES
+Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
+  const std::size_t n = l.n_far;
+  const double* __restrict fx = l.fx.data();
+  const double* __restrict fy = l.fy.data();
+  const double* __restrict fz = l.fz.data();
+  const double* __restrict fm = l.fm.data();
+  double* __restrict ax = l.ax.data();
+  double* __restrict ay = l.ay.data();
+  double* __restrict az = l.az.data();
+  double* __restrict phi = l.phi.data();
+  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = fx[k] - x, dy = fy[k] - y, dz = fz[k] - z;
+    const SoftenedTerms t = newtonian_terms(dx * dx + dy * dy + dz * dz, fm[k]);
+    ax[k] = t.force * dx;
+    ay[k] = t.force * dy;
+    az[k] = t.force * dz;
+    if (want_potential) phi[k] = -fm[k] * t.potential;
   }
   return summed(l, n, want_potential);
 }
@@ -173,30 +343,6 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
   return summed(l, n, want_potential);
 }
 
-// Point masses: phi = -G m / r, a = G m d / r^3 (d = x_j - x).
-TIDESPH_VECTOR_CLONES
-Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
-  const std::size_t n = l.n_far;
-  const double* __restrict fx = l.fx.data();
-  const double* __restrict fy = l.fy.data();
-  const double* __restrict fz = l.fz.data();
-  const double* __restrict fm = l.fm.data();
-  double* __restrict ax = l.ax.data();
-  double* __restrict ay = l.ay.data();
-  double* __restrict az = l.az.data();
-  double* __restrict phi = l.phi.data();
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const double dx = fx[k] - x, dy = fy[k] - y, dz = fz[k] - z;
-    const SoftenedTerms t = newtonian_terms(dx * dx + dy * dy + dz * dz, fm[k]);
-    ax[k] = t.force * dx;
-    ay[k] = t.force * dy;
-    az[k] = t.force * dz;
-    if (want_potential) phi[k] = -fm[k] * t.potential;
-  }
-  return summed(l, n, want_potential);
-}
 
 // The distance from a target inside which a cell must be opened: l / theta + delta, with l the
 // longest side of the cell's box and delta the offset of its centre of mass from the box's
@@ -386,7 +532,8 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
             if (tree::distance_squared(targets, position) > clearance2(clear * clear, target_clear2))
               l.add_far(position, slot_mass_[s]);
             else
-              l.add_point(position[0], position[1], position[2], slot_mass_[s], octree_.h[s], s);
+              l.add_point(position[0], position[1], position[2], slot_mass_[s], octree_.h[s],
+                          clear * clear, s);
           } else {  // a remote cell: accepted for all of this rank's domain when it was sent
             const Moments& m = multipoles_[item - n_points_];
             l.add_cell(m.com, m.mass, m.quadrupole);
@@ -403,14 +550,20 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const std::uint32_t i = order[s];
       if (!is_target(i)) continue;
       const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
-      if (settings_.symmetric_softening) symmetrise_softening(l, octree_.h[s] * octree_.h[s]);
-      const Pull near = point_terms(l, x, y, z, s, want_potential);
+      const double h2 = octree_.h[s] * octree_.h[s];
+      const double clear = settings_.softening_clearance * octree_.h[s];
+      const bool symmetric = settings_.symmetric_softening;
+      split(l, x, y, z, Clearance(symmetric, clear * clear), settings_.portable_kernels);
+      near_softening(l, symmetric, h2);
+      const Pull near = near_terms(l, x, y, z, s, want_potential);
+      const Pull beyond = beyond_terms(l, x, y, z, want_potential);
       const Pull far = far_terms(l, x, y, z, want_potential);
       const Pull cells = cell_terms(l, x, y, z, want_potential);
-      acceleration[i] +=
-          gravitational_constant * (near.acceleration + far.acceleration + cells.acceleration);
+      acceleration[i] += gravitational_constant * (near.acceleration + beyond.acceleration +
+                                                   far.acceleration + cells.acceleration);
       if (want_potential)
-        potential[i] = gravitational_constant * (near.potential + far.potential + cells.potential);
+        potential[i] = gravitational_constant *
+                       (near.potential + beyond.potential + far.potential + cells.potential);
       interactions[i] += static_cast<double>(real_points + real_cells);
     }
   }

@@ -128,6 +128,33 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
   }
 }
 
+TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
+  // Where the CPU has AVX-512, the per-target split of the near points into softened pairs and
+  // point masses is hand-vectorised; elsewhere a portable loop does it. Both make the same
+  // split and then run the same loops, so they agree to rounding: 1e-13 of the rms pull and
+  // of the largest |potential| (on a machine without AVX-512 both runs take the portable path).
+  Cloud c = cloud(3000, 7);
+  for (std::size_t k = 2; k < 60; k += 10) c.x[k + 1] = c.x[k];  // coincident pairs
+  for (const bool symmetric : {false, true}) {
+    const TreeForces fast = tree_forces(c, {.symmetric_softening = symmetric});
+    const TreeForces portable =
+        tree_forces(c, {.symmetric_softening = symmetric, .portable_kernels = true});
+    double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+      rms += fast.a[i].squaredNorm();
+      largest_da = std::max(largest_da, (fast.a[i] - portable.a[i]).norm());
+      largest_phi = std::max(largest_phi, std::abs(fast.phi[i]));
+      largest_dphi = std::max(largest_dphi, std::abs(fast.phi[i] - portable.phi[i]));
+      EXPECT_EQ(fast.work[i], portable.work[i]);
+    }
+    rms = std::sqrt(rms / static_cast<double>(c.x.size()));
+    std::printf("symmetric %d: largest |da| %.2e of the rms, |dphi| %.2e of the largest\n",
+                symmetric, largest_da / rms, largest_dphi / largest_phi);
+    EXPECT_LT(largest_da, 1e-13 * rms);
+    EXPECT_LT(largest_dphi, 1e-13 * largest_phi);
+  }
+}
+
 TEST(TreeGravity, SymmetricSofteningAndCoincidentPointsMatchDirect) {
   // The conservative formulation's softening, h_ij = sqrt((h_i^2 + h_j^2) / 2), which the near
   // pairs, the far points' and the cells' clearance tests all read; and pairs of particles at

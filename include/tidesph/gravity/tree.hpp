@@ -14,6 +14,8 @@
 //                                     pull of a Gaussian at u = r/h differs from a point's by
 //                                     erfc(u) + (2/sqrt(pi)) u e^-u^2, 2e-5 at the default 3.5,
 //                                     4.4e-4 at 3, 8e-9 at 4.5).
+// A single point that fails the second test for the bucket is tested again for each target:
+// beyond softening_clearance * its h from that target, it acts on it as a point mass too.
 
 #include <cstdint>
 #include <span>
@@ -32,6 +34,9 @@ struct TreeSettings {
   // (gravity/direct.hpp), and cells act as points only beyond softening_clearance times the
   // largest such h_ij (the cell's h_max with the targets' largest h).
   bool symmetric_softening = false;
+  // The portable loops even where the CPU has AVX-512 (whose per-target split of the near
+  // points is hand-vectorised): the tests compare the two.
+  bool portable_kernels = false;
 };
 
 // A point source as another rank sends it.
