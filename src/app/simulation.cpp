@@ -464,9 +464,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
 
       // After an evaluation the store holds local particles only.
       const timestep::Candidates mine = timestep::local_candidates(
-          {particles.id, particles.density, particles.smoothing_length, first.sound_speed,
-           first.approach_time, first.separation, first.external_step},
-          physics.step, physics.gravitational_constant);
+          integrate::step_fields(particles, first), physics.step, physics.gravitational_constant);
       const timestep::StepChoice choice =
           scene.time.dt_fixed > 0.0
               ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)

@@ -362,4 +362,12 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   check_finite(comm, particles, out);
 }
 
+timestep::LocalFields step_fields(const Particles& particles, const Evaluation& evaluation) {
+  const std::size_t n = particles.n_local;
+  return {std::span<const ParticleId>(particles.id.data(), n),
+          std::span<const double>(particles.density.data(), n),
+          std::span<const double>(particles.smoothing_length.data(), n), evaluation.sound_speed,
+          evaluation.approach_time, evaluation.separation, evaluation.external_step};
+}
+
 }  // namespace tidesph::integrate

@@ -124,13 +124,6 @@ void close_leapfrog_step(Particles& particles, Physics& physics, double dt, cons
 
 namespace {
 
-timestep::LocalFields step_fields(const Particles& p, const Evaluation& ev) {
-  const std::size_t n = p.n_local;
-  return {std::span<const ParticleId>(p.id.data(), n), std::span<const double>(p.density.data(), n),
-          std::span<const double>(p.smoothing_length.data(), n), ev.sound_speed, ev.approach_time,
-          ev.separation, ev.external_step};
-}
-
 // A particle's level for its bound, or the reason it has none; `problem` is left as it is when
 // it has one.
 int checked_level(int level, double base, double dt_min, ParticleId id, double bound,

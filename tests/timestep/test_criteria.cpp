@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
+#include <vector>
 
 #include "tidesph/timestep/criteria.hpp"
 
@@ -46,16 +48,27 @@ TEST(TimeStep, LastStepLandsOnTheEndTime) {
   EXPECT_EQ(choose_step(bounds(1, 1, 1, 1), c, 0.1, 0.0, 10.0).proposed, 0.1 * 1.05);
 }
 
-TEST(TimeStep, LocalCandidatesFollowSpecSix) {
+// Two particles and constants whose SPEC 6 terms are easy to work out by hand: particle 7's
+// are dT1 0.15, dT2 0.08, dT3 0.07, dT4 0.04; particle 8's 0.3, 0.03, 0.09, 0.02.
+struct TwoParticles : ::testing::Test {
   Constants c;
-  c.fffl = 0.3;
-  c.fhcc = 0.2;
-  c.frcv = 0.1;
-  c.fhcv = 0.4;
   const std::vector<ParticleId> id{7, 8};
-  const std::vector<double> rho{4.0, 1.0}, h{0.2, 0.3}, cs{0.5, 2.0}, approach{0.7, 0.9}, sep{0.05, 0.1};
+  const std::vector<double> rho{4.0, 1.0}, h{0.2, 0.3}, cs{0.5, 2.0}, approach{0.7, 0.9},
+      sep{0.05, 0.1};
   const double G = 3 * M_PI / 32;
-  const Candidates k = local_candidates({id, rho, h, cs, approach, sep, {}}, c, G);
+  TwoParticles() {
+    c.fffl = 0.3;
+    c.fhcc = 0.2;
+    c.frcv = 0.1;
+    c.fhcv = 0.4;
+  }
+  LocalFields fields(std::span<const double> external = {}) const {
+    return {id, rho, h, cs, approach, sep, external};
+  }
+};
+
+TEST_F(TwoParticles, LocalCandidatesFollowSpecSix) {
+  const Candidates k = local_candidates(fields(), c, G);
   // dT1 = FFFL sqrt(rho0 / rho_max) when G = 3 pi / 32.
   EXPECT_NEAR(k[0].dt, 0.3 * std::sqrt(1.0 / 4.0), 1e-15);
   EXPECT_EQ(k[0].particle, 7u);
@@ -88,24 +101,15 @@ TEST(TimeStep, CombineTakesTheMinimumAndBreaksTiesBySmallerId) {
   EXPECT_EQ(combine(b, a)[0].particle, 0u);
 }
 
-TEST(TimeStep, ParticleStepIsTheSmallestOfItsOwnTerms) {
-  // The same two particles as LocalCandidatesFollowSpecSix: particle 7's terms are dT1 0.15,
-  // dT2 0.08, dT3 0.07, dT4 0.04; particle 8's 0.3, 0.03, 0.09, 0.02; with an external bound
-  // fext * 0.5 = 0.025 for 7 (0.5 for 8): each particle takes its own smallest.
-  Constants c;
-  c.fffl = 0.3;
-  c.fhcc = 0.2;
-  c.frcv = 0.1;
-  c.fhcv = 0.4;
+TEST_F(TwoParticles, ParticleStepIsTheSmallestOfItsOwnTerms) {
+  // With an external bound fext * 0.5 = 0.025 for 7 (0.5 for 8), each particle takes its own
+  // smallest term.
   c.fext = 0.05;
-  const std::vector<ParticleId> id{7, 8};
-  const std::vector<double> rho{4.0, 1.0}, h{0.2, 0.3}, cs{0.5, 2.0}, approach{0.7, 0.9}, sep{0.05, 0.1};
   const std::vector<double> ext{0.5, 10.0};
-  const double G = 3 * M_PI / 32;
-  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, {}}, 0, c, G), 0.04, 1e-15);
-  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, {}}, 1, c, G), 0.02, 1e-15);
-  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, ext}, 0, c, G), 0.025, 1e-15);
-  EXPECT_NEAR(particle_step({id, rho, h, cs, approach, sep, ext}, 1, c, G), 0.02, 1e-15);
+  EXPECT_NEAR(particle_step(fields(), 0, c, G), 0.04, 1e-15);
+  EXPECT_NEAR(particle_step(fields(), 1, c, G), 0.02, 1e-15);
+  EXPECT_NEAR(particle_step(fields(ext), 0, c, G), 0.025, 1e-15);
+  EXPECT_NEAR(particle_step(fields(ext), 1, c, G), 0.02, 1e-15);
 }
 
 TEST(TimeStep, LevelIsTheShallowestWhoseStepFitsTheBound) {

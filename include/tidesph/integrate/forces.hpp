@@ -75,6 +75,10 @@ struct Evaluation {
   std::size_t ghosts = 0;
 };
 
+// What the time-step criteria read of the local particles after an evaluation (SPEC 6): their
+// id, density and h, and the evaluation's sound speeds and step bounds.
+timestep::LocalFields step_fields(const Particles& particles, const Evaluation& evaluation);
+
 // step_bounds: approach_time, separation and external_step only (individual steps' substeps).
 enum class Extras { none, step_bounds, step_bounds_and_potential };
 // `keep` reuses the h of the evaluation before (after an absorption, the same state minus the
