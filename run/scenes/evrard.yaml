@@ -26,9 +26,9 @@ time:
   end: 3
   integrator: leapfrog
   # Individual time steps: the dense centre needs steps ~100 times shorter than the edge. At
-  # 10^4 to t = 0.8 (docs/accuracy.md): 3.8-4.8 s against 13.3-15.2 s for one global step on
-  # its own (4.7-5.6 s against 15.2 s in the study), at twice the global step's position error
-  # against the reference; step_levels 0 is the global step (SPEC 6).
+  # 10^4 to t = 0.8 (docs/accuracy.md, session 8's binary): 3.8-4.8 s against 13.3-15.2 s for
+  # one global step on its own (4.7-5.6 s against 15.2 s in the study), at twice the global
+  # step's position error against the reference; step_levels 0 is the global step (SPEC 6).
   step_levels: 5
 output:
   snapshot_every: 0.1
