@@ -33,6 +33,50 @@ struct SortEntry {
   std::uint32_t index;
 };
 
+bool by_key_then_id(const SortEntry& a, const SortEntry& b) {
+  return a.key != b.key ? a.key < b.key : a.id < b.id;
+}
+
+// Sorts by (key, id), the order std::sort with by_key_then_id gives (ids are unique, so the
+// order is total and the result unique), in O(n): stable least-significant-digit radix passes
+// over the key, 11 bits each (a pass whose digit is one value for all is skipped), then each
+// run of equal keys (points in one finest cell) by id. std::sort was 5 % of an Evrard run at
+// 10^5, where every substep of the individual time steps builds the octrees anew.
+void sort_entries(std::vector<SortEntry>& entries) {
+  const std::size_t n = entries.size();
+  if (n < 1024) {
+    std::sort(entries.begin(), entries.end(), by_key_then_id);
+    return;
+  }
+  constexpr int digit_bits = 11;
+  constexpr std::size_t buckets = std::size_t{1} << digit_bits;
+  constexpr int passes = (3 * bits_per_axis + digit_bits - 1) / digit_bits;
+  std::vector<std::size_t> count(passes * buckets, 0);
+  for (const SortEntry& e : entries)
+    for (int p = 0; p < passes; ++p) ++count[p * buckets + ((e.key >> (p * digit_bits)) & (buckets - 1))];
+  std::vector<SortEntry> buffer(n);
+  for (int p = 0; p < passes; ++p) {
+    std::size_t* start = count.data() + p * buckets;
+    if (std::find(start, start + buckets, n) != start + buckets) continue;
+    std::size_t at = 0;
+    for (std::size_t b = 0; b < buckets; ++b) {
+      const std::size_t in_bucket = start[b];
+      start[b] = at;
+      at += in_bucket;
+    }
+    for (const SortEntry& e : entries) buffer[start[(e.key >> (p * digit_bits)) & (buckets - 1)]++] = e;
+    entries.swap(buffer);
+  }
+  for (std::size_t first = 0; first < n;) {
+    std::size_t last = first + 1;
+    while (last < n && entries[last].key == entries[first].key) ++last;
+    if (last - first > 1)
+      std::sort(entries.begin() + static_cast<std::ptrdiff_t>(first),
+                entries.begin() + static_cast<std::ptrdiff_t>(last), by_key_then_id);
+    first = last;
+  }
+}
+
 }  // namespace
 
 Cube cube_around(const Vec3& lo, const Vec3& hi) {
@@ -67,9 +111,7 @@ Octree::Octree(std::span<const Vec3> position, std::span<const double> smoothing
   std::vector<SortEntry> entries(n);
   for (std::size_t i = 0; i < n; ++i)
     entries[i] = {morton_key(position[i], cube), id[i], static_cast<std::uint32_t>(i)};
-  std::sort(entries.begin(), entries.end(), [](const SortEntry& a, const SortEntry& b) {
-    return a.key != b.key ? a.key < b.key : a.id < b.id;
-  });
+  sort_entries(entries);
   order_.resize(n);
   x.resize(n);
   y.resize(n);
