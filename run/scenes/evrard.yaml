@@ -22,13 +22,19 @@ kernel:
   q_max: 3      # on the Pareto front of docs/accuracy.md: q_max 4's error at 0.65 of its time
 gravity:
   self: tree
+  # 0.7, not the code's 0.5: on the Pareto front of docs/accuracy.md at 10^4 (its position error
+  # against the reference is the 0.5 run's: the tree's force error, p99 2.6e-3 of |a| at 0.7,
+  # is not what limits this run), and with 8 levels a quarter faster at 10^5.
+  opening_angle: 0.7
 time:
   end: 3
   integrator: leapfrog
   # Individual time steps: the dense centre needs steps ~100 times shorter than the edge. At
-  # 10^4 to t = 0.8 (docs/accuracy.md, session 8's binary): 3.8-4.8 s against 13.3-15.2 s for
-  # one global step on its own (4.7-5.6 s against 15.2 s in the study), at twice the global
-  # step's position error against the reference; step_levels 0 is the global step (SPEC 6).
-  step_levels: 5
+  # 10^4 to t = 0.8 (docs/accuracy.md, session 8's binary): 5 levels took 3.8-4.8 s against
+  # 13.3-15.2 s for one global step on its own, at twice the global step's position error
+  # against the reference; 3, 5 and 8 levels lie within the timing noise there, and at 10^5 8
+  # levels are the faster (75 s against 83 s, session 9). step_levels 0 is the global step
+  # (SPEC 6).
+  step_levels: 8
 output:
   snapshot_every: 0.1
