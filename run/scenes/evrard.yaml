@@ -24,7 +24,8 @@ gravity:
   self: tree
   # 0.7, not the code's 0.5: on the Pareto front of docs/accuracy.md at 10^4 (its position error
   # against the reference is the 0.5 run's: the tree's force error, p99 2.6e-3 of |a| at 0.7,
-  # is not what limits this run), and with 8 levels a quarter faster at 10^5.
+  # is not what limits this run), and with 8 levels a sixth faster at 10^5 (median of six
+  # runs 69 s against 83 s).
   opening_angle: 0.7
 time:
   end: 3
