@@ -131,8 +131,9 @@ inline void pad_near(Lists& l, std::size_t n) {
 
 // Lists the points within their clearance of a target at (x, y, z), and marks the others in
 // l.beyond. The walk's near points are those within reach of some target of the bucket; for
-// one target three in four of them lie beyond (tidal-v3 at 10^5: 153 of 618), and those cost
-// no erf or exp. Portable form: every index written, counted only when kept.
+// one target three in four of them lie beyond (tidal-v3 at 10^5: 153 of 618 are near it), and
+// those cost no erf or exp. Portable form: every index written, counted only when kept; not
+// multi-versioned, so r^2 is rounded unfused, as the AVX-512 form rounds it.
 void split_points(Lists& l, double x, double y, double z, const Clearance& clearance) {
   std::size_t a = 0;
   for (std::size_t k = 0; k < l.n_points; ++k) {
@@ -154,7 +155,9 @@ __attribute__((target("avx512f"))) inline __mmask8 near8(Lists& l, std::size_t k
   const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.px.data() + k), _mm512_set1_pd(x));
   const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.py.data() + k), _mm512_set1_pd(y));
   const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.pz.data() + k), _mm512_set1_pd(z));
-  const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+  // (dx dx + dy dy) + dz dz unfused, as split_points rounds it: the two make the same split.
+  const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                   _mm512_mul_pd(dz, dz));
   const __m512d c2 = _mm512_fmadd_pd(_mm512_set1_pd(clearance.half),
                                      _mm512_loadu_pd(l.pclear2.data() + k),
                                      _mm512_set1_pd(clearance.target));

@@ -11,10 +11,11 @@
 
 namespace tidesph::tree {
 
-#if TIDESPH_COMPRESS_FIND
+#ifdef TIDESPH_COMPRESS_FIND
 namespace {
 
-// Which of the 8 candidates from k on are neighbours of p: the portable loop's test.
+// Which of the 8 candidates from k on are neighbours of p: the portable loop's test, with r^2
+// rounded as GCC 12 fuses that loop in its AVX-512 clone, fma(ez, ez, fma(ex, ex, ey ey)).
 __attribute__((target("avx512f"))) inline __mmask8 kept8(const double* x, const double* y,
                                                          const double* z, const double* h2,
                                                          std::size_t k, const double (&p)[3],
@@ -22,7 +23,7 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8(const double* x, const 
   const __m512d ex = _mm512_sub_pd(_mm512_loadu_pd(x + k), _mm512_set1_pd(p[0]));
   const __m512d ey = _mm512_sub_pd(_mm512_loadu_pd(y + k), _mm512_set1_pd(p[1]));
   const __m512d ez = _mm512_sub_pd(_mm512_loadu_pd(z + k), _mm512_set1_pd(p[2]));
-  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ex, ex)));
+  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ex, ex, _mm512_mul_pd(ey, ey)));
   // hi2 > h2 ? hi2 : h2, as the portable loop writes it
   const __m512d vhi2 = _mm512_set1_pd(hi2), vh2 = _mm512_loadu_pd(h2 + k);
   const __m512d h = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vhi2, vh2, _CMP_GT_OQ), vh2, vhi2);
@@ -33,10 +34,11 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8(const double* x, const 
 // evaluation). Per 16 candidates, two 8-wide comparisons give a mask, and the kept slots are
 // packed in a register and stored whole (vpcompressd to memory is slow on some AMD cores); the
 // lanes stored past the kept ones are overwritten next, or lie in out_spare. The test is the
-// portable loop's expression. If the compiler fused that loop's multiply-adds in another
-// order, the two could differ on a pair whose r^2 rounds to the cut itself: a last-bit
-// difference of the kind the clones already have (vector_math.hpp). On this machine the two
-// give the same lists (the tests compare them) and bit-identical runs.
+// portable loop's expression, fused in the order GCC 12 fuses it (objdump of the clone); another
+// compiler may fuse it otherwise, and the two lists could then differ on a pair whose r^2
+// rounds to the cut itself: a last-bit difference of the kind the clones already have
+// (vector_math.hpp), within gather_candidates' margin. On this machine the two give the same
+// lists (the tests compare them) and bit-identical runs.
 __attribute__((target("avx512f"))) std::size_t compress_neighbours(
     const double* x, const double* y, const double* z, const double* h2,
     const std::uint32_t* slots, std::size_t padded, const double (&p)[3], double q2, double hi2,
@@ -111,7 +113,7 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
 }
 
 std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path path) const {
-#if TIDESPH_COMPRESS_FIND
+#ifdef TIDESPH_COMPRESS_FIND
   if (path == Path::best && compress_available()) {
     const double p[3] = {octree_.x[slot], octree_.y[slot], octree_.z[slot]};
     const double hi2 = octree_.h[slot] * octree_.h[slot];

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 #include <random>
 #include <set>
@@ -77,13 +78,39 @@ TEST(Octree, SlotsFollowMortonOrderAndNodesTheirPoints) {
   EXPECT_EQ(in_leaves, c.x.size());
 }
 
+TEST(Octree, SortsTightClustersInMortonOrder) {
+  // 2000 points (the radix path: 1024 or more) inside 1e-4 of the cube's side near one corner:
+  // the high digits of every key are one value, so the radix sort skips those passes; a
+  // third of the points sit on a coarse grid of 1e-6, so many keys are equal (one finest
+  // cell of 2^-21 holds several) and their order is by id.
+  Cloud c = cloud(2000, 4);
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    c.x[i] = Vec3(0.1, 0.1, 0.1) + 1e-5 * c.x[i];
+    if (i % 3 == 0) c.x[i] = (c.x[i] * 1e6).array().round().matrix() * 1e-6;
+  }
+  // The cube reaches (1, 1, 1): the cluster fills a 10^-4 corner of it.
+  const std::vector<Vec3> corners = {Vec3(0.099, 0.099, 0.099), Vec3(1.0, 1.0, 1.0)};
+  const Cube cube = bounding_cube(corners);
+  const Octree t(c.x, c.h, c.id, cube, 8);
+  std::size_t ties = 0;
+  for (std::size_t s = 1; s < t.size(); ++s) {
+    const std::uint32_t p = t.order()[s - 1], i = t.order()[s];
+    const auto kp = morton_key(c.x[p], cube), ki = morton_key(c.x[i], cube);
+    ASSERT_TRUE(kp < ki || (kp == ki && c.id[p] < c.id[i])) << "slot " << s;
+    ties += kp == ki ? 1 : 0;
+  }
+  std::vector<std::uint32_t> sorted(t.order().begin(), t.order().end());
+  std::sort(sorted.begin(), sorted.end());
+  for (std::uint32_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], k);
+  EXPECT_GT(ties, 10u);  // the tie pass was needed
+}
+
 TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
   const Cloud c = cloud(2000, 2);
   const double q_max = 3.0;
   const Octree t(c.x, c.h, c.id, bounding_cube(c.x), 12);
   NeighbourFinder finder(t, q_max);
-  std::vector<std::uint32_t> found(c.x.size() + NeighbourFinder::out_spare);
-  std::vector<std::uint32_t> portable(found.size());
+  std::vector<std::uint32_t> found, portable;
   std::size_t total = 0;
   for (const Node& bucket : t.nodes()) {
     if (!bucket.leaf()) continue;
@@ -94,6 +121,11 @@ TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
       h_max = std::max(h_max, t.h[s]);
     }
     const std::size_t bound = finder.gather_candidates(box, h_max);
+    // Exactly the room the contract asks for, so that a sanitizer build catches an overrun.
+    found.assign(bound + NeighbourFinder::out_spare, 0);
+    portable.assign(found.size(), 0);
+    found.shrink_to_fit();
+    portable.shrink_to_fit();
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
       const std::size_t n = finder.find(s, found.data());
       ASSERT_LE(n, bound);
@@ -113,6 +145,10 @@ TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
       total += n;
     }
   }
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx512f"))
+    std::printf("no AVX-512 here: both filters were the portable loop\n");
+#endif
   // A real search: neither empty nor everything.
   EXPECT_GT(total, 10 * c.x.size());
   EXPECT_LT(total, c.x.size() * c.x.size() / 4);

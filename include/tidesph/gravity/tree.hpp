@@ -15,7 +15,8 @@
 //                                     erfc(u) + (2/sqrt(pi)) u e^-u^2, 2e-5 at the default 3.5,
 //                                     4.4e-4 at 3, 8e-9 at 4.5).
 // A single point that fails the second test for the bucket is tested again for each target:
-// beyond softening_clearance * its h from that target, it acts on it as a point mass too.
+// beyond softening_clearance * its h from that target (with symmetric softening, beyond the
+// clearance of h_ij), it acts on it as a point mass too.
 
 #include <cstdint>
 #include <span>
