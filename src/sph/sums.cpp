@@ -92,7 +92,10 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
     const bool inside = r2[k] * ih2[k] < q2;
-    w[k] = inside ? norm[j] * w[k] : 0.0;
+    // Gathered before the select: a gather under it makes control flow that GCC 12 leaves
+    // scalar (this was every clone's loop, AVX-512's too, until session 10).
+    const double nj = norm[j];
+    w[k] = inside ? nj * w[k] : 0.0;
     gf[k] = 2.0 * w[k] * ih2[k];
     pairs += inside ? 1 : 0;
   }
@@ -137,7 +140,8 @@ double symmetrise_terms(const Slots& s, const Target& t, std::size_t n, double q
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
-    const double wi = r2[k] < cut_i2 ? m[j] * norm_i * e[k] : 0.0;
+    const double mj = m[j];  // gathered before the select (see density_terms)
+    const double wi = r2[k] < cut_i2 ? mj * norm_i * e[k] : 0.0;
     const double wj = w[k];  // m_j W(x_ij, h_j), cut
     w[k] = 0.5 * (wi + wj);
     gf[k] = wi * inv_hi2 + wj * ih2[k];
@@ -268,7 +272,8 @@ BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q
     const double rr = r2[k];
     const double r = std::sqrt(rr);
     const double from_i = rr < cut2 ? std::max(r, floor_i) : no_bound;
-    const double from_j = rr * ih2[k] < q2 ? std::max(r, floor * h[j]) : no_bound;
+    const double hj = h[j];  // gathered before the select (see density_terms)
+    const double from_j = rr * ih2[k] < q2 ? std::max(r, floor * hj) : no_bound;
     const double f = k == self ? no_bound : std::min(from_i, from_j);
     const double speed2 = ux[k] * ux[k] + uy[k] * uy[k] + uz[k] * uz[k];
     floored[k] = f;
@@ -345,10 +350,10 @@ PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, s
     const std::uint32_t j = slot[k];
     const double rr = r2[k];
     const bool in_i = rr < cut_i2;
-    const bool in_j = rr * inv_h2[j] < q2;
+    const double mj = m[j], nj = norm[j], ihj = inv_h2[j];  // gathered before the selects
+    const bool in_j = rr * ihj < q2;
     // m_j grad_i W_ij = (x_j - x_i) g
-    const double g = (in_i ? m[j] * norm_i * ei[k] * inv_hi2 : 0.0) +
-                     (in_j ? norm[j] * ej[k] * inv_h2[j] : 0.0);
+    const double g = (in_i ? mj * norm_i * ei[k] * inv_hi2 : 0.0) + (in_j ? nj * ej[k] * ihj : 0.0);
     const double ux = t.vx - vx[j], uy = t.vy - vy[j], uz = t.vz - vz[j];
     const double closing = ux * dx[k] + uy * dy[k] + uz * dz[k];  // v_ij . (x_j - x_i)
     double pi_ij = 0.0;
