@@ -146,57 +146,6 @@ void split_points(Lists& l, double x, double y, double z, const Clearance& clear
   pad_near(l, a);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-// Which of the 8 points from k on lie within their clearance of (x, y, z), marking the others
-// in l.beyond.
-__attribute__((target("avx512f"))) inline __mmask8 near8(Lists& l, std::size_t k, double x,
-                                                         double y, double z,
-                                                         const Clearance& clearance) {
-  const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.px.data() + k), _mm512_set1_pd(x));
-  const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.py.data() + k), _mm512_set1_pd(y));
-  const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.pz.data() + k), _mm512_set1_pd(z));
-  // (dx dx + dy dy) + dz dz unfused, as split_points rounds it: the two make the same split.
-  const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                   _mm512_mul_pd(dz, dz));
-  const __m512d c2 = _mm512_fmadd_pd(_mm512_set1_pd(clearance.half),
-                                     _mm512_loadu_pd(l.pclear2.data() + k),
-                                     _mm512_set1_pd(clearance.target));
-  const __mmask8 near = _mm512_cmp_pd_mask(r2, c2, _CMP_LE_OQ);
-  _mm512_storeu_pd(l.beyond.data() + k, _mm512_maskz_mov_pd(static_cast<__mmask8>(~near),
-                                                            _mm512_set1_pd(1.0)));
-  return near;
-}
-
-// The same list where the CPU has AVX-512: 16 points a step, their kept indices packed in a
-// register (vpcompressd) and stored whole (the list has room for a block past its end).
-__attribute__((target("avx512f"))) void split_points_avx512(Lists& l, double x, double y, double z,
-                                                            const Clearance& clearance) {
-  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512i step = _mm512_set1_epi32(16);
-  std::size_t a = 0;
-  for (std::size_t k = 0; k < l.n_points; k += 16) {  // n_points: a multiple of 16
-    const auto mask = static_cast<__mmask16>(
-        near8(l, k, x, y, z, clearance) |
-        (static_cast<unsigned>(near8(l, k + 8, x, y, z, clearance)) << 8));
-    _mm512_storeu_si512(l.near.data() + a, _mm512_maskz_compress_epi32(mask, index));
-    a += static_cast<std::size_t>(__builtin_popcount(mask));
-    index = _mm512_add_epi32(index, step);
-  }
-  pad_near(l, a);
-}
-
-void split(Lists& l, double x, double y, double z, const Clearance& clearance, bool portable) {
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
-  if (avx512 && !portable)
-    split_points_avx512(l, x, y, z, clearance);
-  else
-    split_points(l, x, y, z, clearance);
-}
-#else
-void split(Lists& l, double x, double y, double z, const Clearance& clearance, bool) {
-  split_points(l, x, y, z, clearance);
-}
-#endif
 
 // Each near point's 1/h, or with symmetric softening 1/h_ij for the target of squared h
 // `target_h2`.
@@ -345,6 +294,138 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
   }
   return summed(l, n, want_potential);
 }
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// The point-mass and multipole loops where the CPU has AVX-512, by hand: 1/r from vrsqrt14pd
+// (relative error < 2^-14) and two Newton steps (2^-28, then a few ulp), instead of a square
+// root and a division (together ~30 cycles a vector on Intel cores, the bulk of these loops
+// compiled from C++); and the sums kept in registers instead of stored and summed again. The
+// registers take element k into lane k mod 8 and are added pairwise at the end: lane_sum's
+// order, so only the rounding of 1/r differs from the portable loops.
+__attribute__((target("avx512f"))) inline __m512d inverse_sqrt8(__m512d r2) {
+  const __m512d half_r2 = _mm512_mul_pd(r2, _mm512_set1_pd(0.5));
+  const __m512d three_halves = _mm512_set1_pd(1.5);
+  __m512d y = _mm512_maskz_rsqrt14_pd(0xff, r2);  // (the unmasked form warns in GCC 12)
+  for (int step = 0; step < 2; ++step)
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_r2, _mm512_mul_pd(y, y), three_halves));
+  return y;
+}
+
+__attribute__((target("avx512f"))) inline double lanes_total(__m512d v) {
+  alignas(64) double a[vector_lanes];
+  _mm512_store_pd(a, v);
+  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+}
+
+struct Sums8 {
+  __m512d ax, ay, az, phi;
+};
+
+__attribute__((target("avx512f"))) inline Pull totals(const Sums8& s, bool want_potential) {
+  return {Vec3(lanes_total(s.ax), lanes_total(s.ay), lanes_total(s.az)),
+          want_potential ? lanes_total(s.phi) : 0.0};
+}
+
+// Adds, in the lanes of `acts`, the point masses m at offsets (dx, dy, dz) (r^2 given).
+__attribute__((target("avx512f"))) inline void add_point_masses(Sums8& s, __mmask8 acts,
+                                                                __m512d dx, __m512d dy,
+                                                                __m512d dz, __m512d r2,
+                                                                __m512d m) {
+  const __m512d inv_r = inverse_sqrt8(r2);
+  const __m512d m_inv_r = _mm512_mul_pd(m, inv_r);
+  const __m512d force = _mm512_mul_pd(_mm512_mul_pd(m_inv_r, inv_r), inv_r);
+  s.ax = _mm512_mask_add_pd(s.ax, acts, s.ax, _mm512_mul_pd(force, dx));
+  s.ay = _mm512_mask_add_pd(s.ay, acts, s.ay, _mm512_mul_pd(force, dy));
+  s.az = _mm512_mask_add_pd(s.az, acts, s.az, _mm512_mul_pd(force, dz));
+  s.phi = _mm512_mask_sub_pd(s.phi, acts, s.phi, m_inv_r);
+}
+
+// split_points and beyond_terms in one pass: the near points' indices packed into
+// l.near, and the pull of the others (the target itself is near) as point masses returned.
+__attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double x, double y,
+                                                                double z,
+                                                                const Clearance& clearance,
+                                                                bool want_potential) {
+  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  const __m512d half = _mm512_set1_pd(clearance.half), target = _mm512_set1_pd(clearance.target);
+  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i step = _mm512_set1_epi32(16);
+  Sums8 s{_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+  std::size_t a = 0;
+  for (std::size_t k = 0; k < l.n_points; k += 16) {  // n_points: a multiple of 16
+    unsigned mask = 0;
+    for (std::size_t half_block = 0; half_block < 2; ++half_block) {
+      const std::size_t b = k + 8 * half_block;
+      const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.px.data() + b), tx);
+      const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.py.data() + b), ty);
+      const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.pz.data() + b), tz);
+      // Unfused, as split_points rounds it: the two paths make the same split.
+      const __m512d r2 = _mm512_add_pd(
+          _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+      const __m512d c2 = _mm512_fmadd_pd(half, _mm512_loadu_pd(l.pclear2.data() + b), target);
+      const __mmask8 near = _mm512_cmp_pd_mask(r2, c2, _CMP_LE_OQ);
+      add_point_masses(s, static_cast<__mmask8>(~near), dx, dy, dz, r2,
+                       _mm512_loadu_pd(l.pm.data() + b));
+      mask |= static_cast<unsigned>(near) << (8 * half_block);
+    }
+    _mm512_storeu_si512(l.near.data() + a,
+                        _mm512_maskz_compress_epi32(static_cast<__mmask16>(mask), index));
+    a += static_cast<std::size_t>(__builtin_popcount(mask));
+    index = _mm512_add_epi32(index, step);
+  }
+  pad_near(l, a);
+  return totals(s, want_potential);
+}
+
+__attribute__((target("avx512f"))) Pull far_terms_avx512(const Lists& l, double x, double y,
+                                                         double z, bool want_potential) {
+  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  Sums8 s{_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+  for (std::size_t k = 0; k < l.n_far; k += 8) {  // n_far: a multiple of 16
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.fx.data() + k), tx);
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.fy.data() + k), ty);
+    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.fz.data() + k), tz);
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    add_point_masses(s, 0xff, dx, dy, dz, r2, _mm512_loadu_pd(l.fm.data() + k));
+  }
+  return totals(s, want_potential);
+}
+
+// cell_terms' monopole and quadrupole.
+__attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double x, double y,
+                                                          double z, bool want_potential) {
+  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  const __m512d two_and_half = _mm512_set1_pd(2.5), one_half = _mm512_set1_pd(0.5);
+  Sums8 s{_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+  for (std::size_t k = 0; k < l.n_cells; k += 8) {  // n_cells: a multiple of 16
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.cx.data() + k), tx);
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.cy.data() + k), ty);
+    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.cz.data() + k), tz);
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __m512d inv_r = inverse_sqrt8(r2);
+    const __m512d inv_r2 = _mm512_mul_pd(inv_r, inv_r);
+    const __m512d inv_r3 = _mm512_mul_pd(inv_r, inv_r2);
+    const __m512d inv_r5 = _mm512_mul_pd(inv_r3, inv_r2);
+    const __m512d xx = _mm512_loadu_pd(l.qxx.data() + k), yy = _mm512_loadu_pd(l.qyy.data() + k);
+    const __m512d zz = _mm512_loadu_pd(l.qzz.data() + k), xy = _mm512_loadu_pd(l.qxy.data() + k);
+    const __m512d xz = _mm512_loadu_pd(l.qxz.data() + k), yz = _mm512_loadu_pd(l.qyz.data() + k);
+    const __m512d qx = _mm512_fmadd_pd(xz, dz, _mm512_fmadd_pd(xy, dy, _mm512_mul_pd(xx, dx)));
+    const __m512d qy = _mm512_fmadd_pd(yz, dz, _mm512_fmadd_pd(yy, dy, _mm512_mul_pd(xy, dx)));
+    const __m512d qz = _mm512_fmadd_pd(zz, dz, _mm512_fmadd_pd(yz, dy, _mm512_mul_pd(xz, dx)));
+    const __m512d dqd = _mm512_fmadd_pd(dz, qz, _mm512_fmadd_pd(dy, qy, _mm512_mul_pd(dx, qx)));
+    const __m512d m = _mm512_loadu_pd(l.cm.data() + k);
+    const __m512d radial = _mm512_fmadd_pd(
+        m, inv_r3, _mm512_mul_pd(_mm512_mul_pd(two_and_half, dqd), _mm512_mul_pd(inv_r5, inv_r2)));
+    s.ax = _mm512_add_pd(s.ax, _mm512_fmsub_pd(radial, dx, _mm512_mul_pd(qx, inv_r5)));
+    s.ay = _mm512_add_pd(s.ay, _mm512_fmsub_pd(radial, dy, _mm512_mul_pd(qy, inv_r5)));
+    s.az = _mm512_add_pd(s.az, _mm512_fmsub_pd(radial, dz, _mm512_mul_pd(qz, inv_r5)));
+    if (want_potential)
+      s.phi = _mm512_sub_pd(
+          s.phi, _mm512_fmadd_pd(m, inv_r, _mm512_mul_pd(_mm512_mul_pd(one_half, dqd), inv_r5)));
+  }
+  return totals(s, want_potential);
+}
+#endif
 
 
 // The distance from a target inside which a cell must be opened: l / theta + delta, with l the
@@ -499,6 +580,12 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   const auto& order = octree_.order();
   const auto is_target = [&](std::uint32_t i) { return i < n_local_ && (active.empty() || active[i]); };
   const bool want_potential = !potential.empty();
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  const bool hand_vectorised = avx512 && !settings_.portable_kernels;
+#else
+  const bool hand_vectorised = false;
+#endif
   Lists l;
   std::vector<std::int32_t> stack;
   constexpr std::uint32_t bucket_size = 32;
@@ -556,12 +643,22 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const double h2 = octree_.h[s] * octree_.h[s];
       const double clear = settings_.softening_clearance * octree_.h[s];
       const bool symmetric = settings_.symmetric_softening;
-      split(l, x, y, z, Clearance(symmetric, clear * clear), settings_.portable_kernels);
+      const Clearance clearance(symmetric, clear * clear);
+      Pull beyond, far, cells;
+      if (hand_vectorised) {
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+        beyond = split_and_beyond_avx512(l, x, y, z, clearance, want_potential);
+        far = far_terms_avx512(l, x, y, z, want_potential);
+        cells = cell_terms_avx512(l, x, y, z, want_potential);
+#endif
+      } else {
+        split_points(l, x, y, z, clearance);
+        beyond = beyond_terms(l, x, y, z, want_potential);
+        far = far_terms(l, x, y, z, want_potential);
+        cells = cell_terms(l, x, y, z, want_potential);
+      }
       near_softening(l, symmetric, h2);
       const Pull near = near_terms(l, x, y, z, s, want_potential);
-      const Pull beyond = beyond_terms(l, x, y, z, want_potential);
-      const Pull far = far_terms(l, x, y, z, want_potential);
-      const Pull cells = cell_terms(l, x, y, z, want_potential);
       acceleration[i] += gravitational_constant * (near.acceleration + beyond.acceleration +
                                                    far.acceleration + cells.acceleration);
       if (want_potential)

@@ -131,11 +131,13 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
 
 TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
   // Where the CPU has AVX-512, the per-target split of the near points into softened pairs and
-  // point masses is hand-vectorised; elsewhere a portable loop does it. Both round r^2 alike and
-  // make the same split, then run the same loops: measured 0 difference here. Asserted: 1e-13
-  // of the rms pull and of the largest |potential|, room for a point that sits on its clearance
-  // to the last bit under another compiler (on a machine without AVX-512 both runs take the
-  // portable path, and the test says so).
+  // point masses, and the point-mass and cell loops, are hand-vectorised; elsewhere portable
+  // loops do them. Both round r^2 alike for the split and make the same one; the hand-written
+  // loops take 1/r from vrsqrt14pd and two Newton steps (a few ulp from 1/sqrt(r^2)): measured
+  // 8e-16 of the rms pull, 3.4e-16 of the largest |potential|. Asserted: 1e-13 of each, room
+  // for rounding summed over ~2000 terms and for a point that sits on its clearance to the last
+  // bit under another compiler (on a machine without AVX-512 both runs take the portable path,
+  // and the test says so).
 #if defined(__x86_64__) && defined(__GNUC__)
   if (!__builtin_cpu_supports("avx512f"))
     std::printf("no AVX-512 here: both runs take the portable split\n");

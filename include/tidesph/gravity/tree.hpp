@@ -35,8 +35,8 @@ struct TreeSettings {
   // (gravity/direct.hpp), and cells act as points only beyond softening_clearance times the
   // largest such h_ij (the cell's h_max with the targets' largest h).
   bool symmetric_softening = false;
-  // The portable loops even where the CPU has AVX-512 (whose per-target split of the near
-  // points is hand-vectorised): the tests compare the two.
+  // The portable loops even where the CPU has AVX-512 (where the per-target split of the near
+  // points, the point masses and the cells are hand-vectorised): the tests compare the two.
   bool portable_kernels = false;
 };
 
