@@ -10,6 +10,8 @@
 #include "tidesph/gravity/softened_pair.hpp"
 #include "tidesph/tree/octree.hpp"
 
+#include "pair_avx512.hpp"
+
 namespace tidesph::gravity {
 
 // Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
@@ -70,6 +72,14 @@ struct Terms {
   double ax[chunk], ay[chunk], az[chunk], phi[chunk];
 };
 
+// Whether every pair of chunk c with a target at `position` is beyond u = newtonian_beyond_u:
+// h_ij <= max(h_i, h_j), so beyond that of the larger (target_h > 0: symmetric softening).
+inline bool all_newtonian(const Sources& s, std::size_t c, const double (&position)[3],
+                          double target_h) {
+  const double reach = newtonian_beyond_u * std::max(s.h_max[c], target_h);
+  return tree::distance_squared(s.box[c], position) > reach * reach;
+}
+
 // One chunk's terms for the target at (x, y, z) of id `self` (its own term, if the chunk holds
 // it, is dropped). `target_h2` > 0: symmetric softening by h_ij.
 TIDESPH_VECTOR_CLONES
@@ -126,6 +136,67 @@ void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, do
   }
 }
 
+#ifdef TIDESPH_AVX512_PAIRS
+// softened_chunk and newtonian_chunk where the CPU has AVX-512, by hand (pair_avx512.hpp: 1/r
+// and r from vrsqrt14pd and two Newton steps; a few ulp from the portable loops), adding into
+// running sums in lane_sum's order instead of storing the terms.
+__attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, std::size_t begin,
+                                                              double x, double y, double z,
+                                                              ParticleId self, double target_h2,
+                                                              avx512::Sums& sums) {
+  static_assert(sizeof(ParticleId) == 8);
+  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  const __m512i own_id = _mm512_set1_epi64(static_cast<long long>(self));
+  const bool symmetric = target_h2 > 0.0;
+  const __m512d half = _mm512_set1_pd(0.5), th2 = _mm512_set1_pd(target_h2);
+  const ArgumentBounds bounds;
+  for (std::size_t k = begin; k < begin + chunk; k += 8) {
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(s.x.data() + k), tx);
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(s.y.data() + k), ty);
+    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(s.z.data() + k), tz);
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __m512d h2_ij = _mm512_mul_pd(half, _mm512_add_pd(_mm512_loadu_pd(s.h2.data() + k), th2));
+    const __m512d inv_h =
+        symmetric ? avx512::inverse_sqrt(h2_ij) : _mm512_loadu_pd(s.inv_h.data() + k);
+    const avx512::Terms t = avx512::softened(r2, inv_h, _mm512_loadu_pd(s.m.data() + k), bounds);
+    const __mmask8 own =
+        _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(s.id.data() + k), own_id);
+    avx512::add(sums, static_cast<__mmask8>(~own), t.force, dx, dy, dz, t.phi);
+  }
+}
+
+__attribute__((target("avx512f"))) void newtonian_chunk_avx512(const Sources& s, std::size_t begin,
+                                                               double x, double y, double z,
+                                                               avx512::Sums& sums) {
+  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  for (std::size_t k = begin; k < begin + chunk; k += 8) {
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(s.x.data() + k), tx);
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(s.y.data() + k), ty);
+    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(s.z.data() + k), tz);
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(s.m.data() + k));
+    avx512::add(sums, 0xff, t.force, dx, dy, dz, t.phi);
+  }
+}
+
+// One target's pull and potential / G from every chunk.
+__attribute__((target("avx512f"))) avx512::Totals target_terms_avx512(const Sources& s,
+                                                                      const double (&position)[3],
+                                                                      ParticleId self,
+                                                                      double target_h) {
+  avx512::Sums sums;
+  const double target_h2 = target_h * target_h;
+  for (std::size_t c = 0; c < s.box.size(); ++c) {
+    if (all_newtonian(s, c, position, target_h))
+      newtonian_chunk_avx512(s, c * chunk, position[0], position[1], position[2], sums);
+    else
+      softened_chunk_avx512(s, c * chunk, position[0], position[1], position[2], self, target_h2,
+                            sums);
+  }
+  return avx512::totals(sums);
+}
+#endif
+
 }  // namespace direct_kernels
 
 using namespace direct_kernels;
@@ -133,23 +204,35 @@ using namespace direct_kernels;
 void add_direct_gravity(const GravitySources& sources, std::span<const ParticleId> target_id,
                         std::span<const Vec3> target_position, double gravitational_constant,
                         std::span<Vec3> acceleration, std::span<double> potential,
-                        std::span<const double> target_h) {
+                        std::span<const double> target_h, bool portable_kernels) {
   const bool want_potential = !potential.empty();
   const bool symmetric = !target_h.empty();
   const Sources s = sorted_sources(sources);
+#ifdef TIDESPH_AVX512_PAIRS
+  const bool hand_vectorised = avx512::available() && !portable_kernels;
+#else
+  (void)portable_kernels;
+  const bool hand_vectorised = false;
+#endif
   Terms terms;
   for (std::size_t i = 0; i < target_id.size(); ++i) {
     const Vec3 xi = target_position[i];
     const double hi2 = symmetric ? target_h[i] * target_h[i] : 0.0;
     const double position[3] = {xi[0], xi[1], xi[2]};
+    if (hand_vectorised) {
+#ifdef TIDESPH_AVX512_PAIRS
+      const avx512::Totals t =
+          target_terms_avx512(s, position, target_id[i], symmetric ? target_h[i] : 0.0);
+      acceleration[i] += gravitational_constant * t.acceleration;
+      if (want_potential) potential[i] = gravitational_constant * t.potential;
+#endif
+      continue;
+    }
     // Every source in the same order on any rank count, in lane_sum's fixed lanes.
     LaneSum ax, ay, az, phi;
     for (std::size_t c = 0; c < s.box.size(); ++c) {
       const std::size_t begin = c * chunk;
-      // h_ij <= max(h_i, h_j): beyond newtonian_beyond_u of the larger, every pair is.
-      const double h = symmetric ? std::max(s.h_max[c], target_h[i]) : s.h_max[c];
-      const double reach = newtonian_beyond_u * h;
-      if (tree::distance_squared(s.box[c], position) > reach * reach)
+      if (all_newtonian(s, c, position, symmetric ? target_h[i] : 0.0))
         newtonian_chunk(s, begin, xi[0], xi[1], xi[2], want_potential, terms);
       else
         softened_chunk(s, begin, xi[0], xi[1], xi[2], target_id[i], hi2, want_potential, terms);

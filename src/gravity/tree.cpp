@@ -8,9 +8,7 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/gravity/softened_pair.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#include <immintrin.h>
-#endif
+#include "pair_avx512.hpp"
 
 namespace tidesph::gravity {
 
@@ -295,53 +293,13 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
   return summed(l, n, want_potential);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-// The point-mass and multipole loops where the CPU has AVX-512, by hand: 1/r from vrsqrt14pd
-// (relative error < 2^-14) and two Newton steps (2^-28, then a few ulp), instead of a square
-// root and a division (together ~30 cycles a vector on Intel cores, the bulk of these loops
-// compiled from C++); and the sums kept in registers instead of stored and summed again. The
-// registers take element k into lane k mod 8 and are added pairwise at the end: lane_sum's
-// order, so only the rounding of 1/r differs from the portable loops.
-__attribute__((target("avx512f"))) inline __m512d inverse_sqrt8(__m512d r2) {
-  const __m512d half_r2 = _mm512_mul_pd(r2, _mm512_set1_pd(0.5));
-  const __m512d three_halves = _mm512_set1_pd(1.5);
-  __m512d y = _mm512_maskz_rsqrt14_pd(0xff, r2);  // (the unmasked form warns in GCC 12)
-  for (int step = 0; step < 2; ++step)
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_r2, _mm512_mul_pd(y, y), three_halves));
-  return y;
-}
+#ifdef TIDESPH_AVX512_PAIRS
+// The loops below where the CPU has AVX-512, by hand (pair_avx512.hpp says why): the same
+// terms, with 1/r from vrsqrt14pd and two Newton steps, and the sums kept in registers in
+// lane_sum's order, so only the rounding of 1/r (and r) differs from the portable loops.
 
-__attribute__((target("avx512f"))) inline double lanes_total(__m512d v) {
-  alignas(64) double a[vector_lanes];
-  _mm512_store_pd(a, v);
-  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-}
-
-struct Sums8 {
-  __m512d ax, ay, az, phi;
-};
-
-__attribute__((target("avx512f"))) inline Pull totals(const Sums8& s, bool want_potential) {
-  return {Vec3(lanes_total(s.ax), lanes_total(s.ay), lanes_total(s.az)),
-          want_potential ? lanes_total(s.phi) : 0.0};
-}
-
-// Adds, in the lanes of `acts`, the point masses m at offsets (dx, dy, dz) (r^2 given).
-__attribute__((target("avx512f"))) inline void add_point_masses(Sums8& s, __mmask8 acts,
-                                                                __m512d dx, __m512d dy,
-                                                                __m512d dz, __m512d r2,
-                                                                __m512d m) {
-  const __m512d inv_r = inverse_sqrt8(r2);
-  const __m512d m_inv_r = _mm512_mul_pd(m, inv_r);
-  const __m512d force = _mm512_mul_pd(_mm512_mul_pd(m_inv_r, inv_r), inv_r);
-  s.ax = _mm512_mask_add_pd(s.ax, acts, s.ax, _mm512_mul_pd(force, dx));
-  s.ay = _mm512_mask_add_pd(s.ay, acts, s.ay, _mm512_mul_pd(force, dy));
-  s.az = _mm512_mask_add_pd(s.az, acts, s.az, _mm512_mul_pd(force, dz));
-  s.phi = _mm512_mask_sub_pd(s.phi, acts, s.phi, m_inv_r);
-}
-
-// split_points and beyond_terms in one pass: the near points' indices packed into
-// l.near, and the pull of the others (the target itself is near) as point masses returned.
+// split_points and beyond_terms in one pass: the near points' indices packed into l.near, and
+// the pull of the others (the target itself is near) as point masses returned.
 __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double x, double y,
                                                                 double z,
                                                                 const Clearance& clearance,
@@ -350,7 +308,7 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
   const __m512d half = _mm512_set1_pd(clearance.half), target = _mm512_set1_pd(clearance.target);
   __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512i step = _mm512_set1_epi32(16);
-  Sums8 s{_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+  avx512::Sums s;
   std::size_t a = 0;
   for (std::size_t k = 0; k < l.n_points; k += 16) {  // n_points: a multiple of 16
     unsigned mask = 0;
@@ -364,8 +322,8 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
           _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
       const __m512d c2 = _mm512_fmadd_pd(half, _mm512_loadu_pd(l.pclear2.data() + b), target);
       const __mmask8 near = _mm512_cmp_pd_mask(r2, c2, _CMP_LE_OQ);
-      add_point_masses(s, static_cast<__mmask8>(~near), dx, dy, dz, r2,
-                       _mm512_loadu_pd(l.pm.data() + b));
+      const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(l.pm.data() + b));
+      avx512::add(s, static_cast<__mmask8>(~near), t.force, dx, dy, dz, t.phi);
       mask |= static_cast<unsigned>(near) << (8 * half_block);
     }
     _mm512_storeu_si512(l.near.data() + a,
@@ -374,21 +332,63 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
     index = _mm512_add_epi32(index, step);
   }
   pad_near(l, a);
-  return totals(s, want_potential);
+  const avx512::Totals t = avx512::totals(s);
+  return {t.acceleration, want_potential ? t.potential : 0.0};
+}
+
+// near_terms: the near points by index, as softened pairs (1/h from near_softening).
+__attribute__((target("avx512f"))) Pull near_terms_avx512(const Lists& l, double x, double y,
+                                                          double z, std::uint32_t self,
+                                                          bool want_potential) {
+  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  const __m512i self16 = _mm512_set1_epi32(static_cast<int>(self));
+  const ArgumentBounds bounds;
+  avx512::Sums s;
+  for (std::size_t k = 0; k < l.n_near; k += 16) {  // n_near: a multiple of 16
+    const __m512i j16 = _mm512_loadu_si512(l.near.data() + k);
+    const __mmask16 is_self = _mm512_cmpeq_epi32_mask(
+        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, j16,
+                                    reinterpret_cast<const int*>(l.pslot.data()), 4), self16);
+    for (std::size_t half_block = 0; half_block < 2; ++half_block) {
+      const __m256i j = half_block == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, j16, 0)
+                                        : _mm512_maskz_extracti64x4_epi64(0xf, j16, 1);
+      const __m512d none = _mm512_setzero_pd();
+      const __m512d px = _mm512_mask_i32gather_pd(none, 0xff, j, l.px.data(), 8);
+      const __m512d py = _mm512_mask_i32gather_pd(none, 0xff, j, l.py.data(), 8);
+      const __m512d pz = _mm512_mask_i32gather_pd(none, 0xff, j, l.pz.data(), 8);
+      const __m512d pm = _mm512_mask_i32gather_pd(none, 0xff, j, l.pm.data(), 8);
+      const __m512d dx = _mm512_sub_pd(px, tx), dy = _mm512_sub_pd(py, ty);
+      const __m512d dz = _mm512_sub_pd(pz, tz);
+      const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+      const __m512d inv_h = _mm512_loadu_pd(l.near_inv_h.data() + k + 8 * half_block);
+      const avx512::Terms t = avx512::softened(r2, inv_h, pm, bounds);
+      // Every lane pulls (the target itself by 0: it sits at d = 0); the target's own lane
+      // gives no potential.
+      s.ax = _mm512_fmadd_pd(t.force, dx, s.ax);
+      s.ay = _mm512_fmadd_pd(t.force, dy, s.ay);
+      s.az = _mm512_fmadd_pd(t.force, dz, s.az);
+      const auto own = static_cast<__mmask8>(is_self >> (8 * half_block));
+      s.phi = _mm512_mask_sub_pd(s.phi, static_cast<__mmask8>(~own), s.phi, t.phi);
+    }
+  }
+  const avx512::Totals t = avx512::totals(s);
+  return {t.acceleration, want_potential ? t.potential : 0.0};
 }
 
 __attribute__((target("avx512f"))) Pull far_terms_avx512(const Lists& l, double x, double y,
                                                          double z, bool want_potential) {
   const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
-  Sums8 s{_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+  avx512::Sums s;
   for (std::size_t k = 0; k < l.n_far; k += 8) {  // n_far: a multiple of 16
     const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.fx.data() + k), tx);
     const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.fy.data() + k), ty);
     const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.fz.data() + k), tz);
     const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    add_point_masses(s, 0xff, dx, dy, dz, r2, _mm512_loadu_pd(l.fm.data() + k));
+    const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(l.fm.data() + k));
+    avx512::add(s, 0xff, t.force, dx, dy, dz, t.phi);
   }
-  return totals(s, want_potential);
+  const avx512::Totals t = avx512::totals(s);
+  return {t.acceleration, want_potential ? t.potential : 0.0};
 }
 
 // cell_terms' monopole and quadrupole.
@@ -396,13 +396,13 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
                                                           double z, bool want_potential) {
   const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
   const __m512d two_and_half = _mm512_set1_pd(2.5), one_half = _mm512_set1_pd(0.5);
-  Sums8 s{_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+  avx512::Sums s;
   for (std::size_t k = 0; k < l.n_cells; k += 8) {  // n_cells: a multiple of 16
     const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.cx.data() + k), tx);
     const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.cy.data() + k), ty);
     const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.cz.data() + k), tz);
     const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const __m512d inv_r = inverse_sqrt8(r2);
+    const __m512d inv_r = avx512::inverse_sqrt(r2);
     const __m512d inv_r2 = _mm512_mul_pd(inv_r, inv_r);
     const __m512d inv_r3 = _mm512_mul_pd(inv_r, inv_r2);
     const __m512d inv_r5 = _mm512_mul_pd(inv_r3, inv_r2);
@@ -423,7 +423,8 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
       s.phi = _mm512_sub_pd(
           s.phi, _mm512_fmadd_pd(m, inv_r, _mm512_mul_pd(_mm512_mul_pd(one_half, dqd), inv_r5)));
   }
-  return totals(s, want_potential);
+  const avx512::Totals t = avx512::totals(s);
+  return {t.acceleration, want_potential ? t.potential : 0.0};
 }
 #endif
 
@@ -580,9 +581,8 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   const auto& order = octree_.order();
   const auto is_target = [&](std::uint32_t i) { return i < n_local_ && (active.empty() || active[i]); };
   const bool want_potential = !potential.empty();
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
-  const bool hand_vectorised = avx512 && !settings_.portable_kernels;
+#ifdef TIDESPH_AVX512_PAIRS
+  const bool hand_vectorised = avx512::available() && !settings_.portable_kernels;
 #else
   const bool hand_vectorised = false;
 #endif
@@ -644,21 +644,23 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       const double clear = settings_.softening_clearance * octree_.h[s];
       const bool symmetric = settings_.symmetric_softening;
       const Clearance clearance(symmetric, clear * clear);
-      Pull beyond, far, cells;
+      Pull near, beyond, far, cells;
       if (hand_vectorised) {
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#ifdef TIDESPH_AVX512_PAIRS
         beyond = split_and_beyond_avx512(l, x, y, z, clearance, want_potential);
+        near_softening(l, symmetric, h2);
+        near = near_terms_avx512(l, x, y, z, s, want_potential);
         far = far_terms_avx512(l, x, y, z, want_potential);
         cells = cell_terms_avx512(l, x, y, z, want_potential);
 #endif
       } else {
         split_points(l, x, y, z, clearance);
+        near_softening(l, symmetric, h2);
+        near = near_terms(l, x, y, z, s, want_potential);
         beyond = beyond_terms(l, x, y, z, want_potential);
         far = far_terms(l, x, y, z, want_potential);
         cells = cell_terms(l, x, y, z, want_potential);
       }
-      near_softening(l, symmetric, h2);
-      const Pull near = near_terms(l, x, y, z, s, want_potential);
       acceleration[i] += gravitational_constant * (near.acceleration + beyond.acceleration +
                                                    far.acceleration + cells.acceleration);
       if (want_potential)

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
@@ -59,25 +61,37 @@ void pairwise(const Cloud& c, bool symmetric, std::vector<Vec3>& a, std::vector<
 
 TEST(DirectGravity, MatchesThePairFunctionsSummedOneByOne) {
   // 1500 particles: 6 chunks of 256 with a padded last one. The vectorised sum differs from the
-  // pairwise one only by rounding: libmvec's erf and exp (4 ulp), 1/r^3 as (1/h)^3 (1/u)^3, and
-  // the order of ~1500 terms. Measured: up to 1.3e-15 of the rms pull; 1e-13 of it (and of
-  // |phi|) leaves a factor 80, while a wrong branch or a lost chunk errs by > 1e-4.
+  // pairwise one only by rounding: libmvec's erf and exp (4 ulp), 1/r^3 as (1/h)^3 (1/u)^3 (by
+  // vrsqrt14pd and two Newton steps in the AVX-512 loops), and the order of ~1500 terms.
+  // Measured: up to 1.3e-15 of the rms pull, either path; 1e-13 of it (and of |phi|) leaves a
+  // factor 80, while a wrong branch, a lost chunk or a missing Newton step errs by > 1e-9.
+  // Both paths run: where the CPU has AVX-512 the default is the hand-written one, and
+  // portable_kernels forces the compiled loops (elsewhere both runs take those).
   const Cloud c = cloud(1500);
   const double G = 0.7;
-  for (bool symmetric : {false, true}) {
-    std::vector<Vec3> want;
-    std::vector<double> want_phi;
-    pairwise(c, symmetric, want, want_phi);
-    std::vector<Vec3> got(c.x.size(), Vec3::Zero());
-    std::vector<double> got_phi(c.x.size(), 0.0);
-    add_direct_gravity({c.id, c.x, c.m, c.h}, c.id, c.x, G, got, got_phi,
-                       symmetric ? std::span<const double>(c.h) : std::span<const double>());
-    double rms = 0;
-    for (const Vec3& w : want) rms += w.squaredNorm();
-    rms = G * std::sqrt(rms / static_cast<double>(want.size()));
-    for (std::size_t i = 0; i < c.x.size(); ++i) {
-      EXPECT_LT((got[i] - G * want[i]).norm(), 1e-13 * rms) << "i = " << i << " sym " << symmetric;
-      EXPECT_NEAR(got_phi[i], G * want_phi[i], 1e-13 * std::abs(G * want_phi[i])) << "i = " << i;
+  for (const bool portable : {false, true}) {
+    for (const bool symmetric : {false, true}) {
+      std::vector<Vec3> want;
+      std::vector<double> want_phi;
+      pairwise(c, symmetric, want, want_phi);
+      std::vector<Vec3> got(c.x.size(), Vec3::Zero());
+      std::vector<double> got_phi(c.x.size(), 0.0);
+      add_direct_gravity({c.id, c.x, c.m, c.h}, c.id, c.x, G, got, got_phi,
+                         symmetric ? std::span<const double>(c.h) : std::span<const double>(),
+                         portable);
+      double rms = 0;
+      for (const Vec3& w : want) rms += w.squaredNorm();
+      rms = G * std::sqrt(rms / static_cast<double>(want.size()));
+      double largest = 0.0, largest_phi = 0.0;
+      for (std::size_t i = 0; i < c.x.size(); ++i) {
+        largest = std::max(largest, (got[i] - G * want[i]).norm() / rms);
+        largest_phi = std::max(largest_phi, std::abs(got_phi[i] / (G * want_phi[i]) - 1.0));
+        EXPECT_LT((got[i] - G * want[i]).norm(), 1e-13 * rms)
+            << "i = " << i << " sym " << symmetric << " portable " << portable;
+        EXPECT_NEAR(got_phi[i], G * want_phi[i], 1e-13 * std::abs(G * want_phi[i])) << "i = " << i;
+      }
+      std::printf("portable %d symmetric %d: largest |da| %.2e of the rms, |dphi / phi| %.2e\n",
+                  portable, symmetric, largest, largest_phi);
     }
   }
 }

@@ -24,10 +24,12 @@ struct GravitySources {
 // When `potential` is not empty it receives phi_i = sum_{j != i} phi_j(x_i) (no self-energy).
 // With `target_h` (the conservative formulation) each pair is softened by the symmetric
 // h_ij = sqrt((h_i^2 + h_j^2) / 2) in place of the source's h_j, so the pull of j on i is
-// minus that of i on j; h_ij is the seed's h when the two are equal.
+// minus that of i on j; h_ij is the seed's h when the two are equal. Where the CPU has AVX-512
+// the pairs run in hand-written loops (src/gravity/pair_avx512.hpp), a few ulp from the
+// portable ones; `portable_kernels` forces those (the tests compare the two).
 void add_direct_gravity(const GravitySources& sources, std::span<const ParticleId> target_id,
                         std::span<const Vec3> target_position, double gravitational_constant,
                         std::span<Vec3> acceleration, std::span<double> potential,
-                        std::span<const double> target_h = {});
+                        std::span<const double> target_h = {}, bool portable_kernels = false);
 
 }  // namespace tidesph::gravity

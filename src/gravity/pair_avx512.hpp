@@ -1,0 +1,139 @@
+#pragma once
+// The pair terms of softened_pair.hpp, 8 lanes at a time by AVX-512 intrinsics, for the loops
+// that gravity/direct.cpp and gravity/tree.cpp write by hand where the CPU has AVX-512 (chosen
+// at run time; the portable loops stay beside them, and the tests compare the two).
+//
+// Why by hand: compiled from C++, 1/sqrt and 1/u become vsqrtpd and vdivpd, ~30 cycles a
+// vector on Intel cores and most of those loops' time. Here 1/r comes from vrsqrt14pd
+// (relative error < 2^-14) and two Newton steps (2^-28, then a few ulp); r itself is r^2 / r.
+// exp and erf are libmvec's 8-lane functions, as the compiled loops call them. Masked forms
+// of min, max and the gathers throughout: GCC 12 warns (-Wmaybe-uninitialized) about the
+// undefined source register that the unmasked forms pass. Internal to
+// src/gravity: include only where TIDESPH_AVX512_PAIRS is defined.
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
+#define TIDESPH_AVX512_PAIRS 1
+
+#include <immintrin.h>
+
+#include "tidesph/core/constants.hpp"
+#include "tidesph/core/vector_math.hpp"
+#include "tidesph/gravity/softened_pair.hpp"
+
+// glibc's libmvec, the AVX-512 variants of exp and erf (GLIBC_2.22 and 2.35).
+
+namespace tidesph::gravity::avx512 {
+
+inline bool available() {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  return avx512;
+}
+
+}  // namespace tidesph::gravity::avx512
+
+// Everything below is compiled for AVX-512 (the structs' constructors too), and called only
+// where available() holds.
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+
+// glibc's libmvec, the AVX-512 variants of exp and erf (GLIBC_2.22 and 2.35).
+extern "C" __m512d _ZGVeN8v_exp(__m512d);
+extern "C" __m512d _ZGVeN8v_erf(__m512d);
+
+namespace tidesph::gravity::avx512 {
+
+// 1/sqrt(x) to a few ulp for normal x > 0 (x = 0 gives NaN: callers select such lanes away).
+inline __m512d inverse_sqrt(__m512d x) {
+  const __m512d half_x = _mm512_mul_pd(x, _mm512_set1_pd(0.5));
+  const __m512d three_halves = _mm512_set1_pd(1.5);
+  __m512d y = _mm512_maskz_rsqrt14_pd(0xff, x);  // (the unmasked form warns in GCC 12)
+  for (int step = 0; step < 2; ++step)
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_x, _mm512_mul_pd(y, y), three_halves));
+  return y;
+}
+
+// Running sums of the pull and potential, element k in lane k mod 8: lane_sum's order, so
+// adding whole blocks of 8 here and taking total() sums as a stored array through LaneSum.
+struct Sums {
+  __m512d ax, ay, az, phi;
+  // Defined here, so that it is compiled for AVX-512 (an implicit one would be defined where
+  // first used, outside this region).
+  Sums() : ax(_mm512_setzero_pd()), ay(_mm512_setzero_pd()), az(_mm512_setzero_pd()),
+           phi(_mm512_setzero_pd()) {}
+};
+
+inline double total(__m512d v) {
+  alignas(64) double a[vector_lanes];
+  _mm512_store_pd(a, v);
+  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+}
+
+// The four totals. Call only from code compiled for AVX-512: an __m512d passed by value
+// between the two kinds of code changes its calling convention (GCC's -Wpsabi).
+struct Totals {
+  Vec3 acceleration;
+  double potential;
+};
+
+inline Totals totals(const Sums& s) {
+  return {Vec3(total(s.ax), total(s.ay), total(s.az)), total(s.phi)};
+}
+
+// Adds, in the lanes of `acts`, force * (dx, dy, dz) to the pull and -phi to the potential.
+inline void add(Sums& s, __mmask8 acts, __m512d force,
+                                                   __m512d dx, __m512d dy, __m512d dz,
+                                                   __m512d phi) {
+  s.ax = _mm512_mask_add_pd(s.ax, acts, s.ax, _mm512_mul_pd(force, dx));
+  s.ay = _mm512_mask_add_pd(s.ay, acts, s.ay, _mm512_mul_pd(force, dy));
+  s.az = _mm512_mask_add_pd(s.az, acts, s.az, _mm512_mul_pd(force, dz));
+  s.phi = _mm512_mask_sub_pd(s.phi, acts, s.phi, phi);
+}
+
+// Point masses m at r^2 (newtonian_terms): force m / r^3, phi m / r.
+struct Terms {
+  __m512d force, phi;
+};
+
+inline Terms newtonian(__m512d r2, __m512d m) {
+  const __m512d inv_r = inverse_sqrt(r2);
+  const __m512d m_inv_r = _mm512_mul_pd(m, inv_r);
+  return {_mm512_mul_pd(_mm512_mul_pd(m_inv_r, inv_r), inv_r), m_inv_r};
+}
+
+// Gaussian clouds (softened_terms, same clamps and series): force m [bracket] / h^3, phi m
+// times its potential. At u = 0 (the target itself, coincident points) the series and the
+// limit are taken, as there.
+inline Terms softened(__m512d r2, __m512d inv_h, __m512d m,
+                                                         const ArgumentBounds& bounds) {
+  const __m512d two_over_sqrt_pi = _mm512_set1_pd(2.0 / sqrt_pi);
+  const __m512d u2 = _mm512_mul_pd(_mm512_mul_pd(r2, inv_h), inv_h);
+  const __m512d inv_u = inverse_sqrt(u2);  // NaN at u = 0, selected away below
+  const __m512d u = _mm512_mul_pd(u2, inv_u);
+  const __m512d ef = _ZGVeN8v_erf(_mm512_maskz_min_pd(0xff, u, _mm512_set1_pd(bounds.erf_ceiling)));
+  const __m512d e =
+      _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(_mm512_setzero_pd(), u2),
+                                       _mm512_set1_pd(bounds.exp_floor)));
+  // (2/sqrt(pi)) (2/3 + u2 (-2/5 + u2 (1/7 + u2 (-1/27 + u2 / 132))))
+  __m512d series = _mm512_fmadd_pd(u2, _mm512_set1_pd(1.0 / 132.0), _mm512_set1_pd(-1.0 / 27.0));
+  series = _mm512_fmadd_pd(u2, series, _mm512_set1_pd(1.0 / 7.0));
+  series = _mm512_fmadd_pd(u2, series, _mm512_set1_pd(-2.0 / 5.0));
+  series = _mm512_mul_pd(two_over_sqrt_pi, _mm512_fmadd_pd(u2, series, _mm512_set1_pd(2.0 / 3.0)));
+  const __m512d inv_u3 = _mm512_mul_pd(_mm512_mul_pd(inv_u, inv_u), inv_u);
+  const __m512d full =
+      _mm512_mul_pd(_mm512_fnmadd_pd(_mm512_mul_pd(two_over_sqrt_pi, u), e, ef), inv_u3);
+  const __mmask8 small = _mm512_cmp_pd_mask(u2, _mm512_set1_pd(series_below_u * series_below_u),
+                                            _CMP_LT_OQ);
+  const __m512d bracket = _mm512_mask_blend_pd(small, full, series);
+  const __m512d inv_h3 = _mm512_mul_pd(_mm512_mul_pd(inv_h, inv_h), inv_h);
+  const __mmask8 at_zero = _mm512_cmp_pd_mask(u2, _mm512_setzero_pd(), _CMP_EQ_OQ);
+  const __m512d potential = _mm512_mask_blend_pd(at_zero,
+                                                 _mm512_mul_pd(_mm512_mul_pd(ef, inv_h), inv_u),
+                                                 _mm512_mul_pd(two_over_sqrt_pi, inv_h));
+  return {_mm512_mul_pd(_mm512_mul_pd(m, inv_h3), bracket), _mm512_mul_pd(m, potential)};
+}
+
+}  // namespace tidesph::gravity::avx512
+
+#pragma GCC pop_options
+
+#endif
