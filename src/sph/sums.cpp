@@ -8,6 +8,10 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/tree/neighbours.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#endif
+
 namespace tidesph::sph {
 
 // Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
@@ -282,6 +286,144 @@ BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q
   return {lane_min(floored, n), lane_min(approach, n)};
 }
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
+#define TIDESPH_AVX512_PASS 1
+
+bool avx512_available() {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  return avx512;
+}
+
+// Per slot, two records of four doubles for the hand-written pass below (the far dummy last):
+// x, y, z, 1/h^2 and vx, vy, vz, m / (pi^(3/2) h^3).
+struct Records {
+  std::vector<double> position, velocity;
+};
+
+Records make_records(const Slots& s) {
+  const std::size_t n = s.x.size();
+  Records r;
+  r.position.resize(4 * n);
+  r.velocity.resize(4 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p[4] = {s.x[k], s.y[k], s.z[k], s.inv_h2[k]};
+    const double v[4] = {s.vx[k], s.vy[k], s.vz[k], s.norm[k]};
+    std::copy(p, p + 4, r.position.begin() + static_cast<std::ptrdiff_t>(4 * k));
+    std::copy(v, v + 4, r.velocity.begin() + static_cast<std::ptrdiff_t>(4 * k));
+  }
+  return r;
+}
+
+struct FirstPass {
+  DensityResult density;
+  GradientResult gradient;
+};
+
+}  // namespace pass_kernels
+}  // namespace tidesph::sph
+
+// Everything in this region is compiled for AVX-512 and called only where the CPU has it.
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+
+extern "C" __m512d _ZGVeN8v_exp(__m512d);  // glibc's libmvec (GLIBC_2.22)
+
+namespace tidesph::sph {
+namespace pass_kernels {
+
+// Four fields of the records r[j[0..8)] (4 doubles each) as four vectors: two records to a
+// register, then unpacks and two-source permutes. GCC 12's generic tuning turns a gather into
+// 8 scalar loads and inserts (vgatherdpd measured no faster on this project's Intel machine),
+// so one 32-byte load per record and 8 shuffles for four fields are ~3 times less work.
+struct Fields4 {
+  __m512d a, b, c, d;
+};
+
+inline Fields4 load_records(const double* r, const std::uint32_t* j) {
+  const auto rec = [&](int l) { return _mm256_loadu_pd(r + 4 * static_cast<std::size_t>(j[l])); };
+  const __m512d a0 = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(rec(0)), rec(4), 1);
+  const __m512d a1 = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(rec(1)), rec(5), 1);
+  const __m512d a2 = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(rec(2)), rec(6), 1);
+  const __m512d a3 = _mm512_maskz_insertf64x4(0xff, _mm512_castpd256_pd512(rec(3)), rec(7), 1);
+  const __m512d t0 = _mm512_maskz_unpacklo_pd(0xff, a0, a1);  // a0 a1 c0 c1 | a4 a5 c4 c5
+  const __m512d t1 = _mm512_maskz_unpackhi_pd(0xff, a0, a1);  // b0 b1 d0 d1 | b4 b5 d4 d5
+  const __m512d t2 = _mm512_maskz_unpacklo_pd(0xff, a2, a3);
+  const __m512d t3 = _mm512_maskz_unpackhi_pd(0xff, a2, a3);
+  const __m512i first = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i second = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  return {_mm512_permutex2var_pd(t0, first, t2), _mm512_permutex2var_pd(t1, first, t3),
+          _mm512_permutex2var_pd(t0, second, t2), _mm512_permutex2var_pd(t1, second, t3)};
+}
+
+// Lanes added pairwise, as LaneSum::total (the sums take element k into lane k mod 8, as
+// lane_sum does).
+inline double lanes_total(__m512d v) {
+  alignas(64) double a[vector_lanes];
+  _mm512_store_pd(a, v);
+  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+}
+
+// density_terms (with velocities) and gradient_terms (without the curl) in one pass: the same
+// terms, the sums kept in registers instead of stored and read back, the per-neighbour
+// offsets, r^2, 1/h_j^2 and v_i - v_j stored for viscosity_terms and bound_terms as there.
+FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t n, double q2,
+                                  Scratch& b) {
+  const __m512d tx = _mm512_set1_pd(t.x), ty = _mm512_set1_pd(t.y), tz = _mm512_set1_pd(t.z);
+  const __m512d tvx = _mm512_set1_pd(t.vx), tvy = _mm512_set1_pd(t.vy);
+  const __m512d tvz = _mm512_set1_pd(t.vz);
+  const ArgumentBounds bounds;
+  const __m512d exp_floor = _mm512_set1_pd(bounds.exp_floor), cut = _mm512_set1_pd(q2);
+  const __m512d two = _mm512_set1_pd(2.0);
+  __m512d rho = _mm512_setzero_pd(), gx = _mm512_setzero_pd(), gy = _mm512_setzero_pd();
+  __m512d gz = _mm512_setzero_pd(), rate = _mm512_setzero_pd();
+  std::size_t pairs = 0;
+  for (std::size_t k = 0; k < n; k += 8) {  // n: a multiple of 16
+    const Fields4 p = load_records(r.position.data(), b.slot.data() + k);
+    const Fields4 v = load_records(r.velocity.data(), b.slot.data() + k);
+    const __m512d ex = _mm512_sub_pd(p.a, tx), ey = _mm512_sub_pd(p.b, ty);
+    const __m512d ez = _mm512_sub_pd(p.c, tz);
+    const __m512d rr = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ex, ex)));
+    const __m512d u2 = _mm512_mul_pd(rr, p.d);
+    // exp of every pair, its argument clamped (ArgumentBounds), then cut at q_max h_j.
+    const __m512d e =
+        _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(_mm512_setzero_pd(), u2), exp_floor));
+    const __mmask8 inside = _mm512_cmp_pd_mask(u2, cut, _CMP_LT_OQ);
+    const __m512d w = _mm512_maskz_mul_pd(inside, v.d, e);
+    const __m512d gf = _mm512_mul_pd(_mm512_mul_pd(two, w), p.d);
+    const __m512d ux = _mm512_sub_pd(tvx, v.a), uy = _mm512_sub_pd(tvy, v.b);
+    const __m512d uz = _mm512_sub_pd(tvz, v.c);
+    const __m512d kx = _mm512_mul_pd(gf, ex), ky = _mm512_mul_pd(gf, ey);
+    const __m512d kz = _mm512_mul_pd(gf, ez);
+    rho = _mm512_add_pd(rho, w);
+    gx = _mm512_add_pd(gx, kx);
+    gy = _mm512_add_pd(gy, ky);
+    gz = _mm512_add_pd(gz, kz);
+    rate = _mm512_add_pd(
+        rate, _mm512_fmadd_pd(uz, kz, _mm512_fmadd_pd(uy, ky, _mm512_mul_pd(ux, kx))));
+    pairs += static_cast<std::size_t>(__builtin_popcount(inside));
+    _mm512_storeu_pd(b.dx.data() + k, ex);
+    _mm512_storeu_pd(b.dy.data() + k, ey);
+    _mm512_storeu_pd(b.dz.data() + k, ez);
+    _mm512_storeu_pd(b.r2.data() + k, rr);
+    _mm512_storeu_pd(b.ih2.data() + k, p.d);
+    _mm512_storeu_pd(b.ux.data() + k, ux);
+    _mm512_storeu_pd(b.uy.data() + k, uy);
+    _mm512_storeu_pd(b.uz.data() + k, uz);
+  }
+  return {{lanes_total(rho), pairs},
+          {Vec3(lanes_total(gx), lanes_total(gy), lanes_total(gz)), lanes_total(rate),
+           Vec3::Zero()}};
+}
+
+}  // namespace pass_kernels
+}  // namespace tidesph::sph
+
+#pragma GCC pop_options
+
+namespace tidesph::sph {
+namespace pass_kernels {
+#endif
+
 // What the second pass reads of each source beyond Slots, in slot order with the dummy last.
 struct PairSlots {
   std::vector<double> rho, a, c, f;
@@ -471,6 +613,13 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
   const Slots s = make_slots(octree, src, velocities, settings.symmetric);
   const double q2 = settings.q_max * settings.q_max;
   const bool viscosity = settings.hydro && settings.viscosity;
+  // The seed formulation's first pass by hand where the CPU has AVX-512.
+  bool hand_vectorised = false;
+#ifdef TIDESPH_AVX512_PASS
+  hand_vectorised = settings.hydro && !settings.symmetric && !settings.vorticity &&
+                    !settings.portable_kernels && avx512_available();
+  const Records records = hand_vectorised ? make_records(s) : Records{};
+#endif
   Scratch b;
   for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
                   [&](std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
@@ -480,12 +629,22 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
       t.vy = s.vy[ts];
       t.vz = s.vz[ts];
     }
-    DensityResult density = density_terms(s, t, n, q2, velocities, b);
-    if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
+    DensityResult density;
+    GradientResult gradient;
+    if (hand_vectorised) {
+#ifdef TIDESPH_AVX512_PASS
+      const FirstPass first = density_gradient_avx512(records, t, n, q2, b);
+      density = first.density;
+      gradient = first.gradient;
+#endif
+    } else {
+      density = density_terms(s, t, n, q2, velocities, b);
+      if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
+      if (settings.hydro) gradient = gradient_terms(n, settings.vorticity, b);
+    }
     out.density[i] = density.density;
     double pairs = static_cast<double>(density.pairs);
     if (settings.hydro) {
-      const GradientResult gradient = gradient_terms(n, settings.vorticity, b);
       out.density_gradient[i] = gradient.gradient;
       out.density_rate[i] = gradient.rate;
       if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;

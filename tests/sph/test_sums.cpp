@@ -203,29 +203,34 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
   }
   x[1] = x[4];  // same place, different h
   const SourceView view{id, x, v, m, h, 1100};
-  const NeighbourSettings settings{.q_max = 3.0, .viscosity = true, .viscosity_softening = 0.1,
-                                   .step_bounds = true, .pair_separation_floor = 0.5};
-  Results got(view.n_local);
-  run(view, settings, got);
   const Reference want = brute_force(view, 3.0, 0.1, 0.5);
-  double worst_rho = 0, worst_grad = 0, worst_acc = 0;
-  for (std::size_t i = 0; i < view.n_local; ++i) {
-    worst_rho = std::max(worst_rho, std::abs(got.rho[i] - want.rho[i]) / want.rho[i]);
-    const double gscale = want.grad[i].norm() + want.rho[i] / h[i];
-    worst_grad = std::max(worst_grad, (got.grad[i] - want.grad[i]).norm() / gscale);
-    EXPECT_NEAR(got.rate[i], want.rate[i], 1e-12 * (std::abs(want.rate[i]) + gscale));
-    worst_acc = std::max(worst_acc, (got.acc[i] - want.acc[i]).norm() /
-                                        (want.acc[i].norm() + 1e-300));
-    // Isolated particles have no bound (inf) in both.
-    const auto same = [](double a, double b) { return a == b || std::abs(a - b) <= 1e-15 * b; };
-    EXPECT_TRUE(same(got.separation[i], want.separation[i])) << i;
-    EXPECT_TRUE(same(got.approach[i], want.approach[i])) << i;
+  // Both paths: where the CPU has AVX-512 the density and gradient pass is hand-written by
+  // default, and portable_kernels forces the compiled loops (elsewhere both runs take those).
+  for (const bool portable : {false, true}) {
+    const NeighbourSettings settings{.q_max = 3.0, .viscosity = true, .viscosity_softening = 0.1,
+                                     .step_bounds = true, .pair_separation_floor = 0.5,
+                                     .portable_kernels = portable};
+    Results got(view.n_local);
+    run(view, settings, got);
+    double worst_rho = 0, worst_grad = 0, worst_acc = 0;
+    for (std::size_t i = 0; i < view.n_local; ++i) {
+      worst_rho = std::max(worst_rho, std::abs(got.rho[i] - want.rho[i]) / want.rho[i]);
+      const double gscale = want.grad[i].norm() + want.rho[i] / h[i];
+      worst_grad = std::max(worst_grad, (got.grad[i] - want.grad[i]).norm() / gscale);
+      EXPECT_NEAR(got.rate[i], want.rate[i], 1e-12 * (std::abs(want.rate[i]) + gscale));
+      worst_acc = std::max(worst_acc, (got.acc[i] - want.acc[i]).norm() /
+                                          (want.acc[i].norm() + 1e-300));
+      // Isolated particles have no bound (inf) in both.
+      const auto same = [](double a, double b) { return a == b || std::abs(a - b) <= 1e-15 * b; };
+      EXPECT_TRUE(same(got.separation[i], want.separation[i])) << i;
+      EXPECT_TRUE(same(got.approach[i], want.approach[i])) << i;
+    }
+    EXPECT_LT(worst_rho, 1e-12);
+    EXPECT_LT(worst_grad, 1e-12);
+    EXPECT_LT(worst_acc, 1e-11);  // the viscosity sums terms of both signs: 10x the margin
+    std::printf("portable %d: worst relative differences: density %.2e, gradient %.2e, "
+                "viscosity %.2e\n", portable, worst_rho, worst_grad, worst_acc);
   }
-  EXPECT_LT(worst_rho, 1e-12);
-  EXPECT_LT(worst_grad, 1e-12);
-  EXPECT_LT(worst_acc, 1e-11);  // the viscosity sums terms of both signs: 10x the margin
-  std::printf("worst relative differences: density %.2e, gradient %.2e, viscosity %.2e\n",
-              worst_rho, worst_grad, worst_acc);
 }
 
 
