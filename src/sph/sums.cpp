@@ -286,6 +286,98 @@ BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q
   return {lane_min(floored, n), lane_min(approach, n)};
 }
 
+// What the second pass reads of each source beyond Slots, in slot order with the dummy last.
+struct PairSlots {
+  std::vector<double> rho, a, c, f;
+};
+
+struct PairTarget {
+  double x, y, z, vx, vy, vz, h, rho, a, c, f;
+};
+
+struct PairResult {
+  Vec3 acceleration;
+  double energy_rate;
+  std::size_t pairs;
+};
+
+// The terms of sum_pair_forces for one target (sums.hpp gives the equations).
+TIDESPH_VECTOR_CLONES
+PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, std::size_t n,
+                      double q2, bool viscosity, double alpha, double beta, Scratch& b) {
+  const std::uint32_t* __restrict slot = b.slot.data();
+  const double* __restrict x = s.x.data();
+  const double* __restrict y = s.y.data();
+  const double* __restrict z = s.z.data();
+  const double* __restrict h = s.h.data();
+  const double* __restrict vx = s.vx.data();
+  const double* __restrict vy = s.vy.data();
+  const double* __restrict vz = s.vz.data();
+  const double* __restrict inv_h2 = s.inv_h2.data();
+  const double* __restrict norm = s.norm.data();
+  const double* __restrict m = s.m.data();
+  const double* __restrict rho = p.rho.data();
+  const double* __restrict a = p.a.data();
+  const double* __restrict c = p.c.data();
+  const double* __restrict f = p.f.data();
+  double* __restrict dx = b.dx.data();
+  double* __restrict dy = b.dy.data();
+  double* __restrict dz = b.dz.data();
+  double* __restrict r2 = b.r2.data();
+  double* __restrict ei = b.w.data();
+  double* __restrict ej = b.gf.data();
+  double* __restrict ax = b.ax.data();
+  double* __restrict ay = b.ay.data();
+  double* __restrict az = b.az.data();
+  double* __restrict du = b.rate.data();
+  const double inv_hi2 = 1.0 / (t.h * t.h);
+  const double norm_i = 1.0 / (pi_to_1_5 * t.h * t.h * t.h);
+  const double cut_i2 = q2 * t.h * t.h;
+  // Both exps stored before any cut (GCC would sink a call under the select; libmvec has no
+  // masked exp).
+  const ArgumentBounds bounds;
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = slot[k];
+    const double ex = x[j] - t.x, ey = y[j] - t.y, ez = z[j] - t.z;
+    const double rr = ex * ex + ey * ey + ez * ez;
+    dx[k] = ex;
+    dy[k] = ey;
+    dz[k] = ez;
+    r2[k] = rr;
+    ei[k] = exp(std::max(-rr * inv_hi2, bounds.exp_floor));
+    ej[k] = exp(std::max(-rr * inv_h2[j], bounds.exp_floor));
+  }
+  std::size_t pairs = 0;
+#pragma omp simd reduction(+ : pairs)
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = slot[k];
+    const double rr = r2[k];
+    const bool in_i = rr < cut_i2;
+    const double mj = m[j], nj = norm[j], ihj = inv_h2[j];  // gathered before the selects
+    const bool in_j = rr * ihj < q2;
+    // m_j grad_i W_ij = (x_j - x_i) g
+    const double g = (in_i ? mj * norm_i * ei[k] * inv_hi2 : 0.0) + (in_j ? nj * ej[k] * ihj : 0.0);
+    const double ux = t.vx - vx[j], uy = t.vy - vy[j], uz = t.vz - vz[j];
+    const double closing = ux * dx[k] + uy * dy[k] + uz * dz[k];  // v_ij . (x_j - x_i)
+    double pi_ij = 0.0;
+    if (viscosity) {
+      // v_ij . x_ij = -closing < 0: the pair approaches
+      const double hm = 0.5 * (t.h + h[j]);
+      const double mu = closing > 0.0 ? -hm * closing / (rr + 0.01 * hm * hm) : 0.0;
+      pi_ij = (-alpha * 0.5 * (t.c + c[j]) * mu + beta * mu * mu) / (0.5 * (t.rho + rho[j])) *
+              (0.5 * (t.f + f[j]));
+    }
+    const double force = (t.a + a[j] + pi_ij) * g;
+    ax[k] = -force * dx[k];
+    ay[k] = -force * dy[k];
+    az[k] = -force * dz[k];
+    du[k] = (t.a + 0.5 * pi_ij) * g * closing;
+    pairs += (in_i || in_j) ? 1 : 0;
+  }
+  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(du, n), pairs};
+}
+
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
 #define TIDESPH_AVX512_PASS 1
 
@@ -294,10 +386,11 @@ bool avx512_available() {
   return avx512;
 }
 
-// Per slot, two records of four doubles for the hand-written pass below (the far dummy last):
-// x, y, z, 1/h^2 and vx, vy, vz, m / (pi^(3/2) h^3).
+// Per slot, records of four doubles for the hand-written passes below (the far dummy last):
+// x, y, z, 1/h^2 and vx, vy, vz, m / (pi^(3/2) h^3); for the pair pass also m, h, rho, a and
+// c, f (and two zeros).
 struct Records {
-  std::vector<double> position, velocity;
+  std::vector<double> position, velocity, pair, sound;
 };
 
 Records make_records(const Slots& s) {
@@ -310,6 +403,22 @@ Records make_records(const Slots& s) {
     const double v[4] = {s.vx[k], s.vy[k], s.vz[k], s.norm[k]};
     std::copy(p, p + 4, r.position.begin() + static_cast<std::ptrdiff_t>(4 * k));
     std::copy(v, v + 4, r.velocity.begin() + static_cast<std::ptrdiff_t>(4 * k));
+  }
+  return r;
+}
+
+Records make_pair_records(const Slots& s, const PairSlots& p, bool viscosity) {
+  Records r = make_records(s);
+  const std::size_t n = s.x.size();
+  r.pair.resize(4 * n);
+  if (viscosity) r.sound.assign(4 * n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double q[4] = {s.m[k], s.h[k], p.rho[k], p.a[k]};
+    std::copy(q, q + 4, r.pair.begin() + static_cast<std::ptrdiff_t>(4 * k));
+    if (viscosity) {
+      r.sound[4 * k] = p.c[k];
+      r.sound[4 * k + 1] = p.f[k];
+    }
   }
   return r;
 }
@@ -415,6 +524,76 @@ FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t
            Vec3::Zero()}};
 }
 
+// pair_terms: the same terms from the records, the sums in registers.
+PairResult pair_terms_avx512(const Records& r, const PairTarget& t, std::size_t n, double q2,
+                             bool viscosity, double alpha, double beta, Scratch& b) {
+  const __m512d tx = _mm512_set1_pd(t.x), ty = _mm512_set1_pd(t.y), tz = _mm512_set1_pd(t.z);
+  const __m512d tvx = _mm512_set1_pd(t.vx), tvy = _mm512_set1_pd(t.vy);
+  const __m512d tvz = _mm512_set1_pd(t.vz);
+  const double inv_hi2 = 1.0 / (t.h * t.h);
+  const __m512d v_inv_hi2 = _mm512_set1_pd(inv_hi2);
+  // m_j * (norm_i inv_hi2) * e_i: the portable loop's product, m_j norm_i e_i inv_hi2, in
+  // another order (rounding only).
+  const __m512d norm_i = _mm512_set1_pd(1.0 / (pi_to_1_5 * t.h * t.h * t.h));
+  const __m512d cut_i2 = _mm512_set1_pd(q2 * t.h * t.h), cut = _mm512_set1_pd(q2);
+  const ArgumentBounds bounds;
+  const __m512d exp_floor = _mm512_set1_pd(bounds.exp_floor), zero = _mm512_setzero_pd();
+  const __m512d half = _mm512_set1_pd(0.5), ta = _mm512_set1_pd(t.a);
+  const __m512d th = _mm512_set1_pd(t.h), tc = _mm512_set1_pd(t.c);
+  const __m512d trho = _mm512_set1_pd(t.rho), tf = _mm512_set1_pd(t.f);
+  const __m512d va = _mm512_set1_pd(-alpha), vb = _mm512_set1_pd(beta);
+  const __m512d soft = _mm512_set1_pd(0.01);
+  __m512d ax = zero, ay = zero, az = zero, du = zero;
+  std::size_t pairs = 0;
+  for (std::size_t k = 0; k < n; k += 8) {  // n: a multiple of 16
+    const std::uint32_t* j = b.slot.data() + k;
+    const Fields4 p = load_records(r.position.data(), j);  // x, y, z, 1/h_j^2
+    const Fields4 v = load_records(r.velocity.data(), j);  // vx, vy, vz, norm_j
+    const Fields4 q = load_records(r.pair.data(), j);      // m, h, rho, a
+    const __m512d ex = _mm512_sub_pd(p.a, tx), ey = _mm512_sub_pd(p.b, ty);
+    const __m512d ez = _mm512_sub_pd(p.c, tz);
+    const __m512d rr = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ex, ex)));
+    const __m512d ei = _ZGVeN8v_exp(
+        _mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, _mm512_mul_pd(rr, v_inv_hi2)), exp_floor));
+    const __m512d uj = _mm512_mul_pd(rr, p.d);
+    const __m512d ej = _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, uj), exp_floor));
+    const __mmask8 in_i = _mm512_cmp_pd_mask(rr, cut_i2, _CMP_LT_OQ);
+    const __mmask8 in_j = _mm512_cmp_pd_mask(uj, cut, _CMP_LT_OQ);
+    // m_j grad_i W_ij = (x_j - x_i) g
+    const __m512d gi =
+        _mm512_maskz_mul_pd(in_i, _mm512_mul_pd(_mm512_mul_pd(q.a, norm_i), ei), v_inv_hi2);
+    const __m512d gj = _mm512_maskz_mul_pd(in_j, _mm512_mul_pd(v.d, ej), p.d);
+    const __m512d g = _mm512_add_pd(gi, gj);
+    const __m512d ux = _mm512_sub_pd(tvx, v.a), uy = _mm512_sub_pd(tvy, v.b);
+    const __m512d uz = _mm512_sub_pd(tvz, v.c);
+    // v_ij . (x_j - x_i)
+    const __m512d closing = _mm512_fmadd_pd(uz, ez, _mm512_fmadd_pd(uy, ey, _mm512_mul_pd(ux, ex)));
+    __m512d pi_ij = zero;
+    if (viscosity) {
+      const Fields4 c = load_records(r.sound.data(), j);  // c, f
+      const __m512d hm = _mm512_mul_pd(half, _mm512_add_pd(th, q.b));
+      // v_ij . x_ij = -closing < 0: the pair approaches
+      const __mmask8 approaching = _mm512_cmp_pd_mask(closing, zero, _CMP_GT_OQ);
+      const __m512d mu = _mm512_maskz_div_pd(
+          approaching, _mm512_mul_pd(_mm512_sub_pd(zero, hm), closing),
+          _mm512_fmadd_pd(_mm512_mul_pd(soft, hm), hm, rr));
+      const __m512d cbar = _mm512_mul_pd(half, _mm512_add_pd(tc, c.a));
+      const __m512d rhobar = _mm512_mul_pd(half, _mm512_add_pd(trho, q.c));
+      const __m512d fbar = _mm512_mul_pd(half, _mm512_add_pd(tf, c.b));
+      const __m512d top =
+          _mm512_fmadd_pd(_mm512_mul_pd(vb, mu), mu, _mm512_mul_pd(_mm512_mul_pd(va, cbar), mu));
+      pi_ij = _mm512_mul_pd(_mm512_div_pd(top, rhobar), fbar);
+    }
+    const __m512d force = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(ta, q.d), pi_ij), g);
+    ax = _mm512_fnmadd_pd(force, ex, ax);
+    ay = _mm512_fnmadd_pd(force, ey, ay);
+    az = _mm512_fnmadd_pd(force, ez, az);
+    du = _mm512_fmadd_pd(_mm512_mul_pd(_mm512_fmadd_pd(half, pi_ij, ta), g), closing, du);
+    pairs += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in_i | in_j)));
+  }
+  return {Vec3(lanes_total(ax), lanes_total(ay), lanes_total(az)), lanes_total(du), pairs};
+}
+
 }  // namespace pass_kernels
 }  // namespace tidesph::sph
 
@@ -423,98 +602,6 @@ FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t
 namespace tidesph::sph {
 namespace pass_kernels {
 #endif
-
-// What the second pass reads of each source beyond Slots, in slot order with the dummy last.
-struct PairSlots {
-  std::vector<double> rho, a, c, f;
-};
-
-struct PairTarget {
-  double x, y, z, vx, vy, vz, h, rho, a, c, f;
-};
-
-struct PairResult {
-  Vec3 acceleration;
-  double energy_rate;
-  std::size_t pairs;
-};
-
-// The terms of sum_pair_forces for one target (sums.hpp gives the equations).
-TIDESPH_VECTOR_CLONES
-PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, std::size_t n,
-                      double q2, bool viscosity, double alpha, double beta, Scratch& b) {
-  const std::uint32_t* __restrict slot = b.slot.data();
-  const double* __restrict x = s.x.data();
-  const double* __restrict y = s.y.data();
-  const double* __restrict z = s.z.data();
-  const double* __restrict h = s.h.data();
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict vz = s.vz.data();
-  const double* __restrict inv_h2 = s.inv_h2.data();
-  const double* __restrict norm = s.norm.data();
-  const double* __restrict m = s.m.data();
-  const double* __restrict rho = p.rho.data();
-  const double* __restrict a = p.a.data();
-  const double* __restrict c = p.c.data();
-  const double* __restrict f = p.f.data();
-  double* __restrict dx = b.dx.data();
-  double* __restrict dy = b.dy.data();
-  double* __restrict dz = b.dz.data();
-  double* __restrict r2 = b.r2.data();
-  double* __restrict ei = b.w.data();
-  double* __restrict ej = b.gf.data();
-  double* __restrict ax = b.ax.data();
-  double* __restrict ay = b.ay.data();
-  double* __restrict az = b.az.data();
-  double* __restrict du = b.rate.data();
-  const double inv_hi2 = 1.0 / (t.h * t.h);
-  const double norm_i = 1.0 / (pi_to_1_5 * t.h * t.h * t.h);
-  const double cut_i2 = q2 * t.h * t.h;
-  // Both exps stored before any cut (GCC would sink a call under the select; libmvec has no
-  // masked exp).
-  const ArgumentBounds bounds;
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = slot[k];
-    const double ex = x[j] - t.x, ey = y[j] - t.y, ez = z[j] - t.z;
-    const double rr = ex * ex + ey * ey + ez * ez;
-    dx[k] = ex;
-    dy[k] = ey;
-    dz[k] = ez;
-    r2[k] = rr;
-    ei[k] = exp(std::max(-rr * inv_hi2, bounds.exp_floor));
-    ej[k] = exp(std::max(-rr * inv_h2[j], bounds.exp_floor));
-  }
-  std::size_t pairs = 0;
-#pragma omp simd reduction(+ : pairs)
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = slot[k];
-    const double rr = r2[k];
-    const bool in_i = rr < cut_i2;
-    const double mj = m[j], nj = norm[j], ihj = inv_h2[j];  // gathered before the selects
-    const bool in_j = rr * ihj < q2;
-    // m_j grad_i W_ij = (x_j - x_i) g
-    const double g = (in_i ? mj * norm_i * ei[k] * inv_hi2 : 0.0) + (in_j ? nj * ej[k] * ihj : 0.0);
-    const double ux = t.vx - vx[j], uy = t.vy - vy[j], uz = t.vz - vz[j];
-    const double closing = ux * dx[k] + uy * dy[k] + uz * dz[k];  // v_ij . (x_j - x_i)
-    double pi_ij = 0.0;
-    if (viscosity) {
-      // v_ij . x_ij = -closing < 0: the pair approaches
-      const double hm = 0.5 * (t.h + h[j]);
-      const double mu = closing > 0.0 ? -hm * closing / (rr + 0.01 * hm * hm) : 0.0;
-      pi_ij = (-alpha * 0.5 * (t.c + c[j]) * mu + beta * mu * mu) / (0.5 * (t.rho + rho[j])) *
-              (0.5 * (t.f + f[j]));
-    }
-    const double force = (t.a + a[j] + pi_ij) * g;
-    ax[k] = -force * dx[k];
-    ay[k] = -force * dy[k];
-    az[k] = -force * dz[k];
-    du[k] = (t.a + 0.5 * pi_ij) * g * closing;
-    pairs += (in_i || in_j) ? 1 : 0;
-  }
-  return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(du, n), pairs};
-}
 
 // Slot-ordered copies of what the passes read, with the far massless dummy at index n_slots.
 Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocities, bool masses) {
@@ -689,12 +776,25 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
   }
 
   const double q2 = settings.q_max * settings.q_max;
+  // By hand where the CPU has AVX-512.
+  bool hand_vectorised = false;
+#ifdef TIDESPH_AVX512_PASS
+  hand_vectorised = !settings.portable_kernels && avx512_available();
+  const Records records = hand_vectorised ? make_pair_records(s, p, settings.viscosity) : Records{};
+#endif
   Scratch b;
   for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
                   [&](std::uint32_t ts, std::uint32_t i, std::size_t, std::size_t n) {
     const PairTarget t{s.x[ts], s.y[ts], s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts], s.h[ts],
                        p.rho[ts], p.a[ts], p.c[ts], p.f[ts]};
-    const PairResult r = pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
+    PairResult r;
+    if (hand_vectorised) {
+#ifdef TIDESPH_AVX512_PASS
+      r = pair_terms_avx512(records, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
+#endif
+    } else {
+      r = pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
+    }
     out.acceleration[i] += r.acceleration;
     if (settings.energy) out.energy_rate[i] = r.energy_rate;
     out.interactions[i] += static_cast<double>(r.pairs);

@@ -276,41 +276,47 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
     f[i] = uniform(gen);
   }
   const double alpha = 1.0, beta = 2.0;
-  std::vector<Vec3> acc(n, Vec3::Zero());
-  std::vector<double> du(n, 0.0), pairs(n, 0.0);
-  sum_pair_forces(view, {rho, a_term, c, f}, tree::bounding_cube(x),
-                  {.q_max = q, .viscosity = true, .alpha = alpha, .beta = beta, .energy = true},
-                  {acc, du, pairs});
-  double momentum_scale = 0, work = 0, work_scale = 0;
-  Vec3 momentum = Vec3::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 want_a = Vec3::Zero();
-    double want_du = 0.0;
-    for (std::size_t j = 0; j < n; ++j) {
-      const Vec3 xij = x[i] - x[j], vij = v[i] - v[j];
-      const double r2 = xij.squaredNorm();
-      // grad_i W_ij = -x_ij (W(h_i) / h_i^2 + W(h_j) / h_j^2)
-      const Vec3 grad = -xij * (W(r2, h[i]) / (h[i] * h[i]) + W(r2, h[j]) / (h[j] * h[j]));
-      double pi_ij = 0.0;
-      if (vij.dot(xij) < 0) {
-        const double hm = 0.5 * (h[i] + h[j]);
-        const double mu = hm * vij.dot(xij) / (r2 + 0.01 * hm * hm);
-        pi_ij = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j])) * 0.5 * (f[i] + f[j]);
+  // Both paths of the pair pass: hand-written where the CPU has AVX-512, and the compiled loops
+  // (portable_kernels; elsewhere both runs take those).
+  for (const bool portable : {false, true}) {
+    std::vector<Vec3> acc(n, Vec3::Zero());
+    std::vector<double> du(n, 0.0), pairs(n, 0.0);
+    sum_pair_forces(view, {rho, a_term, c, f}, tree::bounding_cube(x),
+                    {.q_max = q, .viscosity = true, .alpha = alpha, .beta = beta, .energy = true,
+                     .portable_kernels = portable},
+                    {acc, du, pairs});
+    double momentum_scale = 0, work = 0, work_scale = 0;
+    Vec3 momentum = Vec3::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 want_a = Vec3::Zero();
+      double want_du = 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        const Vec3 xij = x[i] - x[j], vij = v[i] - v[j];
+        const double r2 = xij.squaredNorm();
+        // grad_i W_ij = -x_ij (W(h_i) / h_i^2 + W(h_j) / h_j^2)
+        const Vec3 grad = -xij * (W(r2, h[i]) / (h[i] * h[i]) + W(r2, h[j]) / (h[j] * h[j]));
+        double pi_ij = 0.0;
+        if (vij.dot(xij) < 0) {
+          const double hm = 0.5 * (h[i] + h[j]);
+          const double mu = hm * vij.dot(xij) / (r2 + 0.01 * hm * hm);
+          pi_ij = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) /
+                  (0.5 * (rho[i] + rho[j])) * 0.5 * (f[i] + f[j]);
+        }
+        want_a -= m[j] * (a_term[i] + a_term[j] + pi_ij) * grad;
+        want_du += m[j] * (a_term[i] + 0.5 * pi_ij) * vij.dot(grad);
       }
-      want_a -= m[j] * (a_term[i] + a_term[j] + pi_ij) * grad;
-      want_du += m[j] * (a_term[i] + 0.5 * pi_ij) * vij.dot(grad);
+      EXPECT_LT((acc[i] - want_a).norm(), 1e-12 * (want_a.norm() + 1e-300) + 1e-14) << i;
+      EXPECT_NEAR(du[i], want_du, 1e-11 * std::abs(want_du) + 1e-14) << i;
+      momentum += m[i] * acc[i];
+      momentum_scale += m[i] * acc[i].norm();
+      work += m[i] * (v[i].dot(acc[i]) + du[i]);
+      work_scale += m[i] * (std::abs(v[i].dot(acc[i])) + std::abs(du[i]));
     }
-    EXPECT_LT((acc[i] - want_a).norm(), 1e-12 * (want_a.norm() + 1e-300) + 1e-14) << i;
-    EXPECT_NEAR(du[i], want_du, 1e-11 * std::abs(want_du) + 1e-14) << i;
-    momentum += m[i] * acc[i];
-    momentum_scale += m[i] * acc[i].norm();
-    work += m[i] * (v[i].dot(acc[i]) + du[i]);
-    work_scale += m[i] * (std::abs(v[i].dot(acc[i])) + std::abs(du[i]));
+    std::printf("portable %d: sum m a: %.2e of %.2e; sum m (v.a + du): %.2e of %.2e\n", portable,
+                momentum.norm(), momentum_scale, work, work_scale);
+    EXPECT_LT(momentum.norm(), 1e-12 * momentum_scale);
+    EXPECT_LT(std::abs(work), 1e-12 * work_scale);
   }
-  std::printf("sum m a: %.2e of %.2e; sum m (v.a + du): %.2e of %.2e\n", momentum.norm(), momentum_scale,
-              work, work_scale);
-  EXPECT_LT(momentum.norm(), 1e-12 * momentum_scale);
-  EXPECT_LT(std::abs(work), 1e-12 * work_scale);
 }
 
 }  // namespace

@@ -111,6 +111,9 @@ struct PairSettings {
   // Individual time steps: empty, every local target; else only those with active[i] != 0
   // (the others' outputs are left as they are).
   std::span<const std::uint8_t> active = {};
+  // The compiled loops even where the CPU has AVX-512, whose pair pass is hand-written
+  // (sums.cpp): the tests run both.
+  bool portable_kernels = false;
 };
 
 struct PairSums {
