@@ -8,8 +8,8 @@
 // (relative error < 2^-14) and two Newton steps (2^-28, then a few ulp); r itself is r^2 / r.
 // exp and erf are libmvec's 8-lane functions, as the compiled loops call them. Masked forms
 // of min, max and the gathers throughout: GCC 12 warns (-Wmaybe-uninitialized) about the
-// undefined source register that the unmasked forms pass. Internal to
-// src/gravity: include only where TIDESPH_AVX512_PAIRS is defined.
+// undefined source register that the unmasked forms pass. Internal to src/gravity: its
+// contents exist, and may be used, only where it defines TIDESPH_AVX512_PAIRS.
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
 #define TIDESPH_AVX512_PAIRS 1
@@ -19,8 +19,6 @@
 #include "tidesph/core/constants.hpp"
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/gravity/softened_pair.hpp"
-
-// glibc's libmvec, the AVX-512 variants of exp and erf (GLIBC_2.22 and 2.35).
 
 namespace tidesph::gravity::avx512 {
 
@@ -125,7 +123,9 @@ inline Terms softened(__m512d r2, __m512d inv_h, __m512d m,
                                             _CMP_LT_OQ);
   const __m512d bracket = _mm512_mask_blend_pd(small, full, series);
   const __m512d inv_h3 = _mm512_mul_pd(_mm512_mul_pd(inv_h, inv_h), inv_h);
-  const __mmask8 at_zero = _mm512_cmp_pd_mask(u2, _mm512_setzero_pd(), _CMP_EQ_OQ);
+  // Below u = 1e-8 erf(u) / u is 2 / sqrt(pi) to rounding (softened_potential's limit); and
+  // there 1/u from vrsqrt14pd overflows in the Newton steps (u^2 < ~5.6e-309) or is NaN (u = 0).
+  const __mmask8 at_zero = _mm512_cmp_pd_mask(u2, _mm512_set1_pd(1e-16), _CMP_LT_OQ);
   const __m512d potential = _mm512_mask_blend_pd(at_zero,
                                                  _mm512_mul_pd(_mm512_mul_pd(ef, inv_h), inv_u),
                                                  _mm512_mul_pd(two_over_sqrt_pi, inv_h));

@@ -19,7 +19,7 @@ namespace walk_kernels {
 // One bucket's interaction lists, as structures of arrays.
 struct Lists {
   // Points within reach of some target of the bucket: for each target, split into exact
-  // softened pairs and point masses (split, below).
+  // softened pairs and point masses (split_points, or split_and_beyond_avx512, below).
   std::vector<double> px, py, pz, pm, pinv_h, ph2, pclear2;
   std::vector<std::uint32_t> pslot;
   // Per target: the points within their softening clearance of it (exact softened pairs), as
@@ -28,7 +28,8 @@ struct Lists {
   std::vector<std::uint32_t> near;
   std::vector<double> near_inv_h;
   std::size_t n_near = 0;
-  // Per point, for the same target: 1 where it acts as a point mass, 0 where it is near.
+  // Per point, for the same target: 1 where it acts as a point mass, 0 where it is near
+  // (written by split_points only: the AVX-512 path takes the point masses in the same pass).
   std::vector<double> beyond;
   // Cells: monopole and quadrupole.
   std::vector<double> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
@@ -196,7 +197,7 @@ Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool
   return summed(l, n, want_potential);
 }
 
-// Points beyond their clearance of a target at (x, y, z) (l.beyond, from split) act as point
+// Points beyond their clearance of a target at (x, y, z) (l.beyond, from split_points) act as point
 // masses; the near ones contribute nothing here.
 TIDESPH_VECTOR_CLONES
 Pull beyond_terms(Lists& l, double x, double y, double z, bool want_potential) {
@@ -296,7 +297,8 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
 #ifdef TIDESPH_AVX512_PAIRS
 // The loops below where the CPU has AVX-512, by hand (pair_avx512.hpp says why): the same
 // terms, with 1/r from vrsqrt14pd and two Newton steps, and the sums kept in registers in
-// lane_sum's order, so only the rounding of 1/r (and r) differs from the portable loops.
+// lane_sum's order. They differ from the portable loops only by rounding: 1/r (and r), fused
+// multiply-adds, and the order of some products; the split itself is the same.
 
 // split_points and beyond_terms in one pass: the near points' indices packed into l.near, and
 // the pull of the others (the target itself is near) as point masses returned.

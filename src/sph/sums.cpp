@@ -532,8 +532,6 @@ PairResult pair_terms_avx512(const Records& r, const PairTarget& t, std::size_t 
   const __m512d tvz = _mm512_set1_pd(t.vz);
   const double inv_hi2 = 1.0 / (t.h * t.h);
   const __m512d v_inv_hi2 = _mm512_set1_pd(inv_hi2);
-  // m_j * (norm_i inv_hi2) * e_i: the portable loop's product, m_j norm_i e_i inv_hi2, in
-  // another order (rounding only).
   const __m512d norm_i = _mm512_set1_pd(1.0 / (pi_to_1_5 * t.h * t.h * t.h));
   const __m512d cut_i2 = _mm512_set1_pd(q2 * t.h * t.h), cut = _mm512_set1_pd(q2);
   const ArgumentBounds bounds;

@@ -98,20 +98,24 @@ TEST(DirectGravity, MatchesThePairFunctionsSummedOneByOne) {
 
 TEST(DirectGravity, OneSourceAndNoneAgainstThePairFunction) {
   // A target that is not a source feels every source, itself included at its position: one
-  // source at u = 0.05 (series), 2 (erf branch) and 20 (a point-mass chunk); 1e-14 relative is
-  // a few ulp of the pair function. With no sources nothing is added.
+  // source at u = 1e-160 (the potential's limit 2 / (sqrt(pi) h), with u^2 below the normal
+  // numbers, where an unguarded 1/u overflows), 0.05 (series), 2 (erf branch) and 20 (a
+  // point-mass chunk); 1e-14 relative is a few ulp of the pair function. The tiniest offset
+  // is taken from the origin, where it is not lost to rounding. With no sources nothing is
+  // added.
   const double m = 0.3, h = 0.2, G = 1.7;
   const std::vector<ParticleId> id{7};
-  const std::vector<Vec3> source{Vec3(0.1, -0.2, 0.3)};
   const std::vector<double> mass{m}, smoothing{h};
-  for (double u : {0.05, 2.0, 20.0}) {
+  for (double u : {1e-160, 0.05, 2.0, 20.0}) {
+    const std::vector<Vec3> source{u < 1e-100 ? Vec3::Zero() : Vec3(0.1, -0.2, 0.3)};
     const std::vector<ParticleId> target_id{8};
     const std::vector<Vec3> target{source[0] + Vec3(0.6, 0.0, 0.8) * (u * h)};
     std::vector<Vec3> a(1, Vec3(1.0, 2.0, 3.0));
     std::vector<double> phi(1, 0.0);
     add_direct_gravity({id, source, mass, smoothing}, target_id, target, G, a, phi);
     const Vec3 want = Vec3(1.0, 2.0, 3.0) + softened_acceleration(target[0] - source[0], m, h, G);
-    EXPECT_LT((a[0] - want).norm(), 1e-14 * (want - Vec3(1.0, 2.0, 3.0)).norm()) << "u = " << u;
+    // <=: at u = 1e-160 the pull (~1e-160) is lost in the 1, 2, 3 it is added to
+    EXPECT_LE((a[0] - want).norm(), 1e-14 * (want - Vec3(1.0, 2.0, 3.0)).norm()) << "u = " << u;
     const double want_phi = softened_potential(u * h, m, h, G);
     EXPECT_NEAR(phi[0], want_phi, 1e-14 * std::abs(want_phi)) << "u = " << u;
     std::vector<Vec3> none(1, Vec3(1.0, 2.0, 3.0));

@@ -140,7 +140,7 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
   // and the test says so).
 #if defined(__x86_64__) && defined(__GNUC__)
   if (!__builtin_cpu_supports("avx512f"))
-    std::printf("no AVX-512 here: both runs take the portable split\n");
+    std::printf("no AVX-512 here: both runs take the portable kernels\n");
 #endif
   Cloud c = cloud(3000, 7);
   for (std::size_t k = 2; k < 60; k += 10) c.x[k + 1] = c.x[k];  // coincident pairs

@@ -289,10 +289,12 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
     Vec3 momentum = Vec3::Zero();
     for (std::size_t i = 0; i < n; ++i) {
       Vec3 want_a = Vec3::Zero();
-      double want_du = 0.0;
+      double want_du = 0.0, want_pairs = 0.0;
       for (std::size_t j = 0; j < n; ++j) {
         const Vec3 xij = x[i] - x[j], vij = v[i] - v[j];
         const double r2 = xij.squaredNorm();
+        // inside the cut of either h (the target itself too): exact, with no pair at the cut
+        if (r2 < q * q * h[i] * h[i] || r2 < q * q * h[j] * h[j]) want_pairs += 1.0;
         // grad_i W_ij = -x_ij (W(h_i) / h_i^2 + W(h_j) / h_j^2)
         const Vec3 grad = -xij * (W(r2, h[i]) / (h[i] * h[i]) + W(r2, h[j]) / (h[j] * h[j]));
         double pi_ij = 0.0;
@@ -307,6 +309,7 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
       }
       EXPECT_LT((acc[i] - want_a).norm(), 1e-12 * (want_a.norm() + 1e-300) + 1e-14) << i;
       EXPECT_NEAR(du[i], want_du, 1e-11 * std::abs(want_du) + 1e-14) << i;
+      EXPECT_EQ(pairs[i], want_pairs) << i;
       momentum += m[i] * acc[i];
       momentum_scale += m[i] * acc[i].norm();
       work += m[i] * (v[i].dot(acc[i]) + du[i]);
@@ -316,6 +319,18 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
                 momentum.norm(), momentum_scale, work, work_scale);
     EXPECT_LT(momentum.norm(), 1e-12 * momentum_scale);
     EXPECT_LT(std::abs(work), 1e-12 * work_scale);
+  }
+  // Without viscosity (no sound-speed records in the hand-written pass): the two paths agree
+  // with each other to rounding, 1e-13 of each pull.
+  std::vector<Vec3> hand(n, Vec3::Zero()), compiled(n, Vec3::Zero());
+  std::vector<double> du_hand(n), du_compiled(n), count(n, 0.0);
+  for (const bool portable : {false, true})
+    sum_pair_forces(view, {rho, a_term, c, f}, tree::bounding_cube(x),
+                    {.q_max = q, .energy = true, .portable_kernels = portable},
+                    {portable ? compiled : hand, portable ? du_compiled : du_hand, count});
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_LT((hand[i] - compiled[i]).norm(), 1e-13 * hand[i].norm() + 1e-300) << i;
+    EXPECT_NEAR(du_hand[i], du_compiled[i], 1e-13 * std::abs(du_compiled[i])) << i;
   }
 }
 

@@ -40,8 +40,9 @@ struct NeighbourSettings {
   // Individual time steps: empty, every local target; else only those with active[i] != 0
   // (the others' outputs are left as they are).
   std::span<const std::uint8_t> active = {};
-  // The compiled loops even where the CPU has AVX-512, whose density and gradient pass of the
-  // seed formulation is hand-written (sums.cpp): the tests run both.
+  // The compiled loops even where the CPU has AVX-512, whose density and gradient pass is
+  // hand-written (sums.cpp) for the seed's sums (hydro, not symmetric, no vorticity): the tests
+  // run both.
   bool portable_kernels = false;
 };
 
