@@ -524,6 +524,43 @@ FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t
            Vec3::Zero()}};
 }
 
+// viscosity_terms from the stored offsets, the sums in registers instead of stored and read back.
+ViscosityResult viscosity_terms_avx512(const Target& t, std::size_t n, double q2,
+                                       double softening, double compression, const Scratch& b) {
+  const double inv_h2 = 1.0 / (t.h * t.h);
+  const __m512d v_inv_h2 = _mm512_set1_pd(inv_h2), cut2 = _mm512_set1_pd(q2 * t.h * t.h);
+  const __m512d soft2 = _mm512_set1_pd(softening * softening * t.h * t.h);
+  const __m512d third = _mm512_set1_pd(compression / 3.0), zero = _mm512_setzero_pd();
+  const ArgumentBounds bounds;
+  const __m512d exp_floor = _mm512_set1_pd(bounds.exp_floor);
+  __m512d ax = zero, ay = zero, az = zero;
+  std::size_t pairs = 0;
+  for (std::size_t k = 0; k < n; k += 8) {  // n: a multiple of 16
+    const __m512d rr = _mm512_loadu_pd(b.r2.data() + k);
+    const __m512d dx = _mm512_loadu_pd(b.dx.data() + k), dy = _mm512_loadu_pd(b.dy.data() + k);
+    const __m512d dz = _mm512_loadu_pd(b.dz.data() + k);
+    const __m512d ux = _mm512_loadu_pd(b.ux.data() + k), uy = _mm512_loadu_pd(b.uy.data() + k);
+    const __m512d uz = _mm512_loadu_pd(b.uz.data() + k);
+    // x_ji . v_ji, with v_ji = v_j - v_i = -u
+    const __m512d approach = _mm512_sub_pd(
+        zero, _mm512_fmadd_pd(dz, uz, _mm512_fmadd_pd(dy, uy, _mm512_mul_pd(dx, ux))));
+    const __m512d rate = _mm512_div_pd(approach, _mm512_add_pd(rr, soft2));
+    const __m512d e = _ZGVeN8v_exp(
+        _mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, _mm512_mul_pd(rr, v_inv_h2)), exp_floor));
+    const __m512d q = _mm512_mul_pd(_mm512_fmsub_pd(rate, rate, third), e);
+    // r = 0: self, or a force along no direction
+    const __mmask8 inside = _mm512_cmp_pd_mask(rr, cut2, _CMP_LT_OQ) &
+                            _mm512_cmp_pd_mask(rr, zero, _CMP_GT_OQ);
+    const __mmask8 acts = inside & _mm512_cmp_pd_mask(approach, zero, _CMP_LE_OQ) &
+                          _mm512_cmp_pd_mask(q, zero, _CMP_GT_OQ);
+    ax = _mm512_mask3_fmadd_pd(q, dx, ax, acts);
+    ay = _mm512_mask3_fmadd_pd(q, dy, ay, acts);
+    az = _mm512_mask3_fmadd_pd(q, dz, az, acts);
+    pairs += static_cast<std::size_t>(__builtin_popcount(inside));
+  }
+  return {Vec3(lanes_total(ax), lanes_total(ay), lanes_total(az)), pairs};
+}
+
 // pair_terms: the same terms from the records, the sums in registers.
 PairResult pair_terms_avx512(const Records& r, const PairTarget& t, std::size_t n, double q2,
                              bool viscosity, double alpha, double beta, Scratch& b) {
@@ -698,7 +735,7 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
   const Slots s = make_slots(octree, src, velocities, settings.symmetric);
   const double q2 = settings.q_max * settings.q_max;
   const bool viscosity = settings.hydro && settings.viscosity;
-  // The seed formulation's first pass by hand where the CPU has AVX-512.
+  // The seed formulation's first pass and its viscosity by hand where the CPU has AVX-512.
   bool hand_vectorised = false;
 #ifdef TIDESPH_AVX512_PASS
   hand_vectorised = settings.hydro && !settings.symmetric && !settings.vorticity &&
@@ -736,8 +773,14 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
       // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
       const double compression = gradient.rate / density.density;
       if (viscosity && compression >= 0.0) {
-        const ViscosityResult v =
-            viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
+        ViscosityResult v;
+        if (hand_vectorised) {
+#ifdef TIDESPH_AVX512_PASS
+          v = viscosity_terms_avx512(t, n, q2, settings.viscosity_softening, compression, b);
+#endif
+        } else {
+          v = viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
+        }
         pairs += static_cast<double>(v.pairs);
         out.acceleration[i] -= v.q_sum;
       }
