@@ -137,9 +137,9 @@ void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, do
 }
 
 #ifdef TIDESPH_AVX512_PAIRS
-// softened_chunk and newtonian_chunk where the CPU has AVX-512, by hand (pair_avx512.hpp: 1/r
-// and r from vrsqrt14pd and two Newton steps; a few ulp from the portable loops), adding into
-// running sums in lane_sum's order instead of storing the terms.
+// softened_chunk, and newtonian_chunk as avx512::add_point_masses, where the CPU has AVX-512, by
+// hand (pair_avx512.hpp: 1/r and r from vrsqrt14pd and two Newton steps; a few ulp from the
+// portable loops), adding into running sums in lane_sum's order instead of storing the terms.
 __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, std::size_t begin,
                                                               double x, double y, double z,
                                                               ParticleId self, double target_h2,
@@ -151,10 +151,8 @@ __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, 
   const __m512d half = _mm512_set1_pd(0.5), th2 = _mm512_set1_pd(target_h2);
   const ArgumentBounds bounds;
   for (std::size_t k = begin; k < begin + chunk; k += 8) {
-    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(s.x.data() + k), tx);
-    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(s.y.data() + k), ty);
-    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(s.z.data() + k), tz);
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const auto [dx, dy, dz, r2] =
+        avx512::offsets(s.x.data(), s.y.data(), s.z.data(), k, tx, ty, tz);
     const __m512d h2_ij = _mm512_mul_pd(half, _mm512_add_pd(_mm512_loadu_pd(s.h2.data() + k), th2));
     const __m512d inv_h =
         symmetric ? avx512::inverse_sqrt(h2_ij) : _mm512_loadu_pd(s.inv_h.data() + k);
@@ -162,20 +160,6 @@ __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, 
     const __mmask8 own =
         _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(s.id.data() + k), own_id);
     avx512::add(sums, static_cast<__mmask8>(~own), t.force, dx, dy, dz, t.phi);
-  }
-}
-
-__attribute__((target("avx512f"))) void newtonian_chunk_avx512(const Sources& s, std::size_t begin,
-                                                               double x, double y, double z,
-                                                               avx512::Sums& sums) {
-  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
-  for (std::size_t k = begin; k < begin + chunk; k += 8) {
-    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(s.x.data() + k), tx);
-    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(s.y.data() + k), ty);
-    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(s.z.data() + k), tz);
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(s.m.data() + k));
-    avx512::add(sums, 0xff, t.force, dx, dy, dz, t.phi);
   }
 }
 
@@ -188,7 +172,8 @@ __attribute__((target("avx512f"))) avx512::Totals target_terms_avx512(const Sour
   const double target_h2 = target_h * target_h;
   for (std::size_t c = 0; c < s.box.size(); ++c) {
     if (all_newtonian(s, c, position, target_h))
-      newtonian_chunk_avx512(s, c * chunk, position[0], position[1], position[2], sums);
+      avx512::add_point_masses(sums, s.x.data(), s.y.data(), s.z.data(), s.m.data(), c * chunk,
+                               (c + 1) * chunk, position);
     else
       softened_chunk_avx512(s, c * chunk, position[0], position[1], position[2], self, target_h2,
                             sums);

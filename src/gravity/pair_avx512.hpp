@@ -98,6 +98,31 @@ inline Terms newtonian(__m512d r2, __m512d m) {
   return {_mm512_mul_pd(_mm512_mul_pd(m_inv_r, inv_r), inv_r), m_inv_r};
 }
 
+// Offsets (x_j - x) of 8 points of structure-of-arrays coordinates from k on, and r^2.
+struct Offsets {
+  __m512d dx, dy, dz, r2;
+};
+
+inline Offsets offsets(const double* x, const double* y, const double* z, std::size_t k,
+                       __m512d tx, __m512d ty, __m512d tz) {
+  const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + k), tx);
+  const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + k), ty);
+  const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + k), tz);
+  return {dx, dy, dz, _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)))};
+}
+
+// Adds the point masses [begin, end) (end - begin a multiple of 8) to s, for a target at t.
+inline void add_point_masses(Sums& s, const double* x, const double* y, const double* z,
+                             const double* m, std::size_t begin, std::size_t end,
+                             const double (&t)[3]) {
+  const __m512d tx = _mm512_set1_pd(t[0]), ty = _mm512_set1_pd(t[1]), tz = _mm512_set1_pd(t[2]);
+  for (std::size_t k = begin; k < end; k += 8) {
+    const Offsets d = offsets(x, y, z, k, tx, ty, tz);
+    const Terms p = newtonian(d.r2, _mm512_loadu_pd(m + k));
+    add(s, 0xff, p.force, d.dx, d.dy, d.dz, p.phi);
+  }
+}
+
 // Gaussian clouds (softened_terms, same clamps and series): force m [bracket] / h^3, phi m
 // times its potential. At u = 0 (the target itself, coincident points) the series and the
 // limit are taken, as there.

@@ -379,16 +379,11 @@ __attribute__((target("avx512f"))) Pull near_terms_avx512(const Lists& l, double
 
 __attribute__((target("avx512f"))) Pull far_terms_avx512(const Lists& l, double x, double y,
                                                          double z, bool want_potential) {
-  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
   avx512::Sums s;
-  for (std::size_t k = 0; k < l.n_far; k += 8) {  // n_far: a multiple of 16
-    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.fx.data() + k), tx);
-    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.fy.data() + k), ty);
-    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.fz.data() + k), tz);
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(l.fm.data() + k));
-    avx512::add(s, 0xff, t.force, dx, dy, dz, t.phi);
-  }
+  const double target[3] = {x, y, z};
+  // n_far: a multiple of 16
+  avx512::add_point_masses(s, l.fx.data(), l.fy.data(), l.fz.data(), l.fm.data(), 0, l.n_far,
+                           target);
   const avx512::Totals t = avx512::totals(s);
   return {t.acceleration, want_potential ? t.potential : 0.0};
 }
@@ -400,10 +395,8 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
   const __m512d two_and_half = _mm512_set1_pd(2.5), one_half = _mm512_set1_pd(0.5);
   avx512::Sums s;
   for (std::size_t k = 0; k < l.n_cells; k += 8) {  // n_cells: a multiple of 16
-    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.cx.data() + k), tx);
-    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.cy.data() + k), ty);
-    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.cz.data() + k), tz);
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const auto [dx, dy, dz, r2] =
+        avx512::offsets(l.cx.data(), l.cy.data(), l.cz.data(), k, tx, ty, tz);
     const __m512d inv_r = avx512::inverse_sqrt(r2);
     const __m512d inv_r2 = _mm512_mul_pd(inv_r, inv_r);
     const __m512d inv_r3 = _mm512_mul_pd(inv_r, inv_r2);
