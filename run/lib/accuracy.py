@@ -91,9 +91,17 @@ def knobs(scene):
 
 def reference_sets(scene, n, scale):
     """The reference: RK4 at `scale` of the default step, q_max 5, direct gravity up to 10^4
-    particles and the tree at opening angle 0.2 above (the direct sum's cost is O(N^2))."""
+    particles and the tree at opening angle 0.2 above (the direct sum's cost is O(N^2)).
+    Above 10^4, evrard's reference is leapfrog with 8 levels of individual steps at that scale
+    instead: RK4 with one global step there takes hours. Measured at 10^4 (docs/accuracy.md,
+    session 10): the two references end 5.9e-5 apart, a ninth of the scene's error, at a
+    thirteenth of the cost."""
     gravity = ["gravity.self=direct"] if n <= 10000 else ["gravity.self=tree", "gravity.opening_angle=0.2"]
-    return ["kernel.q_max=5", "time.integrator=rk4", "time.step_levels=0"] + gravity + step_scale(scale, scene)
+    if scene == "evrard" and n > 10000:
+        integrator = ["time.integrator=leapfrog", "time.step_levels=8"]
+    else:
+        integrator = ["time.integrator=rk4", "time.step_levels=0"]
+    return ["kernel.q_max=5"] + integrator + gravity + step_scale(scale, scene)
 
 
 def run(scene, n, end, count_sets, tag, sets):
