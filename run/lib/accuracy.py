@@ -68,12 +68,13 @@ def step_scale(scale, scene):
     return sets
 
 
-def knobs(scene):
-    """(knob, label, --set list) of every run of one scene; the reference last."""
+def knobs(scene, n):
+    """(knob, label, --set list) of every run of one scene at n particles; the reference last."""
     out = [("default", "scene's settings", [])]
     for q in (2, 2.5, 3, 5):
         out.append(("q_max", f"q_max {q:g}", [f"kernel.q_max={q}"]))
-    out.append(("gravity", "direct", ["gravity.self=direct"]))
+    if n <= 10000:  # above, the O(N^2) sum costs hours and the reference itself takes the tree
+        out.append(("gravity", "direct", ["gravity.self=direct"]))
     for angle in (0.3, 0.5, 0.7, 1.0):
         out.append(("gravity", f"tree {angle:g}", ["gravity.self=tree", f"gravity.opening_angle={angle}"]))
     for s in (4, 2, 0.5, 0.25):
@@ -228,7 +229,7 @@ if not args.report:
                 finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
                 results.append(("reference", "finer reference (steps x1/8)", finer))
             chosen = args.knobs.split(",") if args.knobs else None
-            for knob, label, sets in knobs(scene):
+            for knob, label, sets in knobs(scene, n):
                 if chosen and knob not in chosen and knob != "default":
                     continue
                 results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
