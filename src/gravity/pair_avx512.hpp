@@ -14,18 +14,15 @@
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
 #define TIDESPH_AVX512_PAIRS 1
 
-#include <immintrin.h>
-
+#include "../core/avx512.hpp"
 #include "tidesph/core/constants.hpp"
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/gravity/softened_pair.hpp"
 
 namespace tidesph::gravity::avx512 {
 
-inline bool available() {
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
-  return avx512;
-}
+using tidesph::avx512::available;
+using tidesph::avx512::total;
 
 }  // namespace tidesph::gravity::avx512
 
@@ -33,10 +30,6 @@ inline bool available() {
 // where available() holds.
 #pragma GCC push_options
 #pragma GCC target("avx512f")
-
-// glibc's libmvec, the AVX-512 variants of exp and erf (GLIBC_2.22 and 2.35).
-extern "C" __m512d _ZGVeN8v_exp(__m512d);
-extern "C" __m512d _ZGVeN8v_erf(__m512d);
 
 namespace tidesph::gravity::avx512 {
 
@@ -59,12 +52,6 @@ struct Sums {
   Sums() : ax(_mm512_setzero_pd()), ay(_mm512_setzero_pd()), az(_mm512_setzero_pd()),
            phi(_mm512_setzero_pd()) {}
 };
-
-inline double total(__m512d v) {
-  alignas(64) double a[vector_lanes];
-  _mm512_store_pd(a, v);
-  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
-}
 
 // The four totals. Call only from code compiled for AVX-512: an __m512d passed by value
 // between the two kinds of code changes its calling convention (GCC's -Wpsabi).

@@ -8,9 +8,7 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/tree/neighbours.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#include <immintrin.h>
-#endif
+#include "../core/avx512.hpp"
 
 namespace tidesph::sph {
 
@@ -378,13 +376,8 @@ PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, s
   return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(du, n), pairs};
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
+#if defined(TIDESPH_AVX512) && defined(TIDESPH_LIBMVEC)
 #define TIDESPH_AVX512_PASS 1
-
-bool avx512_available() {
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
-  return avx512;
-}
 
 // Per slot, records of four doubles for the hand-written passes below (the far dummy last):
 // x, y, z, 1/h^2 and vx, vy, vz, m / (pi^(3/2) h^3); for the pair pass also m, h, rho, a and
@@ -435,8 +428,6 @@ struct FirstPass {
 #pragma GCC push_options
 #pragma GCC target("avx512f")
 
-extern "C" __m512d _ZGVeN8v_exp(__m512d);  // glibc's libmvec (GLIBC_2.22)
-
 namespace tidesph::sph {
 namespace pass_kernels {
 
@@ -462,14 +453,6 @@ inline Fields4 load_records(const double* r, const std::uint32_t* j) {
   const __m512i second = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
   return {_mm512_permutex2var_pd(t0, first, t2), _mm512_permutex2var_pd(t1, first, t3),
           _mm512_permutex2var_pd(t0, second, t2), _mm512_permutex2var_pd(t1, second, t3)};
-}
-
-// Lanes added pairwise, as LaneSum::total (the sums take element k into lane k mod 8, as
-// lane_sum does).
-inline double lanes_total(__m512d v) {
-  alignas(64) double a[vector_lanes];
-  _mm512_store_pd(a, v);
-  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
 }
 
 // density_terms (with velocities) and gradient_terms (without the curl) in one pass: the same
@@ -519,8 +502,8 @@ FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t
     _mm512_storeu_pd(b.uy.data() + k, uy);
     _mm512_storeu_pd(b.uz.data() + k, uz);
   }
-  return {{lanes_total(rho), pairs},
-          {Vec3(lanes_total(gx), lanes_total(gy), lanes_total(gz)), lanes_total(rate),
+  return {{avx512::total(rho), pairs},
+          {Vec3(avx512::total(gx), avx512::total(gy), avx512::total(gz)), avx512::total(rate),
            Vec3::Zero()}};
 }
 
@@ -558,7 +541,7 @@ ViscosityResult viscosity_terms_avx512(const Target& t, std::size_t n, double q2
     az = _mm512_mask3_fmadd_pd(q, dz, az, acts);
     pairs += static_cast<std::size_t>(__builtin_popcount(inside));
   }
-  return {Vec3(lanes_total(ax), lanes_total(ay), lanes_total(az)), pairs};
+  return {Vec3(avx512::total(ax), avx512::total(ay), avx512::total(az)), pairs};
 }
 
 // pair_terms: the same terms from the records, the sums in registers.
@@ -626,7 +609,7 @@ PairResult pair_terms_avx512(const Records& r, const PairTarget& t, std::size_t 
     du = _mm512_fmadd_pd(_mm512_mul_pd(_mm512_fmadd_pd(half, pi_ij, ta), g), closing, du);
     pairs += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in_i | in_j)));
   }
-  return {Vec3(lanes_total(ax), lanes_total(ay), lanes_total(az)), lanes_total(du), pairs};
+  return {Vec3(avx512::total(ax), avx512::total(ay), avx512::total(az)), avx512::total(du), pairs};
 }
 
 }  // namespace pass_kernels
@@ -739,7 +722,7 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
   bool hand_vectorised = false;
 #ifdef TIDESPH_AVX512_PASS
   hand_vectorised = settings.hydro && !settings.symmetric && !settings.vorticity &&
-                    !settings.portable_kernels && avx512_available();
+                    !settings.portable_kernels && avx512::available();
   const Records records = hand_vectorised ? make_records(s) : Records{};
 #endif
   Scratch b;
@@ -820,7 +803,7 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
   // By hand where the CPU has AVX-512.
   bool hand_vectorised = false;
 #ifdef TIDESPH_AVX512_PASS
-  hand_vectorised = !settings.portable_kernels && avx512_available();
+  hand_vectorised = !settings.portable_kernels && avx512::available();
   const Records records = hand_vectorised ? make_pair_records(s, p, settings.viscosity) : Records{};
 #endif
   Scratch b;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 
+#include "../core/avx512.hpp"
 #include "tidesph/core/vector_math.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#include <immintrin.h>
+#ifdef TIDESPH_AVX512
 #define TIDESPH_COMPRESS_FIND 1
 #endif
 
@@ -53,11 +53,6 @@ __attribute__((target("avx512f"))) std::size_t compress_neighbours(
     n += static_cast<std::size_t>(__builtin_popcount(mask));
   }
   return n;
-}
-
-bool compress_available() {
-  static const bool available = __builtin_cpu_supports("avx512f");
-  return available;
 }
 
 }  // namespace
@@ -114,7 +109,7 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
 
 std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path path) const {
 #ifdef TIDESPH_COMPRESS_FIND
-  if (path == Path::best && compress_available()) {
+  if (path == Path::best && avx512::available()) {
     const double p[3] = {octree_.x[slot], octree_.y[slot], octree_.z[slot]};
     const double hi2 = octree_.h[slot] * octree_.h[slot];
     return compress_neighbours(x_.data(), y_.data(), z_.data(), h2_.data(), slot_.data(),
