@@ -424,6 +424,169 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
 #endif
 
 
+#ifdef TIDESPH_AVX512_PAIRS
+// The bucket's cells and far point masses in single precision, for the AVX-512 path (issue 6:
+// they were a seventh of an evaluation at 10^5, in double). Coordinates are taken about the
+// bucket's centre in units of L, the least distance from the targets' box to any of them, and
+// masses in units of the largest, M: every scaled r is at least 1, so r^-7 neither overflows
+// nor (with the range check in prepare_single_far) turns denormal. The offsets are formed in
+// single precision from scaled coordinates of size ~r, so each term's relative rounding is a
+// few 2^-24 (~1e-7), against the tree's own ~1e-3; the sums run in 16 lanes and end in double.
+struct SingleFar {
+  std::vector<float> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
+  std::vector<float> fx, fy, fz, fm;
+  std::size_t n_cells = 0, n_far = 0;  // multiples of 16
+  double origin[3] = {0.0, 0.0, 0.0};
+  double inv_length = 1.0, acceleration_scale = 1.0, potential_scale = 1.0;
+};
+
+// Scaled r spans at most this (r_max / r_min <= 1e4): r^-7 >= 1e-28 stays a normal float.
+constexpr double single_far_range2 = 1e8;
+
+// Fills f from the first n_cells cells and n_far far points of l; false where their distances
+// from the targets span more than single_far_range2 allows (the double loops then run).
+bool prepare_single_far(const Lists& l, std::size_t n_cells, std::size_t n_far,
+                        const tree::Box& targets, SingleFar& f) {
+  double centre[3], half_diagonal2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    centre[d] = 0.5 * (targets.lo[d] + targets.hi[d]);
+    const double half = 0.5 * (targets.hi[d] - targets.lo[d]);
+    half_diagonal2 += half * half;
+  }
+  double least2 = std::numeric_limits<double>::infinity(), most2 = 0.0, most_mass = 0.0;
+  const auto scan = [&](double x, double y, double z, double m) {
+    const double at[3] = {x, y, z};
+    least2 = std::min(least2, tree::distance_squared(targets, at));
+    const double ex = x - centre[0], ey = y - centre[1], ez = z - centre[2];
+    most2 = std::max(most2, ex * ex + ey * ey + ez * ez);
+    most_mass = std::max(most_mass, m);
+  };
+  for (std::size_t k = 0; k < n_cells; ++k) scan(l.cx[k], l.cy[k], l.cz[k], l.cm[k]);
+  for (std::size_t k = 0; k < n_far; ++k) scan(l.fx[k], l.fy[k], l.fz[k], l.fm[k]);
+  const double reach = std::sqrt(most2) + std::sqrt(half_diagonal2);  // >= any target's r
+  if (n_cells + n_far > 0 && !(least2 > 0.0 && reach * reach <= single_far_range2 * least2))
+    return false;
+  const double length = n_cells + n_far > 0 ? std::sqrt(least2) : 1.0;
+  const double mass = most_mass > 0.0 ? most_mass : 1.0;
+  std::copy(centre, centre + 3, f.origin);
+  f.inv_length = 1.0 / length;
+  f.acceleration_scale = mass / (length * length);
+  f.potential_scale = mass / length;
+  const double inv_mass = 1.0 / mass, inv_quadrupole = inv_mass * f.inv_length * f.inv_length;
+  f.n_cells = (n_cells + 15) / 16 * 16;
+  f.n_far = (n_far + 15) / 16 * 16;
+  if (f.cx.size() < f.n_cells)
+    Lists::grow(f.n_cells + f.n_cells / 2, f.cx, f.cy, f.cz, f.cm, f.qxx, f.qyy, f.qzz, f.qxy,
+                f.qxz, f.qyz);
+  if (f.fx.size() < f.n_far) Lists::grow(f.n_far + f.n_far / 2, f.fx, f.fy, f.fz, f.fm);
+  const auto scaled = [&](double v, int d) {
+    return static_cast<float>((v - centre[d]) * f.inv_length);
+  };
+  for (std::size_t k = 0; k < n_cells; ++k) {
+    f.cx[k] = scaled(l.cx[k], 0);
+    f.cy[k] = scaled(l.cy[k], 1);
+    f.cz[k] = scaled(l.cz[k], 2);
+    f.cm[k] = static_cast<float>(l.cm[k] * inv_mass);
+    f.qxx[k] = static_cast<float>(l.qxx[k] * inv_quadrupole);
+    f.qyy[k] = static_cast<float>(l.qyy[k] * inv_quadrupole);
+    f.qzz[k] = static_cast<float>(l.qzz[k] * inv_quadrupole);
+    f.qxy[k] = static_cast<float>(l.qxy[k] * inv_quadrupole);
+    f.qxz[k] = static_cast<float>(l.qxz[k] * inv_quadrupole);
+    f.qyz[k] = static_cast<float>(l.qyz[k] * inv_quadrupole);
+  }
+  for (std::size_t k = 0; k < n_far; ++k) {
+    f.fx[k] = scaled(l.fx[k], 0);
+    f.fy[k] = scaled(l.fy[k], 1);
+    f.fz[k] = scaled(l.fz[k], 2);
+    f.fm[k] = static_cast<float>(l.fm[k] * inv_mass);
+  }
+  // Massless pads at 3e4 L on each axis: beyond every target (all lie within 1e4 L of the
+  // centre), so their terms are exactly zero, and no product among them leaves float's range.
+  constexpr float pad_at = 3e4f;
+  for (std::size_t k = n_cells; k < f.n_cells; ++k) {
+    f.cx[k] = f.cy[k] = f.cz[k] = pad_at;
+    f.cm[k] = f.qxx[k] = f.qyy[k] = f.qzz[k] = f.qxy[k] = f.qxz[k] = f.qyz[k] = 0.0f;
+  }
+  for (std::size_t k = n_far; k < f.n_far; ++k) {
+    f.fx[k] = f.fy[k] = f.fz[k] = pad_at;
+    f.fm[k] = 0.0f;
+  }
+  return true;
+}
+
+// 1/sqrt(x) to ~2^-23 for normal x > 0: vrsqrt14ps (2^-14) and one Newton step.
+__attribute__((target("avx512f"))) inline __m512 inverse_sqrt_single(__m512 x) {
+  const __m512 y = _mm512_maskz_rsqrt14_ps(0xffff, x);
+  return _mm512_mul_ps(y, _mm512_fnmadd_ps(_mm512_mul_ps(x, _mm512_set1_ps(0.5f)),
+                                           _mm512_mul_ps(y, y), _mm512_set1_ps(1.5f)));
+}
+
+// The 16 lanes summed in double, in a fixed order.
+__attribute__((target("avx512f"))) inline double total_single(__m512 v) {
+  // (masked forms: the unmasked ones warn in GCC 12, as pair_avx512.hpp says)
+  const __m512d bits = _mm512_castps_pd(v);
+  const __m512d low =
+      _mm512_maskz_cvtps_pd(0xff, _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xf, bits, 0)));
+  const __m512d high =
+      _mm512_maskz_cvtps_pd(0xff, _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xf, bits, 1)));
+  return avx512::total(_mm512_add_pd(low, high));
+}
+
+// cell_terms and far_terms together, from f, for a target at (x, y, z).
+__attribute__((target("avx512f"))) Pull single_far_terms_avx512(const SingleFar& f, double x,
+                                                                double y, double z,
+                                                                bool want_potential) {
+  const __m512 tx = _mm512_set1_ps(static_cast<float>((x - f.origin[0]) * f.inv_length));
+  const __m512 ty = _mm512_set1_ps(static_cast<float>((y - f.origin[1]) * f.inv_length));
+  const __m512 tz = _mm512_set1_ps(static_cast<float>((z - f.origin[2]) * f.inv_length));
+  const __m512 two_and_half = _mm512_set1_ps(2.5f), one_half = _mm512_set1_ps(0.5f);
+  __m512 ax = _mm512_setzero_ps(), ay = _mm512_setzero_ps(), az = _mm512_setzero_ps();
+  __m512 phi = _mm512_setzero_ps();
+  for (std::size_t k = 0; k < f.n_cells; k += 16) {
+    const __m512 dx = _mm512_sub_ps(_mm512_loadu_ps(f.cx.data() + k), tx);
+    const __m512 dy = _mm512_sub_ps(_mm512_loadu_ps(f.cy.data() + k), ty);
+    const __m512 dz = _mm512_sub_ps(_mm512_loadu_ps(f.cz.data() + k), tz);
+    const __m512 r2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+    const __m512 inv_r = inverse_sqrt_single(r2);
+    const __m512 inv_r2 = _mm512_mul_ps(inv_r, inv_r);
+    const __m512 inv_r3 = _mm512_mul_ps(inv_r, inv_r2);
+    const __m512 inv_r5 = _mm512_mul_ps(inv_r3, inv_r2);
+    const __m512 xx = _mm512_loadu_ps(f.qxx.data() + k), yy = _mm512_loadu_ps(f.qyy.data() + k);
+    const __m512 zz = _mm512_loadu_ps(f.qzz.data() + k), xy = _mm512_loadu_ps(f.qxy.data() + k);
+    const __m512 xz = _mm512_loadu_ps(f.qxz.data() + k), yz = _mm512_loadu_ps(f.qyz.data() + k);
+    const __m512 qx = _mm512_fmadd_ps(xz, dz, _mm512_fmadd_ps(xy, dy, _mm512_mul_ps(xx, dx)));
+    const __m512 qy = _mm512_fmadd_ps(yz, dz, _mm512_fmadd_ps(yy, dy, _mm512_mul_ps(xy, dx)));
+    const __m512 qz = _mm512_fmadd_ps(zz, dz, _mm512_fmadd_ps(yz, dy, _mm512_mul_ps(xz, dx)));
+    const __m512 dqd = _mm512_fmadd_ps(dz, qz, _mm512_fmadd_ps(dy, qy, _mm512_mul_ps(dx, qx)));
+    const __m512 m = _mm512_loadu_ps(f.cm.data() + k);
+    const __m512 radial = _mm512_fmadd_ps(
+        m, inv_r3, _mm512_mul_ps(_mm512_mul_ps(two_and_half, dqd), _mm512_mul_ps(inv_r5, inv_r2)));
+    ax = _mm512_add_ps(ax, _mm512_fmsub_ps(radial, dx, _mm512_mul_ps(qx, inv_r5)));
+    ay = _mm512_add_ps(ay, _mm512_fmsub_ps(radial, dy, _mm512_mul_ps(qy, inv_r5)));
+    az = _mm512_add_ps(az, _mm512_fmsub_ps(radial, dz, _mm512_mul_ps(qz, inv_r5)));
+    if (want_potential)
+      phi = _mm512_sub_ps(
+          phi, _mm512_fmadd_ps(m, inv_r, _mm512_mul_ps(_mm512_mul_ps(one_half, dqd), inv_r5)));
+  }
+  for (std::size_t k = 0; k < f.n_far; k += 16) {
+    const __m512 dx = _mm512_sub_ps(_mm512_loadu_ps(f.fx.data() + k), tx);
+    const __m512 dy = _mm512_sub_ps(_mm512_loadu_ps(f.fy.data() + k), ty);
+    const __m512 dz = _mm512_sub_ps(_mm512_loadu_ps(f.fz.data() + k), tz);
+    const __m512 r2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
+    const __m512 inv_r = inverse_sqrt_single(r2);
+    const __m512 m_inv_r = _mm512_mul_ps(_mm512_loadu_ps(f.fm.data() + k), inv_r);
+    const __m512 force = _mm512_mul_ps(_mm512_mul_ps(m_inv_r, inv_r), inv_r);
+    ax = _mm512_fmadd_ps(force, dx, ax);
+    ay = _mm512_fmadd_ps(force, dy, ay);
+    az = _mm512_fmadd_ps(force, dz, az);
+    if (want_potential) phi = _mm512_sub_ps(phi, m_inv_r);
+  }
+  const Vec3 acceleration(total_single(ax), total_single(ay), total_single(az));
+  return {f.acceleration_scale * acceleration,
+          want_potential ? f.potential_scale * total_single(phi) : 0.0};
+}
+#endif
+
 // The distance from a target inside which a cell must be opened: l / theta + delta, with l the
 // longest side of the cell's box and delta the offset of its centre of mass from the box's
 // centre (Barnes & Hut 1989; GADGET-2's form), so an off-centre mass is opened sooner.
@@ -582,6 +745,9 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   const bool hand_vectorised = false;
 #endif
   Lists l;
+#ifdef TIDESPH_AVX512_PAIRS
+  SingleFar far_single;
+#endif
   std::vector<std::int32_t> stack;
   constexpr std::uint32_t bucket_size = 32;
   for (const tree::SlotRange& bucket : tree::target_groups(octree_, bucket_size)) {
@@ -629,6 +795,10 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       }
     }
     const std::size_t real_points = l.n_points + l.n_far, real_cells = l.n_cells;
+#ifdef TIDESPH_AVX512_PAIRS
+    const bool single_far = hand_vectorised && settings_.single_precision_far_field &&
+                            prepare_single_far(l, l.n_cells, l.n_far, targets, far_single);
+#endif
     l.fit_results();
 
     for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
@@ -645,8 +815,13 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
         beyond = split_and_beyond_avx512(l, x, y, z, clearance, want_potential);
         near_softening(l, symmetric, h2);
         near = near_terms_avx512(l, x, y, z, s, want_potential);
-        far = far_terms_avx512(l, x, y, z, want_potential);
-        cells = cell_terms_avx512(l, x, y, z, want_potential);
+        if (single_far) {
+          far = single_far_terms_avx512(far_single, x, y, z, want_potential);
+          cells = {Vec3::Zero(), 0.0};
+        } else {
+          far = far_terms_avx512(l, x, y, z, want_potential);
+          cells = cell_terms_avx512(l, x, y, z, want_potential);
+        }
 #endif
       } else {
         split_points(l, x, y, z, clearance);

@@ -30,6 +30,7 @@ Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
   p.self_gravity = s.gravity.self;
   p.tree.opening_angle = s.gravity.opening_angle;
   p.tree.softening_clearance = s.gravity.softening_clearance;
+  p.tree.single_precision_far_field = s.gravity.single_precision_far_field;
   p.eos.gamma = s.hydro.gamma;
   p.eos.reference_sound_speed = p.hydro ? s.hydro.sound_speed : 0.0;
   p.gravitational_constant = s.units.G;

@@ -574,6 +574,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     scene.gravity.softening_clearance =
         s.number("softening_clearance", scene.gravity.softening_clearance,
                  [](double v) { return v >= 2.0; }, "a number >= 2 (the cells' h beyond which they act as points)");
+    scene.gravity.single_precision_far_field =
+        s.choice("far_field", scene.gravity.single_precision_far_field,
+                 {{"single", true}, {"double", false}});
     s.finish();
   }
 
@@ -757,6 +760,8 @@ std::string to_yaml(const Scene& s) {
                                                 : s.gravity.self == SelfGravity::tree ? "tree" : "none");
   out << YAML::Key << "opening_angle" << YAML::Value << s.gravity.opening_angle;
   out << YAML::Key << "softening_clearance" << YAML::Value << s.gravity.softening_clearance;
+  out << YAML::Key << "far_field" << YAML::Value
+      << (s.gravity.single_precision_far_field ? "single" : "double");
   out << YAML::EndMap;
   out << YAML::Key << "black_hole" << YAML::Value << YAML::BeginMap;
   const char* potential_names[] = {"none", "newtonian", "paczynski_wiita"};

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 #include <random>
@@ -145,7 +146,8 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
   Cloud c = cloud(3000, 7);
   for (std::size_t k = 2; k < 60; k += 10) c.x[k + 1] = c.x[k];  // coincident pairs
   for (const bool symmetric : {false, true}) {
-    const TreeForces fast = tree_forces(c, {.symmetric_softening = symmetric});
+    const TreeForces fast = tree_forces(
+        c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
     const TreeForces portable =
         tree_forces(c, {.symmetric_softening = symmetric, .portable_kernels = true});
     double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
@@ -160,6 +162,52 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
                 symmetric, largest_da / rms, largest_dphi / largest_phi);
     EXPECT_LT(largest_da, 1e-13 * rms);
     EXPECT_LT(largest_dphi, 1e-13 * largest_phi);
+  }
+}
+
+TEST(TreeGravity, SinglePrecisionFarFieldKeepsToItsRounding) {
+  // The hand-vectorised path takes a bucket's far cells and far point masses in single
+  // precision, scaled about the bucket (tree.cpp, SingleFar): each term's relative rounding is
+  // a few 2^-24 (6e-8). Summed over ~2000 terms of mixed sign in 16 float lanes, the pull's
+  // error stays a small multiple of that times the sum of |terms|, which here is a few times
+  // the rms pull. Asserted: 2e-6 of the rms and of the largest |potential|, still 500 times
+  // below the tree's own error (p99 ~1e-3, MatchesDirectSummationAtOpeningAngleHalf). The
+  // second cloud adds a far companion (10^5 away): its buckets' distances span more than single
+  // precision is trusted with (r_max / r_min > 1e4), so they fall back to double, and give the
+  // double loops' results to the bit.
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx512f"))
+    std::printf("no AVX-512 here: both runs take the portable kernels\n");
+#endif
+  for (const bool companion : {false, true}) {
+    Cloud c = cloud(3000, 11);
+    if (companion)
+      for (std::size_t k = 0; k < 200; ++k) c.x[k] = Vec3(1e5, 0, 0) + 1e-3 * c.x[k];
+    for (const bool symmetric : {false, true}) {
+      const TreeForces single = tree_forces(c, {.symmetric_softening = symmetric});
+      const TreeForces twice = tree_forces(
+          c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
+      // Measured on the sphere (the companion's own pulls are 10^6 times larger).
+      const std::size_t first = companion ? 200 : 0;
+      double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
+      for (std::size_t i = 0; i < c.x.size(); ++i)
+        ASSERT_TRUE(std::isfinite(single.a[i].squaredNorm() + single.phi[i])) << "particle " << i;
+      for (std::size_t i = first; i < c.x.size(); ++i) {
+        rms += twice.a[i].squaredNorm();
+        largest_da = std::max(largest_da, (single.a[i] - twice.a[i]).norm());
+        largest_phi = std::max(largest_phi, std::abs(twice.phi[i]));
+        largest_dphi = std::max(largest_dphi, std::abs(single.phi[i] - twice.phi[i]));
+      }
+      rms = std::sqrt(rms / static_cast<double>(c.x.size() - first));
+      std::printf("companion %d symmetric %d: largest |da| %.2e of the rms, |dphi| %.2e of the "
+                  "largest\n", companion, symmetric, largest_da / rms, largest_dphi / largest_phi);
+      EXPECT_LT(largest_da, 2e-6 * rms);
+      EXPECT_LT(largest_dphi, 2e-6 * largest_phi);
+      if (companion) {  // every bucket fell back: the double loops' own results
+        EXPECT_EQ(largest_da, 0.0);
+        EXPECT_EQ(largest_dphi, 0.0);
+      }
+    }
   }
 }
 

@@ -41,10 +41,13 @@ TEST(Scene, OverridesFractionsAndListIndices) {
 }
 
 TEST(Scene, ResolvedYamlReadsBackToTheSameScene) {
-  const Scene a = parse_scene(minimal, "s.yaml", {"hydro.viscosity=none", "gravity.self=none"});
+  const Scene a = parse_scene(minimal, "s.yaml",
+                              {"hydro.viscosity=none", "gravity.self=none", "gravity.far_field=double"});
   const Scene b = parse_scene(to_yaml(a), "resolved.yaml");
   EXPECT_EQ(to_yaml(a), to_yaml(b));
   EXPECT_EQ(b.hydro.viscosity, Viscosity::none);
+  EXPECT_FALSE(b.gravity.single_precision_far_field);
+  EXPECT_TRUE(parse_scene(minimal, "s.yaml").gravity.single_precision_far_field);
   EXPECT_DOUBLE_EQ(b.particle_mass(), a.particle_mass());
 }
 
@@ -55,6 +58,9 @@ TEST(Scene, BadInputNamesTheKey) {
   EXPECT_NE(error_of(minimal, {"bodies.0.count=0"}).find("bodies.0.count"), std::string::npos);
   EXPECT_NE(error_of(minimal, {"bodies.0.count=2.5"}).find("bodies.0.count"), std::string::npos);
   EXPECT_NE(error_of(minimal, {"kernel.q_max=0"}).find("kernel.q_max"), std::string::npos);
+  EXPECT_NE(error_of(minimal, {"gravity.far_field=half"})
+                .find("gravity.far_field: expected one of single | double"),
+            std::string::npos);
   EXPECT_NE(error_of(minimal, {"time.end=-1"}).find("time.end"), std::string::npos);
   EXPECT_NE(error_of(minimal, {"bodies.3.count=1"}).find("not an index"), std::string::npos);
   EXPECT_NE(error_of(minimal, {"time.end"}).find("KEY=VALUE"), std::string::npos);

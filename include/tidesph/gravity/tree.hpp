@@ -38,6 +38,10 @@ struct TreeSettings {
   // The portable loops even where the CPU has AVX-512 (where the per-target split of the near
   // points, the point masses and the cells are hand-vectorised): the tests compare the two.
   bool portable_kernels = false;
+  // On the hand-vectorised path, a bucket's far cells and far point masses in single precision
+  // (scaled about the bucket: ~1e-7 of each term, against the tree's ~1e-3; measured in the
+  // tests), twice as many lanes a vector. False: in double, as the portable loops.
+  bool single_precision_far_field = true;
 };
 
 // A point source as another rank sends it.
