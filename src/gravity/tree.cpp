@@ -749,7 +749,11 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   SingleFar far_single;
 #endif
   std::vector<std::int32_t> stack;
-  constexpr std::uint32_t bucket_size = 32;
+  // Targets that share one walk and one set of lists. Larger buckets walk less and pay more
+  // per target (their lists are longer): at 10^5 (force bench, one core, AMD EPYC with
+  // AVX-512) 16 / 32 / 48 / 64 / 80 / 96 / 128 gave 6.9 / 6.1 / 5.5 / 5.45 / 5.3 / 5.4 / 5.4 us,
+  // flat from 64 on, where the interactions grow (2529 a particle at 64, 2309 at 32).
+  constexpr std::uint32_t bucket_size = 64;
   for (const tree::SlotRange& bucket : tree::target_groups(octree_, bucket_size)) {
     tree::Box targets;
     double h_targets = 0.0;

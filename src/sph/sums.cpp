@@ -669,7 +669,10 @@ void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_l
   const auto is_target = [&](std::uint32_t i) { return i < n_local && (active.empty() || active[i]); };
   const auto dummy = static_cast<std::uint32_t>(octree.size());
   tree::NeighbourFinder finder(octree, q_max);
-  constexpr std::uint32_t bucket_size = 32;
+  // Targets that share one candidate gather (the neighbour lists themselves do not depend on
+  // it): 16 / 32 / 64 / 96 / 128 gave 2.9 / 2.8 / 2.65 / 2.8 / 2.75 us for the SPH sums alone
+  // at 10^5 (force bench, one core).
+  constexpr std::uint32_t bucket_size = 64;
   for (const tree::SlotRange& bucket : tree::target_groups(octree, bucket_size)) {
     tree::Box targets;
     double h_targets = 0.0;
