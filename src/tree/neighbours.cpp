@@ -1,6 +1,8 @@
 #include "tidesph/tree/neighbours.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "../core/avx512.hpp"
 #include "tidesph/core/vector_math.hpp"
@@ -48,6 +50,48 @@ __attribute__((target("avx512f"))) std::size_t compress_neighbours(
     const auto mask = static_cast<__mmask16>(
         kept8(x, y, z, h2, k, p, q2, hi2) |
         (static_cast<unsigned>(kept8(x, y, z, h2, k + 8, p, q2, hi2)) << 8));
+    const __m512i packed = _mm512_maskz_compress_epi32(mask, _mm512_loadu_si512(slots + k));
+    _mm512_storeu_si512(out + n, packed);
+    n += static_cast<std::size_t>(__builtin_popcount(mask));
+  }
+  return n;
+}
+
+// compress_neighbours with a single-precision pre-filter: 16 candidates a vector instead of 8,
+// from coordinates about the bucket's centre. A candidate is kept when its float r^2 lies
+// below the float cut by the relative margin `margin` (find() derives it from the float
+// rounding of the coordinates, so that such a candidate passes the exact test too), dropped
+// when it lies above by the margin; a block with any candidate between the two takes the
+// exact double test (kept8) for all 16. Same lists as compress_neighbours, to the bit.
+__attribute__((target("avx512f"))) std::size_t compress_neighbours_single(
+    const NeighbourFinder::SingleCandidates& f, const double* x, const double* y,
+    const double* z, const double* h2, const std::uint32_t* slots, std::size_t padded,
+    const float (&pf)[3], const double (&p)[3], double q2, double hi2, float margin,
+    std::uint32_t* out) {
+  const __m512 px = _mm512_set1_ps(pf[0]), py = _mm512_set1_ps(pf[1]), pz = _mm512_set1_ps(pf[2]);
+  const __m512 q2f = _mm512_set1_ps(static_cast<float>(q2));
+  const __m512 hi2f = _mm512_set1_ps(static_cast<float>(hi2));
+  const __m512 below = _mm512_set1_ps(1.0f - margin), above = _mm512_set1_ps(1.0f + margin);
+  // Local pointers: read through f inside the loop, they were reloaded after every store.
+  const float* fx = f.x.data();
+  const float* fy = f.y.data();
+  const float* fz = f.z.data();
+  const float* fh2 = f.h2.data();
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < padded; k += 16) {
+    const __m512 ex = _mm512_sub_ps(_mm512_loadu_ps(fx + k), px);
+    const __m512 ey = _mm512_sub_ps(_mm512_loadu_ps(fy + k), py);
+    const __m512 ez = _mm512_sub_ps(_mm512_loadu_ps(fz + k), pz);
+    const __m512 r2 = _mm512_fmadd_ps(ez, ez, _mm512_fmadd_ps(ey, ey, _mm512_mul_ps(ex, ex)));
+    const __m512 cut =
+        _mm512_mul_ps(q2f, _mm512_maskz_max_ps(0xffff, hi2f, _mm512_loadu_ps(fh2 + k)));
+    const __mmask16 inside = _mm512_cmp_ps_mask(r2, _mm512_mul_ps(cut, below), _CMP_LT_OQ);
+    const __mmask16 maybe = _mm512_cmp_ps_mask(r2, _mm512_mul_ps(cut, above), _CMP_LT_OQ);
+    __mmask16 mask = inside;
+    if (maybe != inside)
+      mask = static_cast<__mmask16>(
+          kept8(x, y, z, h2, k, p, q2, hi2) |
+          (static_cast<unsigned>(kept8(x, y, z, h2, k + 8, p, q2, hi2)) << 8));
     const __m512i packed = _mm512_maskz_compress_epi32(mask, _mm512_loadu_si512(slots + k));
     _mm512_storeu_si512(out + n, packed);
     n += static_cast<std::size_t>(__builtin_popcount(mask));
@@ -104,7 +148,34 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
     h2_[at] = 0.0;
   }
   count_ = m;
+#ifdef TIDESPH_COMPRESS_FIND
+  if (avx512::available()) fill_single(targets, m, padded);
+#endif
   return m;
+}
+
+void NeighbourFinder::fill_single(const Box& targets, std::size_t m, std::size_t padded) {
+  SingleCandidates& f = single_;
+  if (f.x.size() < padded)
+    for (auto* v : {&f.x, &f.y, &f.z, &f.h2}) v->resize(2 * padded);
+  double extent = 0.0;  // the largest |coordinate| about the centre, of targets and candidates
+  for (int d = 0; d < 3; ++d) {
+    f.centre[d] = 0.5 * (targets.lo[d] + targets.hi[d]);
+    extent = std::max(extent, 0.5 * (targets.hi[d] - targets.lo[d]));
+  }
+  for (std::size_t k = 0; k < m; ++k) {
+    const double ex = x_[k] - f.centre[0], ey = y_[k] - f.centre[1], ez = z_[k] - f.centre[2];
+    extent = std::max({extent, std::abs(ex), std::abs(ey), std::abs(ez)});
+    f.x[k] = static_cast<float>(ex);
+    f.y[k] = static_cast<float>(ey);
+    f.z[k] = static_cast<float>(ez);
+    f.h2[k] = static_cast<float>(h2_[k]);
+  }
+  for (std::size_t k = m; k < padded; ++k) {  // r^2 = inf: never a neighbour
+    f.x[k] = f.y[k] = f.z[k] = std::numeric_limits<float>::infinity();
+    f.h2[k] = 0.0f;
+  }
+  f.extent = extent;
 }
 
 std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path path) const {
@@ -112,6 +183,23 @@ std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path p
   if (path == Path::best && avx512::available()) {
     const double p[3] = {octree_.x[slot], octree_.y[slot], octree_.z[slot]};
     const double hi2 = octree_.h[slot] * octree_.h[slot];
+    // The float pre-filter's margin, relative to the cut. With u = 2^-24 and S the bucket's
+    // extent about its centre: each float offset errs by at most 4 u S (two coordinates
+    // rounded, then their difference), so r^2 by 8 sqrt(3) u S r plus 3 u r^2 from its three
+    // roundings, and the cut by 3 u of itself. Near the cut, r >= c_i = q_max h_i, so the
+    // margin 6 u + 14 u S / c_i covers it; twice that is taken. Where floats cannot hold the
+    // numbers (h^2 outside float's normal range, huge extents) or the margin grows past 1e-3
+    // (S >> h_i), the exact double test runs alone.
+    const double c_i = q_max_ * octree_.h[slot], u = 0x1p-24;
+    const double margin = u * (12.0 + 28.0 * single_.extent / c_i);
+    if (margin < 1e-3 && hi2 > 1e-30 && hi2 < 1e30 && single_.extent < 1e14) {
+      const float pf[3] = {static_cast<float>(p[0] - single_.centre[0]),
+                           static_cast<float>(p[1] - single_.centre[1]),
+                           static_cast<float>(p[2] - single_.centre[2])};
+      return compress_neighbours_single(single_, x_.data(), y_.data(), z_.data(), h2_.data(),
+                                        slot_.data(), (count_ + 15) / 16 * 16, pf, p,
+                                        q_max_ * q_max_, hi2, static_cast<float>(margin), out);
+    }
     return compress_neighbours(x_.data(), y_.data(), z_.data(), h2_.data(), slot_.data(),
                                (count_ + 15) / 16 * 16, p, q_max_ * q_max_, hi2, out);
   }

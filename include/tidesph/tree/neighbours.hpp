@@ -30,6 +30,14 @@ class NeighbourFinder {
   // least the bound gather_candidates returned plus out_spare.
   std::size_t find(std::uint32_t slot, std::uint32_t* out, Path path = Path::best) const;
 
+  // The candidates in single precision about the targets' centre, for the AVX-512 path's
+  // pre-filter (neighbours.cpp), and their largest |coordinate| about it, targets' included.
+  struct SingleCandidates {
+    std::vector<float> x, y, z, h2;
+    double centre[3] = {0.0, 0.0, 0.0};
+    double extent = 0.0;
+  };
+
  private:
   const Octree& octree_;
   double q_max_;
@@ -41,7 +49,9 @@ class NeighbourFinder {
   std::vector<std::uint32_t> slot_;
   std::vector<double> x_, y_, z_, h2_;
   mutable std::vector<std::uint32_t> keep_;
+  SingleCandidates single_;
   std::size_t find_portable(std::uint32_t slot, std::uint32_t* out) const;
+  void fill_single(const Box& targets, std::size_t m, std::size_t padded);
 };
 
 }  // namespace tidesph::tree
