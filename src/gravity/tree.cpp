@@ -443,6 +443,39 @@ struct SingleFar {
 // Scaled r spans at most this (r_max / r_min <= 1e4): r^-7 >= 1e-28 stays a normal float.
 constexpr double single_far_range2 = 1e8;
 
+// Over n points: the least squared distance from the box `targets`, the largest squared
+// distance from `centre`, and the largest mass, folded into the three running values.
+// (Vectorised: the per-bucket scan was 4 % of an evaluation as scalar code.)
+__attribute__((target("avx512f"))) void scan_far(const double* x, const double* y,
+                                                 const double* z, const double* m,
+                                                 std::size_t n, const tree::Box& targets,
+                                                 const double (&centre)[3], double& least2,
+                                                 double& most2, double& most_mass) {
+  const double lx = targets.lo[0], ly = targets.lo[1], lz = targets.lo[2];
+  const double hx = targets.hi[0], hy = targets.hi[1], hz = targets.hi[2];
+  double least = least2, most = most2, heaviest = most_mass;
+#pragma omp simd reduction(min : least) reduction(max : most, heaviest)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double gx = std::max({lx - x[k], 0.0, x[k] - hx});
+    const double gy = std::max({ly - y[k], 0.0, y[k] - hy});
+    const double gz = std::max({lz - z[k], 0.0, z[k] - hz});
+    const double ex = x[k] - centre[0], ey = y[k] - centre[1], ez = z[k] - centre[2];
+    least = std::min(least, gx * gx + gy * gy + gz * gz);
+    most = std::max(most, ex * ex + ey * ey + ez * ez);
+    heaviest = std::max(heaviest, m[k]);
+  }
+  least2 = least;
+  most2 = most;
+  most_mass = heaviest;
+}
+
+// (x - centre) / length for n values, in single precision.
+__attribute__((target("avx512f"))) void scale_into(float* out, const double* x, std::size_t n,
+                                                   double centre, double inv_length) {
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) out[k] = static_cast<float>((x[k] - centre) * inv_length);
+}
+
 // Fills f from the first n_cells cells and n_far far points of l; false where their distances
 // from the targets span more than single_far_range2 allows (the double loops then run).
 bool prepare_single_far(const Lists& l, std::size_t n_cells, std::size_t n_far,
@@ -454,15 +487,10 @@ bool prepare_single_far(const Lists& l, std::size_t n_cells, std::size_t n_far,
     half_diagonal2 += half * half;
   }
   double least2 = std::numeric_limits<double>::infinity(), most2 = 0.0, most_mass = 0.0;
-  const auto scan = [&](double x, double y, double z, double m) {
-    const double at[3] = {x, y, z};
-    least2 = std::min(least2, tree::distance_squared(targets, at));
-    const double ex = x - centre[0], ey = y - centre[1], ez = z - centre[2];
-    most2 = std::max(most2, ex * ex + ey * ey + ez * ez);
-    most_mass = std::max(most_mass, m);
-  };
-  for (std::size_t k = 0; k < n_cells; ++k) scan(l.cx[k], l.cy[k], l.cz[k], l.cm[k]);
-  for (std::size_t k = 0; k < n_far; ++k) scan(l.fx[k], l.fy[k], l.fz[k], l.fm[k]);
+  scan_far(l.cx.data(), l.cy.data(), l.cz.data(), l.cm.data(), n_cells, targets, centre, least2,
+           most2, most_mass);
+  scan_far(l.fx.data(), l.fy.data(), l.fz.data(), l.fm.data(), n_far, targets, centre, least2,
+           most2, most_mass);
   const double reach = std::sqrt(most2) + std::sqrt(half_diagonal2);  // >= any target's r
   if (n_cells + n_far > 0 && !(least2 > 0.0 && reach * reach <= single_far_range2 * least2))
     return false;
@@ -479,27 +507,20 @@ bool prepare_single_far(const Lists& l, std::size_t n_cells, std::size_t n_far,
     Lists::grow(f.n_cells + f.n_cells / 2, f.cx, f.cy, f.cz, f.cm, f.qxx, f.qyy, f.qzz, f.qxy,
                 f.qxz, f.qyz);
   if (f.fx.size() < f.n_far) Lists::grow(f.n_far + f.n_far / 2, f.fx, f.fy, f.fz, f.fm);
-  const auto scaled = [&](double v, int d) {
-    return static_cast<float>((v - centre[d]) * f.inv_length);
-  };
-  for (std::size_t k = 0; k < n_cells; ++k) {
-    f.cx[k] = scaled(l.cx[k], 0);
-    f.cy[k] = scaled(l.cy[k], 1);
-    f.cz[k] = scaled(l.cz[k], 2);
-    f.cm[k] = static_cast<float>(l.cm[k] * inv_mass);
-    f.qxx[k] = static_cast<float>(l.qxx[k] * inv_quadrupole);
-    f.qyy[k] = static_cast<float>(l.qyy[k] * inv_quadrupole);
-    f.qzz[k] = static_cast<float>(l.qzz[k] * inv_quadrupole);
-    f.qxy[k] = static_cast<float>(l.qxy[k] * inv_quadrupole);
-    f.qxz[k] = static_cast<float>(l.qxz[k] * inv_quadrupole);
-    f.qyz[k] = static_cast<float>(l.qyz[k] * inv_quadrupole);
-  }
-  for (std::size_t k = 0; k < n_far; ++k) {
-    f.fx[k] = scaled(l.fx[k], 0);
-    f.fy[k] = scaled(l.fy[k], 1);
-    f.fz[k] = scaled(l.fz[k], 2);
-    f.fm[k] = static_cast<float>(l.fm[k] * inv_mass);
-  }
+  scale_into(f.cx.data(), l.cx.data(), n_cells, centre[0], f.inv_length);
+  scale_into(f.cy.data(), l.cy.data(), n_cells, centre[1], f.inv_length);
+  scale_into(f.cz.data(), l.cz.data(), n_cells, centre[2], f.inv_length);
+  scale_into(f.cm.data(), l.cm.data(), n_cells, 0.0, inv_mass);
+  scale_into(f.qxx.data(), l.qxx.data(), n_cells, 0.0, inv_quadrupole);
+  scale_into(f.qyy.data(), l.qyy.data(), n_cells, 0.0, inv_quadrupole);
+  scale_into(f.qzz.data(), l.qzz.data(), n_cells, 0.0, inv_quadrupole);
+  scale_into(f.qxy.data(), l.qxy.data(), n_cells, 0.0, inv_quadrupole);
+  scale_into(f.qxz.data(), l.qxz.data(), n_cells, 0.0, inv_quadrupole);
+  scale_into(f.qyz.data(), l.qyz.data(), n_cells, 0.0, inv_quadrupole);
+  scale_into(f.fx.data(), l.fx.data(), n_far, centre[0], f.inv_length);
+  scale_into(f.fy.data(), l.fy.data(), n_far, centre[1], f.inv_length);
+  scale_into(f.fz.data(), l.fz.data(), n_far, centre[2], f.inv_length);
+  scale_into(f.fm.data(), l.fm.data(), n_far, 0.0, inv_mass);
   // Massless pads at 3e4 L on each axis: beyond every target (all lie within 1e4 L of the
   // centre), so their terms are exactly zero, and no product among them leaves float's range.
   constexpr float pad_at = 3e4f;
