@@ -46,16 +46,26 @@ struct Lists {
   }
   void add_point(double x, double y, double z, double m, double h, double clear2,
                  std::uint32_t slot) {
+    add_point(x, y, z, m, 1.0 / h, h * h, clear2, slot);
+  }
+  void add_point(double x, double y, double z, double m, double inv_h, double h2, double clear2,
+                 std::uint32_t slot) {
     if (n_points == px.size()) grow(2 * n_points + 64, px, py, pz, pm, pinv_h, ph2, pclear2, pslot);
     px[n_points] = x;
     py[n_points] = y;
     pz[n_points] = z;
     pm[n_points] = m;
-    pinv_h[n_points] = 1.0 / h;
-    ph2[n_points] = h * h;
+    pinv_h[n_points] = inv_h;
+    ph2[n_points] = h2;
     pclear2[n_points] = clear2;
     pslot[n_points] = slot;
     ++n_points;
+  }
+  // Room for `more` points and far points past the current ones (whole-vector stores).
+  void reserve_points(std::size_t more) {
+    if (n_points + more > px.size())
+      grow(2 * (n_points + more) + 64, px, py, pz, pm, pinv_h, ph2, pclear2, pslot);
+    if (n_far + more > fx.size()) grow(2 * (n_far + more) + 64, fx, fy, fz, fm);
   }
   void add_cell(const double (&com)[3], double m, const double (&q)[6]) {
     if (n_cells == cx.size()) grow(2 * n_cells + 64, cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz);
@@ -741,6 +751,38 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
     const double clear = settings.softening_clearance * m.h_max;
     o.clear2 = clear * clear;
   }
+  OpeningLanes& w = lanes_;
+  for (auto* v : {&w.cx, &w.cy, &w.cz, &w.open2, &w.lox, &w.loy, &w.loz, &w.hix, &w.hiy, &w.hiz,
+                  &w.clear2})
+    v->resize(nodes_.size());
+  points_only_.assign(nodes_.size(), 1);
+  for (std::size_t k = 0; k < nodes_.size(); ++k) {
+    const Opening& o = opening_[k];
+    w.cx[k] = o.com[0];
+    w.cy[k] = o.com[1];
+    w.cz[k] = o.com[2];
+    w.open2[k] = o.open2;
+    w.lox[k] = o.box.lo[0];
+    w.loy[k] = o.box.lo[1];
+    w.loz[k] = o.box.lo[2];
+    w.hix[k] = o.box.hi[0];
+    w.hiy[k] = o.box.hi[1];
+    w.hiz[k] = o.box.hi[2];
+    w.clear2[k] = o.clear2;
+    const tree::Node& node = tree_nodes[k];
+    if (node.leaf())
+      for (std::uint32_t s = node.begin; s < node.end; ++s)
+        if (order[s] >= n_points_) points_only_[k] = 0;
+  }
+  slot_inv_h_.resize(n_items);
+  slot_h2_.resize(n_items);
+  slot_clear2_.resize(n_items);
+  for (std::size_t s = 0; s < n_items; ++s) {
+    const double h = octree_.h[s], clear = settings.softening_clearance * h;
+    slot_inv_h_[s] = 1.0 / h;
+    slot_h2_[s] = h * h;
+    slot_clear2_[s] = clear * clear;
+  }
 }
 
 double GravityTree::clearance2(double source_clear2, double target_clear2) const {
@@ -788,37 +830,10 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
     const double target_clear2 = clear_targets * clear_targets;
 
     l.clear();
-    stack.assign(1, 0);
-    while (!stack.empty()) {
-      const auto k = static_cast<std::size_t>(stack.back());
-      stack.pop_back();
-      const tree::Node& node = tree_nodes[k];
-      if (accepts(opening_[k], targets, target_clear2)) {
-        const Moments& cell = nodes_[k];
-        l.add_cell(cell.com, cell.mass, cell.quadrupole);
-      } else if (node.leaf()) {
-        for (std::uint32_t s = node.begin; s < node.end; ++s) {
-          const std::uint32_t item = order[s];
-          if (item < n_points_) {
-            // A point beyond the clearance of every target acts as a point mass, by the test
-            // that accepts cells (a cell of one point): its pull is the monopole's, without
-            // the erf and exp that the near points cost.
-            const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
-            const double clear = settings_.softening_clearance * octree_.h[s];
-            if (tree::distance_squared(targets, position) > clearance2(clear * clear, target_clear2))
-              l.add_far(position, slot_mass_[s]);
-            else
-              l.add_point(position[0], position[1], position[2], slot_mass_[s], octree_.h[s],
-                          clear * clear, s);
-          } else {  // a remote cell: accepted for all of this rank's domain when it was sent
-            const Moments& m = multipoles_[item - n_points_];
-            l.add_cell(m.com, m.mass, m.quadrupole);
-          }
-        }
-      } else {
-        for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
-      }
-    }
+    if (hand_vectorised)
+      walk_avx512(targets, target_clear2, l, stack);
+    else
+      walk(targets, target_clear2, l, stack);
     const std::size_t real_points = l.n_points + l.n_far, real_cells = l.n_cells;
 #ifdef TIDESPH_AVX512_PAIRS
     const bool single_far = hand_vectorised && settings_.single_precision_far_field &&
@@ -865,6 +880,186 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
     }
   }
 }
+
+void GravityTree::walk(const tree::Box& targets, double target_clear2, Lists& l,
+                       std::vector<std::int32_t>& stack) const {
+  const auto& tree_nodes = octree_.nodes();
+  const auto& order = octree_.order();
+  stack.assign(1, 0);
+  while (!stack.empty()) {
+    const auto k = static_cast<std::size_t>(stack.back());
+    stack.pop_back();
+    const tree::Node& node = tree_nodes[k];
+    if (accepts(opening_[k], targets, target_clear2)) {
+      const Moments& cell = nodes_[k];
+      l.add_cell(cell.com, cell.mass, cell.quadrupole);
+    } else if (node.leaf()) {
+      for (std::uint32_t s = node.begin; s < node.end; ++s) {
+        const std::uint32_t item = order[s];
+        if (item < n_points_) {
+          // A point beyond the clearance of every target acts as a point mass, by the test
+          // that accepts cells (a cell of one point): its pull is the monopole's, without
+          // the erf and exp that the near points cost.
+          const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
+          if (tree::distance_squared(targets, position) > clearance2(slot_clear2_[s], target_clear2))
+            l.add_far(position, slot_mass_[s]);
+          else
+            l.add_point(position[0], position[1], position[2], slot_mass_[s], slot_inv_h_[s],
+                        slot_h2_[s], slot_clear2_[s], s);
+        } else {  // a remote cell: accepted for all of this rank's domain when it was sent
+          const Moments& m = multipoles_[item - n_points_];
+          l.add_cell(m.com, m.mass, m.quadrupole);
+        }
+      }
+    } else {
+      for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+    }
+  }
+}
+
+#ifdef TIDESPH_AVX512_PAIRS
+namespace walk_kernels {
+
+// The bucket's box and clearance, broadcast for the vector tests below. (Intrinsics only in
+// functions of their own: a lambda does not inherit the target attribute.)
+struct TargetLanes {
+  __m512d lox, loy, loz, hix, hiy, hiz, half, clear2;
+  bool symmetric;
+};
+
+__attribute__((target("avx512f"))) inline __m512d gap_lanes(__m512d below, __m512d above) {
+  return _mm512_maskz_max_pd(0xff, _mm512_maskz_max_pd(0xff, below, above),
+                             _mm512_setzero_pd());
+}
+
+// Squared distance from the targets' box to the boxes [lo, hi] of 8 lanes: tree::distance_squared
+// lane by lane (the same differences, the larger gap, 0 inside, unfused sums in x, y, z order).
+__attribute__((target("avx512f"))) inline __m512d box_gap2(const TargetLanes& t, __m512d lox,
+                                                           __m512d loy, __m512d loz,
+                                                           __m512d hix, __m512d hiy,
+                                                           __m512d hiz) {
+  const __m512d gx = gap_lanes(_mm512_sub_pd(t.lox, hix), _mm512_sub_pd(lox, t.hix));
+  const __m512d gy = gap_lanes(_mm512_sub_pd(t.loy, hiy), _mm512_sub_pd(loy, t.hiy));
+  const __m512d gz = gap_lanes(_mm512_sub_pd(t.loz, hiz), _mm512_sub_pd(loz, t.hiz));
+  return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(gx, gx), _mm512_mul_pd(gy, gy)),
+                       _mm512_mul_pd(gz, gz));
+}
+
+// GravityTree::clearance2, lane by lane.
+__attribute__((target("avx512f"))) inline __m512d clearance2_lanes(const TargetLanes& t,
+                                                                   __m512d source) {
+  return t.symmetric ? _mm512_mul_pd(t.half, _mm512_add_pd(source, t.clear2)) : source;
+}
+
+__attribute__((target("avx512f"))) inline __m512d load_lanes(const std::vector<double>& v,
+                                                             std::size_t at, __mmask8 lanes) {
+  return _mm512_maskz_loadu_pd(lanes, v.data() + at);
+}
+
+// The lanes of `keep` stored in order at out[at...] (compressed in a register, stored whole:
+// the arrays have room for 8 past `at`).
+__attribute__((target("avx512f"))) inline void pack_lanes(std::vector<double>& out,
+                                                          std::size_t at, __mmask8 keep,
+                                                          __m512d v) {
+  _mm512_storeu_pd(out.data() + at, _mm512_maskz_compress_pd(keep, v));
+}
+
+}  // namespace walk_kernels
+
+__attribute__((target("avx512f"))) void GravityTree::walk_avx512(
+    const tree::Box& targets, double target_clear2, Lists& l,
+    std::vector<std::int32_t>& stack) const {
+  const auto& tree_nodes = octree_.nodes();
+  const auto& order = octree_.order();
+  if (tree_nodes[0].leaf() || accepts(opening_[0], targets, target_clear2)) {
+    walk(targets, target_clear2, l, stack);  // a tree of one leaf, or a far bucket
+    return;
+  }
+  const TargetLanes t{_mm512_set1_pd(targets.lo[0]), _mm512_set1_pd(targets.lo[1]),
+                      _mm512_set1_pd(targets.lo[2]), _mm512_set1_pd(targets.hi[0]),
+                      _mm512_set1_pd(targets.hi[1]), _mm512_set1_pd(targets.hi[2]),
+                      _mm512_set1_pd(0.5), _mm512_set1_pd(target_clear2),
+                      settings_.symmetric_softening};
+  const OpeningLanes& w = lanes_;
+  stack.assign(1, 0);
+  while (!stack.empty()) {
+    const tree::Node& node = tree_nodes[static_cast<std::size_t>(stack.back())];
+    stack.pop_back();
+    const auto first = static_cast<std::size_t>(node.first_child);
+    const auto lanes = static_cast<__mmask8>((1u << node.n_children) - 1);
+    // accepts() for the children: d(com) > open distance, and d(box) > clearance.
+    const __m512d cx = load_lanes(w.cx, first, lanes), cy = load_lanes(w.cy, first, lanes);
+    const __m512d cz = load_lanes(w.cz, first, lanes);
+    const __mmask8 open_ok = _mm512_cmp_pd_mask(box_gap2(t, cx, cy, cz, cx, cy, cz),
+                                                load_lanes(w.open2, first, lanes), _CMP_GT_OQ);
+    const __mmask8 clear_ok = _mm512_cmp_pd_mask(
+        box_gap2(t, load_lanes(w.lox, first, lanes), load_lanes(w.loy, first, lanes),
+                 load_lanes(w.loz, first, lanes), load_lanes(w.hix, first, lanes),
+                 load_lanes(w.hiy, first, lanes), load_lanes(w.hiz, first, lanes)),
+        clearance2_lanes(t, load_lanes(w.clear2, first, lanes)), _CMP_GT_OQ);
+    const auto accepted = static_cast<unsigned>(open_ok & clear_ok & lanes);
+    const auto opened = static_cast<unsigned>(lanes) & ~accepted;
+    for (unsigned bits = accepted; bits != 0; bits &= bits - 1) {
+      const Moments& cell = nodes_[first + static_cast<std::size_t>(__builtin_ctz(bits))];
+      l.add_cell(cell.com, cell.mass, cell.quadrupole);
+    }
+    for (unsigned bits = opened; bits != 0; bits &= bits - 1) {
+      const std::size_t child = first + static_cast<std::size_t>(__builtin_ctz(bits));
+      const tree::Node& leaf = tree_nodes[child];
+      if (!leaf.leaf()) continue;
+      if (!points_only_[child]) {  // remote multipoles among them: point by point, as walk()
+        for (std::uint32_t s = leaf.begin; s < leaf.end; ++s) {
+          const std::uint32_t item = order[s];
+          if (item >= n_points_) {
+            const Moments& m = multipoles_[item - n_points_];
+            l.add_cell(m.com, m.mass, m.quadrupole);
+            continue;
+          }
+          const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
+          if (tree::distance_squared(targets, position) >
+              clearance2(slot_clear2_[s], target_clear2))
+            l.add_far(position, slot_mass_[s]);
+          else
+            l.add_point(position[0], position[1], position[2], slot_mass_[s], slot_inv_h_[s],
+                        slot_h2_[s], slot_clear2_[s], s);
+        }
+        continue;
+      }
+      // The leaf's points 8 at a time: far ones (beyond their clearance of every target)
+      // packed into the point masses, the others into the near points, in slot order.
+      for (std::uint32_t s = leaf.begin; s < leaf.end; s += 8) {
+        const std::uint32_t count = std::min<std::uint32_t>(8, leaf.end - s);
+        const auto in = static_cast<__mmask8>((1u << count) - 1);
+        l.reserve_points(8);
+        const __m512d x = load_lanes(octree_.x, s, in), y = load_lanes(octree_.y, s, in);
+        const __m512d z = load_lanes(octree_.z, s, in), m = load_lanes(slot_mass_, s, in);
+        const __m512d c2 = load_lanes(slot_clear2_, s, in);
+        const auto far = static_cast<__mmask8>(
+            _mm512_cmp_pd_mask(box_gap2(t, x, y, z, x, y, z), clearance2_lanes(t, c2),
+                               _CMP_GT_OQ) & in);
+        const auto near = static_cast<__mmask8>(in & ~far);
+        pack_lanes(l.fx, l.n_far, far, x);
+        pack_lanes(l.fy, l.n_far, far, y);
+        pack_lanes(l.fz, l.n_far, far, z);
+        pack_lanes(l.fm, l.n_far, far, m);
+        l.n_far += static_cast<std::size_t>(__builtin_popcount(far));
+        pack_lanes(l.px, l.n_points, near, x);
+        pack_lanes(l.py, l.n_points, near, y);
+        pack_lanes(l.pz, l.n_points, near, z);
+        pack_lanes(l.pm, l.n_points, near, m);
+        pack_lanes(l.pinv_h, l.n_points, near, load_lanes(slot_inv_h_, s, in));
+        pack_lanes(l.ph2, l.n_points, near, load_lanes(slot_h2_, s, in));
+        pack_lanes(l.pclear2, l.n_points, near, c2);
+        for (std::uint32_t lane = 0; lane < count; ++lane)  // the near ones' slots, in order
+          if ((near >> lane & 1u) != 0) l.pslot[l.n_points++] = s + lane;
+      }
+    }
+    for (int c = node.n_children - 1; c >= 0; --c)
+      if ((opened >> c & 1u) != 0 && !tree_nodes[first + static_cast<std::size_t>(c)].leaf())
+        stack.push_back(static_cast<std::int32_t>(first) + c);
+  }
+}
+#endif
 
 void GravityTree::export_essentials(const TargetRegion& region, std::vector<PointRecord>& points,
                                     std::vector<MultipoleRecord>& multipoles) const {

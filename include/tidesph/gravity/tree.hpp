@@ -27,6 +27,10 @@
 
 namespace tidesph::gravity {
 
+namespace walk_kernels {
+struct Lists;  // one bucket's interaction lists (tree.cpp)
+}
+
 struct TreeSettings {
   double opening_angle = 0.5;
   double softening_clearance = 3.5;
@@ -114,6 +118,13 @@ class GravityTree {
   double clearance2(double source_clear2, double target_clear2) const;
   // target_clear2: (softening_clearance * the targets' largest h)^2, read with symmetric softening.
   bool accepts(const Opening& cell, const tree::Box& targets, double target_clear2) const;
+  // The bucket's walk, filling l: the portable form, node by node, and the AVX-512 form, which
+  // tests a node's children 8 at once and splits a leaf's points 8 at once. Same tests and
+  // roundings, so the same lists, in another order.
+  void walk(const tree::Box& targets, double target_clear2, walk_kernels::Lists& l,
+            std::vector<std::int32_t>& stack) const;
+  void walk_avx512(const tree::Box& targets, double target_clear2, walk_kernels::Lists& l,
+                   std::vector<std::int32_t>& stack) const;
 
   TreeSettings settings_;
   std::size_t n_local_ = 0;
@@ -121,6 +132,14 @@ class GravityTree {
   tree::Octree octree_;
   std::vector<Moments> nodes_;        // per octree node
   std::vector<Opening> opening_;      // per octree node
+  // The same per node as structures of arrays (children are consecutive nodes: their tests
+  // load as one vector), and per leaf whether it holds points only (no remote multipole).
+  struct OpeningLanes {
+    std::vector<double> cx, cy, cz, open2, lox, loy, loz, hix, hiy, hiz, clear2;
+  } lanes_;
+  std::vector<std::uint8_t> points_only_;
+  // Per slot: 1/h, h^2 and (softening_clearance h)^2, as the walk lists them.
+  std::vector<double> slot_inv_h_, slot_h2_, slot_clear2_;
   std::vector<double> slot_mass_;     // per slot: the point's mass (multipoles: theirs)
   std::vector<ParticleId> slot_id_;   // per slot: the particle's id (the sort's tie-break)
   std::vector<Moments> multipoles_;   // the remote multipoles, by item index - n_points_
