@@ -154,6 +154,11 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
   return m;
 }
 
+#ifdef TIDESPH_COMPRESS_FIND
+// Called only where AVX-512 is present; vectorised for it (as baseline code it was 2 % of an
+// evaluation).
+__attribute__((target("avx512f")))
+#endif
 void NeighbourFinder::fill_single(const Box& targets, std::size_t m, std::size_t padded) {
   SingleCandidates& f = single_;
   if (f.x.size() < padded)
@@ -163,13 +168,23 @@ void NeighbourFinder::fill_single(const Box& targets, std::size_t m, std::size_t
     f.centre[d] = 0.5 * (targets.lo[d] + targets.hi[d]);
     extent = std::max(extent, 0.5 * (targets.hi[d] - targets.lo[d]));
   }
+  const double cx = f.centre[0], cy = f.centre[1], cz = f.centre[2];
+  const double* __restrict x = x_.data();
+  const double* __restrict y = y_.data();
+  const double* __restrict z = z_.data();
+  const double* __restrict h2 = h2_.data();
+  float* __restrict fx = f.x.data();
+  float* __restrict fy = f.y.data();
+  float* __restrict fz = f.z.data();
+  float* __restrict fh2 = f.h2.data();
+#pragma omp simd reduction(max : extent)
   for (std::size_t k = 0; k < m; ++k) {
-    const double ex = x_[k] - f.centre[0], ey = y_[k] - f.centre[1], ez = z_[k] - f.centre[2];
-    extent = std::max({extent, std::abs(ex), std::abs(ey), std::abs(ez)});
-    f.x[k] = static_cast<float>(ex);
-    f.y[k] = static_cast<float>(ey);
-    f.z[k] = static_cast<float>(ez);
-    f.h2[k] = static_cast<float>(h2_[k]);
+    const double ex = x[k] - cx, ey = y[k] - cy, ez = z[k] - cz;
+    extent = std::max(extent, std::max(std::abs(ex), std::max(std::abs(ey), std::abs(ez))));
+    fx[k] = static_cast<float>(ex);
+    fy[k] = static_cast<float>(ey);
+    fz[k] = static_cast<float>(ez);
+    fh2[k] = static_cast<float>(h2[k]);
   }
   for (std::size_t k = m; k < padded; ++k) {  // r^2 = inf: never a neighbour
     f.x[k] = f.y[k] = f.z[k] = std::numeric_limits<float>::infinity();
