@@ -61,6 +61,11 @@ struct Lists {
     pslot[n_points] = slot;
     ++n_points;
   }
+  // Room for `more` cells past the current ones (whole-vector stores).
+  void reserve_cells(std::size_t more) {
+    if (n_cells + more > cx.size())
+      grow(2 * (n_cells + more) + 64, cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz);
+  }
   // Room for `more` points and far points past the current ones (whole-vector stores).
   void reserve_points(std::size_t more) {
     if (n_points + more > px.size())
@@ -753,7 +758,7 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
   }
   OpeningLanes& w = lanes_;
   for (auto* v : {&w.cx, &w.cy, &w.cz, &w.open2, &w.lox, &w.loy, &w.loz, &w.hix, &w.hiy, &w.hiz,
-                  &w.clear2})
+                  &w.clear2, &w.mass, &w.qxx, &w.qyy, &w.qzz, &w.qxy, &w.qxz, &w.qyz})
     v->resize(nodes_.size());
   points_only_.assign(nodes_.size(), 1);
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
@@ -769,6 +774,14 @@ GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> p
     w.hiy[k] = o.box.hi[1];
     w.hiz[k] = o.box.hi[2];
     w.clear2[k] = o.clear2;
+    const Moments& m = nodes_[k];
+    w.mass[k] = m.mass;
+    w.qxx[k] = m.quadrupole[0];
+    w.qyy[k] = m.quadrupole[1];
+    w.qzz[k] = m.quadrupole[2];
+    w.qxy[k] = m.quadrupole[3];
+    w.qxz[k] = m.quadrupole[4];
+    w.qyz[k] = m.quadrupole[5];
     const tree::Node& node = tree_nodes[k];
     if (node.leaf())
       for (std::uint32_t s = node.begin; s < node.end; ++s)
@@ -997,11 +1010,22 @@ __attribute__((target("avx512f"))) void GravityTree::walk_avx512(
                  load_lanes(w.loz, first, lanes), load_lanes(w.hix, first, lanes),
                  load_lanes(w.hiy, first, lanes), load_lanes(w.hiz, first, lanes)),
         clearance2_lanes(t, load_lanes(w.clear2, first, lanes)), _CMP_GT_OQ);
-    const auto accepted = static_cast<unsigned>(open_ok & clear_ok & lanes);
-    const auto opened = static_cast<unsigned>(lanes) & ~accepted;
-    for (unsigned bits = accepted; bits != 0; bits &= bits - 1) {
-      const Moments& cell = nodes_[first + static_cast<std::size_t>(__builtin_ctz(bits))];
-      l.add_cell(cell.com, cell.mass, cell.quadrupole);
+    const auto accepted = static_cast<__mmask8>(open_ok & clear_ok & lanes);
+    const auto opened = static_cast<unsigned>(lanes) & ~static_cast<unsigned>(accepted);
+    if (accepted != 0) {  // their moments packed from the structures of arrays, in order
+      l.reserve_cells(8);
+      const std::size_t at = l.n_cells;
+      pack_lanes(l.cx, at, accepted, cx);
+      pack_lanes(l.cy, at, accepted, cy);
+      pack_lanes(l.cz, at, accepted, cz);
+      pack_lanes(l.cm, at, accepted, load_lanes(w.mass, first, lanes));
+      pack_lanes(l.qxx, at, accepted, load_lanes(w.qxx, first, lanes));
+      pack_lanes(l.qyy, at, accepted, load_lanes(w.qyy, first, lanes));
+      pack_lanes(l.qzz, at, accepted, load_lanes(w.qzz, first, lanes));
+      pack_lanes(l.qxy, at, accepted, load_lanes(w.qxy, first, lanes));
+      pack_lanes(l.qxz, at, accepted, load_lanes(w.qxz, first, lanes));
+      pack_lanes(l.qyz, at, accepted, load_lanes(w.qyz, first, lanes));
+      l.n_cells += static_cast<std::size_t>(__builtin_popcount(accepted));
     }
     for (unsigned bits = opened; bits != 0; bits &= bits - 1) {
       const std::size_t child = first + static_cast<std::size_t>(__builtin_ctz(bits));

@@ -133,9 +133,11 @@ class GravityTree {
   std::vector<Moments> nodes_;        // per octree node
   std::vector<Opening> opening_;      // per octree node
   // The same per node as structures of arrays (children are consecutive nodes: their tests
-  // load as one vector), and per leaf whether it holds points only (no remote multipole).
+  // load as one vector, and the accepted ones' moments are packed into the lists from it), and
+  // per leaf whether it holds points only (no remote multipole).
   struct OpeningLanes {
     std::vector<double> cx, cy, cz, open2, lox, loy, loz, hix, hiy, hiz, clear2;
+    std::vector<double> mass, qxx, qyy, qzz, qxy, qxz, qyz;
   } lanes_;
   std::vector<std::uint8_t> points_only_;
   // Per slot: 1/h, h^2 and (softening_clearance h)^2, as the walk lists them.
