@@ -32,6 +32,31 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8(const double* x, const 
   return _mm512_cmp_pd_mask(r2, _mm512_mul_pd(_mm512_set1_pd(q2), h), _CMP_LT_OQ);
 }
 
+// kept8 from the octree's own arrays, through the candidates' slots (the single-precision path
+// keeps no double copies): the same values, so the same roundings and decisions. Lanes at or
+// past `count` (padding) are never kept.
+__attribute__((target("avx512f"))) inline __mmask8 kept8_by_slot(const Octree& o,
+                                                                 const std::uint32_t* slots,
+                                                                 std::size_t k, std::size_t count,
+                                                                 const double (&p)[3], double q2,
+                                                                 double hi2) {
+  const auto lanes = static_cast<__mmask8>(k >= count ? 0u : count - k >= 8 ? 0xffu
+                                                                             : (1u << (count - k)) - 1);
+  const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(slots + k));
+  const __m512d none = _mm512_setzero_pd();
+  const __m512d x = _mm512_mask_i32gather_pd(none, lanes, j, o.x.data(), 8);
+  const __m512d y = _mm512_mask_i32gather_pd(none, lanes, j, o.y.data(), 8);
+  const __m512d z = _mm512_mask_i32gather_pd(none, lanes, j, o.z.data(), 8);
+  const __m512d h = _mm512_mask_i32gather_pd(none, lanes, j, o.h.data(), 8);
+  const __m512d ex = _mm512_sub_pd(x, _mm512_set1_pd(p[0]));
+  const __m512d ey = _mm512_sub_pd(y, _mm512_set1_pd(p[1]));
+  const __m512d ez = _mm512_sub_pd(z, _mm512_set1_pd(p[2]));
+  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ex, ex, _mm512_mul_pd(ey, ey)));
+  const __m512d vhi2 = _mm512_set1_pd(hi2), vh2 = _mm512_mul_pd(h, h);
+  const __m512d reach = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vhi2, vh2, _CMP_GT_OQ), vh2, vhi2);
+  return _mm512_cmp_pd_mask(r2, _mm512_mul_pd(_mm512_set1_pd(q2), reach), _CMP_LT_OQ) & lanes;
+}
+
 // find()'s filter where AVX-512 is present (issue 6: the compaction loop was a tenth of an
 // evaluation). Per 16 candidates, two 8-wide comparisons give a mask, and the kept slots are
 // packed in a register and stored whole (vpcompressd to memory is slow on some AMD cores); the
@@ -64,10 +89,10 @@ __attribute__((target("avx512f"))) std::size_t compress_neighbours(
 // when it lies above by the margin; a block with any candidate between the two takes the
 // exact double test (kept8) for all 16. Same lists as compress_neighbours, to the bit.
 __attribute__((target("avx512f"))) std::size_t compress_neighbours_single(
-    const NeighbourFinder::SingleCandidates& f, const double* x, const double* y,
-    const double* z, const double* h2, const std::uint32_t* slots, std::size_t padded,
-    const float (&pf)[3], const double (&p)[3], double q2, double hi2, float margin,
-    std::uint32_t* out) {
+    const NeighbourFinder::SingleCandidates& f, const Octree& octree, const std::uint32_t* slots,
+    std::size_t count, const float (&pf)[3], const double (&p)[3], double q2, double hi2,
+    float margin, std::uint32_t* out) {
+  const std::size_t padded = (count + 15) / 16 * 16;
   const __m512 px = _mm512_set1_ps(pf[0]), py = _mm512_set1_ps(pf[1]), pz = _mm512_set1_ps(pf[2]);
   const __m512 q2f = _mm512_set1_ps(static_cast<float>(q2));
   const __m512 hi2f = _mm512_set1_ps(static_cast<float>(hi2));
@@ -90,8 +115,8 @@ __attribute__((target("avx512f"))) std::size_t compress_neighbours_single(
     __mmask16 mask = inside;
     if (maybe != inside)
       mask = static_cast<__mmask16>(
-          kept8(x, y, z, h2, k, p, q2, hi2) |
-          (static_cast<unsigned>(kept8(x, y, z, h2, k + 8, p, q2, hi2)) << 8));
+          kept8_by_slot(octree, slots, k, count, p, q2, hi2) |
+          (static_cast<unsigned>(kept8_by_slot(octree, slots, k + 8, count, p, q2, hi2)) << 8));
     const __m512i packed = _mm512_maskz_compress_epi32(mask, _mm512_loadu_si512(slots + k));
     _mm512_storeu_si512(out + n, packed);
     n += static_cast<std::size_t>(__builtin_popcount(mask));
@@ -125,33 +150,48 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
   }
   const std::size_t padded = (m + 15) / 16 * 16;
   if (slot_.size() < padded) {
-    for (auto* v : {&x_, &y_, &z_, &h2_}) v->resize(2 * padded);
     slot_.resize(2 * padded);
     keep_.resize(2 * padded);
   }
-  // Their points copied into contiguous arrays, run by run.
   std::size_t at = 0;
   for (std::uint32_t k : leaves_) {
     const Node& node = nodes[k];
-    for (std::uint32_t j = node.begin; j < node.end; ++j, ++at) {
-      slot_[at] = j;
-      x_[at] = octree_.x[j];
-      y_[at] = octree_.y[j];
-      z_[at] = octree_.z[j];
-      h2_[at] = octree_.h[j] * octree_.h[j];
-    }
+    for (std::uint32_t j = node.begin; j < node.end; ++j, ++at) slot_[at] = j;
   }
-  // Padded to whole blocks of 16 by points that are no one's neighbour (far away, h = 0).
-  for (; at < padded; ++at) {
-    slot_[at] = 0;
-    x_[at] = y_[at] = z_[at] = 1e150;
-    h2_[at] = 0.0;
-  }
+  for (; at < padded; ++at) slot_[at] = 0;
   count_ = m;
+  doubles_ready_ = false;
 #ifdef TIDESPH_COMPRESS_FIND
-  if (avx512::available()) fill_single(targets, m, padded);
+  // The single-precision pre-filter reads floats and, for its rare exact checks, the octree
+  // through the slots: the double copies are made only if a target needs them.
+  if (avx512::available()) {
+    fill_single(targets, padded);
+    return m;
+  }
 #endif
+  fill_doubles();
   return m;
+}
+
+void NeighbourFinder::fill_doubles() const {
+  if (doubles_ready_) return;
+  const std::size_t padded = (count_ + 15) / 16 * 16;
+  if (x_.size() < padded)
+    for (auto* v : {&x_, &y_, &z_, &h2_}) v->resize(2 * padded);
+  // The candidates' points copied into contiguous arrays, run by run ...
+  for (std::size_t k = 0; k < count_; ++k) {
+    const std::uint32_t j = slot_[k];
+    x_[k] = octree_.x[j];
+    y_[k] = octree_.y[j];
+    z_[k] = octree_.z[j];
+    h2_[k] = octree_.h[j] * octree_.h[j];
+  }
+  // ... padded to whole blocks of 16 by points that are no one's neighbour (far away, h = 0).
+  for (std::size_t k = count_; k < padded; ++k) {
+    x_[k] = y_[k] = z_[k] = 1e150;
+    h2_[k] = 0.0;
+  }
+  doubles_ready_ = true;
 }
 
 #ifdef TIDESPH_COMPRESS_FIND
@@ -159,7 +199,8 @@ std::size_t NeighbourFinder::gather_candidates(const Box& targets, double h_targ
 // evaluation).
 __attribute__((target("avx512f")))
 #endif
-void NeighbourFinder::fill_single(const Box& targets, std::size_t m, std::size_t padded) {
+void NeighbourFinder::fill_single(const Box& targets, std::size_t padded) {
+  const std::size_t m = count_;
   SingleCandidates& f = single_;
   if (f.x.size() < padded)
     for (auto* v : {&f.x, &f.y, &f.z, &f.h2}) v->resize(2 * padded);
@@ -169,22 +210,30 @@ void NeighbourFinder::fill_single(const Box& targets, std::size_t m, std::size_t
     extent = std::max(extent, 0.5 * (targets.hi[d] - targets.lo[d]));
   }
   const double cx = f.centre[0], cy = f.centre[1], cz = f.centre[2];
-  const double* __restrict x = x_.data();
-  const double* __restrict y = y_.data();
-  const double* __restrict z = z_.data();
-  const double* __restrict h2 = h2_.data();
+  const double* __restrict x = octree_.x.data();
+  const double* __restrict y = octree_.y.data();
+  const double* __restrict z = octree_.z.data();
+  const double* __restrict h = octree_.h.data();
   float* __restrict fx = f.x.data();
   float* __restrict fy = f.y.data();
   float* __restrict fz = f.z.data();
   float* __restrict fh2 = f.h2.data();
+  // Leaf by leaf: each holds a run of consecutive slots.
+  std::size_t at = 0;
+  for (std::uint32_t leaf : leaves_) {
+    const Node& node = octree_.nodes()[leaf];
+    const std::size_t begin = node.begin, run = node.count();
 #pragma omp simd reduction(max : extent)
-  for (std::size_t k = 0; k < m; ++k) {
-    const double ex = x[k] - cx, ey = y[k] - cy, ez = z[k] - cz;
-    extent = std::max(extent, std::max(std::abs(ex), std::max(std::abs(ey), std::abs(ez))));
-    fx[k] = static_cast<float>(ex);
-    fy[k] = static_cast<float>(ey);
-    fz[k] = static_cast<float>(ez);
-    fh2[k] = static_cast<float>(h2[k]);
+    for (std::size_t r = 0; r < run; ++r) {
+      const std::size_t j = begin + r;
+      const double ex = x[j] - cx, ey = y[j] - cy, ez = z[j] - cz;
+      extent = std::max(extent, std::max(std::abs(ex), std::max(std::abs(ey), std::abs(ez))));
+      fx[at + r] = static_cast<float>(ex);
+      fy[at + r] = static_cast<float>(ey);
+      fz[at + r] = static_cast<float>(ez);
+      fh2[at + r] = static_cast<float>(h[j] * h[j]);
+    }
+    at += run;
   }
   for (std::size_t k = m; k < padded; ++k) {  // r^2 = inf: never a neighbour
     f.x[k] = f.y[k] = f.z[k] = std::numeric_limits<float>::infinity();
@@ -211,10 +260,10 @@ std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path p
       const float pf[3] = {static_cast<float>(p[0] - single_.centre[0]),
                            static_cast<float>(p[1] - single_.centre[1]),
                            static_cast<float>(p[2] - single_.centre[2])};
-      return compress_neighbours_single(single_, x_.data(), y_.data(), z_.data(), h2_.data(),
-                                        slot_.data(), (count_ + 15) / 16 * 16, pf, p,
+      return compress_neighbours_single(single_, octree_, slot_.data(), count_, pf, p,
                                         q_max_ * q_max_, hi2, static_cast<float>(margin), out);
     }
+    fill_doubles();
     return compress_neighbours(x_.data(), y_.data(), z_.data(), h2_.data(), slot_.data(),
                                (count_ + 15) / 16 * 16, p, q_max_ * q_max_, hi2, out);
   }
@@ -225,6 +274,7 @@ std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path p
 
 TIDESPH_VECTOR_CLONES
 std::size_t NeighbourFinder::find_portable(std::uint32_t slot, std::uint32_t* out) const {
+  fill_doubles();
   const std::size_t m = count_;
   const double px = octree_.x[slot], py = octree_.y[slot], pz = octree_.z[slot];
   const double q2 = q_max_ * q_max_;

@@ -105,13 +105,13 @@ TEST(Octree, SortsTightClustersInMortonOrder) {
   EXPECT_GT(ties, 10u);  // the tie pass was needed
 }
 
-TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
-  const Cloud c = cloud(2000, 2);
-  const double q_max = 3.0;
+// Every leaf's targets' neighbours, by the finder's fastest filter and its portable loop,
+// against brute force; `total` counts the neighbours found in all. (void: gtest's ASSERTs.)
+void check_against_brute_force(const Cloud& c, double q_max, std::size_t& total) {
   const Octree t(c.x, c.h, c.id, bounding_cube(c.x), 12);
   NeighbourFinder finder(t, q_max);
   std::vector<std::uint32_t> found, portable;
-  std::size_t total = 0;
+  total = 0;
   for (const Node& bucket : t.nodes()) {
     if (!bucket.leaf()) continue;
     Box box;
@@ -149,9 +149,41 @@ TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
   if (!__builtin_cpu_supports("avx512f"))
     std::printf("no AVX-512 here: both filters were the portable loop\n");
 #endif
+}
+
+TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
+  const Cloud c = cloud(2000, 2);
+  std::size_t total = 0;
+  check_against_brute_force(c, 3.0, total);
   // A real search: neither empty nor everything.
   EXPECT_GT(total, 10 * c.x.size());
   EXPECT_LT(total, c.x.size() * c.x.size() / 4);
+}
+
+TEST(NeighbourFinder, PairsExactlyOnTheCutAreLeftOutByEveryFilter) {
+  // A lattice of spacing 1/4 with q_max = 2, h = 1/4 at every other point and 1/4 (1 + 2^-30)
+  // at the others: every coordinate, offset and r^2 is exact in binary, and the pairs two
+  // spacings apart lie on the cut itself (r^2 = q_max^2 h^2 = 1/4: not neighbours) or 2e-9
+  // inside it (neighbours, where either h is the larger). The AVX-512 path's single-precision
+  // pre-filter cannot decide them (they lie within its margin), so nearly every block of 16
+  // candidates takes its exact double test, through the slots, with the padding lanes of the
+  // last block masked off: a pair kept or dropped wrongly there, or a padding slot kept, shows
+  // against brute force.
+  Cloud c;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 6; ++k) {
+        c.x.emplace_back(0.25 * (i - 2.5), 0.25 * (j - 2.5), 0.25 * (k - 2.5));  // about 0
+        c.h.push_back(c.x.size() % 2 == 0 ? 0.25 : 0.25 * (1.0 + 0x1p-30));
+      }
+  c.id.resize(c.x.size());
+  std::iota(c.id.begin(), c.id.end(), ParticleId{0});
+  std::size_t total = 0;
+  check_against_brute_force(c, 2.0, total);
+  // Inside the cut: the 6 axis, 12 face-diagonal and 8 body-diagonal neighbours and the point
+  // itself, fewer at the lattice's faces.
+  EXPECT_GT(total, 10 * c.x.size());
+  EXPECT_LT(total, 27 * c.x.size());
 }
 
 // Checks target_groups(t, most): the groups cover every slot once, in slot order; each is a

@@ -1,7 +1,8 @@
 #pragma once
 // Neighbour search in an octree: every point j with |x_i - x_j| < q_max max(h_i, h_j), by one
 // walk per bucket of targets (tree::target_groups: a few tens of points), which copies the
-// candidates' positions and h into contiguous arrays, then one vectorised filter per target.
+// candidates' positions and h into contiguous arrays (in single precision about the bucket's
+// centre where the CPU has AVX-512), then one vectorised filter per target.
 
 #include <cstdint>
 #include <vector>
@@ -46,12 +47,15 @@ class NeighbourFinder {
   std::size_t count_ = 0;
   // The bucket's candidates: slot, position, h^2 (padded to a multiple of 16 by points that are
   // no one's neighbour); and per target which of them are neighbours.
+  // The doubles are filled when first needed (fill_doubles): the AVX-512 path seldom needs them.
   std::vector<std::uint32_t> slot_;
-  std::vector<double> x_, y_, z_, h2_;
+  mutable std::vector<double> x_, y_, z_, h2_;
+  mutable bool doubles_ready_ = false;
   mutable std::vector<std::uint32_t> keep_;
   SingleCandidates single_;
   std::size_t find_portable(std::uint32_t slot, std::uint32_t* out) const;
-  void fill_single(const Box& targets, std::size_t m, std::size_t padded);
+  void fill_single(const Box& targets, std::size_t padded);
+  void fill_doubles() const;
 };
 
 }  // namespace tidesph::tree
