@@ -444,9 +444,12 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
 // they were a seventh of an evaluation at 10^5, in double). Coordinates are taken about the
 // bucket's centre in units of L, the least distance from the targets' box to any of them, and
 // masses in units of the largest, M: every scaled r is at least 1, so r^-7 neither overflows
-// nor (with the range check in prepare_single_far) turns denormal. The offsets are formed in
-// single precision from scaled coordinates of size ~r, so each term's relative rounding is a
-// few 2^-24 (~1e-7), against the tree's own ~1e-3; the sums run in 16 lanes and end in double.
+// nor (with the range check in prepare_single_far) turns denormal (products with small masses
+// may, which costs time only). The offsets are formed in single precision from coordinates of
+// size up to H + r (H: the bucket's half-diagonal), so a term at r errs by ~2^-23 (1 + H / r)
+// relative; buckets with H > 16 L fall back to double, which bounds that by ~2e-6 (measured
+// ~2e-7 of the rms pull), against the tree's own ~1e-3. The sums run in 16 lanes and end in
+// double.
 struct SingleFar {
   std::vector<float> cx, cy, cz, cm, qxx, qyy, qzz, qxy, qxz, qyz;
   std::vector<float> fx, fy, fz, fm;
@@ -457,6 +460,9 @@ struct SingleFar {
 
 // Scaled r spans at most this (r_max / r_min <= 1e4): r^-7 >= 1e-28 stays a normal float.
 constexpr double single_far_range2 = 1e8;
+// The bucket's half-diagonal is at most this many L (squared), which bounds each offset's
+// rounding relative to r (above).
+constexpr double single_far_size2 = 16.0 * 16.0;
 
 // Over n points: the least squared distance from the box `targets`, the largest squared
 // distance from `centre`, and the largest mass, folded into the three running values.
@@ -507,7 +513,8 @@ bool prepare_single_far(const Lists& l, std::size_t n_cells, std::size_t n_far,
   scan_far(l.fx.data(), l.fy.data(), l.fz.data(), l.fm.data(), n_far, targets, centre, least2,
            most2, most_mass);
   const double reach = std::sqrt(most2) + std::sqrt(half_diagonal2);  // >= any target's r
-  if (n_cells + n_far > 0 && !(least2 > 0.0 && reach * reach <= single_far_range2 * least2))
+  if (n_cells + n_far > 0 && !(least2 > 0.0 && reach * reach <= single_far_range2 * least2 &&
+                               half_diagonal2 <= single_far_size2 * least2))
     return false;
   const double length = n_cells + n_far > 0 ? std::sqrt(least2) : 1.0;
   const double mass = most_mass > 0.0 ? most_mass : 1.0;

@@ -87,7 +87,8 @@ __attribute__((target("avx512f"))) std::size_t compress_neighbours(
 // below the float cut by the relative margin `margin` (find() derives it from the float
 // rounding of the coordinates, so that such a candidate passes the exact test too), dropped
 // when it lies above by the margin; a block with any candidate between the two takes the
-// exact double test (kept8) for all 16. Same lists as compress_neighbours, to the bit.
+// exact double test (kept8_by_slot, kept8's from the octree's arrays) for all 16. Same lists
+// as compress_neighbours, to the bit.
 __attribute__((target("avx512f"))) std::size_t compress_neighbours_single(
     const NeighbourFinder::SingleCandidates& f, const Octree& octree, const std::uint32_t* slots,
     std::size_t count, const float (&pf)[3], const double (&p)[3], double q2, double hi2,
@@ -251,12 +252,17 @@ std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path p
     // extent about its centre: each float offset errs by at most 4 u S (two coordinates
     // rounded, then their difference), so r^2 by 8 sqrt(3) u S r plus 3 u r^2 from its three
     // roundings, and the cut by 3 u of itself. Near the cut, r >= c_i = q_max h_i, so the
-    // margin 6 u + 14 u S / c_i covers it; twice that is taken. Where floats cannot hold the
-    // numbers (h^2 outside float's normal range, huge extents) or the margin grows past 1e-3
-    // (S >> h_i), the exact double test runs alone.
+    // margin 6 u + 14 u S / c_i covers it; twice that is taken (S also covers the target,
+    // which sums.cpp always takes from inside the box). Where floats cannot hold the numbers
+    // (the target's h^2 outside float's normal range, huge extents) or the margin grows past
+    // 1e-3 (S >> h_i), the exact double test runs alone. A candidate's h^2 that overflows or
+    // underflows in float (inf, 0) gives the double test's decision all the same.
     const double c_i = q_max_ * octree_.h[slot], u = 0x1p-24;
-    const double margin = u * (12.0 + 28.0 * single_.extent / c_i);
-    if (margin < 1e-3 && hi2 > 1e-30 && hi2 < 1e30 && single_.extent < 1e14) {
+    const double extent = std::max({single_.extent, std::abs(p[0] - single_.centre[0]),
+                                    std::abs(p[1] - single_.centre[1]),
+                                    std::abs(p[2] - single_.centre[2])});
+    const double margin = u * (12.0 + 28.0 * extent / c_i);
+    if (margin < 1e-3 && hi2 > 1e-30 && hi2 < 1e30 && extent < 1e14) {
       const float pf[3] = {static_cast<float>(p[0] - single_.centre[0]),
                            static_cast<float>(p[1] - single_.centre[1]),
                            static_cast<float>(p[2] - single_.centre[2])};

@@ -150,6 +150,8 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
         c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
     const TreeForces portable =
         tree_forces(c, {.symmetric_softening = symmetric, .portable_kernels = true});
+    // The hand-written walk takes the portable walk's decisions: the same interactions.
+    EXPECT_EQ(fast.work, portable.work);
     double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
     for (std::size_t i = 0; i < c.x.size(); ++i) {
       rms += fast.a[i].squaredNorm();
@@ -207,6 +209,14 @@ TEST(TreeGravity, SinglePrecisionFarFieldKeepsToItsRounding) {
         EXPECT_EQ(largest_da, 0.0);
         EXPECT_EQ(largest_dphi, 0.0);
       }
+#if defined(__x86_64__) && defined(__GNUC__)
+      // ... and without the companion the single-precision loops ran (they differ by rounding).
+      if (!companion && __builtin_cpu_supports("avx512f")) {
+        EXPECT_GT(largest_da, 0.0);
+      }
+#endif
+      // The same decisions either way: the interactions counted per target agree.
+      EXPECT_EQ(single.work, twice.work);
     }
   }
 }

@@ -152,7 +152,11 @@ void check_against_brute_force(const Cloud& c, double q_max, std::size_t& total)
 }
 
 TEST(NeighbourFinder, FindsExactlyTheBruteForceNeighbours) {
-  const Cloud c = cloud(2000, 2);
+  Cloud c = cloud(2000, 2);
+  // Two targets whose h is far below their bucket's extent: the AVX-512 path's pre-filter
+  // margin would pass 1e-3, so it takes the double filter alone (filling the double copies).
+  c.h[7] = 1e-6;
+  c.h[8] = 3e-6;
   std::size_t total = 0;
   check_against_brute_force(c, 3.0, total);
   // A real search: neither empty nor everything.
@@ -174,7 +178,8 @@ TEST(NeighbourFinder, PairsExactlyOnTheCutAreLeftOutByEveryFilter) {
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < 6; ++k) {
         c.x.emplace_back(0.25 * (i - 2.5), 0.25 * (j - 2.5), 0.25 * (k - 2.5));  // about 0
-        c.h.push_back(c.x.size() % 2 == 0 ? 0.25 : 0.25 * (1.0 + 0x1p-30));
+        // h alternates every two spacings, so the pairs on the cut join unequal h.
+        c.h.push_back((i / 2 + j / 2 + k / 2) % 2 == 0 ? 0.25 : 0.25 * (1.0 + 0x1p-30));
       }
   c.id.resize(c.x.size());
   std::iota(c.id.begin(), c.id.end(), ParticleId{0});

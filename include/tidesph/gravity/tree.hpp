@@ -43,8 +43,9 @@ struct TreeSettings {
   // points, the point masses and the cells are hand-vectorised): the tests compare the two.
   bool portable_kernels = false;
   // On the hand-vectorised path, a bucket's far cells and far point masses in single precision
-  // (scaled about the bucket: ~1e-7 of each term, against the tree's ~1e-3; measured in the
-  // tests), twice as many lanes a vector. False: in double, as the portable loops.
+  // (scaled about the bucket: each term within ~2e-6, measured ~2e-7 of the rms pull, against
+  // the tree's ~1e-3; tree.cpp, SingleFar), twice as many lanes a vector. False: in double, as
+  // the portable loops.
   bool single_precision_far_field = true;
 };
 

@@ -112,7 +112,7 @@ struct GravitySection {
   // tree only: cells act as points only beyond this many of their largest h (gravity/tree.hpp)
   double softening_clearance = 3.5;
   // tree only, on CPUs with AVX-512: far cells and far point masses summed in single precision
-  // (~1e-7 of the pull, against the tree's ~1e-3; gravity/tree.hpp); false: in double.
+  // (~2e-7 of the pull, against the tree's ~1e-3; gravity/tree.hpp); false: in double.
   bool single_precision_far_field = true;
 };
 
