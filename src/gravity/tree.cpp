@@ -904,7 +904,6 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
 void GravityTree::walk(const tree::Box& targets, double target_clear2, Lists& l,
                        std::vector<std::int32_t>& stack) const {
   const auto& tree_nodes = octree_.nodes();
-  const auto& order = octree_.order();
   stack.assign(1, 0);
   while (!stack.empty()) {
     const auto k = static_cast<std::size_t>(stack.back());
@@ -914,25 +913,31 @@ void GravityTree::walk(const tree::Box& targets, double target_clear2, Lists& l,
       const Moments& cell = nodes_[k];
       l.add_cell(cell.com, cell.mass, cell.quadrupole);
     } else if (node.leaf()) {
-      for (std::uint32_t s = node.begin; s < node.end; ++s) {
-        const std::uint32_t item = order[s];
-        if (item < n_points_) {
-          // A point beyond the clearance of every target acts as a point mass, by the test
-          // that accepts cells (a cell of one point): its pull is the monopole's, without
-          // the erf and exp that the near points cost.
-          const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
-          if (tree::distance_squared(targets, position) > clearance2(slot_clear2_[s], target_clear2))
-            l.add_far(position, slot_mass_[s]);
-          else
-            l.add_point(position[0], position[1], position[2], slot_mass_[s], slot_inv_h_[s],
-                        slot_h2_[s], slot_clear2_[s], s);
-        } else {  // a remote cell: accepted for all of this rank's domain when it was sent
-          const Moments& m = multipoles_[item - n_points_];
-          l.add_cell(m.com, m.mass, m.quadrupole);
-        }
-      }
+      add_leaf_items(node, targets, target_clear2, l);
     } else {
       for (int c = node.n_children - 1; c >= 0; --c) stack.push_back(node.first_child + c);
+    }
+  }
+}
+
+void GravityTree::add_leaf_items(const tree::Node& leaf, const tree::Box& targets,
+                                 double target_clear2, Lists& l) const {
+  const auto& order = octree_.order();
+  for (std::uint32_t s = leaf.begin; s < leaf.end; ++s) {
+    const std::uint32_t item = order[s];
+    if (item < n_points_) {
+      // A point beyond the clearance of every target acts as a point mass, by the test that
+      // accepts cells (a cell of one point): its pull is the monopole's, without the erf and
+      // exp that the near points cost.
+      const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
+      if (tree::distance_squared(targets, position) > clearance2(slot_clear2_[s], target_clear2))
+        l.add_far(position, slot_mass_[s]);
+      else
+        l.add_point(position[0], position[1], position[2], slot_mass_[s], slot_inv_h_[s],
+                    slot_h2_[s], slot_clear2_[s], s);
+    } else {  // a remote cell: accepted for all of this rank's domain when it was sent
+      const Moments& m = multipoles_[item - n_points_];
+      l.add_cell(m.com, m.mass, m.quadrupole);
     }
   }
 }
@@ -990,7 +995,6 @@ __attribute__((target("avx512f"))) void GravityTree::walk_avx512(
     const tree::Box& targets, double target_clear2, Lists& l,
     std::vector<std::int32_t>& stack) const {
   const auto& tree_nodes = octree_.nodes();
-  const auto& order = octree_.order();
   if (tree_nodes[0].leaf() || accepts(opening_[0], targets, target_clear2)) {
     walk(targets, target_clear2, l, stack);  // a tree of one leaf, or a far bucket
     return;
@@ -1038,22 +1042,8 @@ __attribute__((target("avx512f"))) void GravityTree::walk_avx512(
       const std::size_t child = first + static_cast<std::size_t>(__builtin_ctz(bits));
       const tree::Node& leaf = tree_nodes[child];
       if (!leaf.leaf()) continue;
-      if (!points_only_[child]) {  // remote multipoles among them: point by point, as walk()
-        for (std::uint32_t s = leaf.begin; s < leaf.end; ++s) {
-          const std::uint32_t item = order[s];
-          if (item >= n_points_) {
-            const Moments& m = multipoles_[item - n_points_];
-            l.add_cell(m.com, m.mass, m.quadrupole);
-            continue;
-          }
-          const double position[3] = {octree_.x[s], octree_.y[s], octree_.z[s]};
-          if (tree::distance_squared(targets, position) >
-              clearance2(slot_clear2_[s], target_clear2))
-            l.add_far(position, slot_mass_[s]);
-          else
-            l.add_point(position[0], position[1], position[2], slot_mass_[s], slot_inv_h_[s],
-                        slot_h2_[s], slot_clear2_[s], s);
-        }
+      if (!points_only_[child]) {  // remote multipoles among them: item by item, as walk()
+        add_leaf_items(leaf, targets, target_clear2, l);
         continue;
       }
       // The leaf's points 8 at a time: far ones (beyond their clearance of every target)

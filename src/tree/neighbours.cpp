@@ -16,20 +16,29 @@ namespace tidesph::tree {
 #ifdef TIDESPH_COMPRESS_FIND
 namespace {
 
-// Which of the 8 candidates from k on are neighbours of p: the portable loop's test, with r^2
-// rounded as GCC 12 fuses that loop in its AVX-512 clone, fma(ez, ez, fma(ex, ex, ey ey)).
+// Which of 8 candidates at (x, y, z) with squared smoothing lengths h2 are neighbours of p:
+// the portable loop's test, with r^2 rounded as GCC 12 fuses that loop in its AVX-512 clone,
+// fma(ez, ez, fma(ex, ex, ey ey)).
+__attribute__((target("avx512f"))) inline __mmask8 kept_lanes(__m512d x, __m512d y, __m512d z,
+                                                              __m512d h2, const double (&p)[3],
+                                                              double q2, double hi2) {
+  const __m512d ex = _mm512_sub_pd(x, _mm512_set1_pd(p[0]));
+  const __m512d ey = _mm512_sub_pd(y, _mm512_set1_pd(p[1]));
+  const __m512d ez = _mm512_sub_pd(z, _mm512_set1_pd(p[2]));
+  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ex, ex, _mm512_mul_pd(ey, ey)));
+  // hi2 > h2 ? hi2 : h2, as the portable loop writes it
+  const __m512d vhi2 = _mm512_set1_pd(hi2);
+  const __m512d h = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vhi2, h2, _CMP_GT_OQ), h2, vhi2);
+  return _mm512_cmp_pd_mask(r2, _mm512_mul_pd(_mm512_set1_pd(q2), h), _CMP_LT_OQ);
+}
+
+// The 8 candidates from k on of the contiguous copies.
 __attribute__((target("avx512f"))) inline __mmask8 kept8(const double* x, const double* y,
                                                          const double* z, const double* h2,
                                                          std::size_t k, const double (&p)[3],
                                                          double q2, double hi2) {
-  const __m512d ex = _mm512_sub_pd(_mm512_loadu_pd(x + k), _mm512_set1_pd(p[0]));
-  const __m512d ey = _mm512_sub_pd(_mm512_loadu_pd(y + k), _mm512_set1_pd(p[1]));
-  const __m512d ez = _mm512_sub_pd(_mm512_loadu_pd(z + k), _mm512_set1_pd(p[2]));
-  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ex, ex, _mm512_mul_pd(ey, ey)));
-  // hi2 > h2 ? hi2 : h2, as the portable loop writes it
-  const __m512d vhi2 = _mm512_set1_pd(hi2), vh2 = _mm512_loadu_pd(h2 + k);
-  const __m512d h = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vhi2, vh2, _CMP_GT_OQ), vh2, vhi2);
-  return _mm512_cmp_pd_mask(r2, _mm512_mul_pd(_mm512_set1_pd(q2), h), _CMP_LT_OQ);
+  return kept_lanes(_mm512_loadu_pd(x + k), _mm512_loadu_pd(y + k), _mm512_loadu_pd(z + k),
+                    _mm512_loadu_pd(h2 + k), p, q2, hi2);
 }
 
 // kept8 from the octree's own arrays, through the candidates' slots (the single-precision path
@@ -48,13 +57,7 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8_by_slot(const Octree& o
   const __m512d y = _mm512_mask_i32gather_pd(none, lanes, j, o.y.data(), 8);
   const __m512d z = _mm512_mask_i32gather_pd(none, lanes, j, o.z.data(), 8);
   const __m512d h = _mm512_mask_i32gather_pd(none, lanes, j, o.h.data(), 8);
-  const __m512d ex = _mm512_sub_pd(x, _mm512_set1_pd(p[0]));
-  const __m512d ey = _mm512_sub_pd(y, _mm512_set1_pd(p[1]));
-  const __m512d ez = _mm512_sub_pd(z, _mm512_set1_pd(p[2]));
-  const __m512d r2 = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ex, ex, _mm512_mul_pd(ey, ey)));
-  const __m512d vhi2 = _mm512_set1_pd(hi2), vh2 = _mm512_mul_pd(h, h);
-  const __m512d reach = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(vhi2, vh2, _CMP_GT_OQ), vh2, vhi2);
-  return _mm512_cmp_pd_mask(r2, _mm512_mul_pd(_mm512_set1_pd(q2), reach), _CMP_LT_OQ) & lanes;
+  return kept_lanes(x, y, z, _mm512_mul_pd(h, h), p, q2, hi2) & lanes;
 }
 
 // find()'s filter where AVX-512 is present (issue 6: the compaction loop was a tenth of an

@@ -126,6 +126,10 @@ class GravityTree {
             std::vector<std::int32_t>& stack) const;
   void walk_avx512(const tree::Box& targets, double target_clear2, walk_kernels::Lists& l,
                    std::vector<std::int32_t>& stack) const;
+  // An opened leaf's items, one by one: points split into far (point masses) and near, remote
+  // multipoles as cells.
+  void add_leaf_items(const tree::Node& leaf, const tree::Box& targets, double target_clear2,
+                      walk_kernels::Lists& l) const;
 
   TreeSettings settings_;
   std::size_t n_local_ = 0;
