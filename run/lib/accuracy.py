@@ -329,7 +329,7 @@ if args.doc:
     with open(args.doc + ".table", "w") as f:
         for (scene, n), rows in groups.items():
             f.write(f"\n### {scene}, N = {n}, to t = {rows[0]['end']:g}\n\n")
-            f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | dE/|W0| | dLz/Lz | Pareto |\n")
+            f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | dE/\\|W0\\| | dLz/Lz | Pareto |\n")
             f.write("|---|---|---|---|---|---|---|---|---|---|\n")
             for r in rows:
                 if r["failed"]:
