@@ -13,6 +13,7 @@ add_library(tidesph_lib
   domain/decomposition.cpp
   domain/exchange.cpp
   diagnostics/totals.cpp
+  diagnostics/energy_guard.cpp
   external/orbit.cpp
   scene/scene.cpp
   scene/initial_conditions.cpp

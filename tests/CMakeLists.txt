@@ -10,6 +10,7 @@ add_executable(tidesph_unit_tests
   gravity/test_direct.cpp
   gravity/test_tree.cpp
   timestep/test_criteria.cpp
+  diagnostics/test_energy_guard.cpp
   scene/test_scene.cpp
   scene/test_polytrope.cpp
   external/test_point_mass.cpp

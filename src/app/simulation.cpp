@@ -15,6 +15,7 @@
 #include "tidesph/app/progress.hpp"
 #include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/errors.hpp"
+#include "tidesph/diagnostics/energy_guard.hpp"
 #include "tidesph/diagnostics/totals.hpp"
 #include "tidesph/domain/decomposition.hpp"
 #include "tidesph/domain/exchange.hpp"
@@ -149,6 +150,32 @@ void rebalance_and_migrate(const domain::Communicator& comm, double threshold,
         comm, std::span<const Vec3>(particles.position.data(), particles.n_local), particles.work);
     domain::migrate_particles(comm, decomposition, particles);
   }
+}
+
+// diagnostics::EnergyGuard on the global totals; its diagnosis names the fastest particle (the
+// one a runaway flings out), found on every rank alike.
+void check_energy(const domain::Communicator& comm, diagnostics::EnergyGuard& guard, double time,
+                  const diagnostics::Totals& totals, double e_absorbed, const Particles& particles) {
+  const double scale = totals.e_kin + totals.e_int + std::abs(totals.e_grav) + std::abs(totals.e_ext);
+  const std::optional<std::string> rise = guard.observe(time, totals.e_tot() + e_absorbed, scale);
+  if (!rise) return;
+  std::size_t fastest = particles.n_local;
+  double speed = -1.0;
+  for (std::size_t i = 0; i < particles.n_local; ++i)
+    if (particles.velocity[i].norm() > speed) speed = particles.velocity[i].norm(), fastest = i;
+  const double top = comm.max(speed);
+  std::string mine;
+  if (fastest < particles.n_local && speed == top) {
+    std::ostringstream msg;
+    msg.precision(6);
+    const std::size_t i = fastest;
+    msg << "; the fastest particle, " << particles.id[i] << ", moves at " << speed << " at position ("
+        << particles.position[i].transpose() << "), h " << particles.smoothing_length[i]
+        << " (shorter steps, or hydro.viscosity: monaghan where the seed's switches on within a step:"
+        << " docs/stress.md)";
+    mine = msg.str();
+  }
+  throw NumericalError(*rise + comm.first_message(mine));
 }
 
 // A live point mass's kinetic energy, momentum and L_z join the gas's (its interaction energy
@@ -378,6 +405,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
   bool after_step = false;  // the loop's first pass is at a state already checkpointed (or t = 0)
   RunState candidate;
   std::optional<RunState> last_good;
+  // Its memory starts with the run, or with the restart (the lowest E is not checkpointed).
+  diagnostics::EnergyGuard energy_guard(scene.time.energy_guard);
 
   while (true) {
     const bool at_end = state.time >= end_time;
@@ -426,7 +455,6 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
           absorb_particles(comm, physics, particles, first, state.time, state.accretion,
                            files.accretion.get(), state.absorbed) > 0)
         ++state.evaluations;
-      if (options.write_output) last_good = std::move(candidate);
       const std::uint64_t n_now = comm.sum(static_cast<std::uint64_t>(particles.n_local));
       result.particle_updates += n_now;
       const std::vector<double> u = specific_internal_energies(physics, particles);
@@ -437,6 +465,10 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       row.totals = with_hole(diagnostics::measure_totals(comm, particles, u, first.potential,
                                                          first.external_potential), physics);
       row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
+      // Before this state counts as good, and before its row and snapshot are written: the
+      // failed checkpoint then holds the state before the runaway.
+      check_energy(comm, energy_guard, state.time, row.totals, state.accretion.e_absorbed, particles);
+      if (options.write_output) last_good = std::move(candidate);
       row.accretion = state.accretion;
       if (files.timeseries) files.timeseries->write(row);
       if (options.keep_history) result.history.push_back(row);

@@ -612,6 +612,8 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     t.pair_separation_floor = s.number("pair_separation_floor", t.pair_separation_floor,
                                        non_negative, "a number >= 0 (0: the seed's exact form)");
     t.dt_min = s.number("dt_min", t.dt_min, positive, "a positive number");
+    t.energy_guard = s.number("energy_guard", t.energy_guard, non_negative,
+                              "a number >= 0 (0: no check of the energy's rise)");
     t.fext = s.number("fext", t.fext, non_negative, "a number >= 0 (0: no external-force criterion)");
     t.integrator = s.choice("integrator", t.integrator,
                             {{"rk4", Integrator::rk4}, {"leapfrog", Integrator::leapfrog}});
@@ -781,6 +783,7 @@ std::string to_yaml(const Scene& s) {
   out << YAML::Key << "dtgmax" << YAML::Value << s.time.dtgmax;
   out << YAML::Key << "pair_separation_floor" << YAML::Value << s.time.pair_separation_floor;
   out << YAML::Key << "dt_min" << YAML::Value << s.time.dt_min;
+  out << YAML::Key << "energy_guard" << YAML::Value << s.time.energy_guard;
   out << YAML::Key << "fext" << YAML::Value << s.time.fext;
   out << YAML::Key << "integrator" << YAML::Value
       << (s.time.integrator == Integrator::rk4 ? "rk4" : "leapfrog");

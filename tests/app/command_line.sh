@@ -60,6 +60,7 @@ expect 2 "expected KEY=VALUE" "$good" --set time.end
 expect 2 "time.dt_fixed: expected 0 or a number of at least time.dt_min" "$good" --set time.dt_fixed=1e-12
 expect 2 "tidesph --help" "$good" --no-such-flag
 expect 2 "no scene given"
+expect 2 "time.energy_guard: expected a number >= 0 (0: no check of the energy's rise), got '-1'" "$good" --set time.energy_guard=-1
 # A numerical failure: a sound speed of 1e9 makes dT2 and dT4 ~ 1e-11, under time.dt_min = 1e-9.
 expect 3 "fell under time.dt_min = 1e-09, set by dT[0-9] at particle" "$good" --set hydro.sound_speed=1e9 --set time.end=0.1
 
@@ -82,6 +83,22 @@ status=$?
 if [ "$status" -eq 3 ] && grep -q "non-finite position.*the last good state (step 0, t = 0)" "$work/flung.err" \
    && "${mpirun[@]}" "$tidesph" -q --restart "$out/failed_checkpoint_0000000000.h5" --set time.dt_fixed=0.01 time.end=0.03 >/dev/null 2>&1; then
   passed=$((passed + 1)); else echo "FAIL: failure in the first evaluation (exit $status): $(cat "$work/flung.err")"; failures=$((failures + 1)); fi
+# A runaway that stays finite (diagnostics/energy_guard.hpp): a test particle falls from rest
+# at r = 1 straight through a point mass with G M = 1 (mass_ratio 1 / (G m), G = 3 pi / 32) in
+# fixed leapfrog steps of 0.01; at t = 1.11 a step lands it near r = 0 and one kick flings it
+# out at 24 (it fell in at ~10). The guard stops it there; the failed checkpoint and the time
+# series end at the step before (t = 1.1), and the energy guard off lets the garbage through.
+ratio=$(awk 'BEGIN { printf "%.17g", 32 / (3 * 3.141592653589793 * 1e-6) }')
+printf 'particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center: [1, 0, 0]}\nhydro: {model: none}\ngravity: {self: none}\nblack_hole: {potential: newtonian, mass_ratio: %s, schwarzschild_radius: 0.01, absorb: false}\ntime: {integrator: leapfrog, fext: 0, dt_fixed: 0.01, end: 2}\n' \
+  "$ratio" >"$work/radial.yaml"
+expect 3 "total energy e_tot + e_absorbed rose to .* at t = 1.11,.*time.energy_guard = 0.5.*the fastest particle, 0, moves at" "$work/radial.yaml"
+out="$work/runaway"
+"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.dir="$out" >/dev/null 2>&1
+status=$?
+last=$(tail -n 1 "$out/timeseries.csv" | cut -d, -f1,2)
+if [ "$status" -eq 3 ] && [ -f "$out/failed_checkpoint_0000000110.h5" ] && [ "${last%%,*}" = 110 ] \
+   && "${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set time.energy_guard=0 output.dir="$work/unguarded" >/dev/null 2>&1; then
+  passed=$((passed + 1)); else echo "FAIL: the runaway (exit $status, last row $last)"; failures=$((failures + 1)); fi
 out="$work/kept"
 "${mpirun[@]}" "$tidesph" "$good" -q --set bodies.0.count=50 bodies.1.count=50 time.end=0.1 output.checkpoint_every=0.02 \
   output.dir="$out" >/dev/null 2>&1

@@ -152,6 +152,9 @@ struct TimeSection {
   // dT3 and dT4 separations floored at this times h (SPEC 6 regularisation; 0 = seed's form).
   double pair_separation_floor = 1.0;
   double dt_min = 1e-9;  // a step under this is a numerical failure (exit 3)
+  // A rise of e_tot + e_absorbed above its lowest value by more than this times the energy
+  // scale is a numerical failure (exit 3; diagnostics/energy_guard.hpp). 0 = off.
+  double energy_guard = 0.5;
   // External-force criterion dt_ext = fext * sqrt(d / |a_ext|) (our addition; 0 = off, the seed).
   double fext = 0.05;
 };
