@@ -95,7 +95,7 @@ target_compile_definitions(physics_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_S
 add_test(NAME stress_short
          COMMAND ${TIDESPH_PYTHON} ${PROJECT_SOURCE_DIR}/run/lib/stress.py $<TARGET_FILE:tidesph>
                  ${CMAKE_CURRENT_BINARY_DIR}/stress_short "${TIDESPH_MPIEXEC} -q"
-                 --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2,sedov-fixed-step,adiabatic-coincident)
+                 --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2,sedov-fixed-step,adiabatic-coincident,radial-fixed-step)
 set_tests_properties(stress_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
 # The seed's outcomes: long runs, on 2 ranks only.

@@ -25,6 +25,12 @@ KEPLER = ("particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center
           "black_hole: {potential: newtonian, mass_ratio: %r, schwarzschild_radius: 0.01, absorb: false}\n"
           % (1.0 / (G * 1e-6)))
 PERIOD = 2 * math.pi * (1.0 / (2.0 - 0.64)) ** 1.5
+# The same point mass, the particle at rest at r = 1: it falls straight through the centre at
+# t = pi / (2 sqrt 2) = 1.11, where a fixed step lands it close to r = 0 and one kick flings it
+# out far faster than it fell in (the energy guard's case).
+RADIAL = KEPLER.replace(", velocity: [0, 0.8, 0]", "")
+# At v = 0.05 instead: an orbit of e = 0.9975 whose pericentre, 1.25e-3, is 800 times closer.
+PLUNGE = KEPLER.replace("velocity: [0, 0.8, 0]", "velocity: [0, 0.05, 0]")
 
 
 CONSERVATIVE = ["hydro.formulation=conservative", "hydro.viscosity=monaghan"]
@@ -95,7 +101,41 @@ CASES = [
          sets=CONSERVATIVE + ["hydro.eos=adiabatic", "time.end=1"]),
     case("evrard-bounce", "evrard (2000) through the bounce to t = 3", "completes",
          scene="evrard", sets=["bodies.0.count=2000", "time.end=3"]),
+    # Runaways that stay finite: the energy guard (time.energy_guard) must stop them.
+    case("radial-fixed-step", "test particle falling radially through the point mass, leapfrog, dt = 0.01",
+         "stops", text=RADIAL, sets=["time.integrator=leapfrog", "time.fext=0", "time.dt_fixed=0.01",
+                                     "time.end=2"], ranks=1),
+    case("plunge-rk4", "test particle, e = 0.9975 (r_p = 1.25e-3), rk4, adaptive step, two pericentres",
+         "completes", text=PLUNGE, sets=["time.end=5"], ranks=1),
+    case("plunge-leapfrog", "the same with leapfrog (its adaptive step is not time-symmetric)", "completes or stops",
+         text=PLUNGE, sets=["time.integrator=leapfrog", "time.end=5"], ranks=1),
+    case("tidal-3990-leapfrog", "tidal-v3 at 3990 with leapfrog to t = 1 (the seed viscosity's runaway)",
+         "stops", scene="tidal-v3", sets=["bodies.0.count=3990", "time.integrator=leapfrog", "time.end=1"]),
+    case("tidal-3990-steps-x4", "tidal-v3 at 3990, rk4, the four step constants and fext x4, to t = 1",
+         "stops", scene="tidal-v3", sets=["bodies.0.count=3990", "time.fffl=1.2", "time.fhcc=1.2",
+                                          "time.frcv=1.2", "time.fhcv=1.2", "time.fext=0.2", "time.end=1"]),
+    case("tidal-3990-monaghan", "the same with hydro.viscosity = monaghan", "completes",
+         scene="tidal-v3", sets=["bodies.0.count=3990", "time.integrator=leapfrog",
+                                 "hydro.viscosity=monaghan", "time.end=1"]),
 ]
+
+
+def guard_ratio(rows):
+    """The largest rise of E = e_tot + e_absorbed over its lowest value, in units of the larger
+    of the energy scales S = e_kin + e_int + |e_grav| + |e_ext| at that lowest state and at the
+    state before: the figure that time.energy_guard bounds (diagnostics/energy_guard.hpp),
+    worked out again from timeseries.csv."""
+    largest, low, low_scale, previous = 0.0, None, 0.0, 0.0
+    for r in rows:
+        energy = float(r["e_tot"]) + float(r["e_absorbed"])
+        scale = (float(r["e_kin"]) + float(r["e_int"]) + abs(float(r["e_grav"]))
+                 + abs(float(r["e_ext"])))
+        if low is None or energy < low or not low_scale > 0.0:
+            low, low_scale = energy, scale
+        else:
+            largest = max(largest, (energy - low) / max(low_scale, previous))
+        previous = scale
+    return largest
 
 
 def read_rows(path):
@@ -155,7 +195,8 @@ def run_case(c, tidesph, out_dir, mpirun):
         e1 = float(last["e_tot"]) + float(last["e_absorbed"])
         dts = [float(r["dt"]) for r in rows[1:] if r["dt_limiter"] != "end"]
         result.update(t_end=float(last["time"]), steps=int(last["step"]),
-                      energy_change=(e1 - e0) / w0, smallest_dt=min(dts) if dts else float("nan"),
+                      energy_change=(e1 - e0) / w0, rise=guard_ratio(rows),
+                      smallest_dt=min(dts) if dts else float("nan"),
                       limiter=last["dt_limiter"], n_gas=int(last["n_gas"]))
     result["finite"] = finite_rows and finite_snapshots(os.path.join(work, "run"))
     result["failed_checkpoint"] = bool(glob.glob(os.path.join(work, "run", "failed_checkpoint_*.h5")))
@@ -166,7 +207,10 @@ def run_case(c, tidesph, out_dir, mpirun):
     correct = status == 0 and result["finite"] and reached
     clean_stop = status == 3 and result["finite"] and result["failed_checkpoint"] and len(err) == 1
     result["verdict"] = "correct end" if correct else ("clean stop" if clean_stop else "PROBLEM")
-    ok = correct or (clean_stop and "completes or stops" in c["expect"])
+    if c["expect"] == "stops":  # a runaway: only the guard's diagnosed stop will do
+        ok = clean_stop and "total energy" in result["message"]
+    else:
+        ok = correct or (clean_stop and "completes or stops" in c["expect"])
     result["as_expected"] = ok
     return result
 
@@ -194,14 +238,15 @@ def main():
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         w.writerows(results)
-    print("\n| case | what | ranks | outcome | exit | reached t | steps | (E - E0) / \\|W0\\| | smallest dt | last limiter | N left | wall s | what stopped it |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("\n| case | what | ranks | outcome | exit | reached t | steps | (E - E0) / \\|W0\\| | largest rise / S | smallest dt | last limiter | N left | wall s | what stopped it |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         stop = r["message"].replace(os.path.join(out_dir, r["ident"], "run") + "/", "") if r["status"] != 0 else ""
-        print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s |" % (
+        print("| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s |" % (
             r["ident"], r["what"], r["ranks"], r["verdict"], r["status"],
             "%.4g" % r["t_end"] if "t_end" in r else "", r.get("steps", ""),
             "%.2e" % r["energy_change"] if "energy_change" in r else "",
+            "%.2g" % r["rise"] if "rise" in r else "",
             "%.2e" % r["smallest_dt"] if "smallest_dt" in r else "", r.get("limiter", ""),
             r.get("n_gas", ""), r["wall"], stop.replace("|", "/")))
     problems = [r["ident"] for r in results if not r["as_expected"]]
