@@ -410,6 +410,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
 
   while (true) {
     const bool at_end = state.time >= end_time;
+    bool checkpoint_due = false;  // written once this state has passed its first evaluation
     if (after_step) {
       // One reduction a step makes every rank agree on what rank 0 or any rank saw: a stop
       // signal, the wall-clock checkpoint interval, a failed time-series write.
@@ -426,11 +427,10 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       const bool stop_time = !at_end && state.time >= options.stop_at;
       const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
       if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
-      if (options.write_output && (by_time || flags[1] > 0.0 || at_end || signalled || stop_time)) {
-        result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
-        last_checkpoint_wall = Clock::now();
-      }
-      if (!at_end && (signalled || stop_time)) {
+      checkpoint_due = options.write_output && (by_time || flags[1] > 0.0 || at_end);
+      if (!at_end && (signalled || stop_time)) {  // asked to stop: this state as it is
+        if (options.write_output)
+          result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
         result.ending = signalled ? Ending::stop_requested : Ending::stop_time;
         result.stop_signal = static_cast<int>(flags[0]);
         break;
@@ -469,6 +469,13 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       // failed checkpoint then holds the state before the runaway.
       check_energy(comm, energy_guard, state.time, row.totals, state.accretion.e_absorbed, particles);
       if (options.write_output) last_good = std::move(candidate);
+      // A checkpoint due at this state holds it as it was before the evaluation (the same bytes
+      // as when it was written first thing), but only once the evaluation and the energy guard
+      // have passed it: a kept checkpoint is never of a state that failed.
+      if (checkpoint_due) {
+        result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, *last_good, out.checkpoint_keep);
+        last_checkpoint_wall = Clock::now();
+      }
       row.accretion = state.accretion;
       if (files.timeseries) files.timeseries->write(row);
       if (options.keep_history) result.history.push_back(row);

@@ -92,13 +92,17 @@ ratio=$(awk 'BEGIN { printf "%.17g", 32 / (3 * 3.141592653589793 * 1e-6) }')
 printf 'particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center: [1, 0, 0]}\nhydro: {model: none}\ngravity: {self: none}\nblack_hole: {potential: newtonian, mass_ratio: %s, schwarzschild_radius: 0.01, absorb: false}\ntime: {integrator: leapfrog, fext: 0, dt_fixed: 0.01, end: 2}\n' \
   "$ratio" >"$work/radial.yaml"
 expect 3 "total energy e_tot + e_absorbed rose to .* at t = 1.11,.*time.energy_guard = 0.5.*the fastest particle, 0, moves at" "$work/radial.yaml"
+# A checkpoint due every step is due at the runaway's state too (the unguarded run writes
+# checkpoint_0000000111.h5): it is written only once that state has passed the guard.
 out="$work/runaway"
-"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.dir="$out" >/dev/null 2>&1
+"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.checkpoint_every=0.01 output.dir="$out" >/dev/null 2>&1
 status=$?
 last=$(tail -n 1 "$out/timeseries.csv" | cut -d, -f1,2)
+newest=$(ls "$out" | grep '^checkpoint_' | tail -n 1)
 if [ "$status" -eq 3 ] && [ -f "$out/failed_checkpoint_0000000110.h5" ] && [ "${last%%,*}" = 110 ] \
+   && [ "$newest" = checkpoint_0000000110.h5 ] \
    && "${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set time.energy_guard=0 output.dir="$work/unguarded" >/dev/null 2>&1; then
-  passed=$((passed + 1)); else echo "FAIL: the runaway (exit $status, last row $last)"; failures=$((failures + 1)); fi
+  passed=$((passed + 1)); else echo "FAIL: the runaway (exit $status, last row $last, newest $newest)"; failures=$((failures + 1)); fi
 out="$work/kept"
 "${mpirun[@]}" "$tidesph" "$good" -q --set bodies.0.count=50 bodies.1.count=50 time.end=0.1 output.checkpoint_every=0.02 \
   output.dir="$out" >/dev/null 2>&1
