@@ -122,13 +122,13 @@ CASES = [
 
 def guard_ratio(rows):
     """The largest rise of E = e_tot + e_absorbed over its lowest value, in units of the larger
-    of the energy scales S = e_kin + e_int + |e_grav| + |e_ext| at that lowest state and at the
+    of the energy scales S = e_kin + |e_int| + |e_grav| + |e_ext| at that lowest state and at the
     state before: the figure that time.energy_guard bounds (diagnostics/energy_guard.hpp),
     worked out again from timeseries.csv."""
     largest, low, low_scale, previous = 0.0, None, 0.0, 0.0
     for r in rows:
         energy = float(r["e_tot"]) + float(r["e_absorbed"])
-        scale = (float(r["e_kin"]) + float(r["e_int"]) + abs(float(r["e_grav"]))
+        scale = (float(r["e_kin"]) + abs(float(r["e_int"])) + abs(float(r["e_grav"]))
                  + abs(float(r["e_ext"])))
         if low is None or energy < low or not low_scale > 0.0:
             low, low_scale = energy, scale

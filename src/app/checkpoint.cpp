@@ -99,6 +99,17 @@ std::uint64_t point_mass_checksum(const double* hole) {
   return io::h5::row_checksum(0, 1, 9 * sizeof(double), hole);
 }
 
+// EnergyGuardState likewise (added within format 3; a file without it restarts the guard's
+// memory afresh): seen (0 or 1), the lowest E, its scale and time, the previous state's scale,
+// the largest ratio so far.
+constexpr std::size_t energy_guard_values = 6;
+std::array<double, energy_guard_values> energy_guard_state(const diagnostics::EnergyGuardMemory& m) {
+  return {m.seen ? 1.0 : 0.0, m.low_energy, m.low_scale, m.low_time, m.previous_scale, m.largest_ratio};
+}
+std::uint64_t energy_guard_checksum(const double* values) {
+  return io::h5::row_checksum(0, 1, energy_guard_values * sizeof(double), values);
+}
+
 // Each scalar's slot in Scalars beside its field in RunState, once, in the order of the names
 // above: writing and reading a checkpoint go through this one list, so they cannot disagree.
 template <class State, class Visit>
@@ -206,6 +217,9 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
                             state.hole_half_step_velocity.z()};
     io::h5::write_attribute(f, "PointMassState", std::span<const double>(hole, 9));
     io::h5::write_attribute(f, "PointMassChecksum", point_mass_checksum(hole));
+    const auto guard = energy_guard_state(state.energy_guard);
+    io::h5::write_attribute(f, "EnergyGuardState", std::span<const double>(guard.data(), guard.size()));
+    io::h5::write_attribute(f, "EnergyGuardChecksum", energy_guard_checksum(guard.data()));
     // The generator's state is its seed (in the scene) and RandomDraws; today only the initial
     // positions draw from it (scene/initial_conditions.cpp).
     h5::write_attribute(f, "RandomGenerator",
@@ -311,6 +325,15 @@ std::string check_checkpoint(const std::string& path) {
       if (!std::all_of(hole.begin(), hole.end(), [](double v) { return std::isfinite(v); }))
         return "PointMassState is not finite: the file is damaged";
     }
+    if (h5::has_attribute(f, "EnergyGuardState")) {
+      const std::vector<double> guard = h5::read_doubles(f, "EnergyGuardState", energy_guard_values);
+      if (!h5::has_attribute(f, "EnergyGuardChecksum") ||
+          energy_guard_checksum(guard.data()) != h5::read_uint64(f, "EnergyGuardChecksum"))
+        return "EnergyGuardState does not match its checksum: the file is damaged";
+      if (!std::all_of(guard.begin(), guard.end(), [](double v) { return std::isfinite(v); }) ||
+          (guard[0] != 0.0 && guard[0] != 1.0))
+        return "EnergyGuardState is not finite, or its first value not 0 or 1: the file is damaged";
+    }
     const std::int64_t limiter = scalars.signed_values[1];
     if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::fixed)) return "PreviousLimiter out of range";
     if (scalars.signed_values[3] != 0 && scalars.signed_values[3] != 1) return "HalfKickPending is not 0 or 1";
@@ -415,6 +438,10 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
     s.hole_position = Vec3(hole[0], hole[1], hole[2]);
     s.hole_velocity = Vec3(hole[3], hole[4], hole[5]);
     s.hole_half_step_velocity = Vec3(hole[6], hole[7], hole[8]);
+  }
+  if (h5::has_attribute(f, "EnergyGuardState")) {
+    const std::vector<double> g = h5::read_doubles(f, "EnergyGuardState", energy_guard_values);
+    s.energy_guard = {g[0] == 1.0, g[1], g[2], g[3], g[4], g[5]};
   }
   const std::int64_t ranks = scalars.signed_values[2];
 

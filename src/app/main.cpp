@@ -98,6 +98,9 @@ std::string join(const std::vector<std::string>& items) {
 struct Restart {
   std::string checkpoint;
   tidesph::scene::Scene scene;
+  // No key changed but time.* and output.*: the energies mean what they meant, so the energy
+  // guard's memory of the run before goes on.
+  bool keeps_energy_accounting = true;
 };
 
 // Rank 0 finds and checks the checkpoint; every rank then builds the same scene: the
@@ -153,8 +156,11 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
   if (!refused.empty())
     throw tidesph::InputError("--set " + join(refused) +
                               ": these keys only set the initial conditions, which a restart does not draw again");
+  for (const auto& k : changed)
+    if (k.rfind("time.", 0) != 0 && k.rfind("output.", 0) != 0) r.keeps_energy_accounting = false;
   if (comm.is_root() && !changed.empty())
-    std::printf("tidesph: restarting with changed keys: %s (checkpoint vs now)\n", join(changed).c_str());
+    std::printf("tidesph: restarting with changed keys: %s (checkpoint vs now)%s\n", join(changed).c_str(),
+                r.keeps_energy_accounting ? "" : "; the energy guard starts afresh");
   return r;
 }
 
@@ -210,6 +216,7 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
     } catch (const tidesph::IoError& e) {  // a file that cannot be used is bad input
       throw tidesph::InputError(r.checkpoint + ": cannot restart from it: " + e.what());
     }
+    if (!r.keeps_energy_accounting) state.energy_guard = {};
     if (state.time >= r.scene.time.end) {
       if (comm.is_root())
         std::printf("tidesph: %s is at t = %.17g, already at time.end = %g: nothing to do "

@@ -152,17 +152,28 @@ void rebalance_and_migrate(const domain::Communicator& comm, double threshold,
   }
 }
 
-// diagnostics::EnergyGuard on the global totals; its diagnosis names the fastest particle (the
-// one a runaway flings out), found on every rank alike.
-void check_energy(const domain::Communicator& comm, diagnostics::EnergyGuard& guard, double time,
-                  const diagnostics::Totals& totals, double e_absorbed, const Particles& particles) {
-  const double scale = totals.e_kin + totals.e_int + std::abs(totals.e_grav) + std::abs(totals.e_ext);
-  const std::optional<std::string> rise = guard.observe(time, totals.e_tot() + e_absorbed, scale);
-  if (!rise) return;
+// diagnostics::EnergyGuard on the global totals, its memory kept in the run state. Rank 0's
+// verdict is every rank's (the totals are reduced alike everywhere, but a stop must never rest
+// on that); its diagnosis names the fastest particle, the one a runaway flings out.
+void check_energy(const domain::Communicator& comm, const scene::Scene& scene, RunState& state,
+                  const diagnostics::Totals& totals) {
+  const double scale =
+      totals.e_kin + std::abs(totals.e_int) + std::abs(totals.e_grav) + std::abs(totals.e_ext);
+  diagnostics::EnergyGuard guard(scene.time.energy_guard, state.energy_guard);
+  const std::string diagnosis = comm.broadcast(
+      guard.observe(state.time, totals.e_tot() + state.accretion.e_absorbed, scale).value_or(""));
+  state.energy_guard = guard.memory();
+  if (diagnosis.empty()) return;
+  const Particles& particles = state.particles;
   std::size_t fastest = particles.n_local;
   double speed = -1.0;
-  for (std::size_t i = 0; i < particles.n_local; ++i)
-    if (particles.velocity[i].norm() > speed) speed = particles.velocity[i].norm(), fastest = i;
+  for (std::size_t i = 0; i < particles.n_local; ++i) {
+    const double v = particles.velocity[i].norm();
+    if (v > speed) {
+      speed = v;
+      fastest = i;
+    }
+  }
   const double top = comm.max(speed);
   std::string mine;
   if (fastest < particles.n_local && speed == top) {
@@ -170,12 +181,15 @@ void check_energy(const domain::Communicator& comm, diagnostics::EnergyGuard& gu
     msg.precision(6);
     const std::size_t i = fastest;
     msg << "; the fastest particle, " << particles.id[i] << ", moves at " << speed << " at position ("
-        << particles.position[i].transpose() << "), h " << particles.smoothing_length[i]
-        << " (shorter steps, or hydro.viscosity: monaghan where the seed's switches on within a step:"
-        << " docs/stress.md)";
+        << particles.position[i].transpose() << ")";
+    if (scene.hydro.model == scene::HydroModel::sph) msg << ", h " << particles.smoothing_length[i];
+    msg << " (shorter steps";
+    if (scene.hydro.model == scene::HydroModel::sph && scene.hydro.viscosity == scene::Viscosity::seed)
+      msg << ", or hydro.viscosity: monaghan: the seed's can switch on within a step, docs/accuracy.md";
+    msg << ")";
     mine = msg.str();
   }
-  throw NumericalError(*rise + comm.first_message(mine));
+  throw NumericalError(diagnosis + comm.first_message(mine));
 }
 
 // A live point mass's kinetic energy, momentum and L_z join the gas's (its interaction energy
@@ -405,8 +419,6 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
   bool after_step = false;  // the loop's first pass is at a state already checkpointed (or t = 0)
   RunState candidate;
   std::optional<RunState> last_good;
-  // Its memory starts with the run, or with the restart (the lowest E is not checkpointed).
-  diagnostics::EnergyGuard energy_guard(scene.time.energy_guard);
 
   while (true) {
     const bool at_end = state.time >= end_time;
@@ -467,7 +479,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
       // Before this state counts as good, and before its row and snapshot are written: the
       // failed checkpoint then holds the state before the runaway.
-      check_energy(comm, energy_guard, state.time, row.totals, state.accretion.e_absorbed, particles);
+      check_energy(comm, scene, state, row.totals);
       if (options.write_output) last_good = std::move(candidate);
       // A checkpoint due at this state holds it as it was before the evaluation (the same bytes
       // as when it was written first thing), but only once the evaluation and the energy guard

@@ -103,6 +103,19 @@ if [ "$status" -eq 3 ] && [ -f "$out/failed_checkpoint_0000000110.h5" ] && [ "${
    && [ "$newest" = checkpoint_0000000110.h5 ] \
    && "${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set time.energy_guard=0 output.dir="$work/unguarded" >/dev/null 2>&1; then
   passed=$((passed + 1)); else echo "FAIL: the runaway (exit $status, last row $last, newest $newest)"; failures=$((failures + 1)); fi
+# The guard's memory is in the checkpoint: stopped at t = 1 and restarted, the run stops as the
+# uninterrupted one did, with the same diagnosis (its lowest E still the one at t = 0); a
+# restart that changes a physics key starts the guard afresh, and says so.
+"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.dir="$work/whole" >/dev/null 2>"$work/whole.err"
+"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --stop-at 1.0 --set output.dir="$work/split" >/dev/null 2>&1
+"${mpirun[@]}" "$tidesph" -q --restart "$work/split" >/dev/null 2>"$work/split.err"
+status=$?
+whole=$(sed 's/; the last good state.*//' "$work/whole.err")
+split=$(sed 's/; the last good state.*//' "$work/split.err")
+if [ "$status" -eq 3 ] && [ -n "$whole" ] && [ "$whole" = "$split" ] \
+   && "${mpirun[@]}" "$tidesph" --restart "$work/split/checkpoint_0000000100.h5" --set kernel.q_max=3 2>/dev/null \
+      | grep -q "the energy guard starts afresh"; then
+  passed=$((passed + 1)); else echo "FAIL: the guard across a restart (exit $status): $split / $whole"; failures=$((failures + 1)); fi
 out="$work/kept"
 "${mpirun[@]}" "$tidesph" "$good" -q --set bodies.0.count=50 bodies.1.count=50 time.end=0.1 output.checkpoint_every=0.02 \
   output.dir="$out" >/dev/null 2>&1

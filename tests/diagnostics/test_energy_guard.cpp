@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -48,8 +49,32 @@ TEST(EnergyGuard, ARunawayThatGrowsSlowlyIsCaughtOnceItsEnergyLeadsTheScale) {
   }
   ASSERT_TRUE(rise);
   // 0.1 (1.2^n - 1) > 0.5 max(1.1, 1 + 0.1 * 1.2^(n-1)) first at n = 13 (0.513; n = 12 gives
-  // 0.495), worked out apart from the code.
+  // 0.454), worked out apart from the code.
   EXPECT_EQ(step, 13);
+}
+
+TEST(EnergyGuard, ItsMemoryCarriesTheVerdictAcrossARestart) {
+  // A guard rebuilt from another's memory (what a checkpoint keeps) judges the next state as
+  // the first would: here a rise of 1.6 over the low mark -1.5, against max(S_low 3, S_prev 2).
+  EnergyGuard first(0.5);
+  EXPECT_FALSE(first.observe(0.0, -1.5, 3.0));
+  EXPECT_FALSE(first.observe(0.1, -1.0, 2.0));
+  EnergyGuard restarted(0.5, first.memory());
+  EXPECT_NEAR(restarted.largest_ratio(), 0.5 / 3.0, 1e-15);
+  EXPECT_TRUE(first.observe(0.2, 0.1, 2.0));
+  EXPECT_TRUE(restarted.observe(0.2, 0.1, 2.0));
+  // A fresh one instead takes that state as its low mark.
+  EXPECT_FALSE(EnergyGuard(0.5).observe(0.2, 0.1, 2.0));
+}
+
+TEST(EnergyGuard, ANonFiniteEnergyIsADiagnosisUnlessOff) {
+  EnergyGuard guard(0.5);
+  EXPECT_FALSE(guard.observe(0.0, -1.0, 2.0));
+  const std::optional<std::string> nan = guard.observe(0.1, std::nan(""), 2.0);
+  ASSERT_TRUE(nan);
+  EXPECT_NE(nan->find("is nan"), std::string::npos) << *nan;
+  EXPECT_TRUE(guard.observe(0.1, -1.0, HUGE_VAL));
+  EXPECT_FALSE(EnergyGuard(0.0).observe(0.0, std::nan(""), 1.0));
 }
 
 TEST(EnergyGuard, ZeroFactorOnlyMeasures) {

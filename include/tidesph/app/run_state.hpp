@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tidesph/core/particles.hpp"
+#include "tidesph/diagnostics/energy_guard.hpp"
 #include "tidesph/domain/decomposition.hpp"
 #include "tidesph/io/timeseries.hpp"
 #include "tidesph/timestep/criteria.hpp"
@@ -50,6 +51,8 @@ struct RunState {
   // The intervals the slots count in: a restart that changes one (--set) starts counting anew.
   double snapshot_every = 0.0;
   double checkpoint_every = 0.0;
+  // time.energy_guard's memory of the states before this one (the lowest E and its scale).
+  diagnostics::EnergyGuardMemory energy_guard;
 };
 
 }  // namespace tidesph::app
