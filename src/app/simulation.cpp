@@ -478,7 +478,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
                                                          first.external_potential), physics);
       row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
       // Before this state counts as good, and before its row and snapshot are written: the
-      // failed checkpoint then holds the state before the runaway.
+      // failed checkpoint then holds the last state the guard passed.
       check_energy(comm, scene, state, row.totals);
       if (options.write_output) last_good = std::move(candidate);
       // A checkpoint due at this state holds it as it was before the evaluation (the same bytes
