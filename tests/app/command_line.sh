@@ -86,8 +86,9 @@ if [ "$status" -eq 3 ] && grep -q "non-finite position.*the last good state (ste
 # A runaway that stays finite (diagnostics/energy_guard.hpp): a test particle falls from rest
 # at r = 1 straight through a point mass with G M = 1 (mass_ratio 1 / (G m), G = 3 pi / 32) in
 # fixed leapfrog steps of 0.01; at t = 1.11 a step lands it near r = 0 and one kick flings it
-# out at 24 (it fell in at ~10). The guard stops it there; the failed checkpoint and the time
-# series end at the step before (t = 1.1), and the energy guard off lets the garbage through.
+# out at 24 from r = 0.017, where the fall gives 11. The guard stops it there; the failed
+# checkpoint and the time series end at the step before (t = 1.1), and the energy guard off
+# lets the garbage through.
 ratio=$(awk 'BEGIN { printf "%.17g", 32 / (3 * 3.141592653589793 * 1e-6) }')
 printf 'particles: {mass: 1e-6}\nbodies:\n  - {count: 1, radius: 1e-3, center: [1, 0, 0]}\nhydro: {model: none}\ngravity: {self: none}\nblack_hole: {potential: newtonian, mass_ratio: %s, schwarzschild_radius: 0.01, absorb: false}\ntime: {integrator: leapfrog, fext: 0, dt_fixed: 0.01, end: 2}\n' \
   "$ratio" >"$work/radial.yaml"
@@ -95,7 +96,7 @@ expect 3 "total energy e_tot + e_absorbed rose to .* at t = 1.11,.*time.energy_g
 # A checkpoint due every step is due at the runaway's state too (the unguarded run writes
 # checkpoint_0000000111.h5): it is written only once that state has passed the guard.
 out="$work/runaway"
-"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.checkpoint_every=0.01 output.dir="$out" >/dev/null 2>&1
+"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.checkpoint_every=0.01 output.dir="$out" >/dev/null 2>"$work/whole.err"
 status=$?
 last=$(tail -n 1 "$out/timeseries.csv" | cut -d, -f1,2)
 newest=$(ls "$out" | grep '^checkpoint_' | tail -n 1)
@@ -104,9 +105,8 @@ if [ "$status" -eq 3 ] && [ -f "$out/failed_checkpoint_0000000110.h5" ] && [ "${
    && "${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set time.energy_guard=0 output.dir="$work/unguarded" >/dev/null 2>&1; then
   passed=$((passed + 1)); else echo "FAIL: the runaway (exit $status, last row $last, newest $newest)"; failures=$((failures + 1)); fi
 # The guard's memory is in the checkpoint: stopped at t = 1 and restarted, the run stops as the
-# uninterrupted one did, with the same diagnosis (its lowest E still the one at t = 0); a
-# restart that changes a physics key starts the guard afresh, and says so.
-"${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --set output.dir="$work/whole" >/dev/null 2>"$work/whole.err"
+# uninterrupted one above did, with the same diagnosis (its lowest E still the one at t = 0);
+# a restart that changes a physics key starts the guard afresh, and says so.
 "${mpirun[@]}" "$tidesph" "$work/radial.yaml" -q --stop-at 1.0 --set output.dir="$work/split" >/dev/null 2>&1
 "${mpirun[@]}" "$tidesph" -q --restart "$work/split" >/dev/null 2>"$work/split.err"
 status=$?
