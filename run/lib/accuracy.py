@@ -41,6 +41,12 @@ parser.add_argument("--no-finer", action="store_true",
                     help="skip the finer reference (its convergence check): for the large sizes")
 parser.add_argument("--reuse", action="store_true",
                     help="take runs already complete in OUTDIR (their wall time from wall.txt) instead of running them")
+parser.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
+                    help="a setting added to every run of the study, the references included: another model "
+                         "than the scene's, e.g. --model hydro.formulation=conservative --model hydro.viscosity=monaghan")
+parser.add_argument("--ladder", metavar="S1,S2,...",
+                    help="also the reference's own settings at these scales of the step constants, each compared "
+                         "with the reference: how fast the reference's settings converge")
 parser.add_argument("--full", action="store_true",
                     help="also ten times the particles (hours on 2 cores: the references are RK4 at a quarter of the step)")
 args = parser.parse_args()
@@ -105,13 +111,23 @@ def reference_sets(scene, n, scale):
     return ["kernel.q_max=5"] + integrator + gravity + step_scale(scale, scene)
 
 
+def model_slug(sets):
+    """The model's settings in a file name: hydro.viscosity=monaghan -> -viscosity-monaghan."""
+    return "".join("-" + s.split(".")[-1].replace("=", "-") for s in sets)
+
+
+def study_name(scene, n):
+    """The folder of one scene at one size; with --model, the model is in its name."""
+    return f"{scene}-{n}{model_slug(args.model)}"
+
+
 def run(scene, n, end, count_sets, tag, sets):
-    d = os.path.join(args.outdir, f"{scene}-{n}", tag)
+    d = os.path.join(args.outdir, study_name(scene, n), tag)
     path = os.path.join(ROOT, "run", "scenes", scene + ".yaml")
     # A checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken
     # away) loses at most that much: --reuse goes on from it.
     settings = [f"time.end={end}", f"output.dir={d}", "output.snapshot_every=0",
-                "output.checkpoint_wall=600"] + count_sets + sets
+                "output.checkpoint_wall=600"] + count_sets + args.model + sets
     given = [word for s in settings for word in ("--set", s)]
     cmd = args.mpirun.split() + [args.tidesph, path, "-q"] + given
     series = os.path.join(d, "timeseries.csv")
@@ -168,6 +184,15 @@ def run(scene, n, end, count_sets, tag, sets):
     with h5py.File(last) as h:
         ids = h["PartType0/ParticleIDs"][:]
         x = h["PartType0/Coordinates"][:]
+        eps = None
+        if "PartType5" in h:
+            # Each particle's specific orbital energy about the point mass, the quantity whose
+            # distribution dM/d(eps) sets a disruption's fallback rate.
+            v = h["PartType0/Velocities"][:]
+            G = float(h["Header"].attrs["GravityConstantInternal"])
+            hole_x, hole_v = h["PartType5/Coordinates"][0], h["PartType5/Velocities"][0]
+            eps = (0.5 * np.sum((v - hole_v) ** 2, axis=1)
+                   - G * float(h["PartType5/Masses"][0]) / np.linalg.norm(x - hole_x, axis=1))
     order = np.argsort(ids)
     col = lambda k: np.array([float(r[k]) for r in rows])
     return dict(tag=tag, wall=wall, resumed=os.path.exists(os.path.join(d, "resumed")),
@@ -175,7 +200,7 @@ def run(scene, n, end, count_sets, tag, sets):
                 mass=col("mass_gas"), e=col("e_tot") + col("e_absorbed"), lz=col("lz") + col("lz_absorbed"),
                 # the energy scale: |W(0)|, or |E(0)| without self-gravity
                 e_grav0=abs(float(rows[0]["e_grav"])) or abs(float(rows[0]["e_tot"])) or 1.0,
-                ids=ids[order], x=x[order])
+                ids=ids[order], x=x[order], eps=None if eps is None else eps[order])
 
 
 def compare(r, ref):
@@ -190,7 +215,16 @@ def compare(r, ref):
     m0 = ref["mass"][0]
     mass = np.max(np.abs(np.interp(grid, r["t"], r["mass"]) - np.interp(grid, ref["t"], ref["mass"]))) / m0
     lz_scale = max(abs(r["lz"][0]), 1e-300)
-    return dict(median_dx=float(np.median(dx)), p90_dx=float(np.percentile(dx, 90)), r80_error=float(r80),
+    # The debris's energy distribution: the mean distance between the two runs' quantile
+    # functions of eps (the 1-Wasserstein distance, over the 1st to 99th percentiles), in units
+    # of the reference's interquartile range. It needs no particle to be matched, so it can
+    # converge where single particles' positions do not.
+    eps_dist = float("nan")
+    if r.get("eps") is not None and ref.get("eps") is not None:
+        p = np.linspace(0.01, 0.99, 99)
+        spread = np.subtract(*np.percentile(ref["eps"], [75, 25]))
+        eps_dist = float(np.mean(np.abs(np.quantile(r["eps"], p) - np.quantile(ref["eps"], p))) / spread)
+    return dict(eps_distribution=eps_dist, median_dx=float(np.median(dx)), p90_dx=float(np.percentile(dx, 90)), r80_error=float(r80),
                 mass_error=float(mass), energy_drift=float(abs(r["e"][-1] - r["e"][0]) / r["e_grav0"]),
                 lz_drift=float(abs(r["lz"][-1] - r["lz"][0]) / lz_scale) if abs(r["lz"][0]) > 1e-12 else float("nan"),
                 lost=int(len(ref["ids"]) - len(common)))
@@ -209,6 +243,7 @@ def pareto(points):
 
 os.makedirs(args.outdir, exist_ok=True)
 table = []
+model = " ".join(args.model)
 if not args.report:
     for scene in args.scenes.split(","):
         counts, more, end, count_sets = SCENES[scene]
@@ -220,7 +255,7 @@ if not args.report:
         if args.quick:
             end /= 10
         for n in counts:
-            print(f"{scene} N = {n} to t = {end:g}", flush=True)
+            print(f"{study_name(scene, n)}: {scene} N = {n} to t = {end:g}", flush=True)
             ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
             if ref is None:
                 sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
@@ -228,6 +263,10 @@ if not args.report:
             if not args.no_finer:
                 finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
                 results.append(("reference", "finer reference (steps x1/8)", finer))
+            for scale in ([float(s) for s in args.ladder.split(",")] if args.ladder else []):
+                label = f"reference at steps x{scale:g}"
+                results.append(("ladder", label, run(scene, n, end, count_sets(n), f"ladder_x{scale:g}",
+                                                     reference_sets(scene, n, scale))))
             chosen = args.knobs.split(",") if args.knobs else None
             for knob, label, sets in knobs(scene, n):
                 if chosen and knob not in chosen and knob != "default":
@@ -235,38 +274,40 @@ if not args.report:
                 results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
             for knob, label, r in results:
                 if r is None:
-                    table.append(dict(scene=scene, n=n, end=end, knob=knob, label=label, failed=True))
+                    table.append(dict(scene=scene, n=n, model=model, end=end, knob=knob, label=label, failed=True))
                     continue
-                row = dict(scene=scene, n=n, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
+                row = dict(scene=scene, n=n, model=model, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
                            resumed=r["resumed"], failed=False, **compare(r, ref))
                 table.append(row)
                 print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
-                      f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}", flush=True)
-            table.append(dict(scene=scene, n=n, end=end, knob="reference", label="reference", wall=ref["wall"],
-                              steps=ref["steps"], resumed=ref["resumed"], failed=False, median_dx=0.0, p90_dx=0.0, r80_error=0.0,
-                              mass_error=0.0, energy_drift=compare(ref, ref)["energy_drift"],
-                              lz_drift=compare(ref, ref)["lz_drift"], lost=0))
+                      f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}  "
+                      f"eps distribution {row['eps_distribution']:.2e}", flush=True)
+            table.append(dict(scene=scene, n=n, model=model, end=end, knob="reference", label="reference",
+                              wall=ref["wall"], steps=ref["steps"], resumed=ref["resumed"], failed=False,
+                              **compare(ref, ref)))
 
 else:
     # Rows of earlier runs' CSVs, merged: redraws the plots and tables without running.
     numeric = {"n": int, "end": float, "wall": float, "steps": int, "median_dx": float, "p90_dx": float,
-               "r80_error": float, "mass_error": float, "energy_drift": float, "lz_drift": float, "lost": int}
+               "r80_error": float, "mass_error": float, "energy_drift": float, "lz_drift": float, "lost": int,
+               "eps_distribution": float}
     for path in args.report:
         with open(path) as f:
             for row in csv.DictReader(f):
                 row["failed"] = row["failed"] == "True"
                 row["resumed"] = row.get("resumed", "") == "True"
                 row.pop("pareto", None)
+                row["model"] = row.get("model") or ""  # CSVs before --model: the scene's own
                 for k, conv in numeric.items():
                     if row.get(k, "") != "":
                         row[k] = conv(row[k])
                 table.append(row)
 
-fields = ["scene", "n", "end", "knob", "label", "wall", "steps", "median_dx", "p90_dx", "r80_error",
-          "mass_error", "energy_drift", "lz_drift", "lost", "failed", "resumed", "pareto"]
+fields = ["scene", "n", "model", "end", "knob", "label", "wall", "steps", "median_dx", "p90_dx", "r80_error",
+          "mass_error", "eps_distribution", "energy_drift", "lz_drift", "lost", "failed", "resumed", "pareto"]
 groups = {}
 for row in table:
-    groups.setdefault((row["scene"], row["n"]), []).append(row)
+    groups.setdefault((row["scene"], row["n"], row["model"]), []).append(row)
 for rows in groups.values():
     # A resumed run's wall time is not a measurement of one run: it stays off the front.
     live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference",)]
@@ -283,13 +324,21 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 pngs = []
-for (scene, n), rows in groups.items():
+def title(scene, n, model):
+    return f"{scene}, N = {n}" + (f", {model}" if model else "")
+
+
+def png_name(scene, n, model):
+    return f"accuracy-{scene}-{n}{model_slug(model.split())}.png"
+
+
+for (scene, n, model), rows in groups.items():
     fig, ax = plt.subplots(figsize=(7.5, 5))
     live = [r for r in rows if not r["failed"] and r["knob"] != "reference"]
     default = next((r for r in live if r["knob"] == "default"), None)
-    for knob in ("q_max", "gravity", "time step", "step levels", "integrator", "formulation"):
+    for knob in ("q_max", "gravity", "time step", "step levels", "integrator", "formulation", "ladder"):
         pts = [r for r in live if r["knob"] == knob]
-        if default is not None and knob != "formulation":
+        if default is not None and knob not in ("formulation", "ladder"):
             pts = pts + [default]
         pts.sort(key=lambda r: r["wall"])
         if pts:
@@ -309,14 +358,20 @@ for (scene, n), rows in groups.items():
     ax.set_yscale("log")
     ax.set_xlabel("wall time of the run [s] (2 ranks)")
     ax.set_ylabel("median particle position error at the end [R]")
-    ax.set_title(f"{scene}, N = {n}, to t = {rows[0]['end']:g}")
+    ax.set_title(f"{title(scene, n, model)}, to t = {rows[0]['end']:g}", fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    png = os.path.join(args.outdir, f"accuracy-{scene}-{n}.png")
+    png = os.path.join(args.outdir, png_name(scene, n, model))
     fig.savefig(png, dpi=110)
     plt.close(fig)
     pngs.append(png)
 print("wrote", os.path.join(args.outdir, "accuracy.csv"), *pngs)
+
+def eps_cell(r):
+    """The energy distribution's distance: blank without a point mass and in CSVs before it."""
+    value = r.get("eps_distribution", "")
+    return "" if value == "" or not np.isfinite(float(value)) else f"{float(value):.1e}"
+
 
 if args.doc:
     import shutil
@@ -327,17 +382,19 @@ if args.doc:
                 os.path.samefile(p, os.path.join(docdir, os.path.basename(p)))):
             shutil.copy(p, docdir)
     with open(args.doc + ".table", "w") as f:
-        for (scene, n), rows in groups.items():
-            f.write(f"\n### {scene}, N = {n}, to t = {rows[0]['end']:g}\n\n")
-            f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | dE/\\|W0\\| | dLz/Lz | Pareto |\n")
-            f.write("|---|---|---|---|---|---|---|---|---|---|\n")
+        for (scene, n, model), rows in groups.items():
+            f.write(f"\n### {title(scene, n, model)}, to t = {rows[0]['end']:g}\n\n")
+            f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | eps distribution "
+                    "| dE/\\|W0\\| | dLz/Lz | Pareto |\n")
+            f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
             for r in rows:
                 if r["failed"]:
-                    f.write(f"| {r['label']} | failed | | | | | | | | |\n")
+                    f.write(f"| {r['label']} | failed | | | | | | | | | |\n")
                     continue
                 wall = f"{r['wall']:.2f}" + (" (resumed)" if r.get("resumed") else "")
                 f.write(f"| {r['label']} | {wall} | {r['steps']} | {r['median_dx']:.2e} | {r['p90_dx']:.2e} | "
-                        f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {r['energy_drift']:.1e} | {r['lz_drift']:.1e} | "
+                        f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {eps_cell(r)} | {r['energy_drift']:.1e} | "
+                        f"{r['lz_drift']:.1e} | "
                         f"{'yes' if r.get('pareto') else ''} |\n")
-            f.write(f"\n![{scene}](accuracy/{os.path.basename(next(p for p in pngs if f'-{scene}-{n}.' in p))})\n")
+            f.write(f"\n![{scene}](accuracy/{png_name(scene, n, model)})\n")
     print("wrote", args.doc + ".table")
