@@ -42,8 +42,9 @@ parser.add_argument("--no-finer", action="store_true",
 parser.add_argument("--reuse", action="store_true",
                     help="take runs already complete in OUTDIR (their wall time from wall.txt) instead of running them")
 parser.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
-                    help="a setting added to every run of the study, the references included: another model "
-                         "than the scene's, e.g. --model hydro.formulation=conservative --model hydro.viscosity=monaghan")
+                    help="a setting added to every run of the study, the references included, over the knob's "
+                         "own (a key the model sets is not varied): another model than the scene's, e.g. "
+                         "--model hydro.formulation=conservative --model hydro.viscosity=monaghan")
 parser.add_argument("--ladder", metavar="S1,S2,...",
                     help="also the reference's own settings at these scales of the step constants, each compared "
                          "with the reference: how fast the reference's settings converge")
@@ -127,7 +128,7 @@ def run(scene, n, end, count_sets, tag, sets):
     # A checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken
     # away) loses at most that much: --reuse goes on from it.
     settings = [f"time.end={end}", f"output.dir={d}", "output.snapshot_every=0",
-                "output.checkpoint_wall=600"] + count_sets + args.model + sets
+                "output.checkpoint_wall=600"] + count_sets + sets + args.model  # the model's keys win
     given = [word for s in settings for word in ("--set", s)]
     cmd = args.mpirun.split() + [args.tidesph, path, "-q"] + given
     series = os.path.join(d, "timeseries.csv")
