@@ -1,0 +1,50 @@
+#!/usr/bin/python3
+"""How two runs of one scene part: the distance between their particles, matched by id, at each
+snapshot the two have in common (docs/accuracy.md, tidal-v3 at 3990).
+
+Usage: divergence.py RUN_A RUN_B    (two output folders, written with the same output.snapshot_every)
+
+A snapshot is written at the first step end at or after each multiple of output.snapshot_every,
+so two runs with different steps write it at slightly different times: B's positions are moved
+to A's time along their velocities first (an error of a dt^2 / 2, under 1e-3 R0 for the
+black-hole scenes' steps of ~1e-3; the row prints both times). "only one" counts the particles
+that one run holds and the other does not (the point mass absorbed them in one run only).
+"""
+import glob
+import os
+import sys
+
+import numpy as np
+
+if len(sys.argv) != 3:
+    sys.exit(__doc__.strip())
+try:
+    import h5py
+except ImportError:
+    sys.exit("divergence.py: needs h5py (apt-get install python3-h5py; run it with /usr/bin/python3)")
+
+
+def read(path):
+    with h5py.File(path) as h:
+        ids = h["PartType0/ParticleIDs"][:]
+        order = np.argsort(ids)
+        return (float(h["Header"].attrs["Time"]), ids[order], h["PartType0/Coordinates"][:][order],
+                h["PartType0/Velocities"][:][order])
+
+
+run_a, run_b = sys.argv[1], sys.argv[2]
+snapshots = sorted(glob.glob(os.path.join(run_a, "snapshot_*.h5")))
+if not snapshots:
+    sys.exit(f"divergence.py: no snapshot_*.h5 in {run_a}")
+print("time A | time B | median distance | 90th percentile | largest | only one")
+for path_a in snapshots:
+    path_b = os.path.join(run_b, os.path.basename(path_a))
+    if not os.path.exists(path_b):
+        break
+    ta, ids_a, xa, _ = read(path_a)
+    tb, ids_b, xb, vb = read(path_b)
+    xb = xb + vb * (ta - tb)
+    common = np.intersect1d(ids_a, ids_b)
+    d = np.linalg.norm(xa[np.searchsorted(ids_a, common)] - xb[np.searchsorted(ids_b, common)], axis=1)
+    print(f"{ta:.4f} | {tb:.4f} | {np.median(d):.2e} | {np.percentile(d, 90):.2e} | {d.max():.2e} | "
+          f"{len(ids_a) + len(ids_b) - 2 * len(common)}")
