@@ -114,7 +114,8 @@ def reference_sets(scene, n, scale):
 
 def model_slug(sets):
     """The model's settings in a file name: hydro.viscosity=monaghan -> -viscosity-monaghan."""
-    return "".join("-" + s.split(".")[-1].replace("=", "-") for s in sets)
+    pieces = [s.split("=", 1) + [""] for s in sets]
+    return "".join(f"-{key.split('.')[-1]}-{value}" for key, value, *_ in pieces)
 
 
 def study_name(scene, n):
