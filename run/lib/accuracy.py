@@ -17,6 +17,7 @@ import argparse
 import csv
 import glob
 import os
+import re
 import subprocess
 import sys
 import time
@@ -51,6 +52,8 @@ parser.add_argument("--ladder", metavar="S1,S2,...",
 parser.add_argument("--full", action="store_true",
                     help="also ten times the particles (hours on 2 cores: the references are RK4 at a quarter of the step)")
 args = parser.parse_args()
+if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
+    parser.error("--ladder: 0.25 is the reference and 0.125 its finer twin, run already")
 
 # scene -> (particle counts, with --full, end time, count override keys). collision-sph ends at
 # t = 2, through the stars' first contact (t ~ 1.5): later the merged star's particles mix
@@ -115,7 +118,7 @@ def reference_sets(scene, n, scale):
 def model_slug(sets):
     """The model's settings in a file name: hydro.viscosity=monaghan -> -viscosity-monaghan."""
     pieces = [s.split("=", 1) + [""] for s in sets]
-    return "".join(f"-{key.split('.')[-1]}-{value}" for key, value, *_ in pieces)
+    return "".join(re.sub(r"[^\w.+-]", "_", f"-{key.split('.')[-1]}-{value}") for key, value, *_ in pieces)
 
 
 def study_name(scene, n):
@@ -188,13 +191,18 @@ def run(scene, n, end, count_sets, tag, sets):
         x = h["PartType0/Coordinates"][:]
         eps = None
         if "PartType5" in h:
-            # Each particle's specific orbital energy about the point mass, the quantity whose
-            # distribution dM/d(eps) sets a disruption's fallback rate.
+            # Each particle's specific orbital energy about the point mass (its own potential,
+            # SPEC 7; the star's self-gravity left out, as in a disruption's dM/d(eps), whose
+            # distribution sets the fallback rate).
             v = h["PartType0/Velocities"][:]
             G = float(h["Header"].attrs["GravityConstantInternal"])
+            potential = h["Header"].attrs["ExternalPotential"]
+            potential = potential.decode() if isinstance(potential, bytes) else str(potential)
             hole_x, hole_v = h["PartType5/Coordinates"][0], h["PartType5/Velocities"][0]
-            eps = (0.5 * np.sum((v - hole_v) ** 2, axis=1)
-                   - G * float(h["PartType5/Masses"][0]) / np.linalg.norm(x - hole_x, axis=1))
+            r = np.linalg.norm(x - hole_x, axis=1)
+            if potential == "paczynski_wiita":
+                r = r - float(h["PartType5/SchwarzschildRadius"][0])
+            eps = 0.5 * np.sum((v - hole_v) ** 2, axis=1) - G * float(h["PartType5/Masses"][0]) / r
     order = np.argsort(ids)
     col = lambda k: np.array([float(r[k]) for r in rows])
     return dict(tag=tag, wall=wall, resumed=os.path.exists(os.path.join(d, "resumed")),
@@ -312,7 +320,7 @@ for row in table:
     groups.setdefault((row["scene"], row["n"], row["model"]), []).append(row)
 for rows in groups.values():
     # A resumed run's wall time is not a measurement of one run: it stays off the front.
-    live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference",)]
+    live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference", "ladder")]
     for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
         live[i]["pareto"] = True
 with open(os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv"), "w") as f:
