@@ -11,7 +11,12 @@ length unit); the largest error of the r80(t) and M(t) curves; the drift of tota
 of angular momentum L_z. Writes accuracy.csv, one PNG per scene (error against wall time, one
 curve per knob, the Pareto front marked) and, with --doc, docs/accuracy.md.
 
-Usage: accuracy.py TIDESPH OUTDIR "MPIRUN" [--quick] [--doc PATH] [--scenes a,b]
+With a point mass it also compares the debris's distributions of specific orbital energy.
+--model KEY=VALUE studies another model than the scene's; --ladder S1,S2 adds the reference's
+own settings at those scales of the step (docs/accuracy.md, tidal-v3 at 3990, session 15).
+
+Usage: accuracy.py TIDESPH OUTDIR "MPIRUN" [--quick] [--doc PATH] [--scenes a,b] [--model K=V]
+       [--ladder S1,S2] (the rest: --help)
 """
 import argparse
 import csv
