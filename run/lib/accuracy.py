@@ -29,6 +29,9 @@ import time
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tde  # read_snapshot, orbital_energy: the debris's energies, as docs/tde.md measures them
+
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
 parser = argparse.ArgumentParser()
@@ -189,25 +192,11 @@ def run(scene, n, end, count_sets, tag, sets):
         wall = sum(float(w) for w in open(pieces_file).read().split())
         with open(wall_file, "w") as f:
             f.write(repr(wall))
-    import h5py
-    last = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1]
-    with h5py.File(last) as h:
-        ids = h["PartType0/ParticleIDs"][:]
-        x = h["PartType0/Coordinates"][:]
-        eps = None
-        if "PartType5" in h:
-            # Each particle's specific orbital energy about the point mass (its own potential,
-            # SPEC 7; the star's self-gravity left out, as in a disruption's dM/d(eps), whose
-            # distribution sets the fallback rate).
-            v = h["PartType0/Velocities"][:]
-            G = float(h["Header"].attrs["GravityConstantInternal"])
-            potential = h["Header"].attrs["ExternalPotential"]
-            potential = potential.decode() if isinstance(potential, bytes) else str(potential)
-            hole_x, hole_v = h["PartType5/Coordinates"][0], h["PartType5/Velocities"][0]
-            r = np.linalg.norm(x - hole_x, axis=1)
-            if potential == "paczynski_wiita":
-                r = r - float(h["PartType5/SchwarzschildRadius"][0])
-            eps = 0.5 * np.sum((v - hole_v) ** 2, axis=1) - G * float(h["PartType5/Masses"][0]) / r
+    snap = tde.read_snapshot(sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1])
+    ids, x = snap["ids"], snap["x"]
+    # Each particle's specific orbital energy about the point mass, the star's self-gravity
+    # left out, as in a disruption's dM/d(eps), whose distribution sets the fallback rate.
+    eps = tde.orbital_energy(snap) if snap["hole_mass"] > 0 else None
     order = np.argsort(ids)
     col = lambda k: np.array([float(r[k]) for r in rows])
     return dict(tag=tag, wall=wall, resumed=os.path.exists(os.path.join(d, "resumed")),

@@ -7,7 +7,8 @@ Diagnostics of one snapshot (python3 run/lib/tde.py analyse SNAPSHOT.h5 [--json]
     members' own gravity is negative, 1/2 |v - v_c|^2 + phi_c < 0 (internal energy left out, as
     in Guillochon & Ramirez-Ruiz 2013); repeat until the membership no longer changes;
   - of the rest, the mass bound to the point mass (specific orbital energy
-    eps = v^2 / 2 - G M_bh / r < 0) and the unbound mass;
+    eps = v^2 / 2 - G M_bh / r < 0, with r - a for a Paczynski-Wiita point mass) and the
+    unbound mass;
   - dM/deps of the debris (everything outside the remnant), in units of the spread
     Delta eps = G M_bh R / r_t^2 that the frozen-in approximation predicts;
   - the fall-back rate: each bound debris particle returns to pericentre one Kepler period,
@@ -52,6 +53,8 @@ def read_snapshot(path):
             rho=gas["Density"][:],
             G=float(f["Units"].attrs["GravitationalConstant"]),
         )
+        if "ParticleIDs" in gas:
+            out["ids"] = gas["ParticleIDs"][:]
         # a star file (run/stars) keeps no h: SPEC 2's eta = 1 gives it from the density
         out["h"] = gas["SmoothingLength"][:] if "SmoothingLength" in gas else np.cbrt(out["m"] / out["rho"])
         if "PartType5" in f:
@@ -59,6 +62,11 @@ def read_snapshot(path):
             out["hole_mass"] = float(hole["Masses"][0])
             out["hole_x"] = hole["Coordinates"][0]
             out["hole_v"] = hole["Velocities"][0]
+            # The Paczynski-Wiita potential -G M / (r - a) (SPEC 7); Newtonian: a = 0 here.
+            potential = f["Header"].attrs.get("ExternalPotential", b"newtonian")
+            potential = potential.decode() if isinstance(potential, bytes) else str(potential)
+            if potential == "paczynski_wiita":
+                out["hole_pw_radius"] = float(hole["SchwarzschildRadius"][0])
         else:
             out["hole_mass"] = 0.0
             out["hole_x"] = np.zeros(3)
@@ -100,7 +108,7 @@ def self_bound(snap, max_iterations=100):
 
 
 def orbital_energy(snap):
-    r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1)
+    r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1) - snap.get("hole_pw_radius", 0.0)
     w = snap["v"] - snap["hole_v"]
     return 0.5 * (w ** 2).sum(1) - snap["G"] * snap["hole_mass"] / r
 
