@@ -4,12 +4,14 @@
 For each scene (and particle count) it runs the scene's own settings, then one knob at a time:
 kernel.q_max, gravity (direct; tree at four opening angles), the four time-step constants
 scaled together, the integrator and the formulation. Each run is compared with a reference run
-of the same scene (the smallest step, the largest q_max, direct gravity), and the reference
-with a finer one to show it is converged. Measured per run: wall time; the particle position
-error at the end (median and 90th percentile over particles matched by id, in the scene's
-length unit); the largest error of the r80(t) and M(t) curves; the drift of total energy and
-of angular momentum L_z. Writes accuracy.csv, one PNG per scene (error against wall time, one
-curve per knob, the Pareto front marked) and, with --doc, docs/accuracy.md.
+of the same scene (the smallest step, the largest q_max, direct gravity; for tidal-v3 one fixed
+step, FIXED_REFERENCE_STEP), and the reference with a finer one to show it is converged; with
+--ladder 1,0.5 the reference's own error and order are worked out and printed under its table.
+Measured per run: wall time; the particle position error at the end (median and 90th
+percentile over particles matched by id, in the scene's length unit); the largest error of the
+r80(t) and M(t) curves; the drift of total energy and of angular momentum L_z. Writes
+accuracy.csv, one PNG per scene (error against wall time, one curve per knob, the Pareto front
+marked) and, with --doc, docs/accuracy.md.
 
 With a point mass it also compares the debris's distributions of specific orbital energy.
 --model KEY=VALUE studies another model than the scene's; --ladder S1,S2 adds the reference's
@@ -43,7 +45,8 @@ parser.add_argument("--doc", help="write the markdown report here")
 parser.add_argument("--scenes", default="collision-sph,tidal-v3,evrard")
 parser.add_argument("--count", action="append", default=[], metavar="SCENE=N",
                     help="run SCENE at N particles in place of its counts (repeatable)")
-parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, step levels, integrator, formulation)")
+parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, step levels, integrator, "
+                                      "formulation) or runs (their labels: \"steps x2\", \"tree 0.5\")")
 parser.add_argument("--report", nargs="+", metavar="CSV",
                     help="no runs: redraw the plots and tables from these accuracy.csv files")
 parser.add_argument("--no-finer", action="store_true",
@@ -73,6 +76,13 @@ SCENES = {
     "tidal-v3": ([399], [3990], 3.0, lambda n: [f"bodies.0.count={n}"]),
     "evrard": ([10000], [100000], 0.8, lambda n: [f"bodies.0.count={n}"]),
 }
+# scene -> the time at which the particles' positions are compared, where not at the end.
+# tidal-v3's at t = 2, one orbit after the start and before the debris returns past the point
+# mass: from there to t = 3 the returning debris multiplies a small difference between two runs
+# a thousandfold (docs/accuracy.md, session 15), so that the positions at t = 3 converge with no
+# affordable step, while at t = 2 they do, at first order (session 16). The curves and the
+# debris's energy distribution are still compared to the end.
+POSITIONS_AT = {"tidal-v3": 2.0}
 
 
 def step_scale(scale, scene):
@@ -108,19 +118,48 @@ def knobs(scene, n):
     return out
 
 
+# scene -> the reference's one fixed step (time.dt_fixed) at steps x1/4; its finer twin and the
+# --ladder levels scale it as they scale the constants (x1/8: half of it). A scene not listed
+# has an adaptive reference. tidal-v3's adaptive reference does not converge: its levels' distances
+# stop at a floor, since SPEC 6's growth cap makes each step depend on the run's history, while
+# one fixed step converges at first order (docs/accuracy.md, sessions 15 and 16). 1e-4 is under
+# the smallest step the adaptive reference took at 3990 (1.8e-4, at the pericentre).
+FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4}
+
+
+def reference_step(scene, scale):
+    """The fixed step of the reference's settings at `scale`, or None where they are adaptive."""
+    base = FIXED_REFERENCE_STEP.get(scene)
+    return None if base is None else base * scale / 0.25
+
+
 def reference_sets(scene, n, scale):
-    """The reference: RK4 at `scale` of the default step, q_max 5, direct gravity up to 10^4
-    particles and the tree at opening angle 0.2 above (the direct sum's cost is O(N^2)).
+    """The reference: RK4 at `scale` of the default step (or at that scale of the scene's fixed
+    reference step), q_max 5, direct gravity up to 10^4 particles (10^3 with a fixed step) and
+    the tree at opening angle 0.2 above (the direct sum's cost is O(N^2)).
     Above 10^4, evrard's reference is leapfrog with 8 levels of individual steps at that scale
     instead: RK4 with one global step there takes hours. Measured at 10^4 (docs/accuracy.md,
     session 10): the two references end 5.9e-5 apart, a ninth of the scene's error, at a
     thirteenth of the cost."""
-    gravity = ["gravity.self=direct"] if n <= 10000 else ["gravity.self=tree", "gravity.opening_angle=0.2"]
+    dt = reference_step(scene, scale)
+    # A fixed step that resolves the point mass's pericentre takes ~30000 steps to tidal-v3's
+    # t = 3, 72 minutes with the direct sum at 3990 particles (2 cores) and 23 with the tree:
+    # there the tree at 0.2 too, measured at a tenth of its distance from the next step level
+    # (docs/accuracy.md, session 16).
+    direct = n <= (1000 if dt is not None else 10000)
+    gravity = ["gravity.self=direct"] if direct else ["gravity.self=tree", "gravity.opening_angle=0.2"]
     if scene == "evrard" and n > 10000:
         integrator = ["time.integrator=leapfrog", "time.step_levels=8"]
     else:
         integrator = ["time.integrator=rk4", "time.step_levels=0"]
-    return ["kernel.q_max=5"] + integrator + gravity + step_scale(scale, scene)
+    step = step_scale(scale, scene) if dt is None else [f"time.dt_fixed={dt:g}"]
+    return ["kernel.q_max=5"] + integrator + gravity + step
+
+
+def reference_label(scene, scale):
+    """How a table names the reference's settings at `scale`."""
+    dt = reference_step(scene, scale)
+    return f"steps x{scale:g}" if dt is None else f"dt {dt:g}"
 
 
 def model_slug(sets):
@@ -134,12 +173,21 @@ def study_name(scene, n):
     return f"{scene}-{n}{model_slug(args.model)}"
 
 
+def positions_time(scene, end):
+    """When the particles' positions are compared (scaled with the end under --quick)."""
+    full_end = SCENES[scene][2]
+    return POSITIONS_AT[scene] * end / full_end if scene in POSITIONS_AT else end
+
+
 def run(scene, n, end, count_sets, tag, sets):
     d = os.path.join(args.outdir, study_name(scene, n), tag)
     path = os.path.join(ROOT, "run", "scenes", scene + ".yaml")
-    # A checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken
-    # away) loses at most that much: --reuse goes on from it.
-    settings = [f"time.end={end}", f"output.dir={d}", "output.snapshot_every=0",
+    # A snapshot at the start, at the time the positions are compared and at the end. A
+    # checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken away)
+    # loses at most that much: --reuse goes on from it.
+    at = positions_time(scene, end)
+    every = at if at < end else 0
+    settings = [f"time.end={end}", f"output.dir={d}", f"output.snapshot_every={every:.17g}",
                 "output.checkpoint_wall=600"] + count_sets + sets + args.model  # the model's keys win
     given = [word for s in settings for word in ("--set", s)]
     cmd = args.mpirun.split() + [args.tidesph, path, "-q"] + given
@@ -192,26 +240,33 @@ def run(scene, n, end, count_sets, tag, sets):
         wall = sum(float(w) for w in open(pieces_file).read().split())
         with open(wall_file, "w") as f:
             f.write(repr(wall))
-    snap = tde.read_snapshot(sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))[-1])
-    ids, x = snap["ids"], snap["x"]
+    snapshots = [tde.read_snapshot(p) for p in sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))]
+    snap = snapshots[-1]
     # Each particle's specific orbital energy about the point mass, the star's self-gravity
     # left out, as in a disruption's dM/d(eps), whose distribution sets the fallback rate.
     eps = tde.orbital_energy(snap) if snap["hole_mass"] > 0 else None
-    order = np.argsort(ids)
+    ids, order = snap["ids"], np.argsort(snap["ids"])
+    # The positions at `at`: the first snapshot at or after it (written at the first step end
+    # there), moved back to `at` along its velocities, an error of a dt^2 / 2 (under 1e-3 R0
+    # for tidal-v3's steps of ~1e-3 at the debris's accelerations, ~1e3 only at the pericentre).
+    seen = next(s for s in snapshots if s["time"] >= at * (1 - 1e-12))
+    seen_order = np.argsort(seen["ids"])
+    x_at = (seen["x"] - seen["v"] * (seen["time"] - at))[seen_order]
     col = lambda k: np.array([float(r[k]) for r in rows])
     return dict(tag=tag, wall=wall, resumed=os.path.exists(os.path.join(d, "resumed")),
                 steps=len(rows) - 1, t=col("time"), r80=col("r80"),
                 mass=col("mass_gas"), e=col("e_tot") + col("e_absorbed"), lz=col("lz") + col("lz_absorbed"),
                 # the energy scale: |W(0)|, or |E(0)| without self-gravity
                 e_grav0=abs(float(rows[0]["e_grav"])) or abs(float(rows[0]["e_tot"])) or 1.0,
-                ids=ids[order], x=x[order], eps=None if eps is None else eps[order])
+                ids=ids[order], eps=None if eps is None else eps[order],
+                ids_at=seen["ids"][seen_order], x=x_at)
 
 
 def compare(r, ref):
     """Errors of run r against the reference run."""
-    common = np.intersect1d(r["ids"], ref["ids"])
-    a = r["x"][np.searchsorted(r["ids"], common)]
-    b = ref["x"][np.searchsorted(ref["ids"], common)]
+    common = np.intersect1d(r["ids_at"], ref["ids_at"])
+    a = r["x"][np.searchsorted(r["ids_at"], common)]
+    b = ref["x"][np.searchsorted(ref["ids_at"], common)]
     dx = np.linalg.norm(a - b, axis=1) if len(common) else np.array([np.nan])
     end = min(r["t"][-1], ref["t"][-1])
     grid = np.linspace(0.0, end, 201)
@@ -231,7 +286,7 @@ def compare(r, ref):
     return dict(eps_distribution=eps_dist, median_dx=float(np.median(dx)), p90_dx=float(np.percentile(dx, 90)), r80_error=float(r80),
                 mass_error=float(mass), energy_drift=float(abs(r["e"][-1] - r["e"][0]) / r["e_grav0"]),
                 lz_drift=float(abs(r["lz"][-1] - r["lz"][0]) / lz_scale) if abs(r["lz"][0]) > 1e-12 else float("nan"),
-                lost=int(len(ref["ids"]) - len(common)))
+                lost=int(len(ref["ids_at"]) - len(common)))
 
 
 def pareto(points):
@@ -258,41 +313,47 @@ if not args.report:
             counts = given
         if args.quick:
             end /= 10
+        at = positions_time(scene, end)
         for n in counts:
-            print(f"{study_name(scene, n)}: {scene} N = {n} to t = {end:g}", flush=True)
+            print(f"{study_name(scene, n)}: {scene} N = {n} to t = {end:g}, positions at t = {at:g}", flush=True)
             ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
             if ref is None:
                 sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
             results = []
+            scales = {}  # the reference's own settings at other scales of its step: label -> scale
             if not args.no_finer:
                 finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
-                results.append(("reference", "finer reference (steps x1/8)", finer))
+                results.append(("reference", f"finer reference ({reference_label(scene, 0.125)})", finer))
+                scales[results[-1][1]] = 0.125
             for scale in ([float(s) for s in args.ladder.split(",")] if args.ladder else []):
-                label = f"reference at steps x{scale:g}"
+                label = f"reference at {reference_label(scene, scale)}"
+                scales[label] = scale
                 results.append(("ladder", label, run(scene, n, end, count_sets(n), f"ladder_x{scale:g}",
                                                      reference_sets(scene, n, scale))))
             chosen = args.knobs.split(",") if args.knobs else None
             for knob, label, sets in knobs(scene, n):
-                if chosen and knob not in chosen and knob != "default":
+                if chosen and knob not in chosen and label not in chosen and knob != "default":
                     continue
                 results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
             for knob, label, r in results:
                 if r is None:
-                    table.append(dict(scene=scene, n=n, model=model, end=end, knob=knob, label=label, failed=True))
+                    table.append(dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob=knob, label=label, failed=True))
                     continue
-                row = dict(scene=scene, n=n, model=model, end=end, knob=knob, label=label, wall=r["wall"], steps=r["steps"],
+                row = dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob=knob, label=label, scale=scales.get(label, ""),
+                           wall=r["wall"], steps=r["steps"],
                            resumed=r["resumed"], failed=False, **compare(r, ref))
                 table.append(row)
                 print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
                       f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}  "
                       f"eps distribution {row['eps_distribution']:.2e}", flush=True)
-            table.append(dict(scene=scene, n=n, model=model, end=end, knob="reference", label="reference",
+            table.append(dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob="reference",
+                              label=f"reference ({reference_label(scene, 0.25)})",
                               wall=ref["wall"], steps=ref["steps"], resumed=ref["resumed"], failed=False,
                               **compare(ref, ref)))
 
 else:
     # Rows of earlier runs' CSVs, merged: redraws the plots and tables without running.
-    numeric = {"n": int, "end": float, "wall": float, "steps": int, "median_dx": float, "p90_dx": float,
+    numeric = {"n": int, "end": float, "positions_at": float, "scale": float, "wall": float, "steps": int, "median_dx": float, "p90_dx": float,
                "r80_error": float, "mass_error": float, "energy_drift": float, "lz_drift": float, "lost": int,
                "eps_distribution": float}
     for path in args.report:
@@ -302,12 +363,13 @@ else:
                 row["resumed"] = row.get("resumed", "") == "True"
                 row.pop("pareto", None)
                 row["model"] = row.get("model") or ""  # CSVs before --model: the scene's own
+                row["positions_at"] = row.get("positions_at") or row["end"]  # before session 16: the end
                 for k, conv in numeric.items():
                     if row.get(k, "") != "":
                         row[k] = conv(row[k])
                 table.append(row)
 
-fields = ["scene", "n", "model", "end", "knob", "label", "wall", "steps", "median_dx", "p90_dx", "r80_error",
+fields = ["scene", "n", "model", "end", "positions_at", "knob", "label", "scale", "wall", "steps", "median_dx", "p90_dx", "r80_error",
           "mass_error", "eps_distribution", "energy_drift", "lz_drift", "lost", "failed", "resumed", "pareto"]
 groups = {}
 for row in table:
@@ -317,7 +379,60 @@ for rows in groups.values():
     live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference", "ladder")]
     for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
         live[i]["pareto"] = True
-with open(os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv"), "w") as f:
+
+MEASURES = (("median_dx", "median dx"), ("p90_dx", "p90 dx"), ("r80_error", "max d r80"),
+            ("mass_error", "max dM/M"), ("eps_distribution", "eps distribution"))
+
+
+def reference_error(rows):
+    """The reference's own error in each measure, from its settings at other scales of the step
+    (--ladder 1,0.5; the finer twin at 0.125 checks it). With d(s) the distance of the level at
+    scale s from the reference (0.25), an error C h^p gives d(0.5) / d(1) = 1 / (2^p + 1): so p,
+    and the reference's own error C h^p = d(0.5) / (2^p - 1), or from the twin d(0.125) /
+    (1 - 2^-p). {key: (p, from the ladder, from the twin)}; p is nan where d(0.5) / d(1) >= 1/2,
+    a ladder that does not converge. Empty without the levels."""
+    by_scale = {float(r["scale"]): r for r in rows if r.get("scale", "") != "" and not r["failed"]}
+    out = {}
+    for key, _ in MEASURES:
+        d = {s: float(r[key]) for s, r in by_scale.items() if r.get(key, "") != "" and np.isfinite(float(r[key]))}
+        if 1.0 not in d or 0.5 not in d or d[1.0] <= 0.0:
+            continue
+        ratio = d[0.5] / d[1.0]
+        p = float(np.log2(1.0 / ratio - 1.0)) if 0.0 < ratio < 0.5 else float("nan")
+        converging = np.isfinite(p) and p > 0.0
+        from_ladder = d[0.5] / (2.0 ** p - 1.0) if converging else float("nan")
+        from_twin = d[0.125] / (1.0 - 2.0 ** -p) if converging and 0.125 in d else float("nan")
+        out[key] = (p, from_ladder, from_twin)
+    return out
+
+
+def convergence_note(rows):
+    """One paragraph on how converged the reference is, or "" without its ladder."""
+    errors = reference_error(rows)
+    if not errors:
+        return ""
+    default = next((r for r in rows if r["knob"] == "default" and not r["failed"]), None)
+    parts = []
+    for key, name in MEASURES:
+        if key not in errors:
+            continue
+        p, ladder, twin = errors[key]
+        if not np.isfinite(p):
+            parts.append(f"{name}: the ladder does not converge (d2 / d4 >= 1/2)")
+            continue
+        text = f"{name}: order {p:.2f}, own error {ladder:.1e}"
+        if np.isfinite(twin):
+            text += f" ({twin:.1e} from the finer twin)"
+        if default is not None and float(default[key]) > 0.0:
+            text += f", {float(default[key]) / ladder:.0f} times under the scene's"
+        parts.append(text)
+    return ("The reference's own error, estimated from its ladder (its settings at 4 and 2 times its step, "
+            "each against it: for an error C h^p the distances d4 and d2 give d2 / d4 = 1 / (2^p + 1), "
+            "and the reference's own error C h^p = d2 / (2^p - 1)): " + "; ".join(parts) + ".")
+
+
+csv_path = os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv")
+with open(csv_path, "w") as f:
     w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
     w.writeheader()
     for row in table:
@@ -361,7 +476,7 @@ for (scene, n, model), rows in groups.items():
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("wall time of the run [s] (2 ranks)")
-    ax.set_ylabel("median particle position error at the end [R]")
+    ax.set_ylabel(f"median particle position error at t = {float(rows[0]['positions_at']):g} [R]")
     ax.set_title(f"{title(scene, n, model)}, to t = {rows[0]['end']:g}", fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -369,7 +484,11 @@ for (scene, n, model), rows in groups.items():
     fig.savefig(png, dpi=110)
     plt.close(fig)
     pngs.append(png)
-print("wrote", os.path.join(args.outdir, "accuracy.csv"), *pngs)
+for (scene, n, model), rows in groups.items():
+    note = convergence_note(rows)
+    if note:
+        print(f"{title(scene, n, model)}: {note}")
+print("wrote", csv_path, *pngs)
 
 def eps_cell(r):
     """The energy distribution's distance: blank without a point mass and in CSVs before it."""
@@ -387,7 +506,9 @@ if args.doc:
             shutil.copy(p, docdir)
     with open(args.doc + ".table", "w") as f:
         for (scene, n, model), rows in groups.items():
-            f.write(f"\n### {title(scene, n, model)}, to t = {rows[0]['end']:g}\n\n")
+            at = float(rows[0]["positions_at"])
+            when = f", positions at t = {at:g}" if at != float(rows[0]["end"]) else ""
+            f.write(f"\n### {title(scene, n, model)}, to t = {rows[0]['end']:g}{when}\n\n")
             f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | eps distribution "
                     "| dE/\\|W0\\| | dLz/Lz | Pareto |\n")
             f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
@@ -400,5 +521,8 @@ if args.doc:
                         f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {eps_cell(r)} | {r['energy_drift']:.1e} | "
                         f"{r['lz_drift']:.1e} | "
                         f"{'yes' if r.get('pareto') else ''} |\n")
+            note = convergence_note(rows)
+            if note:
+                f.write(f"\n{note}\n")
             f.write(f"\n![{scene}](accuracy/{png_name(scene, n, model)})\n")
     print("wrote", args.doc + ".table")
