@@ -121,8 +121,9 @@ def knobs(scene, n):
 # scene -> the reference's one fixed step (time.dt_fixed) at steps x1/4; its finer twin and the
 # --ladder levels scale it as they scale the constants (x1/8: half of it). A scene not listed
 # has an adaptive reference. tidal-v3's adaptive reference does not converge: its levels' distances
-# stop at a floor, since SPEC 6's growth cap makes each step depend on the run's history, while
-# one fixed step converges at first order (docs/accuracy.md, sessions 15 and 16). 1e-4 is under
+# stop at a floor (in collision-sph SPEC 6's growth cap's, which makes each step depend on the
+# run's history; in tidal-v3 lifting the cap alone does not remove it), while one fixed step
+# converges at first order (docs/accuracy.md, sessions 15 and 16). 1e-4 is under
 # the smallest step the adaptive reference took at 3990 (1.8e-4, at the pericentre).
 FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4}
 
@@ -142,10 +143,10 @@ def reference_sets(scene, n, scale):
     session 10): the two references end 5.9e-5 apart, a ninth of the scene's error, at a
     thirteenth of the cost."""
     dt = reference_step(scene, scale)
-    # A fixed step that resolves the point mass's pericentre takes ~30000 steps to tidal-v3's
-    # t = 3, 72 minutes with the direct sum at 3990 particles (2 cores) and 23 with the tree:
-    # there the tree at 0.2 too, measured at a tenth of its distance from the next step level
-    # (docs/accuracy.md, session 16).
+    # A fixed step that resolves the point mass's pericentre takes 30000 steps to tidal-v3's
+    # t = 3: about 100 minutes with the direct sum at 3990 particles (2 cores), 29 with the tree.
+    # So there the tree at 0.2 too: at dt 4e-4 it ends 6.5e-4 from the direct sum at t = 2
+    # (median), a tenth of the reference's own error (docs/accuracy.md, session 16).
     direct = n <= (1000 if dt is not None else 10000)
     gravity = ["gravity.self=direct"] if direct else ["gravity.self=tree", "gravity.opening_angle=0.2"]
     if scene == "evrard" and n > 10000:
