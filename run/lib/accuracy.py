@@ -80,7 +80,7 @@ SCENES = {
 # tidal-v3's at t = 2, one orbit after the start and before the debris returns past the point
 # mass: from there to t = 3 the returning debris multiplies a small difference between two runs
 # a thousandfold (docs/accuracy.md, session 15), so that the positions at t = 3 converge with no
-# affordable step, while at t = 2 they do, at first order (session 16). The curves and the
+# affordable step, while at t = 2 they do, at about first order (session 16). The curves and the
 # debris's energy distribution are still compared to the end.
 POSITIONS_AT = {"tidal-v3": 2.0}
 
