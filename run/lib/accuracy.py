@@ -7,8 +7,8 @@ scaled together, the integrator and the formulation. Each run is compared with a
 of the same scene (the smallest step, the largest q_max, direct gravity; for tidal-v3 one fixed
 step, FIXED_REFERENCE_STEP), and the reference with a finer one to show it is converged; with
 --ladder 1,0.5 the reference's own error and order are worked out and printed under its table.
-Measured per run: wall time; the particle position error at the end (median and 90th
-percentile over particles matched by id, in the scene's length unit); the largest error of the
+Measured per run: wall time; the particle position error at the end, or at POSITIONS_AT
+(median and 90th percentile over particles matched by id, in the scene's length unit); the largest error of the
 r80(t) and M(t) curves; the drift of total energy and of angular momentum L_z. Writes
 accuracy.csv, one PNG per scene (error against wall time, one curve per knob, the Pareto front
 marked) and, with --doc, docs/accuracy.md.
@@ -123,7 +123,7 @@ def knobs(scene, n):
 # has an adaptive reference. tidal-v3's adaptive reference does not converge: its levels' distances
 # stop at a floor (in collision-sph SPEC 6's growth cap's, which makes each step depend on the
 # run's history; in tidal-v3 lifting the cap alone does not remove it), while one fixed step
-# converges at first order (docs/accuracy.md, sessions 15 and 16). 1e-4 is under
+# converges at about first order (p = 0.7 to 1; docs/accuracy.md, sessions 15 and 16). 1e-4 is under
 # the smallest step the adaptive reference took at 3990 (1.8e-4, at the pericentre).
 FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4}
 
@@ -251,6 +251,13 @@ def run(scene, n, end, count_sets, tag, sets):
     # there), moved back to `at` along its velocities, an error of a dt^2 / 2 (under 1e-3 R0
     # for tidal-v3's steps of ~1e-3 at the debris's accelerations, ~1e3 only at the pericentre).
     seen = next(s for s in snapshots if s["time"] >= at * (1 - 1e-12))
+    largest_step = max(float(r["dt"]) for r in rows[1:]) if len(rows) > 1 else 0.0
+    if seen["time"] - at > 1.01 * largest_step + 1e-12 * max(at, 1.0):
+        # a run written with other output settings (before session 16, --reuse): no snapshot
+        # within a step of `at`, so its positions there cannot be had
+        print(f"  {tag}: no snapshot within a step of t = {at:g} (the nearest after is at t = "
+              f"{seen['time']:g}): written with other settings; remove {d} to run it again", file=sys.stderr)
+        return None
     seen_order = np.argsort(seen["ids"])
     x_at = (seen["x"] - seen["v"] * (seen["time"] - at))[seen_order]
     col = lambda k: np.array([float(r[k]) for r in rows])
@@ -375,6 +382,10 @@ fields = ["scene", "n", "model", "end", "positions_at", "knob", "label", "scale"
 groups = {}
 for row in table:
     groups.setdefault((row["scene"], row["n"], row["model"]), []).append(row)
+for (scene, n, model), rows in groups.items():
+    if len({float(r["positions_at"]) for r in rows}) > 1:
+        print(f"accuracy.py: {scene} at N = {n}: the CSVs compare positions at different times "
+              f"({sorted({float(r['positions_at']) for r in rows})}); one table mixes them", file=sys.stderr)
 for rows in groups.values():
     # A resumed run's wall time is not a measurement of one run: it stays off the front.
     live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference", "ladder")]
@@ -403,7 +414,11 @@ def reference_error(rows):
         converging = np.isfinite(p) and p > 0.0
         from_ladder = d[0.5] / (2.0 ** p - 1.0) if converging else float("nan")
         from_twin = d[0.125] / (1.0 - 2.0 ** -p) if converging and 0.125 in d else float("nan")
-        out[key] = (p, from_ladder, from_twin)
+        # The twin and the x0.5 level alone: d(0.125) / d(0.5) = 2^-p, an order of their own
+        # (the order need not be one constant), and the own error it gives, d(0.5) / (2^p - 1).
+        p_fine = float(-np.log2(d[0.125] / d[0.5])) if 0.125 in d and 0.0 < d[0.125] < d[0.5] else float("nan")
+        from_fine = d[0.5] / (2.0 ** p_fine - 1.0) if np.isfinite(p_fine) and p_fine > 0.0 else float("nan")
+        out[key] = (p, from_ladder, from_twin, ratio, p_fine, from_fine)
     return out
 
 
@@ -417,15 +432,22 @@ def convergence_note(rows):
     for key, name in MEASURES:
         if key not in errors:
             continue
-        p, ladder, twin = errors[key]
+        p, ladder, twin, ratio, p_fine, fine = errors[key]
+        if ratio == 0.0:
+            parts.append(f"{name}: the x0.5 level equals the reference (d2 = 0): no order")
+            continue
         if not np.isfinite(p):
-            parts.append(f"{name}: the ladder does not converge (d2 / d4 >= 1/2)")
+            parts.append(f"{name}: the ladder does not converge (d2 / d4 = {ratio:.2f} >= 1/2)")
             continue
         text = f"{name}: order {p:.2f}, own error {ladder:.1e}"
         if np.isfinite(twin):
-            text += f" ({twin:.1e} from the finer twin)"
-        if default is not None and float(default[key]) > 0.0:
-            text += f", {float(default[key]) / ladder:.0f} times under the scene's"
+            text += f" ({twin:.1e} from the finer twin at that order"
+            text += f"; the twin and x0.5 alone: order {p_fine:.2f}, {fine:.1e})" if np.isfinite(fine) else ")"
+        scene_error = default.get(key, "") if default is not None else ""
+        if scene_error != "" and np.isfinite(float(scene_error)) and float(scene_error) > 0.0:
+            times = float(scene_error) / ladder
+            text += (f", {times:.2g} times under the scene's" if times >= 1.0
+                     else f", {1.0 / times:.2g} times over the scene's")
         parts.append(text)
     return ("The reference's own error, estimated from its ladder (its settings at 4 and 2 times its step, "
             "each against it: for an error C h^p the distances d4 and d2 give d2 / d4 = 1 / (2^p + 1), "
