@@ -146,7 +146,7 @@ def reference_sets(scene, n, scale):
     # A fixed step that resolves the point mass's pericentre takes 30000 steps to tidal-v3's
     # t = 3: about 100 minutes with the direct sum at 3990 particles (2 cores), 29 with the tree.
     # So there the tree at 0.2 too: at dt 4e-4 it ends 6.5e-4 from the direct sum at t = 2
-    # (median), a tenth of the reference's own error (docs/accuracy.md, session 16).
+    # (median), a seventh to a tenth of the reference's own error (docs/accuracy.md, session 16).
     direct = n <= (1000 if dt is not None else 10000)
     gravity = ["gravity.self=direct"] if direct else ["gravity.self=tree", "gravity.opening_angle=0.2"]
     if scene == "evrard" and n > 10000:
