@@ -241,8 +241,8 @@ def run(scene, n, end, count_sets, tag, sets):
         wall = sum(float(w) for w in open(pieces_file).read().split())
         with open(wall_file, "w") as f:
             f.write(repr(wall))
-    snapshots = [tde.read_snapshot(p) for p in sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))]
-    snap = snapshots[-1]
+    paths = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))
+    snap = tde.read_snapshot(paths[-1])
     # Each particle's specific orbital energy about the point mass, the star's self-gravity
     # left out, as in a disruption's dM/d(eps), whose distribution sets the fallback rate.
     eps = tde.orbital_energy(snap) if snap["hole_mass"] > 0 else None
@@ -250,7 +250,9 @@ def run(scene, n, end, count_sets, tag, sets):
     # The positions at `at`: the first snapshot at or after it (written at the first step end
     # there), moved back to `at` along its velocities, an error of a dt^2 / 2 (under 1e-3 R0
     # for tidal-v3's steps of ~1e-3 at the debris's accelerations, ~1e3 only at the pericentre).
-    seen = next(s for s in snapshots if s["time"] >= at * (1 - 1e-12))
+    # (read in order up to it, not all: at 10^5 particles each snapshot is megabytes)
+    seen = snap if at >= end else next(
+        s for s in map(tde.read_snapshot, paths) if s["time"] >= at * (1 - 1e-12))
     largest_step = max(float(r["dt"]) for r in rows[1:]) if len(rows) > 1 else 0.0
     if seen["time"] - at > 1.01 * largest_step + 1e-12 * max(at, 1.0):
         # a run written with other output settings (before session 16, --reuse): no snapshot

@@ -19,17 +19,18 @@ import numpy as np
 if len(sys.argv) != 3:
     sys.exit(__doc__.strip())
 try:
-    import h5py
+    import h5py  # noqa: F401  (tde.read_snapshot needs it)
 except ImportError:
     sys.exit("divergence.py: needs h5py (apt-get install python3-h5py; run it with /usr/bin/python3)")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tde  # read_snapshot: the project's one snapshot reader
 
 
 def read(path):
-    with h5py.File(path) as h:
-        ids = h["PartType0/ParticleIDs"][:]
-        order = np.argsort(ids)
-        return (float(h["Header"].attrs["Time"]), ids[order], h["PartType0/Coordinates"][:][order],
-                h["PartType0/Velocities"][:][order])
+    """Time, ids, positions and velocities of one snapshot, sorted by id."""
+    snap = tde.read_snapshot(path)
+    order = np.argsort(snap["ids"])
+    return snap["time"], snap["ids"][order], snap["x"][order], snap["v"][order]
 
 
 run_a, run_b = sys.argv[1], sys.argv[2]
