@@ -45,6 +45,9 @@ parser.add_argument("--doc", help="write the markdown report here")
 parser.add_argument("--scenes", default="collision-sph,tidal-v3,evrard")
 parser.add_argument("--count", action="append", default=[], metavar="SCENE=N",
                     help="run SCENE at N particles in place of its counts (repeatable)")
+parser.add_argument("--end", action="append", default=[], metavar="SCENE=T",
+                    help="run SCENE to T in place of its end time (repeatable); positions are compared at the "
+                         "scene's positions time or at T, whichever comes first")
 parser.add_argument("--knobs", help="only these knobs (comma-separated: q_max, gravity, time step, step levels, integrator, "
                                       "formulation) or runs (their labels: \"steps x2\", \"tree 0.5\")")
 parser.add_argument("--report", nargs="+", metavar="CSV",
@@ -69,19 +72,31 @@ if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
 # scene -> (particle counts, with --full, end time, count override keys). collision-sph ends at
 # t = 2, through the stars' first contact (t ~ 1.5): later the merged star's particles mix
 # chaotically and any two runs' positions differ by ~0.1 R0 whatever their accuracy (measured to
-# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 3, past its pericentre
-# (t ~ 1) and the disruption: its point-mass criterion makes every t_ff cost ~300 steps.
+# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 2 (t = 3 until session 16),
+# one orbital period in, past its pericentre (t ~ 1) and the disruption: later the returning
+# debris multiplies small differences a thousandfold (docs/accuracy.md, session 15), so that
+# neither the positions nor the absorbed mass converge with any affordable step; its point-mass
+# criterion makes every t_ff cost ~300 steps.
 SCENES = {
     "collision-sph": ([400], [4000], 2.0, lambda n: [f"bodies.0.count={n // 2}", f"bodies.1.count={n // 2}"]),
-    "tidal-v3": ([399], [3990], 3.0, lambda n: [f"bodies.0.count={n}"]),
+    "tidal-v3": ([399], [3990], 2.0, lambda n: [f"bodies.0.count={n}"]),
     "evrard": ([10000], [100000], 0.8, lambda n: [f"bodies.0.count={n}"]),
 }
-# scene -> the time at which the particles' positions are compared, where not at the end.
-# tidal-v3's at t = 2, one orbit after the start and before the debris returns past the point
-# mass: from there to t = 3 the returning debris multiplies a small difference between two runs
-# a thousandfold (docs/accuracy.md, session 15), so that the positions at t = 3 converge with no
-# affordable step, while at t = 2 they do, at about first order (session 16). The curves and the
-# debris's energy distribution are still compared to the end.
+for e in args.end:
+    name, _, value = e.partition("=")
+    try:
+        ok = name in SCENES and float(value) > 0.0
+    except ValueError:
+        ok = False
+    if not ok:
+        parser.error(f"--end {e}: expected SCENE=T, SCENE one of {', '.join(SCENES)}, T > 0")
+
+# scene -> the time at which the particles' positions are compared, where not at the end: with
+# --end past it, tidal-v3's stay at t = 2, one orbit after the start and before the debris
+# returns past the point mass: from there to t = 3 the returning debris multiplies a small
+# difference between two runs a thousandfold (docs/accuracy.md, session 15), so that the
+# positions at t = 3 converge with no affordable step, while at t = 2 they do, at about first
+# order (session 16). The curves and the debris's energy distribution are compared to the end.
 POSITIONS_AT = {"tidal-v3": 2.0}
 
 
@@ -125,7 +140,11 @@ def knobs(scene, n):
 # run's history; in tidal-v3 lifting the cap alone does not remove it), while one fixed step
 # converges at about first order (p = 0.7 to 1; docs/accuracy.md, sessions 15 and 16). 1e-4 is under
 # the smallest step the adaptive reference took at 3990 (1.8e-4, at the pericentre).
-FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4}
+# collision-sph's, since session 17, for the same reason: its adaptive levels stop at the growth
+# cap's floor, while one fixed step converges at first order (session 15: dt 8e-3, 4e-3, 1e-3
+# end 1.1e-4, 3.8e-5, 1.9e-5 from dt 2e-3 at 400). 1e-3 is 2000 steps to t = 2; at 2e-3 the
+# reference's own error at 4000 was a seventh of the scene's (order 0.8), too near steps x0.25.
+FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4, "collision-sph": 1e-3}
 
 
 def reference_step(scene, scale):
@@ -143,8 +162,9 @@ def reference_sets(scene, n, scale):
     session 10): the two references end 5.9e-5 apart, a ninth of the scene's error, at a
     thirteenth of the cost."""
     dt = reference_step(scene, scale)
-    # A fixed step that resolves the point mass's pericentre takes 30000 steps to tidal-v3's
-    # t = 3: about 100 minutes with the direct sum at 3990 particles (2 cores), 29 with the tree.
+    # A fixed step that resolves the point mass's pericentre takes 20000 steps to tidal-v3's
+    # t = 2: about 70 minutes with the direct sum at 3990 particles (2 cores, session 16's
+    # machine), 20 with the tree.
     # So there the tree at 0.2 too: at dt 4e-4 it ends 6.5e-4 from the direct sum at t = 2
     # (median), a seventh to a tenth of the reference's own error (docs/accuracy.md, session 16).
     direct = n <= (1000 if dt is not None else 10000)
@@ -174,10 +194,18 @@ def study_name(scene, n):
     return f"{scene}-{n}{model_slug(args.model)}"
 
 
+def scene_end(scene):
+    """The end time of a scene's runs: its own, or --end's."""
+    given = [float(e.split("=")[1]) for e in args.end if e.split("=")[0] == scene]
+    return given[-1] if given else SCENES[scene][2]
+
+
 def positions_time(scene, end):
-    """When the particles' positions are compared (scaled with the end under --quick)."""
-    full_end = SCENES[scene][2]
-    return POSITIONS_AT[scene] * end / full_end if scene in POSITIONS_AT else end
+    """When the particles' positions are compared: the scene's positions time or the end,
+    whichever comes first (both scaled under --quick)."""
+    if scene not in POSITIONS_AT:
+        return end
+    return min(POSITIONS_AT[scene] * end / scene_end(scene), end)
 
 
 def run(scene, n, end, count_sets, tag, sets):
@@ -315,7 +343,8 @@ table = []
 model = " ".join(args.model)
 if not args.report:
     for scene in args.scenes.split(","):
-        counts, more, end, count_sets = SCENES[scene]
+        counts, more, _, count_sets = SCENES[scene]
+        end = scene_end(scene)
         if args.full:
             counts = counts + more
         given = [int(c.split("=")[1]) for c in args.count if c.split("=")[0] == scene]
