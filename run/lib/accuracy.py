@@ -64,7 +64,7 @@ parser.add_argument("--ladder", metavar="S1,S2,...",
                     help="also the reference's own settings at these scales of the step constants, each compared "
                          "with the reference: how fast the reference's settings converge")
 parser.add_argument("--full", action="store_true",
-                    help="also ten times the particles (hours on 2 cores: the references are RK4 at a quarter of the step)")
+                    help="also ten times the particles (hours on 2 cores: the references are RK4 at a small step)")
 args = parser.parse_args()
 if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
     parser.error("--ladder: 0.25 is the reference and 0.125 its finer twin, run already")
@@ -141,9 +141,10 @@ def knobs(scene, n):
 # converges at about first order (p = 0.7 to 1; docs/accuracy.md, sessions 15 and 16). 1e-4 is under
 # the smallest step the adaptive reference took at 3990 (1.8e-4, at the pericentre).
 # collision-sph's, since session 17, for the same reason: its adaptive levels stop at the growth
-# cap's floor, while one fixed step converges at first order (session 15: dt 8e-3, 4e-3, 1e-3
-# end 1.1e-4, 3.8e-5, 1.9e-5 from dt 2e-3 at 400). 1e-3 is 2000 steps to t = 2; at 2e-3 the
-# reference's own error at 4000 was a seventh of the scene's (order 0.8), too near steps x0.25.
+# cap's floor (the cap sets 42 of the scene's 52 steps), while one fixed step converges at about
+# first order (session 15, conservative + Monaghan; session 17, the seed's model: order 0.84 to
+# 1.03). 1e-3 is 2000 steps to t = 2, and its own error is a 40th to a 49th of the scene's at 400
+# and a 17th to a 22nd at 4000; at 2e-3 it was a seventh at 4000, too near steps x0.25.
 FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4, "collision-sph": 1e-3}
 
 
