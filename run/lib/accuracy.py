@@ -4,8 +4,8 @@
 For each scene (and particle count) it runs the scene's own settings, then one knob at a time:
 kernel.q_max, gravity (direct; tree at four opening angles), the four time-step constants
 scaled together, the integrator and the formulation. Each run is compared with a reference run
-of the same scene (the smallest step, the largest q_max, direct gravity; for tidal-v3 one fixed
-step, FIXED_REFERENCE_STEP), and the reference with a finer one to show it is converged; with
+of the same scene (the smallest step, the largest q_max, direct gravity; for collision-sph and
+tidal-v3 one fixed step, FIXED_REFERENCE_STEP), and the reference with a finer one to show it is converged; with
 --ladder 1,0.5 the reference's own error and order are worked out and printed under its table.
 Measured per run: wall time; the particle position error at the end, or at POSITIONS_AT
 (median and 90th percentile over particles matched by id, in the scene's length unit); the largest error of the
@@ -72,7 +72,7 @@ if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
 # scene -> (particle counts, with --full, end time, count override keys). collision-sph ends at
 # t = 2, through the stars' first contact (t ~ 1.5): later the merged star's particles mix
 # chaotically and any two runs' positions differ by ~0.1 R0 whatever their accuracy (measured to
-# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 2 (t = 3 until session 16),
+# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 2 (t = 3 through session 16),
 # one orbital period in, past its pericentre (t ~ 1) and the disruption: later the returning
 # debris multiplies small differences a thousandfold (docs/accuracy.md, session 15), so that
 # neither the positions nor the absorbed mass converge with any affordable step; its point-mass
@@ -85,7 +85,7 @@ SCENES = {
 for e in args.end:
     name, _, value = e.partition("=")
     try:
-        ok = name in SCENES and float(value) > 0.0
+        ok = name in SCENES and np.isfinite(float(value)) and float(value) > 0.0
     except ValueError:
         ok = False
     if not ok:
@@ -191,8 +191,11 @@ def model_slug(sets):
 
 
 def study_name(scene, n):
-    """The folder of one scene at one size; with --model, the model is in its name."""
-    return f"{scene}-{n}{model_slug(args.model)}"
+    """The folder of one scene at one size; with --model, the model is in its name, and with
+    --end another end time (so that a study to another end never takes or overwrites these runs)."""
+    end = scene_end(scene)
+    other_end = f"-end{end:g}" if end != SCENES[scene][2] else ""
+    return f"{scene}-{n}{other_end}{model_slug(args.model)}"
 
 
 def scene_end(scene):
