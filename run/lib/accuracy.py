@@ -32,7 +32,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import tde  # read_snapshot, orbital_energy: the debris's energies, as docs/tde.md measures them
+import tde  # read_snapshot, orbital_energy (the debris's energies, as docs/tde.md measures them), distances_by_id
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
@@ -82,10 +82,12 @@ SCENES = {
     "tidal-v3": ([399], [3990], 2.0, lambda n: [f"bodies.0.count={n}"]),
     "evrard": ([10000], [100000], 0.8, lambda n: [f"bodies.0.count={n}"]),
 }
+END = {}  # --end: scene -> its runs' end time
 for e in args.end:
     name, _, value = e.partition("=")
     try:
-        ok = name in SCENES and np.isfinite(float(value)) and float(value) > 0.0
+        END[name] = float(value)
+        ok = name in SCENES and np.isfinite(END[name]) and END[name] > 0.0
     except ValueError:
         ok = False
     if not ok:
@@ -200,8 +202,7 @@ def study_name(scene, n):
 
 def scene_end(scene):
     """The end time of a scene's runs: its own, or --end's."""
-    given = [float(e.split("=")[1]) for e in args.end if e.split("=")[0] == scene]
-    return given[-1] if given else SCENES[scene][2]
+    return END.get(scene, SCENES[scene][2])
 
 
 def positions_time(scene, end):
@@ -306,10 +307,9 @@ def run(scene, n, end, count_sets, tag, sets):
 
 def compare(r, ref):
     """Errors of run r against the reference run."""
-    common = np.intersect1d(r["ids_at"], ref["ids_at"])
-    a = r["x"][np.searchsorted(r["ids_at"], common)]
-    b = ref["x"][np.searchsorted(ref["ids_at"], common)]
-    dx = np.linalg.norm(a - b, axis=1) if len(common) else np.array([np.nan])
+    dx, both = tde.distances_by_id(r["ids_at"], r["x"], ref["ids_at"], ref["x"])
+    if not both:
+        dx = np.array([np.nan])
     end = min(r["t"][-1], ref["t"][-1])
     grid = np.linspace(0.0, end, 201)
     r80 = np.max(np.abs(np.interp(grid, r["t"], r["r80"]) - np.interp(grid, ref["t"], ref["r80"])))
@@ -328,7 +328,7 @@ def compare(r, ref):
     return dict(eps_distribution=eps_dist, median_dx=float(np.median(dx)), p90_dx=float(np.percentile(dx, 90)), r80_error=float(r80),
                 mass_error=float(mass), energy_drift=float(abs(r["e"][-1] - r["e"][0]) / r["e_grav0"]),
                 lz_drift=float(abs(r["lz"][-1] - r["lz"][0]) / lz_scale) if abs(r["lz"][0]) > 1e-12 else float("nan"),
-                lost=int(len(ref["ids_at"]) - len(common)))
+                lost=int(len(ref["ids_at"]) - both))
 
 
 def pareto(points):
@@ -436,8 +436,9 @@ def reference_error(rows):
     (--ladder 1,0.5; the finer twin at 0.125 checks it). With d(s) the distance of the level at
     scale s from the reference (0.25), an error C h^p gives d(0.5) / d(1) = 1 / (2^p + 1): so p,
     and the reference's own error C h^p = d(0.5) / (2^p - 1), or from the twin d(0.125) /
-    (1 - 2^-p). {key: (p, from the ladder, from the twin)}; p is nan where d(0.5) / d(1) >= 1/2,
-    a ladder that does not converge. Empty without the levels."""
+    (1 - 2^-p). {key: (p, from the ladder, from the twin, d(0.5) / d(1), the twin and x0.5's own
+    order, the own error at it)}; p is nan where d(0.5) / d(1) >= 1/2, a ladder that does not
+    converge. Empty without the levels."""
     by_scale = {float(r["scale"]): r for r in rows if r.get("scale", "") != "" and not r["failed"]}
     out = {}
     for key, _ in MEASURES:

@@ -23,7 +23,7 @@ try:
 except ImportError:
     sys.exit("divergence.py: needs h5py (apt-get install python3-h5py; run it with /usr/bin/python3)")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import tde  # read_snapshot: the project's one snapshot reader
+import tde  # read_snapshot, distances_by_id: shared with the accuracy bench
 
 
 def read(path):
@@ -45,7 +45,6 @@ for path_a in snapshots:
     ta, ids_a, xa, _ = read(path_a)
     tb, ids_b, xb, vb = read(path_b)
     xb = xb + vb * (ta - tb)
-    common = np.intersect1d(ids_a, ids_b)
-    d = np.linalg.norm(xa[np.searchsorted(ids_a, common)] - xb[np.searchsorted(ids_b, common)], axis=1)
+    d, both = tde.distances_by_id(ids_a, xa, ids_b, xb)
     print(f"{ta:.4f} | {tb:.4f} | {np.median(d):.2e} | {np.percentile(d, 90):.2e} | {d.max():.2e} | "
-          f"{len(ids_a) + len(ids_b) - 2 * len(common)}")
+          f"{len(ids_a) + len(ids_b) - 2 * both}")

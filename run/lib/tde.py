@@ -74,6 +74,15 @@ def read_snapshot(path):
     return out
 
 
+def distances_by_id(ids_a, x_a, ids_b, x_b):
+    """The distance between two runs' positions of each particle both still have (each run's ids
+    sorted ascending), and how many those are: how the accuracy bench and divergence.py compare
+    runs whose point mass may have absorbed different particles."""
+    common = np.intersect1d(ids_a, ids_b)
+    d = np.linalg.norm(x_a[np.searchsorted(ids_a, common)] - x_b[np.searchsorted(ids_b, common)], axis=1)
+    return d, len(common)
+
+
 def member_potential(x, members, m, h, G):
     """phi_i = -G sum_{j in members, j != i} m_j / sqrt(r_ij^2 + h_j^2), for every particle i."""
     xs, ms, hs = x[members], m[members], h[members]
