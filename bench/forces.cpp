@@ -8,7 +8,6 @@
 // per particle (SPH pairs and gravity pairs and cells, the load-balance weight), bytes sent and received per rank per evaluation, and the
 // peak resident memory per particle.
 // Usage: mpirun -np P tidesph_force_bench N [K] [gravity: tree|direct] [opening angle]
-#include <mpi.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -18,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "tidesph/app/physics.hpp"
 #include "tidesph/core/allocator.hpp"
 #include "tidesph/domain/decomposition.hpp"
 #include "tidesph/domain/exchange.hpp"
@@ -69,13 +69,12 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 int main(int argc, char** argv) {
   tidesph::keep_freed_memory();
-  MPI_Init(&argc, &argv);
+  const domain::MpiSession mpi(argc, argv);
   {
-    const domain::Communicator comm(MPI_COMM_WORLD);
+    const domain::Communicator comm = mpi.world();
     if (argc < 2) {
       if (comm.is_root())
         std::fprintf(stderr, "usage: tidesph_force_bench N [K] [tree|direct|none] [opening_angle] [softening_clearance]\n");
-      MPI_Finalize();
       return 2;
     }
     const std::string n_text = argv[1];
@@ -101,7 +100,7 @@ int main(int argc, char** argv) {
     const double n = static_cast<double>(all.size());
     // The initial conditions are the benchmark's, not the code's: free them before memory counts.
     std::vector<scene::InitialParticle>().swap(all);
-    const integrate::Physics physics = integrate::Physics::from_scene(s, gas);
+    const integrate::Physics physics = app::physics_of(s, gas);
     // Uniform star: the density is 1 (R0 = rho0 = 1); two passes settle h as a run starts.
     std::fill(p.density.begin(), p.density.end(), 1.0);
     domain::Decomposition d = domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
@@ -146,6 +145,5 @@ int main(int argc, char** argv) {
                   per_eval * 1e6 * comm.size() / n, interactions, median(sent), median(received),
                   peak_bytes, *std::min_element(first_wall.begin(), first_wall.end()));
   }
-  MPI_Finalize();
   return 0;
 }

@@ -2,7 +2,6 @@
 // the ranks it runs on. No physics runs: the particles are random, the fields synthetic, so N
 // can be far beyond what the direct sums reach. Each figure is the median of 3 repetitions,
 // the slowest rank's time. Usage: mpirun -np P tidesph_io_bench N DIR
-#include <mpi.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "tidesph/app/checkpoint.hpp"
+#include "tidesph/app/physics.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/io/snapshot.hpp"
 #include "tidesph/scene/initial_conditions.hpp"
@@ -40,12 +40,11 @@ double timed(const domain::Communicator& comm, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
+  const domain::MpiSession mpi(argc, argv);
   {
-    const domain::Communicator comm(MPI_COMM_WORLD);
+    const domain::Communicator comm = mpi.world();
     if (argc != 3) {
       if (comm.is_root()) std::fprintf(stderr, "usage: tidesph_io_bench N DIR\n");
-      MPI_Finalize();
       return 2;
     }
     const std::uint64_t n = std::stoull(argv[1]);
@@ -73,7 +72,7 @@ int main(int argc, char** argv) {
                        state.particles.mass, state.particles.density, state.particles.smoothing_length,
                        scalar, scalar, scalar, scalar};
     io::SnapshotHeader header;
-    header.scene = &scene;
+    header.model = app::snapshot_model_of(scene);
     header.scene_yaml = scene::to_yaml(scene);
     header.point_mass = true;
     header.point_mass_mass = 100.0;
@@ -89,11 +88,11 @@ int main(int argc, char** argv) {
         checkpoint = app::write_checkpoint(comm, dir, header.scene_yaml, state, 3);
       }));
       checkpoint_check.push_back(timed(comm, [&] {
-        if (comm.is_root() && !app::check_checkpoint(checkpoint).empty()) MPI_Abort(MPI_COMM_WORLD, 1);
+        if (comm.is_root() && !app::check_checkpoint(checkpoint).empty()) domain::MpiSession::abort(1);
       }));
       checkpoint_read.push_back(timed(comm, [&] {
         const app::RunState back = app::read_checkpoint(comm, checkpoint);
-        if (back.particles.n_local == 0 && n >= static_cast<std::uint64_t>(comm.size())) MPI_Abort(MPI_COMM_WORLD, 1);
+        if (back.particles.n_local == 0 && n >= static_cast<std::uint64_t>(comm.size())) domain::MpiSession::abort(1);
       }));
     }
     if (comm.is_root()) {
@@ -107,6 +106,5 @@ int main(int argc, char** argv) {
       std::filesystem::remove_all(dir);
     }
   }
-  MPI_Finalize();
   return 0;
 }

@@ -15,16 +15,20 @@ add_library(tidesph_lib
   diagnostics/totals.cpp
   diagnostics/energy_guard.cpp
   external/orbit.cpp
+  scene/keys.cpp
+  scene/section.cpp
   scene/scene.cpp
   scene/initial_conditions.cpp
   scene/polytrope.cpp
   integrate/forces.cpp
+  integrate/integrator.cpp
   integrate/steppers.cpp
   io/timeseries.cpp
   io/hdf5.cpp
   io/snapshot.cpp
   io/star_file.cpp
   app/progress.cpp
+  app/physics.cpp
   app/simulation.cpp
   app/checkpoint.cpp
   app/stop_request.cpp

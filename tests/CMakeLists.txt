@@ -1,4 +1,11 @@
 # Serial unit tests of the pure kernels, and MPI tests registered at 1 and 2 ranks.
+# Every test has one label, and a time limit with it (tidesph_label at the end):
+#   unit     serial tests of kernels and scripts, seconds each
+#   mpi      the ranks' communication and I/O, on 1 and 2 ranks
+#   physics  whole runs checked against analytic answers and conservation laws
+#   long     a minute or more each: the seed's outcomes, relaxed stars at N = 10^4, and the
+#            command line's and the restarts' scripts of many short runs
+# run/tests --quick runs the unit and mpi labels.
 set(TIDESPH_MPIEXEC ${MPIEXEC_EXECUTABLE})
 set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
@@ -12,6 +19,7 @@ add_executable(tidesph_unit_tests
   timestep/test_criteria.cpp
   diagnostics/test_energy_guard.cpp
   scene/test_scene.cpp
+  scene/test_keys.cpp
   scene/test_polytrope.cpp
   external/test_point_mass.cpp
   external/test_orbit.cpp
@@ -87,7 +95,8 @@ foreach(ranks 1 2)
                    "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} ${ranks}" ${PROJECT_SOURCE_DIR}/run/scenes)
   set_tests_properties(command_line_np${ranks} PROPERTIES PROCESSORS ${ranks} ENVIRONMENT "${TIDESPH_TEST_ENV}")
 endforeach()
-target_compile_definitions(tidesph_unit_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
+target_compile_definitions(tidesph_unit_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes"
+                           TIDESPH_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 target_compile_definitions(physics_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 
 # The shortest stress cases (run/bench stress, docs/stress.md): each ends correct, with finite
@@ -109,3 +118,14 @@ set_tests_properties(outcome_tests_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${TI
 add_test(NAME tde_diagnostics
          COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics/test_tde.py
                  ${PROJECT_SOURCE_DIR}/run/stars/polytrope-g5_3-n10000.h5)
+
+# Each test's label and time limit: a hung run fails at its limit instead of holding the suite.
+function(tidesph_label label timeout)
+  set_tests_properties(${ARGN} PROPERTIES LABELS ${label} TIMEOUT ${timeout})
+endfunction()
+tidesph_label(unit 120 unit reproduce_measures tde_diagnostics)
+tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2
+              io_tests_np1 io_tests_np2 snapshot_python)
+tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
+tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
+              command_line_np2)

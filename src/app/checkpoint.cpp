@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <regex>
+#include <type_traits>
 
 #include "tidesph/core/errors.hpp"
 #include "tidesph/core/version.hpp"
@@ -25,33 +26,68 @@ const char* const format_name = "tidesph checkpoint";
 // length it shares ("" for none). An optional one is written only by runs that use it (a
 // scene pays nothing for what it does not switch on) and reads as zeros where absent.
 struct DatasetSpec {
-  const char* name;
+  std::string name;
   hid_t (*type)();
   std::size_t element_bytes;
   int columns;
-  const char* rows_of;
+  std::string rows_of;
   bool optional = false;
 };
 hid_t f64() { return H5T_NATIVE_DOUBLE; }
 hid_t u64() { return H5T_NATIVE_UINT64; }
 hid_t i64() { return H5T_NATIVE_INT64; }
-const DatasetSpec datasets[] = {
-    {"Particles/ID", u64, 8, 1, ""},
-    {"Particles/Position", f64, 8, 3, "Particles/ID"},
-    {"Particles/Velocity", f64, 8, 3, "Particles/ID"},
-    {"Particles/Mass", f64, 8, 1, "Particles/ID"},
-    {"Particles/SmoothingLength", f64, 8, 1, "Particles/ID"},
-    {"Particles/Density", f64, 8, 1, "Particles/ID"},
-    {"Particles/Work", f64, 8, 1, "Particles/ID"},
-    {"Particles/InternalEnergy", f64, 8, 1, "Particles/ID", true},  // the adiabatic EOS's u
-    {"Particles/HalfStep", f64, 8, 4, "Particles/ID", true},  // leapfrog's half-step v and u
-    {"Particles/StepLength", f64, 8, 1, "Particles/ID", true},  // individual steps' own steps
-    {"Accretion/ID", u64, 8, 1, ""},
-    {"Accretion/Rank", i64, 8, 1, "Accretion/ID"},
-    {"Accretion/Values", f64, 8, 7, "Accretion/ID"},  // time, mass, energy, lz, x, y, z
-    {"Domain/Cuts", f64, 8, 5, ""},                     // axis, position, lower, upper, rank
-    {"Domain/RankCounts", u64, 8, 1, ""},
-};
+
+// The particles' datasets come from particle_fields; the optional ones are those held only
+// while a flag says so. Format 3 kept leapfrog's half-step v and u in one dataset of 4 columns,
+// still read (read_checkpoint).
+const char* const legacy_half_step = "Particles/HalfStep";
+std::vector<DatasetSpec> checkpoint_datasets() {
+  std::vector<DatasetSpec> out;
+  for_each_field([&](const FieldSpec& spec, auto column) {
+    using T = typename std::remove_reference_t<decltype(Particles{}.*column)>::value_type;
+    if (!spec.checkpointed) return;
+    out.push_back({std::string("Particles/") + spec.name, std::is_same_v<T, ParticleId> ? u64 : f64, 8,
+                   spec.components, out.empty() ? "" : "Particles/ID", spec.presence != Presence::always});
+  });
+  out.push_back({legacy_half_step, f64, 8, 4, "Particles/ID", true});
+  out.push_back({"Accretion/ID", u64, 8, 1, ""});
+  out.push_back({"Accretion/Rank", i64, 8, 1, "Accretion/ID"});
+  out.push_back({"Accretion/Values", f64, 8, 7, "Accretion/ID"});  // time, mass, energy, lz, x, y, z
+  out.push_back({"Domain/Cuts", f64, 8, 5, ""});                     // axis, position, lower, upper, rank
+  out.push_back({"Domain/RankCounts", u64, 8, 1, ""});
+  return out;
+}
+
+// Whether a checkpoint of `state` stores the fields of `presence`: leapfrog's half-step values
+// and the particles' own steps only between a step's drift and its closing kick. Each flag is
+// the same on every rank (the scene's EOS; the run's step), as collective writes need.
+bool stored(const RunState& state, Presence presence) {
+  const Particles& p = state.particles;
+  switch (presence) {
+    case Presence::always: return true;
+    case Presence::internal_energy: return p.evolves_internal_energy;
+    case Presence::half_step: return state.half_kick_pending;
+    case Presence::step_length: return state.half_kick_pending && p.carries_step_length;
+  }
+  return false;
+}
+
+const double* values_of(const std::vector<Vec3>& column) { return reinterpret_cast<const double*>(column.data()); }
+template <class T>
+const T* values_of(const std::vector<T>& column) { return column.data(); }
+
+// Rows [first, first + count) of a particle dataset into `column`.
+template <class T>
+void read_column(hid_t f, const std::string& name, std::uint64_t first, std::uint64_t count, int components,
+                 std::vector<T>& column) {
+  if constexpr (std::is_same_v<T, Vec3>) {
+    const auto flat = io::h5::read_rows<double>(f, name, first, count, components, true);
+    column.resize(count);
+    for (std::uint64_t k = 0; k < count; ++k) column[k] = Vec3(flat[3 * k], flat[3 * k + 1], flat[3 * k + 2]);
+  } else {
+    column = io::h5::read_rows<T>(f, name, first, count, components, true);
+  }
+}
 
 // The run state's scalars: attributes of the file's root, in this order, covered by one
 // checksum ("StateChecksum") as each dataset is by its own.
@@ -204,7 +240,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
   const Particles& p = state.particles;
   std::string problem;
   try {
-    h5::Handle file = h5::create_parallel(temporary, comm.raw());
+    h5::Handle file = h5::create_parallel(temporary, comm);
     {  // every group and dataset handle is closed before the file (MPI-IO closes "semi")
     const hid_t f = file.get();
     h5::write_attribute(f, "Format", std::string(format_name));
@@ -226,33 +262,16 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
                         std::string("GSL mt19937 seeded by particles.seed, advanced by RandomDraws numbers"));
 
     h5::Handle code = h5::create_group(f, "Code");
-    h5::write_text(code.get(), "Scene", scene_yaml, comm.raw());
+    h5::write_text(code.get(), "Scene", scene_yaml, comm);
     h5::Handle scene_text(H5Dopen2(code.get(), "Scene", H5P_DEFAULT), H5Dclose);
     h5::write_attribute(scene_text.get(), "Checksum", text_checksum(scene_yaml));
 
     h5::Handle particles = h5::create_group(f, "Particles");
-    const h5::RowBlock block = h5::rank_block(comm.raw(), p.n_local);
-    write_checked(comm, f, "Particles/ID", block, 1, p.id.data());
-    write_checked(comm, f, "Particles/Position", block, 3, reinterpret_cast<const double*>(p.position.data()));
-    write_checked(comm, f, "Particles/Velocity", block, 3, reinterpret_cast<const double*>(p.velocity.data()));
-    write_checked(comm, f, "Particles/Mass", block, 1, p.mass.data());
-    write_checked(comm, f, "Particles/SmoothingLength", block, 1, p.smoothing_length.data());
-    write_checked(comm, f, "Particles/Density", block, 1, p.density.data());
-    write_checked(comm, f, "Particles/Work", block, 1, p.work.data());
-    // Both flags are the same on every rank (the scene's EOS; the run's step), as collective
-    // writes need.
-    if (p.evolves_internal_energy)
-      write_checked(comm, f, "Particles/InternalEnergy", block, 1, p.internal_energy.data());
-    if (state.half_kick_pending) {
-      std::vector<double> half_step(4 * p.n_local, 0.0);
-      for (std::size_t i = 0; i < p.n_local; ++i) {
-        for (int d = 0; d < 3; ++d) half_step[4 * i + static_cast<std::size_t>(d)] = p.half_step_velocity[i][d];
-        if (p.evolves_internal_energy) half_step[4 * i + 3] = p.half_step_internal_energy[i];
-      }
-      write_checked(comm, f, "Particles/HalfStep", block, 4, half_step.data());
-      if (p.carries_step_length)  // the same on every rank: the stepper sets it everywhere
-        write_checked(comm, f, "Particles/StepLength", block, 1, p.step_length.data());
-    }
+    const h5::RowBlock block = h5::rank_block(comm, p.n_local);
+    for_each_field([&](const FieldSpec& spec, auto column) {
+      if (spec.checkpointed && stored(state, spec.presence))
+        write_checked(comm, f, std::string("Particles/") + spec.name, block, spec.components, values_of(p.*column));
+    });
 
     // Global records: rank 0 writes them all, the others take part with no rows.
     h5::Handle accretion = h5::create_group(f, "Accretion");
@@ -266,7 +285,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
       for (double v : {e.time, e.mass, e.energy, e.lz, e.position[0], e.position[1], e.position[2]})
         event_values.push_back(v);
     }
-    const h5::RowBlock events{n_events, 0, comm.is_root() ? n_events : 0, comm.raw()};
+    const h5::RowBlock events{n_events, 0, comm.is_root() ? n_events : 0, &comm};
     write_checked(comm, f, "Accretion/ID", events, 1, event_id.data());
     write_checked(comm, f, "Accretion/Rank", events, 1, event_rank.data());
     write_checked(comm, f, "Accretion/Values", events, 7, event_values.data());
@@ -278,17 +297,17 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
                        static_cast<double>(c.upper), static_cast<double>(c.rank)})
         cuts.push_back(v);
     const std::size_t n_cuts = state.decomposition.nodes().size();
-    write_checked(comm, f, "Domain/Cuts", h5::RowBlock{n_cuts, 0, comm.is_root() ? n_cuts : 0, comm.raw()}, 5, cuts.data());
+    write_checked(comm, f, "Domain/Cuts", h5::RowBlock{n_cuts, 0, comm.is_root() ? n_cuts : 0, &comm}, 5, cuts.data());
     const std::uint64_t mine = p.n_local;
     write_checked(comm, f, "Domain/RankCounts",
-                  h5::RowBlock{static_cast<std::uint64_t>(comm.size()), static_cast<std::uint64_t>(comm.rank()), 1, comm.raw()},
+                  h5::RowBlock{static_cast<std::uint64_t>(comm.size()), static_cast<std::uint64_t>(comm.rank()), 1, &comm},
                   1, &mine);
     }
-    h5::close_file(file, temporary, comm.raw());
+    h5::close_file(file, temporary, comm);
   } catch (const IoError& e) {
     problem = e.what();
   }
-  h5::finish_or_discard(comm.raw(), problem, temporary, path);
+  h5::finish_or_discard(comm, problem, temporary, path);
   if (comm.is_root() && prefix == "checkpoint") remove_old_checkpoints(directory, state.step, keep);
   return path;
 }
@@ -311,8 +330,8 @@ std::string check_checkpoint(const std::string& path) {
     const std::int64_t format = h5::read_int64(f, "FormatVersion");
     // Version 2 differs only in lacking the optional datasets (and its leapfrog velocities between
     // the kicks are the half-step ones): read too, so a long run survives the upgrade.
-    if (format != checkpoint_format_version && format != 2)
-      return "checkpoint format version " + std::to_string(format) + "; this build reads versions 2 and " +
+    if (format < 2 || format > checkpoint_format_version)
+      return "checkpoint format version " + std::to_string(format) + "; this build reads versions 2 to " +
              std::to_string(checkpoint_format_version);
     const Scalars scalars = Scalars::read(f);
     if (scalars.checksum() != h5::read_uint64(f, "StateChecksum"))
@@ -337,8 +356,9 @@ std::string check_checkpoint(const std::string& path) {
     const std::int64_t limiter = scalars.signed_values[1];
     if (limiter < 0 || limiter > static_cast<std::int64_t>(timestep::Limiter::fixed)) return "PreviousLimiter out of range";
     if (scalars.signed_values[3] != 0 && scalars.signed_values[3] != 1) return "HalfKickPending is not 0 or 1";
-    if (format >= 3 && scalars.signed_values[3] == 1 && !h5::has_link(f, "Particles/HalfStep"))
-      return "HalfKickPending is 1 but Particles/HalfStep is missing: the file is damaged";
+    const char* const half_step = format >= 4 ? "Particles/HalfStepVelocity" : legacy_half_step;
+    if (format >= 3 && scalars.signed_values[3] == 1 && !h5::has_link(f, half_step))
+      return std::string("HalfKickPending is 1 but ") + half_step + " is missing: the file is damaged";
     const std::int64_t ranks = scalars.signed_values[2];
     const std::uint64_t particles = scalars.counts[3];  // InitialParticleCount
     if (ranks < 1 || ranks > (std::int64_t{1} << 24)) return "Ranks out of range";
@@ -348,25 +368,25 @@ std::string check_checkpoint(const std::string& path) {
     if (scene_text.get() < 0 || h5::read_uint64(scene_text.get(), "Checksum") != text_checksum(scene))
       return "the stored scene does not match its checksum: the file is damaged";
 
-    for (const DatasetSpec& d : datasets) {
+    for (const DatasetSpec& d : checkpoint_datasets()) {
       if (d.optional && !h5::has_link(f, d.name)) continue;
       const h5::Shape shape = h5::dataset_shape(f, d.name);
-      if (shape.columns != static_cast<std::uint64_t>(d.columns)) return std::string(d.name) + " has the wrong shape";
+      if (shape.columns != static_cast<std::uint64_t>(d.columns)) return d.name + " has the wrong shape";
       // Bounds before anything is allocated: no array is longer than the particles at t = 0
       // (the decomposition's tree has 2 ranks - 1 nodes, the counts one per rank).
-      const std::string name = d.name;
+      const std::string& name = d.name;
       const std::uint64_t most = name == "Domain/Cuts" || name == "Domain/RankCounts"
                                      ? 2 * static_cast<std::uint64_t>(ranks)
                                      : particles;
       if (shape.rows > most) return name + " is longer than the run has particles or ranks";
-      if (*d.rows_of && shape.rows != h5::dataset_shape(f, d.rows_of).rows)
-        return std::string(d.name) + " and " + d.rows_of + " differ in length";
+      if (!d.rows_of.empty() && shape.rows != h5::dataset_shape(f, d.rows_of).rows)
+        return d.name + " and " + d.rows_of + " differ in length";
       std::vector<unsigned char> bytes(shape.rows * shape.columns * d.element_bytes);
       h5::read_rows(f, d.name, 0, shape.rows, d.columns, d.type(), bytes.data(), false);
-      h5::Handle dataset(H5Dopen2(f, d.name, H5P_DEFAULT), H5Dclose);
+      h5::Handle dataset(H5Dopen2(f, d.name.c_str(), H5P_DEFAULT), H5Dclose);
       const std::uint64_t stored = h5::read_uint64(dataset.get(), "Checksum");
       if (h5::row_checksum(0, shape.rows, d.element_bytes * static_cast<std::size_t>(d.columns), bytes.data()) != stored)
-        return std::string(d.name) + " does not match its checksum: the file is damaged";
+        return d.name + " does not match its checksum: the file is damaged";
     }
     const h5::Shape counts = h5::dataset_shape(f, "Domain/RankCounts");
     if (static_cast<std::int64_t>(counts.rows) != ranks) return "Domain/RankCounts does not have one entry per rank";
@@ -429,7 +449,7 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
   RunState s;
   std::string problem;
   try {  // a failure on one rank is reported on all (h5::agree below), never left waiting
-  h5::Handle file = h5::open_parallel(path, comm.raw());
+  h5::Handle file = h5::open_parallel(path, comm);
   const hid_t f = file.get();
   const Scalars scalars = Scalars::read(f);
   apply_scalars(scalars, s);
@@ -466,38 +486,34 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
     first = a;
     count = b - a;
   }
-  const auto id = h5::read_rows<std::uint64_t>(f, "Particles/ID", first, count, 1, true);
-  const auto x = h5::read_rows<double>(f, "Particles/Position", first, count, 3, true);
-  const auto v = h5::read_rows<double>(f, "Particles/Velocity", first, count, 3, true);
-  const auto m = h5::read_rows<double>(f, "Particles/Mass", first, count, 1, true);
-  const auto h = h5::read_rows<double>(f, "Particles/SmoothingLength", first, count, 1, true);
-  const auto rho = h5::read_rows<double>(f, "Particles/Density", first, count, 1, true);
-  const auto w = h5::read_rows<double>(f, "Particles/Work", first, count, 1, true);
-  const auto optional_rows = [&](const char* name, int columns) {
-    return h5::has_link(f, name) ? h5::read_rows<double>(f, name, first, count, columns, true)
-                                 : std::vector<double>(count * static_cast<std::uint64_t>(columns), 0.0);
-  };
-  const auto u = optional_rows("Particles/InternalEnergy", 1);
+  // Every stored field; u and leapfrog's half-step values read as zeros where absent, and are
+  // kept whatever the EOS and integrator (the run drops u when its EOS does not evolve it).
+  Particles& p = s.particles;
+  p.evolves_internal_energy = true;
+  p.carries_half_step = true;
+  p.carries_step_length = h5::has_link(f, "Particles/StepLength");  // each particle's own step
   s.internal_energy_stored = h5::has_link(f, "Particles/InternalEnergy");
-  auto half = optional_rows("Particles/HalfStep", 4);
-  if (s.half_kick_pending && !h5::has_link(f, "Particles/HalfStep"))
+  for_each_field([&](const FieldSpec& spec, auto column) {
+    auto& values = p.*column;
+    using T = typename std::remove_reference_t<decltype(values)>::value_type;
+    const std::string name = std::string("Particles/") + spec.name;
+    if (spec.checkpointed && h5::has_link(f, name))
+      read_column(f, name, first, count, spec.components, values);
+    else if (p.holds(spec.presence))
+      values.assign(count, zero_of<T>());
+  });
+  if (h5::has_link(f, legacy_half_step)) {  // format 3: v and u of the half step in 4 columns
+    const auto half = h5::read_rows<double>(f, legacy_half_step, first, count, 4, true);
+    for (std::uint64_t k = 0; k < count; ++k) {
+      p.half_step_velocity[k] = Vec3(half[4 * k], half[4 * k + 1], half[4 * k + 2]);
+      p.half_step_internal_energy[k] = half[4 * k + 3];
+    }
+  } else if (s.half_kick_pending && !h5::has_link(f, "Particles/HalfStepVelocity")) {
     // A version-2 file: its velocities are the half-step ones, and the next evaluation sees
     // them (as version 2's leapfrog did) in place of the predicted ones.
-    for (std::uint64_t k = 0; k < count; ++k)
-      for (int d = 0; d < 3; ++d) half[4 * k + static_cast<std::uint64_t>(d)] = v[3 * k + static_cast<std::uint64_t>(d)];
-  // Each particle's own step for its closing kick, from a run with individual time steps.
-  s.particles.carries_step_length = h5::has_link(f, "Particles/StepLength");
-  const auto step = optional_rows("Particles/StepLength", 1);
-  // Kept whatever the EOS and integrator: the run drops u when its EOS does not evolve it.
-  s.particles.evolves_internal_energy = true;
-  s.particles.carries_half_step = true;
-  for (std::uint64_t k = 0; k < count; ++k) {
-    s.particles.add_local(id[k], Vec3(x[3 * k], x[3 * k + 1], x[3 * k + 2]),
-                          Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]), m[k], rho[k], w[k], u[k],
-                          Vec3(half[4 * k], half[4 * k + 1], half[4 * k + 2]), half[4 * k + 3],
-                          step[k]);
-    s.particles.smoothing_length[k] = h[k];
+    p.half_step_velocity = p.velocity;
   }
+  p.n_local = count;
 
   const std::uint64_t n_events = h5::dataset_shape(f, "Accretion/ID").rows;
   const auto event_id = h5::read_rows<std::uint64_t>(f, "Accretion/ID", 0, n_events, 1, true);
@@ -518,7 +534,7 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
   } catch (const IoError& e) {
     problem = e.what();
   }
-  h5::agree(comm.raw(), problem);
+  h5::agree(comm, problem);
   return s;
 }
 

@@ -3,7 +3,6 @@
 // Exit status: 0 done (or stopped with a checkpoint), 2 bad input, 3 numerical failure,
 // 4 output not written, 1 anything else (see core/errors.hpp).
 
-#include <mpi.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -19,6 +18,7 @@
 #include "tidesph/io/hdf5.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/domain/communicator.hpp"
+#include "tidesph/scene/keys.hpp"
 #include "tidesph/scene/scene.hpp"
 
 namespace {
@@ -30,6 +30,7 @@ struct CommandLine {
   double stop_at = std::numeric_limits<double>::infinity();
   bool quiet = false;
   bool print_scene = false;
+  bool print_keys = false;
   std::string program;
 };
 
@@ -204,6 +205,10 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
   options.show_progress = !cl.quiet;
   options.stop_at = cl.stop_at;
   options.stop_on_signal = true;
+  if (cl.print_keys) {
+    if (comm.is_root()) std::cout << tidesph::scene::scene_keys_markdown();
+    return tidesph::exit_ok;
+  }
   if (!cl.restart.empty()) {
     const Restart r = prepare_restart(comm, cl);
     if (cl.print_scene) {
@@ -259,10 +264,10 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
 
 int main(int argc, char** argv) {
   tidesph::keep_freed_memory();
-  MPI_Init(&argc, &argv);
+  const tidesph::domain::MpiSession mpi(argc, argv);
   int status = tidesph::exit_ok;
   {
-    const tidesph::domain::Communicator comm(MPI_COMM_WORLD);
+    const tidesph::domain::Communicator comm = mpi.world();
     CLI::App cli(description, "tidesph");
     CommandLine cl;
     cl.program = argv[0];
@@ -274,17 +279,17 @@ int main(int argc, char** argv) {
     cli.add_option("--set", cl.overrides, "override a scene key, e.g. --set time.end=2.5 (repeatable)")
         ->take_all();
     cli.add_flag("-q,--quiet", cl.quiet, "no progress line");
+    cli.add_flag("--print-keys", cl.print_keys,
+                 "print the table of every scene key, its default and meaning (docs/scene-keys.md), and exit");
     cli.add_flag("--print-scene", cl.print_scene,
                  "print the scene with every default filled in, and exit");
     try {
       cli.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
       if (comm.is_root()) std::cout << cli.help();
-      MPI_Finalize();
       return tidesph::exit_ok;
     } catch (const CLI::ParseError& e) {
       if (comm.is_root()) std::cerr << "tidesph: error: " << e.what() << " (see tidesph --help)\n";
-      MPI_Finalize();
       return tidesph::exit_bad_input;
     }
     tidesph::app::install_stop_handlers();
@@ -302,14 +307,13 @@ int main(int argc, char** argv) {
       if (tidesph::io::h5::a_file_failed_to_close()) {
         // HDF5 would crash finalizing a half-closed file: end here, with the same status.
         std::cerr << std::flush;
-        MPI_Abort(MPI_COMM_WORLD, tidesph::exit_io);
+        tidesph::domain::MpiSession::abort(tidesph::exit_io);
       }
     } catch (const std::exception& e) {
       // Not collective: one rank alone may be here, so stop them all.
       std::cerr << "tidesph: internal error on rank " << comm.rank() << ": " << e.what() << "\n";
-      MPI_Abort(MPI_COMM_WORLD, tidesph::exit_internal);
+      tidesph::domain::MpiSession::abort(tidesph::exit_internal);
     }
   }
-  MPI_Finalize();
   return status;
 }

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "tidesph/app/checkpoint.hpp"
+#include "tidesph/app/physics.hpp"
 #include "tidesph/app/progress.hpp"
 #include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/errors.hpp"
@@ -21,6 +22,7 @@
 #include "tidesph/domain/exchange.hpp"
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/integrate/forces.hpp"
+#include "tidesph/integrate/integrator.hpp"
 #include "tidesph/integrate/steppers.hpp"
 #include "tidesph/io/snapshot.hpp"
 #include "tidesph/scene/initial_conditions.hpp"
@@ -131,8 +133,8 @@ timestep::StepChoice decide_step(const domain::Communicator& comm,
 
 std::vector<double> specific_internal_energies(const integrate::Physics& physics,
                                                const Particles& particles) {
-  if (!physics.hydro) return {};
-  if (physics.adiabatic)
+  if (!physics.has_pressure()) return {};
+  if (physics.evolves_internal_energy())
     return std::vector<double>(particles.internal_energy.begin(),
                                particles.internal_energy.begin() + static_cast<std::ptrdiff_t>(particles.n_local));
   std::vector<double> u(particles.n_local);
@@ -289,7 +291,7 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   const Particles& p = state.particles;
   const std::size_t n = p.n_local;
   std::vector<double> u(n, 0.0), pressure(n, 0.0), potential(n, 0.0);
-  if (physics.hydro) {
+  if (physics.has_pressure()) {
     u = specific_energy;
     pressure = forces.pressure;
   }
@@ -300,7 +302,7 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   io::SnapshotHeader header;
   header.time = state.time;
   header.step = state.step;
-  header.scene = &scene;
+  header.model = snapshot_model_of(scene);
   header.scene_yaml = scene_yaml;
   header.point_mass = physics.black_hole.active();
   header.point_mass_mass = physics.black_hole.mass;
@@ -352,11 +354,11 @@ RunState fresh_state(const scene::Scene& scene, const std::vector<scene::Initial
   RunState state;
   state.initial_particle_count = initial.size();
   for (const auto& p : initial) state.initial_gas_mass += p.mass;
-  const integrate::Physics physics = integrate::Physics::from_scene(scene, state.initial_gas_mass);
+  const integrate::Physics physics = physics_of(scene, state.initial_gas_mass);
   state.accretion.mass_bh = physics.black_hole.mass;
   state.hole_position = physics.black_hole.position;
   state.hole_velocity = physics.black_hole.velocity;
-  state.particles = initial_local_particles(initial, comm, physics.adiabatic);
+  state.particles = initial_local_particles(initial, comm, physics.evolves_internal_energy());
   decompose(comm, state);
   integrate::settle_smoothing_lengths(comm, physics, state.particles, scene.kernel.initial_passes);
   // A body without its own u starts on the polytrope through c_s0 (the seed's isentropic gas).
@@ -368,11 +370,150 @@ RunState fresh_state(const scene::Scene& scene, const std::vector<scene::Initial
   return state;
 }
 
+// What every rank must agree on at a step's end: a stop signal, the wall-clock checkpoint
+// interval run out, a failed time-series write (one reduction a step, for what rank 0 or any
+// rank saw).
+struct StepEndFlags {
+  int stop_signal = 0;
+  bool checkpoint_wall_due = false;
+};
+StepEndFlags agree_on_flags(const domain::Communicator& comm, const RunOptions& options, const OutputFiles& files,
+                            const scene::OutputSection& out, double seconds_since_checkpoint) {
+  double flags[3] = {0.0, 0.0, 0.0};
+  if (options.stop_on_signal) flags[0] = static_cast<double>(stop_signal());
+  if (comm.is_root() && out.checkpoint_wall > 0.0 && seconds_since_checkpoint >= out.checkpoint_wall) flags[1] = 1.0;
+  if (files.failed()) flags[2] = 1.0;
+  comm.max(std::span<double>(flags, 3));
+  if (flags[2] > 0.0) throw IoError(out.dir + "/timeseries.csv or accretion.csv: cannot write (is the disk full?)");
+  return {static_cast<int>(flags[0]), flags[1] > 0.0};
+}
+
+// A state seen: its first evaluation (which gives the diagnostics and the next step's bounds),
+// the closing kick a leapfrog step left pending, absorption by the point mass, and the totals.
+struct Observed {
+  io::TimeseriesRow row;
+  std::vector<double> specific_energy;  // u of every local particle, for the snapshot
+  std::uint64_t particles = 0;          // on every rank, after absorption
+};
+Observed observe_state(const domain::Communicator& comm, integrate::Physics& physics, RunState& state,
+                       integrate::Evaluation& first, io::AccretionLog* accretion) {
+  Particles& particles = state.particles;
+  integrate::evaluate_forces(comm, physics, particles, integrate::Extras::step_bounds_and_potential, first);
+  ++state.evaluations;
+  if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
+    integrate::close_leapfrog_step(particles, physics, state.last_step.dt, first);
+    state.half_kick_pending = false;
+  }
+  if (physics.absorb &&
+      absorb_particles(comm, physics, particles, first, state.time, state.accretion, accretion, state.absorbed) > 0)
+    ++state.evaluations;
+  Observed seen;
+  seen.particles = comm.sum(static_cast<std::uint64_t>(particles.n_local));
+  seen.specific_energy = specific_internal_energies(physics, particles);
+  io::TimeseriesRow& row = seen.row;
+  row.step = state.step;
+  row.time = state.time;
+  row.step_choice = state.last_step;
+  row.totals = with_hole(diagnostics::measure_totals(comm, particles, seen.specific_energy, first.potential,
+                                                     first.external_potential),
+                         physics);
+  row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
+  row.accretion = state.accretion;
+  return seen;
+}
+
+// From an observed state to the next: the step rank 0 decides (or time.dt_fixed), the
+// integrator's step, and the particles' migration to their (rebalanced) domains.
+integrate::StepTaken step_forward(const domain::Communicator& comm, const scene::Scene& scene,
+                                  integrate::Physics& physics, const integrate::Integrator& integrator,
+                                  RunState& state, const integrate::Evaluation& first,
+                                  integrate::Evaluation& scratch, std::uint64_t particles) {
+  const double end_time = scene.time.end;
+  // After an evaluation the store holds local particles only.
+  const timestep::Candidates mine = timestep::local_candidates(
+      integrate::step_fields(state.particles, first), physics.step, physics.gravitational_constant);
+  const timestep::StepChoice choice =
+      scene.time.dt_fixed > 0.0 ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
+                                : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
+  if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
+    throw NumericalError(describe_small_step(choice, scene.time.dt_min));
+
+  const integrate::StepTaken step = integrate::take_step(
+      integrator, comm, physics, state.particles,
+      {choice, state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, particles}, first, scratch);
+  state.half_kick_pending = step.closing_kick_pending;
+  timestep::StepChoice taken = choice;
+  taken.dt = step.dt;
+  if (step.lands_on_end) taken.limiter = timestep::Limiter::end;
+  if (taken.limiter != timestep::Limiter::end || (step.lands_on_end && step.smallest_is_a_step))
+    state.smallest_dt = std::min(state.smallest_dt, step.smallest);
+  state.time = taken.limiter == timestep::Limiter::end ? end_time : state.time + taken.dt;
+  ++state.step;
+  state.last_step = taken;
+  state.hole_position = physics.black_hole.position;
+  state.hole_velocity = physics.black_hole.velocity;
+  state.hole_half_step_velocity = physics.black_hole.half_step_velocity;
+  rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, state.particles);
+  return step;
+}
+
+// A numerical failure: the last good state goes into a file of its own, never counted among the
+// kept checkpoints nor found by --restart DIR, so no good checkpoint is pushed out; the
+// diagnosis says where it is.
+[[noreturn]] void fail_with_last_good(const domain::Communicator& comm, const std::string& dir,
+                                      const std::string& scene_yaml, const std::optional<RunState>& last_good,
+                                      const NumericalError& e) {
+  std::ostringstream msg;
+  msg << e.what();
+  if (!last_good) {
+    msg << "; no state before it to save (the run's first evaluation failed)";
+    throw NumericalError(msg.str());
+  }
+  try {
+    const std::string saved = write_checkpoint(comm, dir, scene_yaml, *last_good, -1,
+                                               "failed_checkpoint");
+    msg << "; the last good state (step " << last_good->step << ", t = " << last_good->time
+        << ") is in " << saved << ": restart from it with other settings (--restart " << saved
+        << " --set ...)";
+  } catch (const IoError& io) {  // the diagnosis still comes first, and the exit stays 3
+    msg << "; the last good state could not be written: " << io.what();
+  }
+  throw NumericalError(msg.str());
+}
+
+// The slots count in the intervals the run had; new intervals (a restart with --set) count
+// from the step before this state, so an output due now is still written now.
+void reschedule_outputs(RunState& state, const scene::OutputSection& out) {
+  const double previous_time = state.step > 0 ? state.time - state.last_step.dt : -1.0;
+  if (state.snapshot_every != out.snapshot_every) {
+    if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(previous_time, out.snapshot_every);
+    state.snapshot_every = out.snapshot_every;
+  }
+  if (state.checkpoint_every != out.checkpoint_every) {
+    if (out.checkpoint_every > 0.0) state.next_checkpoint_slot = next_slot(previous_time, out.checkpoint_every);
+    state.checkpoint_every = out.checkpoint_every;
+  }
+}
+
+// The direct sum is the exact reference, and O(N^2): say so where it dominates a run.
+void note_direct_sum_cost(const domain::Communicator& comm, const scene::Scene& scene, const Particles& particles,
+                          bool show) {
+  const std::uint64_t n_gas = comm.sum(static_cast<std::uint64_t>(particles.n_local));
+  if (scene.gravity.self == scene::SelfGravity::direct && n_gas > 20000 && comm.is_root() && show)
+    std::printf("tidesph: note: gravity.self = direct at N = %llu costs O(N^2) (~%.0f s per force "
+                "evaluation on one core); gravity.self = tree costs O(N log N) at a force error of "
+                "~1e-3 (docs/scaling.md)\n",
+                static_cast<unsigned long long>(n_gas),
+                // measured: 343 us per particle per evaluation at N = 3e4 (docs/scaling.md)
+                1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
+}
+
 RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
                   const RunOptions& options, bool resumed) {
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
-  integrate::Physics physics = integrate::Physics::from_scene(scene, state.initial_gas_mass);
+  integrate::Physics physics = physics_of(scene, state.initial_gas_mass);
+  const integrate::Integrator integrator = integrator_of(scene);
   physics.black_hole.mass = state.accretion.mass_bh;
   physics.black_hole.position = state.hole_position;
   physics.black_hole.velocity = state.hole_velocity;
@@ -383,28 +524,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
 
   if (!state.decomposition_valid) decompose(comm, state);  // a checkpoint from another rank count
 
-  // The slots count in the intervals the run had; new intervals (a restart with --set) count
-  // from the step before this state, so an output due now is still written now.
-  const double previous_time = state.step > 0 ? state.time - state.last_step.dt : -1.0;
-  if (state.snapshot_every != out.snapshot_every) {
-    if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(previous_time, out.snapshot_every);
-    state.snapshot_every = out.snapshot_every;
-  }
-  if (state.checkpoint_every != out.checkpoint_every) {
-    if (out.checkpoint_every > 0.0) state.next_checkpoint_slot = next_slot(previous_time, out.checkpoint_every);
-    state.checkpoint_every = out.checkpoint_every;
-  }
-
-  // The direct sum is the exact reference, and O(N^2): say so where it dominates a run.
-  const std::uint64_t n_gas = comm.sum(static_cast<std::uint64_t>(state.particles.n_local));
-  if (scene.gravity.self == scene::SelfGravity::direct && n_gas > 20000 && comm.is_root() &&
-      options.show_progress)
-    std::printf("tidesph: note: gravity.self = direct at N = %llu costs O(N^2) (~%.0f s per force "
-                "evaluation on one core); gravity.self = tree costs O(N log N) at a force error of "
-                "~1e-3 (docs/scaling.md)\n",
-                static_cast<unsigned long long>(n_gas),
-                // measured: 343 us per particle per evaluation at N = 3e4 (docs/scaling.md)
-                1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
+  reschedule_outputs(state, out);
+  note_direct_sum_cost(comm, scene, state.particles, options.show_progress);
 
   OutputFiles files;
   if (options.write_output) files = prepare_output(comm, scene, physics.absorb, resumed ? &state : nullptr);
@@ -424,27 +545,17 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     const bool at_end = state.time >= end_time;
     bool checkpoint_due = false;  // written once this state has passed its first evaluation
     if (after_step) {
-      // One reduction a step makes every rank agree on what rank 0 or any rank saw: a stop
-      // signal, the wall-clock checkpoint interval, a failed time-series write.
-      double flags[3] = {0.0, 0.0, 0.0};
-      if (options.stop_on_signal) flags[0] = static_cast<double>(stop_signal());
-      if (comm.is_root() && out.checkpoint_wall > 0.0 &&
-          std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count() >= out.checkpoint_wall)
-        flags[1] = 1.0;
-      if (files.failed()) flags[2] = 1.0;
-      comm.max(std::span<double>(flags, 3));
-      if (flags[2] > 0.0)
-        throw IoError(out.dir + "/timeseries.csv or accretion.csv: cannot write (is the disk full?)");
-      const bool signalled = flags[0] > 0.0;
-      const bool stop_time = !at_end && state.time >= options.stop_at;
+      const StepEndFlags flags = agree_on_flags(comm, options, files, out,
+                                                std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count());
       const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
       if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
-      checkpoint_due = options.write_output && (by_time || flags[1] > 0.0 || at_end);
-      if (!at_end && (signalled || stop_time)) {  // asked to stop: this state as it is
+      checkpoint_due = options.write_output && (by_time || flags.checkpoint_wall_due || at_end);
+      const bool stop_time = !at_end && state.time >= options.stop_at;
+      if (!at_end && (flags.stop_signal != 0 || stop_time)) {  // asked to stop: this state as it is
         if (options.write_output)
           result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
-        result.ending = signalled ? Ending::stop_requested : Ending::stop_time;
-        result.stop_signal = static_cast<int>(flags[0]);
+        result.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
+        result.stop_signal = flags.stop_signal;
         break;
       }
     }
@@ -454,32 +565,11 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     if (options.write_output) candidate = state;
 
     try {
-
-      // The first evaluation at this state gives the row's diagnostics and the next step's dt.
-      integrate::evaluate_forces(comm, physics, particles,
-                                 integrate::Extras::step_bounds_and_potential, first);
-      ++state.evaluations;
-      if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
-        integrate::close_leapfrog_step(particles, physics, state.last_step.dt, first);
-        state.half_kick_pending = false;
-      }
-      if (physics.absorb &&
-          absorb_particles(comm, physics, particles, first, state.time, state.accretion,
-                           files.accretion.get(), state.absorbed) > 0)
-        ++state.evaluations;
-      const std::uint64_t n_now = comm.sum(static_cast<std::uint64_t>(particles.n_local));
-      result.particle_updates += n_now;
-      const std::vector<double> u = specific_internal_energies(physics, particles);
-      io::TimeseriesRow row;
-      row.step = state.step;
-      row.time = state.time;
-      row.step_choice = state.last_step;
-      row.totals = with_hole(diagnostics::measure_totals(comm, particles, u, first.potential,
-                                                         first.external_potential), physics);
-      row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
+      const Observed seen = observe_state(comm, physics, state, first, files.accretion.get());
+      result.particle_updates += seen.particles;
       // Before this state counts as good, and before its row and snapshot are written: the
       // failed checkpoint then holds the last state the guard passed.
-      check_energy(comm, scene, state, row.totals);
+      check_energy(comm, scene, state, seen.row.totals);
       if (options.write_output) last_good = std::move(candidate);
       // A checkpoint due at this state holds it as it was before the evaluation (the same bytes
       // as when it was written first thing), but only once the evaluation and the energy guard
@@ -488,20 +578,18 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
         result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, *last_good, out.checkpoint_keep);
         last_checkpoint_wall = Clock::now();
       }
-      row.accretion = state.accretion;
-      if (files.timeseries) files.timeseries->write(row);
-      if (options.keep_history) result.history.push_back(row);
+      if (files.timeseries) files.timeseries->write(seen.row);
+      if (options.keep_history) result.history.push_back(seen.row);
       if (options.on_row) options.on_row(state.time, particles);
       if (options.on_evaluation) options.on_evaluation(state.time, particles, first);
       progress.update(state.step, state.time, state.last_step.dt,
                       std::string(timestep::limiter_name(state.last_step.limiter)));
 
-      const bool none_left = row.totals.n_gas == 0;  // the point mass took everything
-      const bool final = at_end || none_left;
+      const bool none_left = seen.row.totals.n_gas == 0;  // the point mass took everything
       if (options.write_output &&
-          (state.snapshots_written == 0 || final ||
+          (state.snapshots_written == 0 || at_end || none_left ||
            slot_due(state.time, out.snapshot_every, state.next_snapshot_slot))) {
-        write_snapshot_of(comm, scene, scene_yaml, physics, state, first, u);
+        write_snapshot_of(comm, scene, scene_yaml, physics, state, first, seen.specific_energy);
         ++state.snapshots_written;
         ++result.snapshots;
         if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
@@ -512,71 +600,13 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
         result.ending = Ending::all_absorbed;
         break;
       }
-
-      // After an evaluation the store holds local particles only.
-      const timestep::Candidates mine = timestep::local_candidates(
-          integrate::step_fields(particles, first), physics.step, physics.gravitational_constant);
-      const timestep::StepChoice choice =
-          scene.time.dt_fixed > 0.0
-              ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
-              : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
-      if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
-        throw NumericalError(describe_small_step(choice, scene.time.dt_min));
-
-      timestep::StepChoice taken = choice;
-      double smallest = choice.dt;
-      if (scene.time.integrator == scene::Integrator::leapfrog && scene.time.step_levels > 0) {
-        // Individual time steps: one base step, at most 2^levels times choice.dt.
-        const integrate::BlockStep block = integrate::block_leapfrog_step(
-            comm, physics, particles, choice, scene.time.step_levels,
-            state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, scene.time.dt_min,
-            first, scratch);
-        state.half_kick_pending = true;
-        state.evaluations += block.evaluations;
-        result.particle_updates += block.updates;
-        taken.dt = block.base;
-        smallest = block.smallest;
-        if (block.base == end_time - state.time) {
-          taken.limiter = timestep::Limiter::end;
-          // A landing base's own sliver is no step of the criteria; its deeper levels are.
-          if (block.deepest > 0) state.smallest_dt = std::min(state.smallest_dt, smallest);
-        }
-      } else if (scene.time.integrator == scene::Integrator::leapfrog) {
-        integrate::open_leapfrog_step(particles, physics, choice.dt, first);
-        state.half_kick_pending = true;
-      } else {
-        integrate::rk4_step(comm, physics, particles, choice.dt, first, scratch);
-        state.evaluations += 3;
-        result.particle_updates += 3 * n_now;
-      }
-      state.time = taken.limiter == timestep::Limiter::end ? end_time : state.time + taken.dt;
-      ++state.step;
-      if (taken.limiter != timestep::Limiter::end) state.smallest_dt = std::min(state.smallest_dt, smallest);
-      state.last_step = taken;
-      state.hole_position = physics.black_hole.position;
-      state.hole_velocity = physics.black_hole.velocity;
-      state.hole_half_step_velocity = physics.black_hole.half_step_velocity;
-      rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, particles);
+      const integrate::StepTaken step = step_forward(comm, scene, physics, integrator, state, first, scratch,
+                                                     seen.particles);
+      state.evaluations += step.evaluations;
+      result.particle_updates += step.updates;
     } catch (const NumericalError& e) {
       if (!options.write_output) throw;
-      std::ostringstream msg;
-      msg << e.what();
-      if (!last_good) {
-        msg << "; no state before it to save (the run's first evaluation failed)";
-        throw NumericalError(msg.str());
-      }
-      // The last good state goes into a file of its own, never counted among the kept
-      // checkpoints nor found by --restart DIR, so no good checkpoint is pushed out.
-      try {
-        const std::string saved = write_checkpoint(comm, out.dir, scene_yaml, *last_good, -1,
-                                                   "failed_checkpoint");
-        msg << "; the last good state (step " << last_good->step << ", t = " << last_good->time
-            << ") is in " << saved << ": restart from it with other settings (--restart " << saved
-            << " --set ...)";
-      } catch (const IoError& io) {  // the diagnosis still comes first, and the exit stays 3
-        msg << "; the last good state could not be written: " << io.what();
-      }
-      throw NumericalError(msg.str());
+      fail_with_last_good(comm, out.dir, scene_yaml, last_good, e);
     }
   }
   progress.finish();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
 #include "tidesph/core/constants.hpp"
 
@@ -13,29 +14,26 @@ double free_fall_time(double gravitational_constant, double density) {
 }
 
 void Particles::drop_ghosts() {
-  id.resize(n_local);
-  position.resize(n_local);
-  velocity.resize(n_local);
-  mass.resize(n_local);
-  smoothing_length.resize(n_local);
+  for_each_field([&](const FieldSpec& spec, auto column) {
+    if (spec.ghost) (this->*column).resize(n_local);
+  });
   ghost_owner.clear();
 }
 
 void Particles::add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m, double rho,
-                          double w, double u, const Vec3& v_half, double u_half, double step) {
-  if (evolves_internal_energy) internal_energy.push_back(u);
-  if (carries_half_step) {
-    half_step_velocity.push_back(v_half);
-    half_step_internal_energy.push_back(u_half);
-  }
-  if (carries_step_length) step_length.push_back(step);
-  id.push_back(pid);
-  position.push_back(x);
-  velocity.push_back(v);
-  mass.push_back(m);
-  smoothing_length.push_back(0.0);
-  density.push_back(rho);
-  work.push_back(w);
+                          double w, double u) {
+  for_each_field([&](const FieldSpec& spec, auto column) {
+    auto& values = this->*column;
+    if (holds(spec.presence)) values.push_back(zero_of<typename std::remove_reference_t<decltype(values)>::value_type>());
+  });
+  id.back() = pid;
+  position.back() = x;
+  velocity.back() = v;
+  mass.back() = m;
+  smoothing_length.back() = 0.0;
+  density.back() = rho;
+  work.back() = w;
+  if (evolves_internal_energy) internal_energy.back() = u;
   ++n_local;
 }
 
@@ -51,19 +49,9 @@ void apply_order(std::vector<T>& field, const std::vector<std::size_t>& order) {
 
 void Particles::reorder_local(const std::vector<std::size_t>& order) {
   drop_ghosts();
-  apply_order(id, order);
-  apply_order(position, order);
-  apply_order(velocity, order);
-  apply_order(mass, order);
-  apply_order(smoothing_length, order);
-  apply_order(density, order);
-  apply_order(work, order);
-  if (evolves_internal_energy) apply_order(internal_energy, order);
-  if (carries_half_step) {
-    apply_order(half_step_velocity, order);
-    apply_order(half_step_internal_energy, order);
-  }
-  if (carries_step_length) apply_order(step_length, order);
+  for_each_field([&](const FieldSpec& spec, auto column) {
+    if (holds(spec.presence)) apply_order(this->*column, order);
+  });
   n_local = order.size();
 }
 

@@ -1,5 +1,7 @@
 #include "tidesph/domain/communicator.hpp"
 
+#include <cstdlib>
+
 namespace tidesph::domain {
 
 RecordType::RecordType(std::size_t bytes) {
@@ -9,10 +11,20 @@ RecordType::RecordType(std::size_t bytes) {
 
 RecordType::~RecordType() { MPI_Type_free(&type_); }
 
+MpiSession::MpiSession(int& argc, char**& argv) { MPI_Init(&argc, &argv); }
+MpiSession::~MpiSession() { MPI_Finalize(); }
+Communicator MpiSession::world() const { return Communicator::world(); }
+void MpiSession::abort(int status) {
+  MPI_Abort(MPI_COMM_WORLD, status);
+  std::abort();  // MPI_Abort does not return; this tells the compiler so
+}
+
 Communicator::Communicator(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
 }
+Communicator Communicator::world() { return Communicator(MPI_COMM_WORLD); }
+Communicator Communicator::self() { return Communicator(MPI_COMM_SELF); }
 
 void Communicator::sum(std::span<double> values) const {
   MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, MPI_SUM,
@@ -68,6 +80,16 @@ std::string Communicator::first_message(const std::string& mine) const {
 }
 
 void Communicator::barrier() const { MPI_Barrier(comm_); }
+
+std::uint64_t Communicator::exclusive_sum(std::uint64_t value) const {
+  std::uint64_t before = 0;
+  MPI_Exscan(&value, &before, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return rank_ == 0 ? 0 : before;  // MPI_Exscan leaves rank 0's result undefined
+}
+
+herr_t use_mpi_io(hid_t file_access, const Communicator& comm) {
+  return H5Pset_fapl_mpio(file_access, comm.comm_, MPI_INFO_NULL);
+}
 
 std::vector<int> Communicator::allgather_counts(int mine) const {
   std::vector<int> counts(static_cast<std::size_t>(size_));

@@ -3,24 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 
 namespace tidesph::domain {
 
 namespace {
-
-struct MigrantRecord {
-  ParticleId id;
-  double position[3];
-  double velocity[3];
-  double mass;
-  double density;
-  double work;
-  double internal_energy;  // 0 unless the particles evolve it
-  double half_step[4];  // leapfrog's half-step v and u, 0 unless carried
-  double step_length;   // individual time steps' own step, 0 unless carried
-};
 
 struct GhostRecord {
   ParticleId id;
@@ -45,36 +35,68 @@ void from_vec(const Vec3& v, double (&a)[3]) {
   a[2] = v[2];
 }
 
+// A migrant travels as one row of doubles: each migrating field that the particles hold, in
+// the order of particle_fields (ids copied bit for bit).
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(ParticleId) == sizeof(double));
+std::size_t migrant_row_width(const Particles& p) {
+  std::size_t width = 0;
+  for_each_field([&](const FieldSpec& spec, auto) {
+    if (spec.migrates && p.holds(spec.presence)) width += static_cast<std::size_t>(spec.components);
+  });
+  return width;
+}
+
+template <class T>
+void append_value(std::vector<double>& row, const T& value) {
+  const std::size_t at = row.size();
+  row.resize(at + sizeof(T) / sizeof(double));
+  std::memcpy(row.data() + at, &value, sizeof(T));
+}
+
+template <class T>
+T read_value(const double*& row) {
+  T value;
+  if constexpr (std::is_same_v<T, Vec3>)
+    std::memcpy(value.data(), row, sizeof(T));
+  else
+    std::memcpy(&value, row, sizeof(T));
+  row += sizeof(T) / sizeof(double);
+  return value;
+}
+
+// Appends a local particle from its row; fields that do not migrate start at 0 (h is set again
+// before it is read).
+void append_migrant(Particles& p, const double*& row) {
+  for_each_field([&](const FieldSpec& spec, auto column) {
+    if (!p.holds(spec.presence)) return;
+    auto& values = p.*column;
+    using T = typename std::remove_reference_t<decltype(values)>::value_type;
+    values.push_back(spec.migrates ? read_value<T>(row) : zero_of<T>());
+  });
+  ++p.n_local;
+}
+
 }  // namespace
 
 void migrate_particles(const Communicator& comm, const Decomposition& decomposition,
                        Particles& particles) {
   particles.drop_ghosts();
-  std::vector<std::vector<MigrantRecord>> outgoing(static_cast<std::size_t>(comm.size()));
+  const std::size_t width = migrant_row_width(particles);
+  std::vector<std::vector<double>> outgoing(static_cast<std::size_t>(comm.size()));
   std::vector<bool> stays(particles.n_local, true);
   for (std::size_t i = 0; i < particles.n_local; ++i) {
     const int owner = decomposition.owner(particles.position[i]);
     if (owner == comm.rank()) continue;
     stays[i] = false;
-    MigrantRecord r{};
-    r.id = particles.id[i];
-    from_vec(particles.position[i], r.position);
-    from_vec(particles.velocity[i], r.velocity);
-    r.mass = particles.mass[i];
-    r.density = particles.density[i];
-    r.work = particles.work[i];
-    r.internal_energy = particles.evolves_internal_energy ? particles.internal_energy[i] : 0.0;
-    for (int d = 0; d < 3; ++d) r.half_step[d] = particles.carries_half_step ? particles.half_step_velocity[i][d] : 0.0;
-    r.half_step[3] = particles.carries_half_step ? particles.half_step_internal_energy[i] : 0.0;
-    r.step_length = particles.carries_step_length ? particles.step_length[i] : 0.0;
-    outgoing[static_cast<std::size_t>(owner)].push_back(r);
+    std::vector<double>& row = outgoing[static_cast<std::size_t>(owner)];
+    for_each_field([&](const FieldSpec& spec, auto column) {
+      if (spec.migrates && particles.holds(spec.presence)) append_value(row, (particles.*column)[i]);
+    });
   }
-  const std::vector<MigrantRecord> incoming = comm.exchange(outgoing);
+  const std::vector<double> incoming = comm.exchange_rows(outgoing, width);
   particles.keep_local(stays);
-  for (const MigrantRecord& r : incoming)
-    particles.add_local(r.id, to_vec(r.position), to_vec(r.velocity), r.mass, r.density, r.work,
-                        r.internal_energy, Vec3(r.half_step[0], r.half_step[1], r.half_step[2]), r.half_step[3],
-                        r.step_length);
+  const double* row = incoming.data();
+  for (std::size_t k = 0; width > 0 && k < incoming.size() / width; ++k) append_migrant(particles, row);
   particles.sort_local_by_id();
 }
 
@@ -188,26 +210,6 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& p
   particles.drop_ghosts();
   const DomainMap map = map_domains(comm, particles, global_cube(comm, particles));
   return exchange_ghosts(comm, q_max, map, particles);
-}
-
-GravityEssentials exchange_gravity_essentials(const Communicator& comm, const DomainMap& map,
-                                              const gravity::GravityTree& local_tree) {
-  GravityEssentials in;
-  if (comm.size() == 1) return in;
-  const auto ranks = static_cast<std::size_t>(comm.size());
-  std::vector<std::vector<gravity::PointRecord>> points(ranks);
-  std::vector<std::vector<gravity::MultipoleRecord>> cells(ranks);
-  for (std::size_t r = 0; r < ranks; ++r) {
-    if (static_cast<int>(r) == comm.rank()) continue;
-    gravity::TargetRegion region;
-    region.extent = map.extent[r].box;
-    region.h_max = map.extent[r].h_max;
-    for (const tree::Region& part : map.regions[r]) region.boxes.push_back(part.box);
-    local_tree.export_essentials(region, points[r], cells[r]);
-  }
-  in.points = comm.exchange(points);
-  in.multipoles = comm.exchange(cells);
-  return in;
 }
 
 tree::Cube global_cube(const Communicator& comm, const Particles& particles) {

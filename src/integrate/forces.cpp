@@ -13,49 +13,37 @@
 
 namespace tidesph::integrate {
 
-Physics Physics::from_scene(const scene::Scene& s, double gas_mass) {
-  Physics p;
-  p.hydro = s.hydro.model == scene::HydroModel::sph;
-  p.viscosity = p.hydro && s.hydro.viscosity == scene::Viscosity::seed;
-  p.monaghan = p.hydro && s.hydro.viscosity == scene::Viscosity::monaghan;
-  p.alpha = s.hydro.alpha;
-  p.beta = s.hydro.beta;
-  p.balsara = s.hydro.balsara;
-  // Without hydro the formulation still decides the density kernel and the softening (pure
-  // N-body runs get the symmetric pull too).
-  p.conservative = s.hydro.formulation == scene::Formulation::conservative;
-  p.adiabatic = p.hydro && s.hydro.eos == scene::EquationOfState::adiabatic;
-  p.adiabatic_eos.gamma = s.hydro.gamma;
-  p.tree.symmetric_softening = p.conservative;
-  p.self_gravity = s.gravity.self;
-  p.tree.opening_angle = s.gravity.opening_angle;
-  p.tree.softening_clearance = s.gravity.softening_clearance;
-  p.tree.single_precision_far_field = s.gravity.single_precision_far_field;
-  p.eos.gamma = s.hydro.gamma;
-  p.eos.reference_sound_speed = p.hydro ? s.hydro.sound_speed : 0.0;
-  p.gravitational_constant = s.units.G;
-  p.eta = s.kernel.eta;
-  p.q_max = s.kernel.q_max;
-  p.h_min = s.kernel.h_min;
-  p.h_max = s.kernel.h_max;
-  p.viscosity_softening = s.hydro.viscosity_softening;
-  p.pair_separation_floor = s.time.pair_separation_floor;
-  p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial,
-            s.time.fext};
-  p.black_hole.potential = s.black_hole.potential;
-  p.black_hole.gravitational_constant = s.units.G;
-  p.black_hole.mass = p.black_hole.active() ? s.black_hole.mass_ratio * gas_mass : 0.0;
-  p.black_hole.schwarzschild_radius = s.black_hole.schwarzschild_radius;
-  p.absorb = p.black_hole.active() && s.black_hole.absorb;
-  p.black_hole.absorbing = p.absorb;
-  p.damping_time = s.relaxation.damping_time;
-  p.live_hole = p.black_hole.active() && s.black_hole.live;
-  for (int d = 0; d < 3; ++d) {
-    p.black_hole.position[d] = s.black_hole.position[static_cast<std::size_t>(d)];
-    p.black_hole.velocity[d] = s.black_hole.velocity[static_cast<std::size_t>(d)];
+namespace {
+
+// Exchange 2 of tree gravity: what the other ranks' trees send this rank, point to point. Each
+// rank exports, for every other rank, the cells of its tree far enough from all of that rank's
+// regions and the points of the rest (GravityTree::export_essentials).
+struct GravityEssentials {
+  std::vector<gravity::PointRecord> points;
+  std::vector<gravity::MultipoleRecord> multipoles;
+};
+GravityEssentials exchange_gravity_essentials(const domain::Communicator& comm, const domain::DomainMap& map,
+                                              const gravity::GravityTree& local_tree) {
+  GravityEssentials in;
+  if (comm.size() == 1) return in;
+  const auto ranks = static_cast<std::size_t>(comm.size());
+  std::vector<std::vector<gravity::PointRecord>> points(ranks);
+  std::vector<std::vector<gravity::MultipoleRecord>> cells(ranks);
+  for (std::size_t r = 0; r < ranks; ++r) {
+    if (static_cast<int>(r) == comm.rank()) continue;
+    gravity::TargetRegion region;
+    region.extent = map.extent[r].box;
+    region.h_max = map.extent[r].h_max;
+    for (const tree::Region& part : map.regions[r]) region.boxes.push_back(part.box);
+    local_tree.export_essentials(region, points[r], cells[r]);
   }
-  return p;
+  in.points = comm.exchange(points);
+  in.multipoles = comm.exchange(cells);
+  return in;
 }
+
+}  // namespace
+
 
 namespace {
 
@@ -149,7 +137,7 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
     sph::NeighbourSettings settings;
     settings.q_max = physics.q_max;
     settings.hydro = false;
-    settings.symmetric = physics.conservative;
+    settings.symmetric = physics.is_conservative();
     sph::sum_neighbours(source_view(particles), cube, settings,
                         {density, {}, {}, {}, {}, {}, particles.work});
     std::copy(density.begin(), density.end(), particles.density.begin());
@@ -174,7 +162,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   check_positions(comm, particles, true);
   const tree::Cube cube = domain::global_cube(comm, particles);
   const domain::DomainMap map = domain::map_domains(comm, particles, cube);
-  const bool second_pass = physics.hydro && (physics.conservative || physics.monaghan);
+  const bool second_pass = physics.has_pressure() && (physics.is_conservative() || physics.viscosity == Viscosity::monaghan);
   domain::GhostPlan plan;
   out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
 
@@ -185,16 +173,16 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                                                                      particles.density.begin() + static_cast<std::ptrdiff_t>(n));
   sph::NeighbourSettings settings;
   settings.q_max = physics.q_max;
-  settings.hydro = physics.hydro;
-  settings.viscosity = physics.viscosity;
+  settings.hydro = physics.has_pressure();
+  settings.viscosity = physics.viscosity == Viscosity::seed;
   settings.viscosity_softening = physics.viscosity_softening;
   settings.step_bounds = want_extras;
   settings.pair_separation_floor = physics.pair_separation_floor;
-  settings.symmetric = physics.conservative;
-  settings.vorticity = physics.monaghan && physics.balsara;
+  settings.symmetric = physics.is_conservative();
+  settings.vorticity = physics.viscosity == Viscosity::monaghan && physics.balsara;
   settings.active = active;
   std::vector<double> vorticity(settings.vorticity ? n : 0);
-  if (physics.hydro) {
+  if (physics.has_pressure()) {
     out.density_gradient.resize(n);
     out.density_rate.resize(n);
   } else {
@@ -212,11 +200,11 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                       {density, out.density_gradient, out.density_rate, out.acceleration,
                        out.approach_time, out.separation, interactions, vorticity});
 
-  if (physics.hydro) {
+  if (physics.has_pressure()) {
     out.pressure.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       double cs2;
-      if (physics.adiabatic) {
+      if (physics.evolves_internal_energy()) {
         cs2 = physics.adiabatic_eos.sound_speed_squared(particles.internal_energy[i]);
         out.pressure[i] = physics.adiabatic_eos.pressure(density[i], particles.internal_energy[i]);
       } else {
@@ -225,12 +213,12 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
       }
       out.sound_speed[i] = std::sqrt(cs2);
       // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
-      if (!physics.conservative) out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
+      if (!physics.is_conservative()) out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
     }
   } else {
     out.pressure.clear();
   }
-  if (physics.adiabatic)
+  if (physics.evolves_internal_energy())
     out.energy_rate.assign(n, 0.0);
   else
     out.energy_rate.clear();
@@ -242,7 +230,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     if (settings.vorticity) out.balsara.resize(n, 1.0);
     for (std::size_t i = 0; i < n; ++i) {
       local[i].density = density[i];
-      local[i].pressure_term = physics.conservative ? out.pressure[i] / (density[i] * density[i]) : 0.0;
+      local[i].pressure_term = physics.is_conservative() ? out.pressure[i] / (density[i] * density[i]) : 0.0;
       local[i].sound_speed = out.sound_speed[i];
       // div v = -rho-dot / rho (3.3.3); an inactive particle's as the caller left it
       if (settings.vorticity && (active.empty() || active[i]))
@@ -262,16 +250,16 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     }
     sph::PairSettings pair;
     pair.q_max = physics.q_max;
-    pair.viscosity = physics.monaghan;
+    pair.viscosity = physics.viscosity == Viscosity::monaghan;
     pair.alpha = physics.alpha;
     pair.beta = physics.beta;
-    pair.energy = physics.adiabatic;
+    pair.energy = physics.evolves_internal_energy();
     pair.active = active;
     sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all}, neighbours, pair,
                          {out.acceleration, out.energy_rate, interactions});
   }
 
-  if (want_potential && physics.self_gravity != scene::SelfGravity::none)
+  if (want_potential && physics.self_gravity != SelfGravity::none)
     out.potential.assign(n, 0.0);
   else
     out.potential.clear();
@@ -280,14 +268,14 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   const std::span<const Vec3> local_position(particles.position.data(), n);
   const std::span<const double> local_mass(particles.mass.data(), n);
   const std::span<const double> local_h(particles.smoothing_length.data(), n);
-  if (physics.self_gravity == scene::SelfGravity::direct) {
+  if (physics.self_gravity == SelfGravity::direct) {
     // Exchange 2: every particle's position, mass and h, for the direct sum.
     const domain::GatheredParticles all = domain::allgather_gravity_sources(comm, particles);
     const gravity::GravitySources sources{all.id, all.position, all.mass, all.smoothing_length};
     if (active.empty()) {
       gravity::add_direct_gravity(sources, local_id, local_position, physics.gravitational_constant,
                                   out.acceleration, potential,
-                                  physics.conservative ? local_h : std::span<const double>());
+                                  physics.is_conservative() ? local_h : std::span<const double>());
     } else {  // the active targets only, gathered and scattered back
       std::vector<std::size_t> index;
       for (std::size_t i = 0; i < n; ++i)
@@ -302,13 +290,13 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
         h[k] = local_h[index[k]];
       }
       gravity::add_direct_gravity(sources, id, position, physics.gravitational_constant, pull, phi,
-                                  physics.conservative ? std::span<const double>(h) : std::span<const double>());
+                                  physics.is_conservative() ? std::span<const double>(h) : std::span<const double>());
       for (std::size_t k = 0; k < m; ++k) {
         out.acceleration[index[k]] += pull[k];
         if (!phi.empty()) potential[index[k]] = phi[k];
       }
     }
-  } else if (physics.self_gravity == scene::SelfGravity::tree) {
+  } else if (physics.self_gravity == SelfGravity::tree) {
     // Exchange 2: the locally essential tree. Each rank sends every other the cells of its own
     // tree that are far enough from all of that rank's regions, and the points of the rest.
     const gravity::GravityTree local_tree(local_id, local_position, local_mass, local_h, {}, {},
@@ -317,8 +305,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
       local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions,
                             active);
     } else {
-      const domain::GravityEssentials essentials =
-          domain::exchange_gravity_essentials(comm, map, local_tree);
+      const GravityEssentials essentials = exchange_gravity_essentials(comm, map, local_tree);
       const gravity::GravityTree full_tree(local_id, local_position, local_mass, local_h,
                                            essentials.points, essentials.multipoles, cube,
                                            physics.tree);

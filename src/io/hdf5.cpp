@@ -119,19 +119,9 @@ void Handle::reset() {
 
 bool a_file_failed_to_close() { return failed_close; }
 
-void agree(MPI_Comm comm, const std::string& problem) {
-  int failed = problem.empty() ? 0 : 1;
-  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
-  if (!failed) return;
-  // The lowest failing rank's message, on every rank.
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  int first = problem.empty() ? std::numeric_limits<int>::max() : rank;
-  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm);
-  char message[512] = {0};
-  if (rank == first) std::snprintf(message, sizeof message, "%s", problem.c_str());
-  MPI_Bcast(message, sizeof message, MPI_CHAR, first, comm);
-  throw IoError(message);
+void agree(const domain::Communicator& comm, const std::string& problem) {
+  const std::string first = comm.first_message(problem);
+  if (!first.empty()) throw IoError(first);
 }
 
 void quiet_errors() {
@@ -140,19 +130,19 @@ void quiet_errors() {
   if (!keep || std::string(keep) != "1") H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 
-Handle create_parallel(const std::string& path, MPI_Comm comm) {
+Handle create_parallel(const std::string& path, const domain::Communicator& comm) {
   quiet_errors();
   Handle access = property_list(H5P_FILE_ACCESS);
-  checked_status(H5Pset_fapl_mpio(access.get(), comm, MPI_INFO_NULL), path + ": HDF5 MPI-IO driver");
+  checked_status(domain::use_mpi_io(access.get(), comm), path + ": HDF5 MPI-IO driver");
   return Handle(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
                         path + ": cannot create the file"),
                 H5Fclose);
 }
 
-Handle open_parallel(const std::string& path, MPI_Comm comm) {
+Handle open_parallel(const std::string& path, const domain::Communicator& comm) {
   quiet_errors();
   Handle access = property_list(H5P_FILE_ACCESS);
-  checked_status(H5Pset_fapl_mpio(access.get(), comm, MPI_INFO_NULL), path + ": HDF5 MPI-IO driver");
+  checked_status(domain::use_mpi_io(access.get(), comm), path + ": HDF5 MPI-IO driver");
   return Handle(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()),
                         path + ": cannot open the file"),
                 H5Fclose);
@@ -164,7 +154,7 @@ Handle open_serial(const std::string& path) {
                 H5Fclose);
 }
 
-void close_file(Handle& file, const std::string& path, MPI_Comm comm) {
+void close_file(Handle& file, const std::string& path, const domain::Communicator& comm) {
   // H5F_SCOPE_GLOBAL syncs the MPI-IO file on every rank, so what each rank wrote is on
   // storage before rank 0 renames the file into place (publish).
   agree(comm, H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0 ? path + ": cannot flush the file" : "");
@@ -248,7 +238,7 @@ std::string read_string(hid_t location, const std::string& name) {
   return read_fixed_string(attribute.get(), false, name);
 }
 
-void write_text(hid_t location, const std::string& name, const std::string& text, MPI_Comm comm) {
+void write_text(hid_t location, const std::string& name, const std::string& text, const domain::Communicator& comm) {
   const std::string what = "HDF5: cannot write dataset '" + name + "'";
   Handle type = string_type(text.size());
   Handle space = scalar_space();
@@ -267,16 +257,12 @@ std::string read_text(hid_t location, const std::string& name) {
   return read_fixed_string(dataset.get(), true, name);
 }
 
-RowBlock rank_block(MPI_Comm comm, std::uint64_t local_rows) {
+RowBlock rank_block(const domain::Communicator& comm, std::uint64_t local_rows) {
   RowBlock block;
   block.rows = local_rows;
-  std::uint64_t before = 0;
-  MPI_Exscan(&local_rows, &before, 1, MPI_UINT64_T, MPI_SUM, comm);
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  block.first_row = rank == 0 ? 0 : before;  // MPI_Exscan leaves rank 0's result undefined
-  MPI_Allreduce(&local_rows, &block.total_rows, 1, MPI_UINT64_T, MPI_SUM, comm);
-  block.comm = comm;
+  block.first_row = comm.exclusive_sum(local_rows);
+  block.total_rows = comm.sum(local_rows);
+  block.comm = &comm;
   return block;
 }
 
@@ -288,7 +274,7 @@ void write_rows(hid_t location, const std::string& name, const RowBlock& block, 
                                    : simple_space({block.total_rows, cols});
   const hid_t id = H5Dcreate2(location, name.c_str(), memory_type, file_space.get(), H5P_DEFAULT,
                               H5P_DEFAULT, H5P_DEFAULT);
-  agree(block.comm, id < 0 ? what : "");
+  agree(*block.comm, id < 0 ? what : "");
   Handle dataset(id, H5Dclose);
   // An empty dataset has no storage: a collective write to it fails at an undefined address.
   // total_rows is the same on every rank, so all skip together.
@@ -307,7 +293,7 @@ void write_rows(hid_t location, const std::string& name, const RowBlock& block, 
   static const double nothing[3] = {0, 0, 0};  // HDF5 wants a buffer even for no rows
   const herr_t written = H5Dwrite(dataset.get(), memory_type, memory_space.get(), file_space.get(),
                                   transfer.get(), values ? values : nothing);
-  agree(block.comm, written < 0 ? what : "");
+  agree(*block.comm, written < 0 ? what : "");
 }
 
 Shape dataset_shape(hid_t location, const std::string& name) {
@@ -365,26 +351,22 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
   return sum;
 }
 
-void finish_or_discard(MPI_Comm comm, const std::string& problem, const std::string& temporary,
+void finish_or_discard(const domain::Communicator& comm, const std::string& problem, const std::string& temporary,
                        const std::string& final_path) {
   try {
     agree(comm, problem);
   } catch (const IoError& e) {
-    int rank = 0;
-    MPI_Comm_rank(comm, &rank);
-    if (rank == 0) std::remove(temporary.c_str());
+    if (comm.is_root()) std::remove(temporary.c_str());
     throw IoError(final_path + ": " + e.what());
   }
   publish(comm, temporary, final_path);
 }
 
-void publish(MPI_Comm comm, const std::string& temporary, const std::string& final_path) {
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
+void publish(const domain::Communicator& comm, const std::string& temporary, const std::string& final_path) {
   // Every rank has closed the file before this: the data is in the file system.
-  MPI_Barrier(comm);
+  comm.barrier();
   char problem[512] = {0};
-  if (rank == 0) {
+  if (comm.is_root()) {
     auto report = [&](const char* step, const std::string& path) {
       std::snprintf(problem, sizeof problem, "%s: cannot %s (%s)", path.c_str(), step, std::strerror(errno));
     };
@@ -405,8 +387,8 @@ void publish(MPI_Comm comm, const std::string& temporary, const std::string& fin
     if (fd >= 0) ::close(fd);
     if (problem[0]) std::remove(temporary.c_str());
   }
-  MPI_Bcast(problem, sizeof problem, MPI_CHAR, 0, comm);
-  if (problem[0]) fail(problem);
+  const std::string outcome = comm.broadcast(problem);
+  if (!outcome.empty()) fail(outcome);
 }
 
 }  // namespace tidesph::io::h5

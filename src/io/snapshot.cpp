@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
+#include "tidesph/core/constants.hpp"
 #include "tidesph/core/version.hpp"
 #include "tidesph/io/hdf5.hpp"
 
@@ -25,16 +27,16 @@ const char* potential_name(external::Potential p) {
 
 // The physical units: GADGET's names (Header and Parameters, as GADGET-4 writes them) and
 // SWIFT's (the Units group), so that either of yt's readers finds them.
-void write_units(hid_t file, const scene::UnitsSection& u) {
-  const double length = u.length_in_cm, mass = u.mass_in_g, time = u.time_in_s();
-  const double velocity = u.velocity_in_cm_per_s();
+void write_units(hid_t file, const SnapshotModel& u) {
+  const double length = u.length_in_cm, mass = u.mass_in_g, time = u.time_in_s;
+  const double velocity = u.velocity_in_cm_per_s;
   for (const char* group : {"Header", "Parameters"}) {
     h5::Handle g = h5::has_link(file, group) ? h5::open_group(file, group) : h5::create_group(file, group);
     h5::write_attribute(g.get(), "UnitLength_in_cm", length);
     h5::write_attribute(g.get(), "UnitMass_in_g", mass);
     h5::write_attribute(g.get(), "UnitVelocity_in_cm_per_s", velocity);
     h5::write_attribute(g.get(), "UnitTime_in_s", time);
-    h5::write_attribute(g.get(), "GravityConstantInternal", u.G);
+    h5::write_attribute(g.get(), "GravityConstantInternal", u.gravitational_constant);
   }
   h5::Handle units = h5::create_group(file, "Units");
   h5::write_attribute(units.get(), "Unit length in cgs (U_L)", length);
@@ -42,12 +44,12 @@ void write_units(hid_t file, const scene::UnitsSection& u) {
   h5::write_attribute(units.get(), "Unit time in cgs (U_t)", time);
   h5::write_attribute(units.get(), "Unit current in cgs (U_I)", 1.0);
   h5::write_attribute(units.get(), "Unit temperature in cgs (U_T)", 1.0);
-  h5::write_attribute(units.get(), "GravitationalConstant", u.G);
-  h5::write_attribute(units.get(), "GravitationalConstant_cgs", scene::gravitational_constant_cgs);
+  h5::write_attribute(units.get(), "GravitationalConstant", u.gravitational_constant);
+  h5::write_attribute(units.get(), "GravitationalConstant_cgs", gravitational_constant_cgs);
 }
 
 void write_header(hid_t file, const SnapshotHeader& h, std::uint64_t n_gas) {
-  const scene::Scene& s = *h.scene;
+  const SnapshotModel& s = h.model;
   h5::Handle header = h5::create_group(file, "Header");
   const std::uint64_t counts[6] = {n_gas, 0, 0, 0, 0, h.point_mass ? 1u : 0u};
   std::uint32_t low[6], high[6];
@@ -75,44 +77,44 @@ void write_header(hid_t file, const SnapshotHeader& h, std::uint64_t n_gas) {
   h5::write_attribute(g, "Dimension", std::int32_t{3});
   h5::write_attribute(g, "Step", h.step);
   h5::write_attribute(g, "Kernel", std::string("gaussian"));
-  h5::write_attribute(g, "KernelSupport", s.kernel.q_max);
+  h5::write_attribute(g, "KernelSupport", s.kernel_support);
   h5::write_attribute(g, "SmoothingLengthDefinition",
                       std::string("h of the Gaussian kernel W(r, h) = exp(-(r/h)^2) / (pi^1.5 h^3), "
                                   "truncated at r = KernelSupport * h"));
-  const bool hydro = s.hydro.model == scene::HydroModel::sph;
-  const bool conservative = s.hydro.formulation == scene::Formulation::conservative;
+  const bool hydro = s.hydro == HydroModel::sph;
+  const bool conservative = s.formulation == Formulation::conservative;
   h5::write_attribute(g, "GravitationalSoftening",
                       std::string(conservative ? "erf-softened with h_ij = sqrt((h_i^2 + h_j^2) / 2)"
                                                : "erf-softened with the source's h (Gaussian mass distribution)"));
   h5::write_attribute(g, "Hydro", std::string(!hydro ? "none (pure N-body)"
                                               : conservative ? "sph (conservative formulation)"
                                                              : "sph (the seed's formulation)"));
-  const bool adiabatic = hydro && s.hydro.eos == scene::EquationOfState::adiabatic;
+  const bool adiabatic = hydro && s.equation_of_state == EquationOfState::adiabatic;
   h5::write_attribute(g, "EquationOfState",
                       std::string(adiabatic ? "adiabatic: P = (gamma - 1) rho u, u evolved"
-                                  : s.hydro.gamma == 1.0 ? "isothermal: P = c_s0^2 rho"
+                                  : s.gamma == 1.0 ? "isothermal: P = c_s0^2 rho"
                                                         : "barotropic: P = K rho^gamma, c_s^2 = c_s0^2 rho^(gamma-1)"));
-  h5::write_attribute(g, "Gamma", s.hydro.gamma);
-  h5::write_attribute(g, "SoundSpeed0", s.hydro.sound_speed);
-  h5::write_attribute(g, "ExternalPotential", std::string(potential_name(s.black_hole.potential)));
-  h5::write_attribute(g, "SchwarzschildRadius", s.black_hole.schwarzschild_radius);
+  h5::write_attribute(g, "Gamma", s.gamma);
+  h5::write_attribute(g, "SoundSpeed0", s.sound_speed);
+  h5::write_attribute(g, "ExternalPotential", std::string(potential_name(s.potential)));
+  h5::write_attribute(g, "SchwarzschildRadius", s.schwarzschild_radius);
 }
 
 void write_code(const domain::Communicator& comm, hid_t file, const SnapshotHeader& h) {
   h5::Handle code = h5::create_group(file, "Code");
   h5::write_attribute(code.get(), "Code", std::string("tidesph"));
   h5::write_attribute(code.get(), "Version", std::string(version()));
-  h5::write_attribute(code.get(), "Scene", h.scene->name);
-  h5::write_text(code.get(), "SceneYAML", h.scene_yaml, comm.raw());
+  h5::write_attribute(code.get(), "Scene", h.model.scene_name);
+  h5::write_text(code.get(), "SceneYAML", h.scene_yaml, comm);
 }
 
 // The point mass: rank 0 holds its one row, the others none (the writes are collective).
 void write_point_mass(const domain::Communicator& comm, hid_t file, const SnapshotHeader& h) {
   h5::Handle group = h5::create_group(file, "PartType5");
-  h5::RowBlock block{1, 0, comm.is_root() ? 1u : 0u, comm.raw()};
+  h5::RowBlock block{1, 0, comm.is_root() ? 1u : 0u, &comm};
   const double mass = h.point_mass_mass;
   const std::uint64_t id = h.point_mass_id;
-  const double radius = h.scene->black_hole.schwarzschild_radius;
+  const double radius = h.model.schwarzschild_radius;
   h5::write_rows(group.get(), "Coordinates", block, 3, std::span<const double>(h.point_mass_position.data(), 3));
   h5::write_rows(group.get(), "Velocities", block, 3, std::span<const double>(h.point_mass_velocity.data(), 3));
   h5::write_rows(group.get(), "Masses", block, 1, std::span<const double>(&mass, 1));
@@ -123,21 +125,21 @@ void write_point_mass(const domain::Communicator& comm, hid_t file, const Snapsh
 std::span<const double> flat(std::span<const Vec3> v) {
   return {v.empty() ? nullptr : v.front().data(), 3 * v.size()};
 }
+template <class T>
+std::span<const T> flat(std::span<const T> v) { return v; }
+
+template <class Visit>
+void for_each_gas_field(Visit&& visit) {
+  std::apply([&](const auto&... field) { (visit(field), ...); }, gas_fields);
+}
 
 void write_gas(hid_t file, const h5::RowBlock& block, const GasColumns& gas) {
   h5::Handle group = h5::create_group(file, "PartType0");
-  const hid_t g = group.get();
-  h5::write_rows(g, "Coordinates", block, 3, flat(gas.position));
-  h5::write_rows(g, "Velocities", block, 3, flat(gas.velocity));
-  h5::write_rows(g, "Acceleration", block, 3, flat(gas.acceleration));
-  h5::write_rows(g, "ParticleIDs", block, 1, gas.id);
-  h5::write_rows(g, "Masses", block, 1, gas.mass);
-  h5::write_rows(g, "Density", block, 1, gas.density);
-  h5::write_rows(g, "SmoothingLength", block, 1, gas.smoothing_length);
-  h5::write_rows(g, "InternalEnergy", block, 1, gas.internal_energy);
-  h5::write_rows(g, "SoundSpeed", block, 1, gas.sound_speed);
-  h5::write_rows(g, "Pressure", block, 1, gas.pressure);
-  h5::write_rows(g, "Potential", block, 1, gas.potential);
+  for_each_gas_field([&](const auto& field) {
+    const auto values = gas.*field.column;
+    using T = typename decltype(values)::value_type;
+    h5::write_rows(group.get(), field.name, block, std::is_same_v<T, Vec3> ? 3 : 1, flat(values));
+  });
 }
 
 std::string data_item(const std::string& file, const std::string& path, std::uint64_t rows,
@@ -169,11 +171,13 @@ void write_xdmf(const std::string& h5_path, const SnapshotHeader& h, std::uint64
     }
     x << "  </Grid>\n";
   };
-  grid("gas", "PartType0", n_gas,
-       {{"Velocities", 3, "Float"}, {"Acceleration", 3, "Float"}, {"ParticleIDs", 1, "UInt"},
-        {"Masses", 1, "Float"}, {"Density", 1, "Float"}, {"SmoothingLength", 1, "Float"},
-        {"InternalEnergy", 1, "Float"}, {"SoundSpeed", 1, "Float"}, {"Pressure", 1, "Float"},
-        {"Potential", 1, "Float"}});
+  std::vector<std::tuple<const char*, int, const char*>> gas;  // every field but the positions
+  for_each_gas_field([&](const auto& field) {
+    using T = typename std::remove_reference_t<decltype(GasColumns{}.*field.column)>::value_type;
+    if (std::string(field.name) != "Coordinates")
+      gas.emplace_back(field.name, std::is_same_v<T, Vec3> ? 3 : 1, std::is_same_v<T, ParticleId> ? "UInt" : "Float");
+  });
+  grid("gas", "PartType0", n_gas, gas);
   if (h.point_mass)
     grid("point_mass", "PartType5", 1, {{"Masses", 1, "Float"}, {"SchwarzschildRadius", 1, "Float"}});
   x << " </Domain>\n</Xdmf>\n";
@@ -201,21 +205,21 @@ std::string snapshot_path(const std::string& directory, std::uint64_t number) {
 void write_snapshot(const domain::Communicator& comm, const std::string& path,
                     const SnapshotHeader& header, const GasColumns& gas) {
   const std::string temporary = path + ".tmp";
-  const h5::RowBlock block = h5::rank_block(comm.raw(), gas.id.size());
+  const h5::RowBlock block = h5::rank_block(comm, gas.id.size());
   std::string problem;
   try {
-    h5::Handle file = h5::create_parallel(temporary, comm.raw());
+    h5::Handle file = h5::create_parallel(temporary, comm);
     write_header(file.get(), header, block.total_rows);
-    write_units(file.get(), header.scene->units);
+    write_units(file.get(), header.model);
     write_code(comm, file.get(), header);
     write_gas(file.get(), block, gas);
     if (header.point_mass) write_point_mass(comm, file.get(), header);
-    h5::close_file(file, temporary, comm.raw());
+    h5::close_file(file, temporary, comm);
   } catch (const IoError& e) {
     problem = e.what();
   }
   // Every collective step agrees on failure (h5::agree), so all ranks are here together.
-  h5::finish_or_discard(comm.raw(), problem, temporary, path);
+  h5::finish_or_discard(comm, problem, temporary, path);
   problem.clear();
   if (comm.is_root()) {
     try {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "tidesph/app/physics.hpp"
 #include "tidesph/core/errors.hpp"
 
 #include "tidesph/domain/decomposition.hpp"
@@ -40,8 +41,8 @@ TEST(TreeGravityOnRanks, ForcesMatchDirectSummationWithEssentialsFromOtherRanks)
   const scene::Scene direct_scene = scene::parse_scene(text, "t.yaml", {"gravity.self=direct"});
   const scene::Scene tree_scene = scene::parse_scene(text, "t.yaml", {"gravity.self=tree"});
   Particles p = decomposed(comm, direct_scene);
-  const Physics direct = Physics::from_scene(direct_scene, 1.0);
-  const Physics tree = Physics::from_scene(tree_scene, 1.0);
+  const Physics direct = app::physics_of(direct_scene, 1.0);
+  const Physics tree = app::physics_of(tree_scene, 1.0);
   settle_smoothing_lengths(comm, direct, p, 2);
   Particles q = p;
   Evaluation want, got;
@@ -87,7 +88,7 @@ TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
   // particle.
   const domain::Communicator comm(MPI_COMM_WORLD);
   const scene::Scene s = scene::parse_scene("bodies:\n  - {count: 400}\n", "t.yaml", {"gravity.self=tree"});
-  const Physics physics = Physics::from_scene(s, 1.0);
+  const Physics physics = app::physics_of(s, 1.0);
   for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
     Particles p = decomposed(comm, s);
     settle_smoothing_lengths(comm, physics, p, 1);

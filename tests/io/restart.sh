@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Checkpoint and restart through the command line, on P ranks (and on another rank count):
 #  - a run stopped twice (--stop-at) and restarted ends bit-identical to the run never stopped:
-#    every snapshot dataset and the time series equal byte for byte (h5diff, cmp);
+#    every snapshot dataset and the time series equal byte for byte (h5diff, cmp); so does one
+#    restarted from a checkpoint of the previous format;
 #  - restarted on another rank count it agrees to round-off (compared by particle id);
 #  - SIGUSR1 to mpirun, or SIGTERM to one rank, checkpoints at the step end and exits 0 with
 #    the line that says how to resume; the checkpoint equals the one --stop-at writes there;
@@ -83,6 +84,19 @@ evrard=(-q --set bodies.0.count=500 time.end=0.6 output.snapshot_every=0.2 time.
 same_h5 "$work/levels-full/snapshot_0003.h5" "$work/levels-parts/snapshot_0003.h5" \
   && cmp -s "$work/levels-full/timeseries.csv" "$work/levels-parts/timeseries.csv" \
   && pass || fail "individual steps: the restarted run differs from the uninterrupted one"
+# A checkpoint of format 3 (one 4-column Particles/HalfStep for leapfrog's half-step v and u;
+# tests/io/data/evrard-format3.h5, written by the build before format 4 with the settings
+# below, stopped between the kicks at t = 0.349) restarts as the run never stopped: the same
+# last snapshot, and the same rows from the restart on. On one rank, the checkpoint's.
+old=(-q --set bodies.0.count=200 time.end=0.6 output.snapshot_every=0.2 time.step_levels=3 gravity.self=direct)
+mkdir -p "$work/format3-parts"
+cp "$(dirname "$0")/data/evrard-format3.h5" "$work/format3-parts/checkpoint_0000000006.h5"
+"$tidesph" "$scenes/evrard.yaml" "${old[@]}" output.dir="$work/format3-full" >/dev/null 2>&1 \
+  && "$tidesph" -q --restart "$work/format3-parts" --set output.dir="$work/format3-parts" >"$work/format3.log" 2>&1 \
+  && pass || fail "the format-3 restart: $(cat "$work/format3.log")"
+same_h5 "$work/format3-full/snapshot_0003.h5" "$work/format3-parts/snapshot_0003.h5" \
+  && cmp -s <(tail -n 4 "$work/format3-full/timeseries.csv") <(tail -n 4 "$work/format3-parts/timeseries.csv") \
+  && pass || fail "the run restarted from a format-3 checkpoint differs from the uninterrupted one"
 # A live point mass: its position, velocity and half-step velocity are state (PointMassState);
 # here 100 times the gas mass, 3 R0 below the colliding stars, so that it moves visibly.
 restarts_identically live-hole-leapfrog time.integrator=leapfrog black_hole.potential=newtonian \

@@ -16,7 +16,9 @@ namespace tidesph::app {
 // 2: HalfKickPending (the leapfrog integrator). 3: Particles/InternalEnergy (the adiabatic
 // EOS's u; zeros when the EOS is polytropic) and Particles/HalfStep (leapfrog's half-step v
 // and u while HalfKickPending, the velocities then being the predicted ones; zeros otherwise).
-inline constexpr std::int64_t checkpoint_format_version = 3;
+// 4: every particle field under its own name from particle_fields (core/particles.hpp):
+// HalfStep became HalfStepVelocity and HalfStepInternalEnergy. All four are read.
+inline constexpr std::int64_t checkpoint_format_version = 4;
 
 // Writes DIR/<prefix>_<step>.h5; with the prefix "checkpoint" it then removes the oldest
 // beyond `keep` (of those at or before this step). Collective; returns the path. Throws IoError.

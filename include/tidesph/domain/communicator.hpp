@@ -2,6 +2,7 @@
 // The one wrapper over MPI that the rest of the code sees. Physics modules receive a
 // Communicator when they need a global number; they never name MPI_COMM_WORLD.
 
+#include <hdf5.h>
 #include <mpi.h>
 
 #include <algorithm>
@@ -33,14 +34,31 @@ struct Traffic {
   std::uint64_t received = 0;
 };
 
+class Communicator;
+
+// MPI for the life of the program: MPI_Init on construction, MPI_Finalize on destruction (after
+// every Communicator of it is gone). abort() ends every rank at once, from one rank alone.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  // Every rank of the job.
+  Communicator world() const;
+  [[noreturn]] static void abort(int status);
+};
+
 class Communicator {
  public:
   explicit Communicator(MPI_Comm comm);
+  // Every rank of the job, and this rank alone.
+  static Communicator world();
+  static Communicator self();
 
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool is_root() const { return rank_ == 0; }
-  MPI_Comm raw() const { return comm_; }
 
   // In-place element-wise reductions over all ranks.
   void sum(std::span<double> values) const;
@@ -52,6 +70,8 @@ class Communicator {
   double max(double value) const;
   double min(double value) const;
   bool any(bool flag) const;
+  // The sum of `value` over the ranks below this one (0 on rank 0).
+  std::uint64_t exclusive_sum(std::uint64_t value) const;
 
   // The string of rank `root`, on every rank.
   std::string broadcast(const std::string& text, int root = 0) const;
@@ -71,7 +91,15 @@ class Communicator {
                                std::vector<int>* sources = nullptr) const {
     static_assert(std::is_trivially_copyable_v<Record>);
     RecordType type(sizeof(Record));
-    return exchange_raw(outgoing, type.get(), sources);
+    return exchange_raw(outgoing, 1, type.get(), sources);
+  }
+  // The same for records of `width` values each, laid end to end (records whose fields are
+  // chosen at run time: domain/exchange.cpp's migration).
+  template <class Value>
+  std::vector<Value> exchange_rows(const std::vector<std::vector<Value>>& outgoing, std::size_t width) const {
+    static_assert(std::is_trivially_copyable_v<Value>);
+    RecordType type(sizeof(Value) * width);
+    return exchange_raw(outgoing, width, type.get(), nullptr);
   }
 
   // Every rank's records, concatenated in rank order; with `counts`, also how many each sent.
@@ -114,30 +142,31 @@ class Communicator {
   }
 
  private:
+  friend herr_t use_mpi_io(hid_t file_access, const Communicator& comm);
   std::vector<int> allgather_counts(int mine) const;
 
   template <class Record>
-  std::vector<Record> exchange_raw(const std::vector<std::vector<Record>>& outgoing,
+  std::vector<Record> exchange_raw(const std::vector<std::vector<Record>>& outgoing, std::size_t width,
                                    MPI_Datatype type, std::vector<int>* sources) const {
     std::vector<int> send_counts(static_cast<std::size_t>(size_)), recv_counts(send_counts.size());
     for (int r = 0; r < size_; ++r)
-      send_counts[static_cast<std::size_t>(r)] = static_cast<int>(outgoing[static_cast<std::size_t>(r)].size());
+      send_counts[static_cast<std::size_t>(r)] = static_cast<int>(outgoing[static_cast<std::size_t>(r)].size() / width);
     MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
     std::vector<std::size_t> offsets(recv_counts.size() + 1, 0);
     for (std::size_t r = 0; r < recv_counts.size(); ++r)
       offsets[r + 1] = offsets[r] + static_cast<std::size_t>(recv_counts[r]);
-    std::vector<Record> incoming(offsets.back());
+    std::vector<Record> incoming(offsets.back() * width);
     for (int r = 0; r < size_; ++r) {
       if (r == rank_) continue;
       traffic_.sent += sizeof(Record) * outgoing[static_cast<std::size_t>(r)].size();
-      traffic_.received += sizeof(Record) * static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
+      traffic_.received += sizeof(Record) * width * static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
     }
     std::vector<MPI_Request> requests;
     for (int r = 0; r < size_; ++r) {
       const auto ur = static_cast<std::size_t>(r);
       if (recv_counts[ur] > 0) {
         requests.emplace_back();
-        MPI_Irecv(incoming.data() + offsets[ur], recv_counts[ur], type, r, exchange_tag, comm_,
+        MPI_Irecv(incoming.data() + offsets[ur] * width, recv_counts[ur], type, r, exchange_tag, comm_,
                   &requests.back());
       }
     }
@@ -151,7 +180,7 @@ class Communicator {
     }
     MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
     if (sources) {
-      sources->resize(incoming.size());
+      sources->resize(offsets.back());
       for (std::size_t r = 0; r < recv_counts.size(); ++r)
         std::fill(sources->begin() + static_cast<std::ptrdiff_t>(offsets[r]),
                   sources->begin() + static_cast<std::ptrdiff_t>(offsets[r + 1]), static_cast<int>(r));
@@ -165,5 +194,9 @@ class Communicator {
   int rank_ = 0;
   int size_ = 1;
 };
+
+// Sets HDF5's MPI-IO driver over `comm`'s ranks on a file-access property list (io/hdf5.cpp's
+// parallel files): the one place where MPI's communicator is handed to another library.
+herr_t use_mpi_io(hid_t file_access, const Communicator& comm);
 
 }  // namespace tidesph::domain

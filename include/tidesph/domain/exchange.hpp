@@ -1,13 +1,14 @@
 #pragma once
 // Every movement of particle data between ranks: migration to the owning domain, the ghost
-// exchange for the SPH sums, and the allgather for direct gravity.
+// exchange for the SPH sums, and the allgather for direct gravity. (The gravity tree's essentials
+// travel through the same Communicator::exchange, packed by integrate/forces.cpp, so that the
+// domain knows nothing of gravity.)
 
 #include <vector>
 
 #include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/domain/decomposition.hpp"
-#include "tidesph/gravity/tree.hpp"
 #include "tidesph/tree/octree.hpp"
 
 namespace tidesph::domain {
@@ -53,15 +54,6 @@ std::vector<GhostFields> exchange_ghost_fields(const Communicator& comm, const G
                                                const std::vector<GhostFields>& local);
 // The same, planning with a map of its own.
 std::size_t exchange_ghosts(const Communicator& comm, double q_max, Particles& particles);
-
-// What the other ranks' gravity trees send this rank (GravityTree::export_essentials for this
-// rank's regions), point to point.
-struct GravityEssentials {
-  std::vector<gravity::PointRecord> points;
-  std::vector<gravity::MultipoleRecord> multipoles;
-};
-GravityEssentials exchange_gravity_essentials(const Communicator& comm, const DomainMap& map,
-                                              const gravity::GravityTree& local_tree);
 
 // The cube around every rank's local particles: the same on every rank, so octrees built in it
 // order particles alike everywhere.

@@ -10,27 +10,29 @@
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/external/point_mass.hpp"
 #include "tidesph/gravity/tree.hpp"
-#include "tidesph/scene/scene.hpp"
+#include "tidesph/core/constants.hpp"
+#include "tidesph/core/models.hpp"
 #include "tidesph/timestep/criteria.hpp"
 
 namespace tidesph::integrate {
 
-// The physics a scene switches on, resolved once from the scene.
+// The physics a scene switches on, resolved once from it (app/physics.cpp): each model a typed
+// choice (core/models.hpp), each constant a number.
 struct Physics {
-  bool hydro = true;        // pressure, rho-dot (SPEC 2); off: pure N-body (SPEC 5)
-  bool viscosity = true;    // the seed's viscosity (SPEC 4); needs hydro
-  // Monaghan's viscosity (sph/sums.hpp), with alpha, beta and the Balsara switch.
-  bool monaghan = false;
+  HydroModel hydro = HydroModel::sph;  // none: pure N-body
+  Viscosity viscosity = Viscosity::seed;  // none whenever hydro is
+  // Monaghan's constants and the Balsara switch (sph/sums.hpp), with Viscosity::monaghan.
   double alpha = 1.0;
   double beta = 2.0;
   bool balsara = true;
   // The conservative formulation: symmetrised kernel, pairwise pressure force, symmetric
   // gravitational softening (sph/sums.hpp, gravity/direct.hpp); without hydro the kernel and
   // the softening only.
-  bool conservative = false;
-  // The adiabatic EOS: particles carry u, P = (gamma - 1) rho u, du/dt from the second pass.
-  bool adiabatic = false;
-  scene::SelfGravity self_gravity = scene::SelfGravity::direct;  // erf-softened (SPEC 3)
+  Formulation formulation = Formulation::seed;
+  // Adiabatic: particles carry u, P = (gamma - 1) rho u, du/dt from the second pass. Always
+  // polytropic without hydro.
+  EquationOfState equation_of_state = EquationOfState::polytropic;
+  SelfGravity self_gravity = SelfGravity::direct;
   gravity::TreeSettings tree;  // with SelfGravity::tree
   eos::Polytropic eos;           // the polytropic EOS (and gamma for both)
   eos::Adiabatic adiabatic_eos;  // with adiabatic
@@ -51,8 +53,9 @@ struct Physics {
   // > 0: a relaxation run, every particle damped by -v / damping_time.
   double damping_time = 0.0;
 
-  // The black hole's mass is mass_ratio times `gas_mass`, the gas mass at the start.
-  static Physics from_scene(const scene::Scene& scene, double gas_mass);
+  bool has_pressure() const { return hydro == HydroModel::sph; }
+  bool is_conservative() const { return formulation == Formulation::conservative; }
+  bool evolves_internal_energy() const { return equation_of_state == EquationOfState::adiabatic; }
 };
 
 // What one evaluation yields, per local particle.

@@ -5,7 +5,6 @@
 // Every failure is an IoError naming the file and the object.
 
 #include <hdf5.h>
-#include <mpi.h>
 
 #include <cstdint>
 #include <span>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "tidesph/core/errors.hpp"
+#include "tidesph/domain/communicator.hpp"
 
 namespace tidesph::io::h5 {
 
@@ -45,13 +45,13 @@ void quiet_errors();
 
 // Collective over `comm`: creates (truncating) or opens read-only one file with the MPI-IO
 // driver. `path` names the file in errors.
-Handle create_parallel(const std::string& path, MPI_Comm comm);
-Handle open_parallel(const std::string& path, MPI_Comm comm);
+Handle create_parallel(const std::string& path, const domain::Communicator& comm);
+Handle open_parallel(const std::string& path, const domain::Communicator& comm);
 // One process alone, read-only (rank 0 checks a checkpoint before the others open it).
 Handle open_serial(const std::string& path);
 // Collective: flushes a parallel file's data to storage on every rank (MPI_File_sync), then
 // closes it; every rank learns of a failure on any.
-void close_file(Handle& file, const std::string& path, MPI_Comm comm);
+void close_file(Handle& file, const std::string& path, const domain::Communicator& comm);
 // True once closing a file has failed: HDF5 then keeps it half open, and its shutdown in
 // MPI_Finalize would crash, so the program must end with MPI_Abort instead.
 bool a_file_failed_to_close();
@@ -59,7 +59,7 @@ bool a_file_failed_to_close();
 // Collective: throws IoError on every rank if `problem` is not empty on any (the first rank's
 // message where it has one). Every collective step of a write ends with it, so a failure on one
 // rank never leaves the others waiting in the next collective call.
-void agree(MPI_Comm comm, const std::string& problem);
+void agree(const domain::Communicator& comm, const std::string& problem);
 
 Handle create_group(hid_t location, const std::string& name);
 Handle open_group(hid_t location, const std::string& name);
@@ -87,7 +87,7 @@ std::vector<double> read_doubles(hid_t location, const std::string& name, std::s
 
 // A one-element string dataset (for text longer than an attribute should hold: the scene).
 // Collective over comm.
-void write_text(hid_t location, const std::string& name, const std::string& text, MPI_Comm comm);
+void write_text(hid_t location, const std::string& name, const std::string& text, const domain::Communicator& comm);
 std::string read_text(hid_t location, const std::string& name);
 
 // Element types of row datasets.
@@ -102,10 +102,10 @@ struct RowBlock {
   std::uint64_t total_rows = 0;
   std::uint64_t first_row = 0;
   std::uint64_t rows = 0;
-  MPI_Comm comm = MPI_COMM_NULL;  // the ranks writing together
+  const domain::Communicator* comm = nullptr;  // the ranks writing together
 };
 // Collective: every rank's block of `local_rows`, in rank order (an exclusive prefix sum).
-RowBlock rank_block(MPI_Comm comm, std::uint64_t local_rows);
+RowBlock rank_block(const domain::Communicator& comm, std::uint64_t local_rows);
 
 // Collective write of one dataset of total_rows x columns elements (1-D when columns == 1),
 // this rank's rows at block.first_row. `values` holds block.rows * columns elements.
@@ -143,12 +143,12 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
 // Makes a finished file durable and visible: rank 0 flushes `temporary` to disk, renames it
 // over `final_path` (atomic on POSIX file systems) and flushes the directory. Collective; an
 // IoError on every rank if it fails.
-void publish(MPI_Comm comm, const std::string& temporary, const std::string& final_path);
+void publish(const domain::Communicator& comm, const std::string& temporary, const std::string& final_path);
 
 // The end of writing a file through a temporary: if `problem` (what writing it threw, "" if
 // nothing) is set on any rank, removes the temporary and throws IoError naming `final_path` on
 // every rank; otherwise publishes it. Collective.
-void finish_or_discard(MPI_Comm comm, const std::string& problem, const std::string& temporary,
+void finish_or_discard(const domain::Communicator& comm, const std::string& problem, const std::string& temporary,
                        const std::string& final_path);
 
 }  // namespace tidesph::io::h5

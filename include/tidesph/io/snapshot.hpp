@@ -6,17 +6,39 @@
 
 #include <span>
 #include <string>
+#include <tuple>
 
 #include "tidesph/core/particles.hpp"
+#include "tidesph/core/models.hpp"
 #include "tidesph/domain/communicator.hpp"
-#include "tidesph/scene/scene.hpp"
+#include "tidesph/external/point_mass.hpp"
 
 namespace tidesph::io {
+
+// What a snapshot's Header and Units say of the run's model (app/physics.cpp fills it from the
+// scene).
+struct SnapshotModel {
+  std::string scene_name;
+  // The physical units of the code's: cgs per code unit, and G in code units.
+  double length_in_cm = 1.0;
+  double mass_in_g = 1.0;
+  double time_in_s = 1.0;
+  double velocity_in_cm_per_s = 1.0;
+  double gravitational_constant = 1.0;
+  double kernel_support = 4.0;  // q_max
+  HydroModel hydro = HydroModel::sph;
+  Formulation formulation = Formulation::seed;
+  EquationOfState equation_of_state = EquationOfState::polytropic;
+  double gamma = 1.0;
+  double sound_speed = 0.0;  // c_s0
+  external::Potential potential = external::Potential::none;
+  double schwarzschild_radius = 0.0;
+};
 
 struct SnapshotHeader {
   double time = 0.0;
   std::uint64_t step = 0;
-  const scene::Scene* scene = nullptr;  // name, units, kernel, EOS, point mass settings
+  SnapshotModel model;
   std::string scene_yaml;               // the scene as resolved
   bool point_mass = false;
   double point_mass_mass = 0.0;
@@ -39,6 +61,31 @@ struct GasColumns {
   std::span<const double> pressure;
   std::span<const double> potential;  // self-gravity plus the point mass's, per unit mass
 };
+
+// One row per dataset of a snapshot's PartType0: its name (GADGET's, where GADGET has one), its
+// column of GasColumns, its unit and meaning. Both the HDF5 file and its XDMF description are
+// written from it, so a column added here appears in both.
+template <class T>
+struct GasField {
+  const char* name;
+  std::span<const T> GasColumns::*column;
+  const char* unit;
+  const char* meaning;
+};
+inline const auto gas_fields = std::make_tuple(
+    GasField<Vec3>{"Coordinates", &GasColumns::position, "length", "position"},
+    GasField<Vec3>{"Velocities", &GasColumns::velocity, "length / time", "velocity"},
+    GasField<Vec3>{"Acceleration", &GasColumns::acceleration, "length / time^2", "total acceleration"},
+    GasField<ParticleId>{"ParticleIDs", &GasColumns::id, "", "unique id, 0 to N - 1"},
+    GasField<double>{"Masses", &GasColumns::mass, "mass", "mass"},
+    GasField<double>{"Density", &GasColumns::density, "mass / length^3", "SPH density"},
+    GasField<double>{"SmoothingLength", &GasColumns::smoothing_length, "length", "h of the Gaussian kernel"},
+    GasField<double>{"InternalEnergy", &GasColumns::internal_energy, "length^2 / time^2",
+                     "specific internal energy of the EOS"},
+    GasField<double>{"SoundSpeed", &GasColumns::sound_speed, "length / time", "sound speed"},
+    GasField<double>{"Pressure", &GasColumns::pressure, "mass / (length time^2)", "pressure"},
+    GasField<double>{"Potential", &GasColumns::potential, "length^2 / time^2",
+                     "gravitational potential per unit mass, self-gravity plus the point mass's"});
 
 // Writes `path` (atomically: a temporary file renamed into place) and `path` with .xmf for .h5.
 // Collective. Throws IoError naming the file.

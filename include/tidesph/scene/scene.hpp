@@ -9,19 +9,17 @@
 #include <vector>
 
 #include "tidesph/core/constants.hpp"
+#include "tidesph/core/models.hpp"
 #include "tidesph/external/point_mass.hpp"
 
 namespace tidesph::scene {
 
-enum class HydroModel { sph, none };     // none: pure N-body (SPEC 5)
-// seed: SPEC 4's form; monaghan: Monaghan (1992) with the Balsara (1995) switch (sph/sums.hpp)
-enum class Viscosity { seed, monaghan, none };
-// seed: SPEC 2's non-symmetric forms; conservative: pairwise antisymmetric forms with the
-// symmetrised kernel (sph/sums.hpp), conserving momentum to round-off with direct gravity.
-enum class Formulation { seed, conservative };
-// polytropic: the seed's barotropic P = K rho^gamma; adiabatic: each particle evolves its
-// specific internal energy u by the SPH energy equation, P = (gamma - 1) rho u.
-enum class EquationOfState { polytropic, adiabatic };
+// The physics models are core/models.hpp's; the scene names them as its own.
+using tidesph::EquationOfState;
+using tidesph::Formulation;
+using tidesph::HydroModel;
+using tidesph::SelfGravity;
+using tidesph::Viscosity;
 // How a body's particles are spread: uniform density (the seed), or rho proportional to 1/r
 // inside the radius (the Evrard (1988) sphere).
 enum class Profile { uniform, inverse_r };
@@ -30,7 +28,6 @@ enum class Profile { uniform, inverse_r };
 // stretched radially to its enclosed-mass profile (scene/polytrope.hpp); or the gas of one of
 // our snapshots (a relaxed star).
 enum class Layout { random, polytrope, file };
-enum class SelfGravity { direct, tree, none }; // SPEC 3; tree: Barnes-Hut (gravity/tree.hpp)
 
 struct ParticlesSection {
   std::uint64_t seed = 1;
@@ -169,8 +166,6 @@ struct UnitsSection {
   double time_in_s() const;
   double velocity_in_cm_per_s() const;
 };
-
-inline constexpr double gravitational_constant_cgs = 6.67430e-8;  // CODATA 2018
 
 struct OutputSection {
   std::string dir;            // default output/<scene name>

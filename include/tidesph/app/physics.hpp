@@ -1,0 +1,21 @@
+#pragma once
+// The physics of a run, built once from its scene: the one place where scene sections become
+// integrate::Physics, and the model that snapshots describe.
+
+#include "tidesph/integrate/forces.hpp"
+#include "tidesph/integrate/integrator.hpp"
+#include "tidesph/io/snapshot.hpp"
+#include "tidesph/scene/scene.hpp"
+
+namespace tidesph::app {
+
+// The black hole's mass is mass_ratio times `gas_mass`, the gas mass at the start.
+integrate::Physics physics_of(const scene::Scene& scene, double gas_mass);
+
+// The scene's integrator: RK4, leapfrog, or leapfrog with individual time steps.
+integrate::Integrator integrator_of(const scene::Scene& scene);
+
+// What a snapshot's Header says of the scene's model and units.
+io::SnapshotModel snapshot_model_of(const scene::Scene& scene);
+
+}  // namespace tidesph::app
