@@ -97,7 +97,8 @@ def main():
                 continue
             same, dx = compare(*outs)
             failures += 0 if same else 1
-            print("%-18s %-5d %-6g %-10s %.3g" % (name, ranks, end, "identical" if same else "DIFFERENT", dx))
+            print("%-18s %-5d %-6g %-10s %s" % (name, ranks, end, "identical" if same else "DIFFERENT",
+                                               "%.3g" % dx if dx == dx else "- (no particles left)"))
     print("behaviour: %d of the comparisons differ" % failures)
     return 1 if failures else 0
 
