@@ -5,9 +5,9 @@
 // the mean over a step's four (the fastest of K steps: this machine's timings vary by up to
 // 30 % between processes; the median beside), the first evaluation of a step alone,
 // microseconds per particle per evaluation per rank (the work one core does), the interactions
-// per particle (SPH pairs and gravity pairs and cells, the load-balance weight), bytes sent and received per rank per evaluation, and the
-// peak resident memory per particle.
-// Usage: mpirun -np P tidesph_force_bench N [K] [gravity: tree|direct] [opening angle]
+// per particle (SPH pairs and gravity pairs and cells, the load-balance weight), bytes sent and
+// received per rank per evaluation, and the peak resident memory per particle. Usage: mpirun -np P
+// tidesph_force_bench N [K] [gravity: tree|direct] [opening angle]
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -74,7 +74,9 @@ int main(int argc, char** argv) {
     const domain::Communicator comm = mpi.world();
     if (argc < 2) {
       if (comm.is_root())
-        std::fprintf(stderr, "usage: tidesph_force_bench N [K] [tree|direct|none] [opening_angle] [softening_clearance]\n");
+        std::fprintf(stderr,
+                     "usage: tidesph_force_bench N [K] [tree|direct|none] [opening_angle] "
+                     "[softening_clearance]\n");
       return 2;
     }
     const std::string n_text = argv[1];
@@ -83,11 +85,13 @@ int main(int argc, char** argv) {
     const std::string angle = argc > 4 ? argv[4] : "0.5";
     const std::string clearance = argc > 5 ? argv[5] : "3.5";
     const scene::Scene s = scene::parse_scene(
-        "bodies:\n  - {count: " + n_text + ", radius: 1.0, center: [4, 0, 0], velocity: [0, 3, 0]}\n"
-        "hydro: {model: sph, gamma: 4/3, sound_speed: 0.45, viscosity: seed}\n"
-        "gravity: {self: " + gravity + ", opening_angle: " + angle +
-        ", softening_clearance: " + clearance + "}\n"
-        "black_hole: {potential: newtonian, mass_ratio: 100, schwarzschild_radius: 0.3}\n",
+        "bodies:\n  - {count: " + n_text +
+            ", radius: 1.0, center: [4, 0, 0], velocity: [0, 3, 0]}\n"
+            "hydro: {model: sph, gamma: 4/3, sound_speed: 0.45, viscosity: seed}\n"
+            "gravity: {self: " +
+            gravity + ", opening_angle: " + angle + ", softening_clearance: " + clearance +
+            "}\n"
+            "black_hole: {potential: newtonian, mass_ratio: 100, schwarzschild_radius: 0.3}\n",
         "bench.yaml");
     std::vector<scene::InitialParticle> all = scene::initial_particles(s);
     Particles p;
@@ -103,7 +107,8 @@ int main(int argc, char** argv) {
     const integrate::Physics physics = app::physics_of(s, gas);
     // Uniform star: the density is 1 (R0 = rho0 = 1); two passes settle h as a run starts.
     std::fill(p.density.begin(), p.density.end(), 1.0);
-    domain::Decomposition d = domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
+    domain::Decomposition d =
+        domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
     domain::migrate_particles(comm, d, p);
     integrate::settle_smoothing_lengths(comm, physics, p, s.kernel.initial_passes);
     integrate::Evaluation ev;
@@ -122,9 +127,11 @@ int main(int argc, char** argv) {
       comm.barrier();
       comm.reset_traffic();
       const auto start = std::chrono::steady_clock::now();
-      integrate::evaluate_forces(comm, physics, p, integrate::Extras::step_bounds_and_potential, ev);
+      integrate::evaluate_forces(comm, physics, p, integrate::Extras::step_bounds_and_potential,
+                                 ev);
       first_wall.push_back(comm.max(seconds_since(start)));
-      for (int k = 0; k < 3; ++k) integrate::evaluate_forces(comm, physics, p, integrate::Extras::none, ev);
+      for (int k = 0; k < 3; ++k)
+        integrate::evaluate_forces(comm, physics, p, integrate::Extras::none, ev);
       wall.push_back(comm.max(seconds_since(start)) / 4.0);
       sent.push_back(comm.max(static_cast<double>(comm.traffic().sent)) / 4.0);
       received.push_back(comm.max(static_cast<double>(comm.traffic().received)) / 4.0);
@@ -134,16 +141,18 @@ int main(int argc, char** argv) {
         interactions = comm.sum(local) / n;
       }
     }
-    const double peak_bytes = comm.max(peak_memory_bytes() /
-                                       static_cast<double>(std::max<std::size_t>(p.n_local, 1)));
+    const double peak_bytes =
+        comm.max(peak_memory_bytes() / static_cast<double>(std::max<std::size_t>(p.n_local, 1)));
     const double per_eval = *std::min_element(wall.begin(), wall.end());
     if (comm.is_root())
-      std::printf("N %.0f ranks %d gravity %s angle %s: %.4f s/evaluation (median %.4f), %.2f us/particle/evaluation "
-                  "per rank, %.0f interactions/particle, sent %.3g B received %.3g B per rank per "
-                  "evaluation, peak %.0f B/particle; first evaluation of a step %.4f s\n",
-                  n, comm.size(), gravity.c_str(), angle.c_str(), per_eval, median(wall),
-                  per_eval * 1e6 * comm.size() / n, interactions, median(sent), median(received),
-                  peak_bytes, *std::min_element(first_wall.begin(), first_wall.end()));
+      std::printf(
+          "N %.0f ranks %d gravity %s angle %s: %.4f s/evaluation (median %.4f), %.2f "
+          "us/particle/evaluation "
+          "per rank, %.0f interactions/particle, sent %.3g B received %.3g B per rank per "
+          "evaluation, peak %.0f B/particle; first evaluation of a step %.4f s\n",
+          n, comm.size(), gravity.c_str(), angle.c_str(), per_eval, median(wall),
+          per_eval * 1e6 * comm.size() / n, interactions, median(sent), median(received),
+          peak_bytes, *std::min_element(first_wall.begin(), first_wall.end()));
   }
   return 0;
 }

@@ -33,7 +33,8 @@ double timed(const domain::Communicator& comm, F&& f) {
   comm.barrier();
   const auto start = std::chrono::steady_clock::now();
   f();
-  const double mine = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double mine =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return comm.max(mine);
 }
 
@@ -52,7 +53,8 @@ int main(int argc, char** argv) {
     if (comm.is_root()) std::filesystem::create_directories(dir);
     comm.barrier();
     const scene::Scene scene = scene::parse_scene(
-        "bodies:\n  - {count: " + std::to_string(n) + "}\nblack_hole: {potential: newtonian}\n", "bench.yaml");
+        "bodies:\n  - {count: " + std::to_string(n) + "}\nblack_hole: {potential: newtonian}\n",
+        "bench.yaml");
 
     const auto [first, last] = scene::initial_block(n, comm.rank(), comm.size());
     app::RunState state;
@@ -68,9 +70,17 @@ int main(int argc, char** argv) {
     const std::size_t local = state.particles.n_local;
     std::vector<Vec3> acceleration(local, Vec3(0.1, 0.2, 0.3));
     std::vector<double> scalar(local, 0.5);
-    io::GasColumns gas{state.particles.id, state.particles.position, state.particles.velocity, acceleration,
-                       state.particles.mass, state.particles.density, state.particles.smoothing_length,
-                       scalar, scalar, scalar, scalar};
+    io::GasColumns gas{state.particles.id,
+                       state.particles.position,
+                       state.particles.velocity,
+                       acceleration,
+                       state.particles.mass,
+                       state.particles.density,
+                       state.particles.smoothing_length,
+                       scalar,
+                       scalar,
+                       scalar,
+                       scalar};
     io::SnapshotHeader header;
     header.model = app::snapshot_model_of(scene);
     header.scene_yaml = scene::to_yaml(scene);
@@ -82,27 +92,31 @@ int main(int argc, char** argv) {
     std::string snapshot, checkpoint;
     for (int repeat = 0; repeat < 3; ++repeat) {
       snapshot = io::snapshot_path(dir, static_cast<std::uint64_t>(repeat));
-      snapshot_write.push_back(timed(comm, [&] { io::write_snapshot(comm, snapshot, header, gas); }));
+      snapshot_write.push_back(
+          timed(comm, [&] { io::write_snapshot(comm, snapshot, header, gas); }));
       state.step = static_cast<std::uint64_t>(repeat);
       checkpoint_write.push_back(timed(comm, [&] {
         checkpoint = app::write_checkpoint(comm, dir, header.scene_yaml, state, 3);
       }));
       checkpoint_check.push_back(timed(comm, [&] {
-        if (comm.is_root() && !app::check_checkpoint(checkpoint).empty()) domain::MpiSession::abort(1);
+        if (comm.is_root() && !app::check_checkpoint(checkpoint).empty())
+          domain::MpiSession::abort(1);
       }));
       checkpoint_read.push_back(timed(comm, [&] {
         const app::RunState back = app::read_checkpoint(comm, checkpoint);
-        if (back.particles.n_local == 0 && n >= static_cast<std::uint64_t>(comm.size())) domain::MpiSession::abort(1);
+        if (back.particles.n_local == 0 && n >= static_cast<std::uint64_t>(comm.size()))
+          domain::MpiSession::abort(1);
       }));
     }
     if (comm.is_root()) {
       const double mb = 1.0 / (1024.0 * 1024.0);
-      std::printf("N=%llu ranks=%d  snapshot %.2f MiB write %.4f s | checkpoint %.2f MiB write %.4f s, "
-                  "check (rank 0) %.4f s, read %.4f s\n",
-                  static_cast<unsigned long long>(n), comm.size(),
-                  static_cast<double>(std::filesystem::file_size(snapshot)) * mb, median(snapshot_write),
-                  static_cast<double>(std::filesystem::file_size(checkpoint)) * mb, median(checkpoint_write),
-                  median(checkpoint_check), median(checkpoint_read));
+      std::printf(
+          "N=%llu ranks=%d  snapshot %.2f MiB write %.4f s | checkpoint %.2f MiB write %.4f s, "
+          "check (rank 0) %.4f s, read %.4f s\n",
+          static_cast<unsigned long long>(n), comm.size(),
+          static_cast<double>(std::filesystem::file_size(snapshot)) * mb, median(snapshot_write),
+          static_cast<double>(std::filesystem::file_size(checkpoint)) * mb,
+          median(checkpoint_write), median(checkpoint_check), median(checkpoint_read));
       std::filesystem::remove_all(dir);
     }
   }

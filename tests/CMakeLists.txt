@@ -119,11 +119,15 @@ add_test(NAME tde_diagnostics
          COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics/test_tde.py
                  ${PROJECT_SOURCE_DIR}/run/stars/polytrope-g5_3-n10000.h5)
 
+# The C++ files follow .clang-format (skipped where clang-format-14 is missing).
+add_test(NAME format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(format PROPERTIES SKIP_RETURN_CODE 77)
+
 # Each test's label and time limit: a hung run fails at its limit instead of holding the suite.
 function(tidesph_label label timeout)
   set_tests_properties(${ARGN} PROPERTIES LABELS ${label} TIMEOUT ${timeout})
 endfunction()
-tidesph_label(unit 120 unit reproduce_measures tde_diagnostics)
+tidesph_label(unit 120 unit reproduce_measures tde_diagnostics format)
 tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2
               io_tests_np1 io_tests_np2 snapshot_python)
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)

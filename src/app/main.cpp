@@ -3,21 +3,20 @@
 // Exit status: 0 done (or stopped with a checkpoint), 2 bad input, 3 numerical failure,
 // 4 output not written, 1 anything else (see core/errors.hpp).
 
-
 #include <CLI/CLI.hpp>
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <limits>
 
-#include "tidesph/core/allocator.hpp"
 #include "tidesph/app/checkpoint.hpp"
 #include "tidesph/app/simulation.hpp"
 #include "tidesph/app/stop_request.hpp"
-#include "tidesph/io/hdf5.hpp"
+#include "tidesph/core/allocator.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/domain/communicator.hpp"
+#include "tidesph/io/hdf5.hpp"
 #include "tidesph/scene/keys.hpp"
 #include "tidesph/scene/scene.hpp"
 
@@ -44,8 +43,9 @@ constexpr const char* description =
 
 // Parses on every rank (a scene may read star files), and every rank learns the first rank's
 // verdict: a file one rank cannot see must not leave the others waiting in a collective.
-tidesph::scene::Scene agreed_scene(const tidesph::domain::Communicator& comm, const std::string& text,
-                                   const std::string& source, const std::vector<std::string>& overrides) {
+tidesph::scene::Scene agreed_scene(const tidesph::domain::Communicator& comm,
+                                   const std::string& text, const std::string& source,
+                                   const std::vector<std::string>& overrides) {
   tidesph::scene::Scene scene;
   std::string problem;
   try {
@@ -60,8 +60,7 @@ tidesph::scene::Scene agreed_scene(const tidesph::domain::Communicator& comm, co
 
 // Rank 0 reads the file and every rank parses the same text, so every rank reaches the same
 // verdict on bad input.
-tidesph::scene::Scene load_scene(const tidesph::domain::Communicator& comm,
-                                 const CommandLine& cl) {
+tidesph::scene::Scene load_scene(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
   std::string text;
   std::string problem;
   if (comm.is_root()) {
@@ -80,8 +79,8 @@ tidesph::scene::Scene load_scene(const tidesph::domain::Communicator& comm,
 // Keys read only to draw the initial conditions: a restart does not redraw them, so changing
 // one there would do nothing and is refused rather than silently ignored.
 bool sets_initial_conditions(const std::string& key) {
-  for (const char* prefix : {"particles.", "bodies.", "kernel.initial_passes ", "black_hole.mass_ratio ",
-                             "time.dt_initial ", "name "})
+  for (const char* prefix : {"particles.", "bodies.", "kernel.initial_passes ",
+                             "black_hole.mass_ratio ", "time.dt_initial ", "name "})
     if (key.rfind(prefix, 0) == 0) return true;
   return false;
 }
@@ -114,7 +113,8 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
     try {
       std::vector<std::string> skipped;
       path = tidesph::app::locate_checkpoint(cl.restart, skipped);
-      for (const auto& s : skipped) std::fprintf(stderr, "tidesph: warning: skipping %s\n", s.c_str());
+      for (const auto& s : skipped)
+        std::fprintf(stderr, "tidesph: warning: skipping %s\n", s.c_str());
       stored = tidesph::app::checkpoint_scene(path);
     } catch (const tidesph::InputError& e) {
       problem = e.what();
@@ -143,8 +143,9 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
     given.output.dir = r.scene.output.dir;
     const auto differ = ignoring_dir(tidesph::scene::differing_keys(r.scene, given));
     if (!differ.empty())
-      throw tidesph::InputError(cl.scene_path + " differs from the scene of " + path + " in " + join(differ) +
-                                " (checkpoint vs file); to change a key on purpose, restart with --set KEY=VALUE");
+      throw tidesph::InputError(
+          cl.scene_path + " differs from the scene of " + path + " in " + join(differ) +
+          " (checkpoint vs file); to change a key on purpose, restart with --set KEY=VALUE");
   }
   const auto changed = ignoring_dir(tidesph::scene::differing_keys(original, r.scene));
   std::vector<std::string> refused;
@@ -152,15 +153,19 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
     if (sets_initial_conditions(k)) refused.push_back(k);
   for (const auto& k : changed)
     if (changes_state_variables(k))
-      throw tidesph::InputError("--set " + k + ": a checkpoint of one equation of state cannot "
-                                "continue with another (the adiabatic EOS evolves u, the polytropic has none)");
+      throw tidesph::InputError(
+          "--set " + k +
+          ": a checkpoint of one equation of state cannot "
+          "continue with another (the adiabatic EOS evolves u, the polytropic has none)");
   if (!refused.empty())
-    throw tidesph::InputError("--set " + join(refused) +
-                              ": these keys only set the initial conditions, which a restart does not draw again");
+    throw tidesph::InputError(
+        "--set " + join(refused) +
+        ": these keys only set the initial conditions, which a restart does not draw again");
   for (const auto& k : changed)
     if (k.rfind("time.", 0) != 0 && k.rfind("output.", 0) != 0) r.keeps_energy_accounting = false;
   if (comm.is_root() && !changed.empty())
-    std::printf("tidesph: restarting with changed keys: %s (checkpoint vs now)%s\n", join(changed).c_str(),
+    std::printf("tidesph: restarting with changed keys: %s (checkpoint vs now)%s\n",
+                join(changed).c_str(),
                 r.keeps_energy_accounting ? "" : "; the energy guard starts afresh");
   return r;
 }
@@ -171,16 +176,18 @@ void report_end(const tidesph::domain::Communicator& comm, const tidesph::scene:
   using tidesph::app::Ending;
   if (r.ending == Ending::stop_requested || r.ending == Ending::stop_time) {
     const char* why = r.ending == Ending::stop_time ? "--stop-at reached"
-                      : r.stop_signal == SIGTERM   ? "SIGTERM received"
-                                                   : "SIGUSR1 received";
-    std::printf("tidesph: %s: stopped at t = %.17g after step %llu with checkpoint %s\n"
-                "tidesph: resume with: mpirun -np %d %s --restart %s\n",
-                why, r.time, static_cast<unsigned long long>(r.steps), r.last_checkpoint.c_str(),
-                comm.size(), cl.program.c_str(), scene.output.dir.c_str());
+                      : r.stop_signal == SIGTERM    ? "SIGTERM received"
+                                                    : "SIGUSR1 received";
+    std::printf(
+        "tidesph: %s: stopped at t = %.17g after step %llu with checkpoint %s\n"
+        "tidesph: resume with: mpirun -np %d %s --restart %s\n",
+        why, r.time, static_cast<unsigned long long>(r.steps), r.last_checkpoint.c_str(),
+        comm.size(), cl.program.c_str(), scene.output.dir.c_str());
     return;
   }
   if (r.all_absorbed)
-    std::printf("tidesph: the point mass absorbed all the gas at t = %g; the run stops there\n", r.time);
+    std::printf("tidesph: the point mass absorbed all the gas at t = %g; the run stops there\n",
+                r.time);
   // Cost figures cover the steps this process ran (after a restart, those since it).
   const std::uint64_t ran = r.steps - r.first_step;
   const double per_step = ran ? r.wall_seconds / static_cast<double>(ran) : 0.0;
@@ -196,8 +203,8 @@ void report_end(const tidesph::domain::Communicator& comm, const tidesph::scene:
       "tidesph: done, t = %g in %llu steps%s (%llu force evaluations), smallest dt %.3e, "
       "wall %.3f s, %.4g ms/step, %.4g us/particle-step, %.4g us/particle-update; output in %s\n",
       r.time, static_cast<unsigned long long>(r.steps), since.c_str(),
-      static_cast<unsigned long long>(r.evaluations), r.smallest_dt, r.wall_seconds,
-      per_step * 1e3, per_particle_step * 1e6, per_update * 1e6, scene.output.dir.c_str());
+      static_cast<unsigned long long>(r.evaluations), r.smallest_dt, r.wall_seconds, per_step * 1e3,
+      per_particle_step * 1e6, per_update * 1e6, scene.output.dir.c_str());
 }
 
 int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
@@ -224,22 +231,26 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
     if (!r.keeps_energy_accounting) state.energy_guard = {};
     if (state.time >= r.scene.time.end) {
       if (comm.is_root())
-        std::printf("tidesph: %s is at t = %.17g, already at time.end = %g: nothing to do "
-                    "(to go on, restart with --set time.end=LATER)\n",
-                    r.checkpoint.c_str(), state.time, r.scene.time.end);
+        std::printf(
+            "tidesph: %s is at t = %.17g, already at time.end = %g: nothing to do "
+            "(to go on, restart with --set time.end=LATER)\n",
+            r.checkpoint.c_str(), state.time, r.scene.time.end);
       return tidesph::exit_ok;
     }
     if (comm.is_root())
-      std::printf("tidesph: %s, restarting from %s at t = %.17g (step %llu) on %d rank%s, to t = %g; output in %s\n",
-                  r.scene.name.c_str(), r.checkpoint.c_str(), state.time,
-                  static_cast<unsigned long long>(state.step), comm.size(), comm.size() == 1 ? "" : "s",
-                  r.scene.time.end, r.scene.output.dir.c_str());
+      std::printf(
+          "tidesph: %s, restarting from %s at t = %.17g (step %llu) on %d rank%s, to t = %g; "
+          "output in %s\n",
+          r.scene.name.c_str(), r.checkpoint.c_str(), state.time,
+          static_cast<unsigned long long>(state.step), comm.size(), comm.size() == 1 ? "" : "s",
+          r.scene.time.end, r.scene.output.dir.c_str());
     std::fflush(stdout);
     const auto result = tidesph::app::resume_simulation(r.scene, std::move(state), comm, options);
     report_end(comm, r.scene, result, cl);
     return tidesph::exit_ok;
   }
-  if (cl.scene_path.empty()) throw tidesph::InputError("no scene given (tidesph SCENE.yaml, or --restart DIR; see --help)");
+  if (cl.scene_path.empty())
+    throw tidesph::InputError("no scene given (tidesph SCENE.yaml, or --restart DIR; see --help)");
   const tidesph::scene::Scene scene = load_scene(comm, cl);
   if (cl.print_scene) {
     if (comm.is_root()) std::cout << tidesph::scene::to_yaml(scene);
@@ -251,9 +262,12 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
                 comm.size() == 1 ? "" : "s", scene.time.end, scene.output.dir.c_str());
   for (std::size_t k = 0; comm.is_root() && k < scene.bodies.size(); ++k)
     if (const auto& o = scene.bodies[k].orbit)
-      std::printf("tidesph: body %zu: tidal radius %.6g, pericentre %.6g (beta %.4g), e %.4g, from %.4g r_t; "
-                  "pericentre at t = %.6g\n", k, o->tidal_radius, o->pericentre, o->tidal_radius / o->pericentre,
-                  o->eccentricity, o->start, o->pericentre_time);
+      std::printf(
+          "tidesph: body %zu: tidal radius %.6g, pericentre %.6g (beta %.4g), e %.4g, from %.4g "
+          "r_t; "
+          "pericentre at t = %.6g\n",
+          k, o->tidal_radius, o->pericentre, o->tidal_radius / o->pericentre, o->eccentricity,
+          o->start, o->pericentre_time);
   std::fflush(stdout);
   const auto result = tidesph::app::run_simulation(scene, comm, options);
   report_end(comm, scene, result, cl);
@@ -271,16 +285,20 @@ int main(int argc, char** argv) {
     CLI::App cli(description, "tidesph");
     CommandLine cl;
     cl.program = argv[0];
-    cli.add_option("scene", cl.scene_path, "scene file (YAML); with --restart, checked against the checkpoint's");
-    cli.add_option("--restart", cl.restart,
-                   "resume from a checkpoint file, or from the newest valid checkpoint in a directory");
+    cli.add_option("scene", cl.scene_path,
+                   "scene file (YAML); with --restart, checked against the checkpoint's");
+    cli.add_option(
+        "--restart", cl.restart,
+        "resume from a checkpoint file, or from the newest valid checkpoint in a directory");
     cli.add_option("--stop-at", cl.stop_at,
                    "write a checkpoint at the first step end at or after this time, and stop");
-    cli.add_option("--set", cl.overrides, "override a scene key, e.g. --set time.end=2.5 (repeatable)")
+    cli.add_option("--set", cl.overrides,
+                   "override a scene key, e.g. --set time.end=2.5 (repeatable)")
         ->take_all();
     cli.add_flag("-q,--quiet", cl.quiet, "no progress line");
     cli.add_flag("--print-keys", cl.print_keys,
-                 "print the table of every scene key, its default and meaning (docs/scene-keys.md), and exit");
+                 "print the table of every scene key, its default and meaning "
+                 "(docs/scene-keys.md), and exit");
     cli.add_flag("--print-scene", cl.print_scene,
                  "print the scene with every default filled in, and exit");
     try {

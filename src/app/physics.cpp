@@ -29,8 +29,8 @@ integrate::Physics physics_of(const scene::Scene& s, double gas_mass) {
   p.h_max = s.kernel.h_max;
   p.viscosity_softening = s.hydro.viscosity_softening;
   p.pair_separation_floor = s.time.pair_separation_floor;
-  p.step = {s.time.fffl, s.time.fhcc, s.time.frcv, s.time.fhcv, s.time.dtgmax, s.time.dt_initial,
-            s.time.fext};
+  p.step = {s.time.fffl,   s.time.fhcc,       s.time.frcv, s.time.fhcv,
+            s.time.dtgmax, s.time.dt_initial, s.time.fext};
   p.black_hole.potential = s.black_hole.potential;
   p.black_hole.gravitational_constant = s.units.G;
   p.black_hole.mass = p.black_hole.active() ? s.black_hole.mass_ratio * gas_mass : 0.0;

@@ -39,11 +39,11 @@ void Progress::update(std::uint64_t step, double time, double dt, const std::str
   const double fraction = time / end_time_;
   // Time left from the average rate so far: simulated time per wall second.
   const double left = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : NAN;
-  std::fprintf(stderr, "%st = %.4g / %.4g (%5.1f%%)  step %llu  dt %.3e [%s]  elapsed %s  left ~%s%s",
-               terminal_ ? "\r\033[K" : "", time, end_time_, 100.0 * fraction,
-               static_cast<unsigned long long>(step), dt, limiter.c_str(),
-               format_duration(elapsed).c_str(), format_duration(left).c_str(),
-               terminal_ ? "" : "\n");
+  std::fprintf(
+      stderr, "%st = %.4g / %.4g (%5.1f%%)  step %llu  dt %.3e [%s]  elapsed %s  left ~%s%s",
+      terminal_ ? "\r\033[K" : "", time, end_time_, 100.0 * fraction,
+      static_cast<unsigned long long>(step), dt, limiter.c_str(), format_duration(elapsed).c_str(),
+      format_duration(left).c_str(), terminal_ ? "" : "\n");
   std::fflush(stderr);
   printed_live_ = terminal_;
 }

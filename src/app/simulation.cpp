@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -80,10 +80,12 @@ OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene&
       std::filesystem::create_directories(scene.output.dir);
       if (const std::size_t removed = remove_other_runs_files(scene.output.dir, resumed))
         std::printf("tidesph: removed %zu snapshot/checkpoint files of %s from %s\n", removed,
-                    resumed ? "steps after the checkpoint" : "an earlier run", scene.output.dir.c_str());
+                    resumed ? "steps after the checkpoint" : "an earlier run",
+                    scene.output.dir.c_str());
       std::optional<std::uint64_t> keep_before;
       if (resumed) keep_before = resumed->step;
-      files.timeseries = std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv", keep_before);
+      files.timeseries =
+          std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv", keep_before);
       if (with_accretion_log) {
         files.accretion = std::make_unique<io::AccretionLog>(scene.output.dir + "/accretion.csv");
         if (resumed)
@@ -116,8 +118,7 @@ Particles initial_local_particles(const std::vector<scene::InitialParticle>& all
 
 // Rank 0 takes every rank's candidates, their minimum and the growth cap, and decides; the
 // others follow (the user's design).
-timestep::StepChoice decide_step(const domain::Communicator& comm,
-                                 const timestep::Candidates& mine,
+timestep::StepChoice decide_step(const domain::Communicator& comm, const timestep::Candidates& mine,
                                  const timestep::Constants& constants, double previous_dt,
                                  double time, double end_time) {
   const std::vector<timestep::Candidates> all = comm.gather_to_root(mine);
@@ -135,8 +136,9 @@ std::vector<double> specific_internal_energies(const integrate::Physics& physics
                                                const Particles& particles) {
   if (!physics.has_pressure()) return {};
   if (physics.evolves_internal_energy())
-    return std::vector<double>(particles.internal_energy.begin(),
-                               particles.internal_energy.begin() + static_cast<std::ptrdiff_t>(particles.n_local));
+    return std::vector<double>(
+        particles.internal_energy.begin(),
+        particles.internal_energy.begin() + static_cast<std::ptrdiff_t>(particles.n_local));
   std::vector<double> u(particles.n_local);
   for (std::size_t i = 0; i < particles.n_local; ++i)
     u[i] = physics.eos.specific_internal_energy(particles.density[i]);
@@ -182,12 +184,14 @@ void check_energy(const domain::Communicator& comm, const scene::Scene& scene, R
     std::ostringstream msg;
     msg.precision(6);
     const std::size_t i = fastest;
-    msg << "; the fastest particle, " << particles.id[i] << ", moves at " << speed << " at position ("
-        << particles.position[i].transpose() << ")";
+    msg << "; the fastest particle, " << particles.id[i] << ", moves at " << speed
+        << " at position (" << particles.position[i].transpose() << ")";
     if (scene.hydro.model == scene::HydroModel::sph) msg << ", h " << particles.smoothing_length[i];
     msg << " (shorter steps";
-    if (scene.hydro.model == scene::HydroModel::sph && scene.hydro.viscosity == scene::Viscosity::seed)
-      msg << ", or hydro.viscosity: monaghan: the seed's can switch on within a step, docs/accuracy.md";
+    if (scene.hydro.model == scene::HydroModel::sph &&
+        scene.hydro.viscosity == scene::Viscosity::seed)
+      msg << ", or hydro.viscosity: monaghan: the seed's can switch on within a step, "
+             "docs/accuracy.md";
     msg << ")";
     mine = msg.str();
   }
@@ -201,7 +205,8 @@ diagnostics::Totals with_hole(diagnostics::Totals t, const integrate::Physics& p
   const external::PointMass& hole = physics.black_hole;
   t.e_kin += 0.5 * hole.mass * hole.velocity.squaredNorm();
   t.momentum += hole.mass * hole.velocity;
-  t.lz += hole.mass * (hole.position.x() * hole.velocity.y() - hole.position.y() * hole.velocity.x());
+  t.lz +=
+      hole.mass * (hole.position.x() * hole.velocity.y() - hole.position.y() * hole.velocity.x());
   return t;
 }
 
@@ -240,7 +245,8 @@ std::uint64_t absorb_particles(const domain::Communicator& comm, integrate::Phys
   if (count == 0) return 0;
 
   const diagnostics::Totals before = with_hole(
-      diagnostics::measure_totals(comm, particles, u, first.potential, first.external_potential), physics);
+      diagnostics::measure_totals(comm, particles, u, first.potential, first.external_potential),
+      physics);
   std::vector<io::AccretionEvent> events = comm.allgather(mine);
   std::sort(events.begin(), events.end(),
             [](const io::AccretionEvent& a, const io::AccretionEvent& b) { return a.id < b.id; });
@@ -257,15 +263,16 @@ std::uint64_t absorb_particles(const domain::Communicator& comm, integrate::Phys
     external::PointMass& hole = physics.black_hole;
     const Vec3 taken(p[0], p[1], p[2]);
     hole.velocity = (hole.mass * hole.velocity + taken) / (hole.mass + absorbed_mass);
-    hole.half_step_velocity = (hole.mass * hole.half_step_velocity + taken) / (hole.mass + absorbed_mass);
+    hole.half_step_velocity =
+        (hole.mass * hole.half_step_velocity + taken) / (hole.mass + absorbed_mass);
   }
   physics.black_hole.mass += absorbed_mass;
-  integrate::evaluate_forces(comm, physics, particles,
-                             integrate::Extras::step_bounds_and_potential, first,
-                             integrate::SmoothingLengths::keep);
-  const diagnostics::Totals after = with_hole(diagnostics::measure_totals(
-      comm, particles, specific_internal_energies(physics, particles), first.potential,
-      first.external_potential), physics);
+  integrate::evaluate_forces(comm, physics, particles, integrate::Extras::step_bounds_and_potential,
+                             first, integrate::SmoothingLengths::keep);
+  const diagnostics::Totals after = with_hole(
+      diagnostics::measure_totals(comm, particles, specific_internal_energies(physics, particles),
+                                  first.potential, first.external_potential),
+      physics);
   accretion.mass_bh = physics.black_hole.mass;
   accretion.n_accreted += count;
   accretion.e_absorbed += before.e_tot() - after.e_tot();
@@ -321,7 +328,8 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   gas.sound_speed = forces.sound_speed;
   gas.pressure = pressure;
   gas.potential = potential;
-  io::write_snapshot(comm, io::snapshot_path(scene.output.dir, state.snapshots_written), header, gas);
+  io::write_snapshot(comm, io::snapshot_path(scene.output.dir, state.snapshots_written), header,
+                     gas);
 }
 
 // The first slot k >= 1 with k * every > time: what comes due next once `time` has been served.
@@ -377,14 +385,18 @@ struct StepEndFlags {
   int stop_signal = 0;
   bool checkpoint_wall_due = false;
 };
-StepEndFlags agree_on_flags(const domain::Communicator& comm, const RunOptions& options, const OutputFiles& files,
-                            const scene::OutputSection& out, double seconds_since_checkpoint) {
+StepEndFlags agree_on_flags(const domain::Communicator& comm, const RunOptions& options,
+                            const OutputFiles& files, const scene::OutputSection& out,
+                            double seconds_since_checkpoint) {
   double flags[3] = {0.0, 0.0, 0.0};
   if (options.stop_on_signal) flags[0] = static_cast<double>(stop_signal());
-  if (comm.is_root() && out.checkpoint_wall > 0.0 && seconds_since_checkpoint >= out.checkpoint_wall) flags[1] = 1.0;
+  if (comm.is_root() && out.checkpoint_wall > 0.0 &&
+      seconds_since_checkpoint >= out.checkpoint_wall)
+    flags[1] = 1.0;
   if (files.failed()) flags[2] = 1.0;
   comm.max(std::span<double>(flags, 3));
-  if (flags[2] > 0.0) throw IoError(out.dir + "/timeseries.csv or accretion.csv: cannot write (is the disk full?)");
+  if (flags[2] > 0.0)
+    throw IoError(out.dir + "/timeseries.csv or accretion.csv: cannot write (is the disk full?)");
   return {static_cast<int>(flags[0]), flags[1] > 0.0};
 }
 
@@ -395,17 +407,18 @@ struct Observed {
   std::vector<double> specific_energy;  // u of every local particle, for the snapshot
   std::uint64_t particles = 0;          // on every rank, after absorption
 };
-Observed observe_state(const domain::Communicator& comm, integrate::Physics& physics, RunState& state,
-                       integrate::Evaluation& first, io::AccretionLog* accretion) {
+Observed observe_state(const domain::Communicator& comm, integrate::Physics& physics,
+                       RunState& state, integrate::Evaluation& first, io::AccretionLog* accretion) {
   Particles& particles = state.particles;
-  integrate::evaluate_forces(comm, physics, particles, integrate::Extras::step_bounds_and_potential, first);
+  integrate::evaluate_forces(comm, physics, particles, integrate::Extras::step_bounds_and_potential,
+                             first);
   ++state.evaluations;
   if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
     integrate::close_leapfrog_step(particles, physics, state.last_step.dt, first);
     state.half_kick_pending = false;
   }
-  if (physics.absorb &&
-      absorb_particles(comm, physics, particles, first, state.time, state.accretion, accretion, state.absorbed) > 0)
+  if (physics.absorb && absorb_particles(comm, physics, particles, first, state.time,
+                                         state.accretion, accretion, state.absorbed) > 0)
     ++state.evaluations;
   Observed seen;
   seen.particles = comm.sum(static_cast<std::uint64_t>(particles.n_local));
@@ -414,8 +427,8 @@ Observed observe_state(const domain::Communicator& comm, integrate::Physics& phy
   row.step = state.step;
   row.time = state.time;
   row.step_choice = state.last_step;
-  row.totals = with_hole(diagnostics::measure_totals(comm, particles, seen.specific_energy, first.potential,
-                                                     first.external_potential),
+  row.totals = with_hole(diagnostics::measure_totals(comm, particles, seen.specific_energy,
+                                                     first.potential, first.external_potential),
                          physics);
   row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
   row.accretion = state.accretion;
@@ -425,22 +438,25 @@ Observed observe_state(const domain::Communicator& comm, integrate::Physics& phy
 // From an observed state to the next: the step rank 0 decides (or time.dt_fixed), the
 // integrator's step, and the particles' migration to their (rebalanced) domains.
 integrate::StepTaken step_forward(const domain::Communicator& comm, const scene::Scene& scene,
-                                  integrate::Physics& physics, const integrate::Integrator& integrator,
-                                  RunState& state, const integrate::Evaluation& first,
+                                  integrate::Physics& physics,
+                                  const integrate::Integrator& integrator, RunState& state,
+                                  const integrate::Evaluation& first,
                                   integrate::Evaluation& scratch, std::uint64_t particles) {
   const double end_time = scene.time.end;
   // After an evaluation the store holds local particles only.
   const timestep::Candidates mine = timestep::local_candidates(
       integrate::step_fields(state.particles, first), physics.step, physics.gravitational_constant);
   const timestep::StepChoice choice =
-      scene.time.dt_fixed > 0.0 ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
-                                : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
+      scene.time.dt_fixed > 0.0
+          ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
+          : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
   if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
     throw NumericalError(describe_small_step(choice, scene.time.dt_min));
 
   const integrate::StepTaken step = integrate::take_step(
       integrator, comm, physics, state.particles,
-      {choice, state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, particles}, first, scratch);
+      {choice, state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, particles}, first,
+      scratch);
   state.half_kick_pending = step.closing_kick_pending;
   timestep::StepChoice taken = choice;
   taken.dt = step.dt;
@@ -453,7 +469,8 @@ integrate::StepTaken step_forward(const domain::Communicator& comm, const scene:
   state.hole_position = physics.black_hole.position;
   state.hole_velocity = physics.black_hole.velocity;
   state.hole_half_step_velocity = physics.black_hole.half_step_velocity;
-  rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition, state.particles);
+  rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition,
+                        state.particles);
   return step;
 }
 
@@ -461,7 +478,8 @@ integrate::StepTaken step_forward(const domain::Communicator& comm, const scene:
 // kept checkpoints nor found by --restart DIR, so no good checkpoint is pushed out; the
 // diagnosis says where it is.
 [[noreturn]] void fail_with_last_good(const domain::Communicator& comm, const std::string& dir,
-                                      const std::string& scene_yaml, const std::optional<RunState>& last_good,
+                                      const std::string& scene_yaml,
+                                      const std::optional<RunState>& last_good,
                                       const NumericalError& e) {
   std::ostringstream msg;
   msg << e.what();
@@ -470,8 +488,8 @@ integrate::StepTaken step_forward(const domain::Communicator& comm, const scene:
     throw NumericalError(msg.str());
   }
   try {
-    const std::string saved = write_checkpoint(comm, dir, scene_yaml, *last_good, -1,
-                                               "failed_checkpoint");
+    const std::string saved =
+        write_checkpoint(comm, dir, scene_yaml, *last_good, -1, "failed_checkpoint");
     msg << "; the last good state (step " << last_good->step << ", t = " << last_good->time
         << ") is in " << saved << ": restart from it with other settings (--restart " << saved
         << " --set ...)";
@@ -486,26 +504,29 @@ integrate::StepTaken step_forward(const domain::Communicator& comm, const scene:
 void reschedule_outputs(RunState& state, const scene::OutputSection& out) {
   const double previous_time = state.step > 0 ? state.time - state.last_step.dt : -1.0;
   if (state.snapshot_every != out.snapshot_every) {
-    if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(previous_time, out.snapshot_every);
+    if (out.snapshot_every > 0.0)
+      state.next_snapshot_slot = next_slot(previous_time, out.snapshot_every);
     state.snapshot_every = out.snapshot_every;
   }
   if (state.checkpoint_every != out.checkpoint_every) {
-    if (out.checkpoint_every > 0.0) state.next_checkpoint_slot = next_slot(previous_time, out.checkpoint_every);
+    if (out.checkpoint_every > 0.0)
+      state.next_checkpoint_slot = next_slot(previous_time, out.checkpoint_every);
     state.checkpoint_every = out.checkpoint_every;
   }
 }
 
 // The direct sum is the exact reference, and O(N^2): say so where it dominates a run.
-void note_direct_sum_cost(const domain::Communicator& comm, const scene::Scene& scene, const Particles& particles,
-                          bool show) {
+void note_direct_sum_cost(const domain::Communicator& comm, const scene::Scene& scene,
+                          const Particles& particles, bool show) {
   const std::uint64_t n_gas = comm.sum(static_cast<std::uint64_t>(particles.n_local));
   if (scene.gravity.self == scene::SelfGravity::direct && n_gas > 20000 && comm.is_root() && show)
-    std::printf("tidesph: note: gravity.self = direct at N = %llu costs O(N^2) (~%.0f s per force "
-                "evaluation on one core); gravity.self = tree costs O(N log N) at a force error of "
-                "~1e-3 (docs/scaling.md)\n",
-                static_cast<unsigned long long>(n_gas),
-                // measured: 343 us per particle per evaluation at N = 3e4 (docs/scaling.md)
-                1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
+    std::printf(
+        "tidesph: note: gravity.self = direct at N = %llu costs O(N^2) (~%.0f s per force "
+        "evaluation on one core); gravity.self = tree costs O(N log N) at a force error of "
+        "~1e-3 (docs/scaling.md)\n",
+        static_cast<unsigned long long>(n_gas),
+        // measured: 343 us per particle per evaluation at N = 3e4 (docs/scaling.md)
+        1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
 }
 
 RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
@@ -528,7 +549,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
   note_direct_sum_cost(comm, scene, state.particles, options.show_progress);
 
   OutputFiles files;
-  if (options.write_output) files = prepare_output(comm, scene, physics.absorb, resumed ? &state : nullptr);
+  if (options.write_output)
+    files = prepare_output(comm, scene, physics.absorb, resumed ? &state : nullptr);
 
   RunResult result;
   result.first_step = state.step;
@@ -545,15 +567,17 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     const bool at_end = state.time >= end_time;
     bool checkpoint_due = false;  // written once this state has passed its first evaluation
     if (after_step) {
-      const StepEndFlags flags = agree_on_flags(comm, options, files, out,
-                                                std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count());
+      const StepEndFlags flags = agree_on_flags(
+          comm, options, files, out,
+          std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count());
       const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
       if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
       checkpoint_due = options.write_output && (by_time || flags.checkpoint_wall_due || at_end);
       const bool stop_time = !at_end && state.time >= options.stop_at;
       if (!at_end && (flags.stop_signal != 0 || stop_time)) {  // asked to stop: this state as it is
         if (options.write_output)
-          result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
+          result.last_checkpoint =
+              write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
         result.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
         result.stop_signal = flags.stop_signal;
         break;
@@ -575,7 +599,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       // as when it was written first thing), but only once the evaluation and the energy guard
       // have passed it: a kept checkpoint is never of a state that failed.
       if (checkpoint_due) {
-        result.last_checkpoint = write_checkpoint(comm, out.dir, scene_yaml, *last_good, out.checkpoint_keep);
+        result.last_checkpoint =
+            write_checkpoint(comm, out.dir, scene_yaml, *last_good, out.checkpoint_keep);
         last_checkpoint_wall = Clock::now();
       }
       if (files.timeseries) files.timeseries->write(seen.row);
@@ -592,7 +617,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
         write_snapshot_of(comm, scene, scene_yaml, physics, state, first, seen.specific_energy);
         ++state.snapshots_written;
         ++result.snapshots;
-        if (out.snapshot_every > 0.0) state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
+        if (out.snapshot_every > 0.0)
+          state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
       }
       if (at_end) break;
       if (none_left) {
@@ -600,8 +626,8 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
         result.ending = Ending::all_absorbed;
         break;
       }
-      const integrate::StepTaken step = step_forward(comm, scene, physics, integrator, state, first, scratch,
-                                                     seen.particles);
+      const integrate::StepTaken step =
+          step_forward(comm, scene, physics, integrator, state, first, scratch, seen.particles);
       state.evaluations += step.evaluations;
       result.particle_updates += step.updates;
     } catch (const NumericalError& e) {
@@ -645,11 +671,12 @@ RunResult run_simulation(const scene::Scene& scene,
 RunResult resume_simulation(const scene::Scene& scene, RunState state,
                             const domain::Communicator& comm, const RunOptions& options) {
   // u reads as zeros from a checkpoint that has none (a polytropic or pure N-body run's).
-  state.particles.evolves_internal_energy =
-      scene.hydro.model == scene::HydroModel::sph && scene.hydro.eos == scene::EquationOfState::adiabatic;
+  state.particles.evolves_internal_energy = scene.hydro.model == scene::HydroModel::sph &&
+                                            scene.hydro.eos == scene::EquationOfState::adiabatic;
   if (state.particles.evolves_internal_energy && !state.internal_energy_stored)
-    throw InputError("the checkpoint holds no Particles/InternalEnergy (its run did not evolve u), so it "
-                     "cannot go on with hydro.model = sph and hydro.eos = adiabatic");
+    throw InputError(
+        "the checkpoint holds no Particles/InternalEnergy (its run did not evolve u), so it "
+        "cannot go on with hydro.model = sph and hydro.eos = adiabatic");
   if (!state.particles.evolves_internal_energy) state.particles.internal_energy.clear();
   return advance(scene, std::move(state), comm, options, true);
 }

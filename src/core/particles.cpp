@@ -24,7 +24,8 @@ void Particles::add_local(ParticleId pid, const Vec3& x, const Vec3& v, double m
                           double w, double u) {
   for_each_field([&](const FieldSpec& spec, auto column) {
     auto& values = this->*column;
-    if (holds(spec.presence)) values.push_back(zero_of<typename std::remove_reference_t<decltype(values)>::value_type>());
+    if (holds(spec.presence))
+      values.push_back(zero_of<typename std::remove_reference_t<decltype(values)>::value_type>());
   });
   id.back() = pid;
   position.back() = x;
@@ -65,7 +66,8 @@ void Particles::keep_local(const std::vector<bool>& keep) {
 void Particles::sort_local_by_id() {
   std::vector<std::size_t> order(n_local);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
   reorder_local(order);
 }
 

@@ -31,8 +31,8 @@ std::optional<std::string> EnergyGuard::observe(double time, double energy, doub
   if (factor_ <= 0.0 || ratio <= factor_) return std::nullopt;
   std::ostringstream msg;
   msg.precision(6);
-  msg << "total energy e_tot + e_absorbed rose to " << energy << " at t = " << time << ", "
-      << ratio << " times the energy scale " << reference
+  msg << "total energy e_tot + e_absorbed rose to " << energy << " at t = " << time << ", " << ratio
+      << " times the energy scale " << reference
       << " (e_kin + |e_int| + |e_grav| + |e_ext|) above its lowest value " << m.low_energy
       << " (t = " << m.low_time << "), over time.energy_guard = " << factor_
       << ": steps too long for the forces (a runaway, or an energy error as large as the"

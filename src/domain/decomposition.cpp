@@ -37,7 +37,8 @@ Decomposition build_decomposition(const Communicator& comm, std::span<const Vec3
   while (!active.empty()) {
     const std::size_t m = active.size();
     std::vector<int> slot_of(nodes.size(), -1);
-    for (std::size_t k = 0; k < m; ++k) slot_of[static_cast<std::size_t>(active[k].node)] = static_cast<int>(k);
+    for (std::size_t k = 0; k < m; ++k)
+      slot_of[static_cast<std::size_t>(active[k].node)] = static_cast<int>(k);
 
     // Bounding box and weight of each active node's particles.
     std::vector<double> lo(3 * m, inf), hi(3 * m, -inf), total(m, 0.0);

@@ -27,7 +27,6 @@ struct SourceRecord {
   double smoothing_length;
 };
 
-
 Vec3 to_vec(const double (&a)[3]) { return Vec3(a[0], a[1], a[2]); }
 void from_vec(const Vec3& v, double (&a)[3]) {
   a[0] = v[0];
@@ -90,25 +89,30 @@ void migrate_particles(const Communicator& comm, const Decomposition& decomposit
     stays[i] = false;
     std::vector<double>& row = outgoing[static_cast<std::size_t>(owner)];
     for_each_field([&](const FieldSpec& spec, auto column) {
-      if (spec.migrates && particles.holds(spec.presence)) append_value(row, (particles.*column)[i]);
+      if (spec.migrates && particles.holds(spec.presence))
+        append_value(row, (particles.*column)[i]);
     });
   }
   const std::vector<double> incoming = comm.exchange_rows(outgoing, width);
   particles.keep_local(stays);
   const double* row = incoming.data();
-  for (std::size_t k = 0; width > 0 && k < incoming.size() / width; ++k) append_migrant(particles, row);
+  for (std::size_t k = 0; width > 0 && k < incoming.size() / width; ++k)
+    append_migrant(particles, row);
   particles.sort_local_by_id();
 }
 
-DomainMap map_domains(const Communicator& comm, const Particles& particles, const tree::Cube& cube) {
+DomainMap map_domains(const Communicator& comm, const Particles& particles,
+                      const tree::Cube& cube) {
   constexpr std::uint32_t leaf_size = 16;
   constexpr std::size_t regions_per_rank = 32;
   DomainMap map;
   if (comm.size() == 1) return map;  // no other rank to plan for
   const std::size_t n = particles.n_local;
-  map.local_tree = tree::Octree({particles.position.data(), n}, {particles.smoothing_length.data(), n},
-                                {particles.id.data(), n}, cube, leaf_size);
-  const auto most = static_cast<std::uint32_t>(std::max<std::size_t>(leaf_size, n / regions_per_rank));
+  map.local_tree =
+      tree::Octree({particles.position.data(), n}, {particles.smoothing_length.data(), n},
+                   {particles.id.data(), n}, cube, leaf_size);
+  const auto most =
+      static_cast<std::uint32_t>(std::max<std::size_t>(leaf_size, n / regions_per_rank));
   const std::vector<tree::Region> mine = tree::covering_regions(map.local_tree, most);
   std::vector<int> counts;
   const std::vector<tree::Region> all = comm.allgather(mine, &counts);
@@ -174,7 +178,8 @@ std::size_t exchange_ghosts(const Communicator& comm, double q_max, const Domain
   for (int rank = 0; rank < comm.size(); ++rank) {
     if (rank == comm.rank()) continue;
     const auto ur = static_cast<std::size_t>(rank);
-    for (std::uint32_t s : particles_in_reach(map.local_tree, q_max, map.regions[ur], map.extent[ur])) {
+    for (std::uint32_t s :
+         particles_in_reach(map.local_tree, q_max, map.regions[ur], map.extent[ur])) {
       const std::uint32_t i = map.local_tree.order()[s];
       GhostRecord r{};
       r.id = particles.id[i];
@@ -217,8 +222,10 @@ tree::Cube global_cube(const Communicator& comm, const Particles& particles) {
   std::array<double, 6> extent{inf, inf, inf, inf, inf, inf};  // lo and -hi, both minimised
   for (std::size_t i = 0; i < particles.n_local; ++i)
     for (int d = 0; d < 3; ++d) {
-      extent[static_cast<std::size_t>(d)] = std::min(extent[static_cast<std::size_t>(d)], particles.position[i][d]);
-      extent[static_cast<std::size_t>(d) + 3] = std::min(extent[static_cast<std::size_t>(d) + 3], -particles.position[i][d]);
+      extent[static_cast<std::size_t>(d)] =
+          std::min(extent[static_cast<std::size_t>(d)], particles.position[i][d]);
+      extent[static_cast<std::size_t>(d) + 3] =
+          std::min(extent[static_cast<std::size_t>(d) + 3], -particles.position[i][d]);
     }
   comm.min(extent);
   if (!(extent[0] < inf)) return tree::Cube{};

@@ -157,8 +157,7 @@ __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, 
     const __m512d inv_h =
         symmetric ? avx512::inverse_sqrt(h2_ij) : _mm512_loadu_pd(s.inv_h.data() + k);
     const avx512::Terms t = avx512::softened(r2, inv_h, _mm512_loadu_pd(s.m.data() + k), bounds);
-    const __mmask8 own =
-        _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(s.id.data() + k), own_id);
+    const __mmask8 own = _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(s.id.data() + k), own_id);
     avx512::add(sums, static_cast<__mmask8>(~own), t.force, dx, dy, dz, t.phi);
   }
 }

@@ -49,8 +49,11 @@ struct Sums {
   __m512d ax, ay, az, phi;
   // Defined here, so that it is compiled for AVX-512 (an implicit one would be defined where
   // first used, outside this region).
-  Sums() : ax(_mm512_setzero_pd()), ay(_mm512_setzero_pd()), az(_mm512_setzero_pd()),
-           phi(_mm512_setzero_pd()) {}
+  Sums()
+      : ax(_mm512_setzero_pd()),
+        ay(_mm512_setzero_pd()),
+        az(_mm512_setzero_pd()),
+        phi(_mm512_setzero_pd()) {}
 };
 
 // The four totals. Call only from code compiled for AVX-512: an __m512d passed by value
@@ -65,9 +68,8 @@ inline Totals totals(const Sums& s) {
 }
 
 // Adds, in the lanes of `acts`, force * (dx, dy, dz) to the pull and -phi to the potential.
-inline void add(Sums& s, __mmask8 acts, __m512d force,
-                                                   __m512d dx, __m512d dy, __m512d dz,
-                                                   __m512d phi) {
+inline void add(Sums& s, __mmask8 acts, __m512d force, __m512d dx, __m512d dy, __m512d dz,
+                __m512d phi) {
   s.ax = _mm512_mask_add_pd(s.ax, acts, s.ax, _mm512_mul_pd(force, dx));
   s.ay = _mm512_mask_add_pd(s.ay, acts, s.ay, _mm512_mul_pd(force, dy));
   s.az = _mm512_mask_add_pd(s.az, acts, s.az, _mm512_mul_pd(force, dz));
@@ -90,8 +92,8 @@ struct Offsets {
   __m512d dx, dy, dz, r2;
 };
 
-inline Offsets offsets(const double* x, const double* y, const double* z, std::size_t k,
-                       __m512d tx, __m512d ty, __m512d tz) {
+inline Offsets offsets(const double* x, const double* y, const double* z, std::size_t k, __m512d tx,
+                       __m512d ty, __m512d tz) {
   const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + k), tx);
   const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + k), ty);
   const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + k), tz);
@@ -113,16 +115,14 @@ inline void add_point_masses(Sums& s, const double* x, const double* y, const do
 // Gaussian clouds (softened_terms, same clamps and series): force m [bracket] / h^3, phi m
 // times its potential. At u = 0 (the target itself, coincident points) the series and the
 // limit are taken, as there.
-inline Terms softened(__m512d r2, __m512d inv_h, __m512d m,
-                                                         const ArgumentBounds& bounds) {
+inline Terms softened(__m512d r2, __m512d inv_h, __m512d m, const ArgumentBounds& bounds) {
   const __m512d two_over_sqrt_pi = _mm512_set1_pd(2.0 / sqrt_pi);
   const __m512d u2 = _mm512_mul_pd(_mm512_mul_pd(r2, inv_h), inv_h);
   const __m512d inv_u = inverse_sqrt(u2);  // NaN at u = 0, selected away below
   const __m512d u = _mm512_mul_pd(u2, inv_u);
   const __m512d ef = _ZGVeN8v_erf(_mm512_maskz_min_pd(0xff, u, _mm512_set1_pd(bounds.erf_ceiling)));
-  const __m512d e =
-      _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(_mm512_setzero_pd(), u2),
-                                       _mm512_set1_pd(bounds.exp_floor)));
+  const __m512d e = _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(_mm512_setzero_pd(), u2),
+                                                     _mm512_set1_pd(bounds.exp_floor)));
   // (2/sqrt(pi)) (2/3 + u2 (-2/5 + u2 (1/7 + u2 (-1/27 + u2 / 132))))
   __m512d series = _mm512_fmadd_pd(u2, _mm512_set1_pd(1.0 / 132.0), _mm512_set1_pd(-1.0 / 27.0));
   series = _mm512_fmadd_pd(u2, series, _mm512_set1_pd(1.0 / 7.0));
@@ -131,16 +131,16 @@ inline Terms softened(__m512d r2, __m512d inv_h, __m512d m,
   const __m512d inv_u3 = _mm512_mul_pd(_mm512_mul_pd(inv_u, inv_u), inv_u);
   const __m512d full =
       _mm512_mul_pd(_mm512_fnmadd_pd(_mm512_mul_pd(two_over_sqrt_pi, u), e, ef), inv_u3);
-  const __mmask8 small = _mm512_cmp_pd_mask(u2, _mm512_set1_pd(series_below_u * series_below_u),
-                                            _CMP_LT_OQ);
+  const __mmask8 small =
+      _mm512_cmp_pd_mask(u2, _mm512_set1_pd(series_below_u * series_below_u), _CMP_LT_OQ);
   const __m512d bracket = _mm512_mask_blend_pd(small, full, series);
   const __m512d inv_h3 = _mm512_mul_pd(_mm512_mul_pd(inv_h, inv_h), inv_h);
   // Below u = 1e-8 erf(u) / u is 2 / sqrt(pi) to rounding (softened_potential's limit); and
   // there 1/u from vrsqrt14pd overflows in the Newton steps (u^2 < ~5.6e-309) or is NaN (u = 0).
   const __mmask8 at_zero = _mm512_cmp_pd_mask(u2, _mm512_set1_pd(1e-16), _CMP_LT_OQ);
-  const __m512d potential = _mm512_mask_blend_pd(at_zero,
-                                                 _mm512_mul_pd(_mm512_mul_pd(ef, inv_h), inv_u),
-                                                 _mm512_mul_pd(two_over_sqrt_pi, inv_h));
+  const __m512d potential =
+      _mm512_mask_blend_pd(at_zero, _mm512_mul_pd(_mm512_mul_pd(ef, inv_h), inv_u),
+                           _mm512_mul_pd(two_over_sqrt_pi, inv_h));
   return {_mm512_mul_pd(_mm512_mul_pd(m, inv_h3), bracket), _mm512_mul_pd(m, potential)};
 }
 

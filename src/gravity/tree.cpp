@@ -160,7 +160,6 @@ void split_points(Lists& l, double x, double y, double z, const Clearance& clear
   pad_near(l, a);
 }
 
-
 // Each near point's 1/h, or with symmetric softening 1/h_ij for the target of squared h
 // `target_h2`.
 TIDESPH_VECTOR_CLONES
@@ -335,8 +334,8 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
       const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.py.data() + b), ty);
       const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.pz.data() + b), tz);
       // Unfused, as split_points rounds it: the two paths make the same split.
-      const __m512d r2 = _mm512_add_pd(
-          _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+      const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                       _mm512_mul_pd(dz, dz));
       const __m512d c2 = _mm512_fmadd_pd(half, _mm512_loadu_pd(l.pclear2.data() + b), target);
       const __mmask8 near = _mm512_cmp_pd_mask(r2, c2, _CMP_LE_OQ);
       const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(l.pm.data() + b));
@@ -365,7 +364,8 @@ __attribute__((target("avx512f"))) Pull near_terms_avx512(const Lists& l, double
     const __m512i j16 = _mm512_loadu_si512(l.near.data() + k);
     const __mmask16 is_self = _mm512_cmpeq_epi32_mask(
         _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), 0xffff, j16,
-                                    reinterpret_cast<const int*>(l.pslot.data()), 4), self16);
+                                    reinterpret_cast<const int*>(l.pslot.data()), 4),
+        self16);
     for (std::size_t half_block = 0; half_block < 2; ++half_block) {
       const __m256i j = half_block == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, j16, 0)
                                         : _mm512_maskz_extracti64x4_epi64(0xf, j16, 1);
@@ -438,7 +438,6 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
 }
 #endif
 
-
 #ifdef TIDESPH_AVX512_PAIRS
 // The bucket's cells and far point masses in single precision, for the AVX-512 path (issue 6:
 // they were a seventh of an evaluation at 10^5, in double). Coordinates are taken about the
@@ -467,9 +466,9 @@ constexpr double single_far_size2 = 16.0 * 16.0;
 // Over n points: the least squared distance from the box `targets`, the largest squared
 // distance from `centre`, and the largest mass, folded into the three running values.
 // (Vectorised: the per-bucket scan was 4 % of an evaluation as scalar code.)
-__attribute__((target("avx512f"))) void scan_far(const double* x, const double* y,
-                                                 const double* z, const double* m,
-                                                 std::size_t n, const tree::Box& targets,
+__attribute__((target("avx512f"))) void scan_far(const double* x, const double* y, const double* z,
+                                                 const double* m, std::size_t n,
+                                                 const tree::Box& targets,
                                                  const double (&centre)[3], double& least2,
                                                  double& most2, double& most_mass) {
   const double lx = targets.lo[0], ly = targets.lo[1], lz = targets.lo[2];
@@ -650,9 +649,10 @@ using namespace walk_kernels;
 GravityTree::GravityTree(std::span<const ParticleId> id, std::span<const Vec3> position,
                          std::span<const double> mass, std::span<const double> smoothing_length,
                          std::span<const PointRecord> remote_points,
-                         std::span<const MultipoleRecord> remote_multipoles,
-                         const tree::Cube& cube, const TreeSettings& settings)
-    : settings_(settings), n_local_(position.size()),
+                         std::span<const MultipoleRecord> remote_multipoles, const tree::Cube& cube,
+                         const TreeSettings& settings)
+    : settings_(settings),
+      n_local_(position.size()),
       n_points_(position.size() + remote_points.size()) {
   // Items: local points, remote points, remote multipoles (placed at their centres of mass).
   const std::size_t n_items = n_points_ + remote_multipoles.size();
@@ -809,7 +809,8 @@ double GravityTree::clearance2(double source_clear2, double target_clear2) const
   return settings_.symmetric_softening ? 0.5 * (source_clear2 + target_clear2) : source_clear2;
 }
 
-bool GravityTree::accepts(const Opening& cell, const tree::Box& targets, double target_clear2) const {
+bool GravityTree::accepts(const Opening& cell, const tree::Box& targets,
+                          double target_clear2) const {
   if (tree::distance_squared(targets, cell.com) <= cell.open2) return false;
   return tree::distance_squared(targets, cell.box) > clearance2(cell.clear2, target_clear2);
 }
@@ -820,7 +821,9 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
   const auto& tree_nodes = octree_.nodes();
   if (tree_nodes.empty()) return;
   const auto& order = octree_.order();
-  const auto is_target = [&](std::uint32_t i) { return i < n_local_ && (active.empty() || active[i]); };
+  const auto is_target = [&](std::uint32_t i) {
+    return i < n_local_ && (active.empty() || active[i]);
+  };
   const bool want_potential = !potential.empty();
 #ifdef TIDESPH_AVX512_PAIRS
   const bool hand_vectorised = avx512::available() && !settings_.portable_kernels;
@@ -953,16 +956,14 @@ struct TargetLanes {
 };
 
 __attribute__((target("avx512f"))) inline __m512d gap_lanes(__m512d below, __m512d above) {
-  return _mm512_maskz_max_pd(0xff, _mm512_maskz_max_pd(0xff, below, above),
-                             _mm512_setzero_pd());
+  return _mm512_maskz_max_pd(0xff, _mm512_maskz_max_pd(0xff, below, above), _mm512_setzero_pd());
 }
 
 // Squared distance from the targets' box to the boxes [lo, hi] of 8 lanes: tree::distance_squared
 // lane by lane (the same differences, the larger gap, 0 inside, unfused sums in x, y, z order).
 __attribute__((target("avx512f"))) inline __m512d box_gap2(const TargetLanes& t, __m512d lox,
-                                                           __m512d loy, __m512d loz,
-                                                           __m512d hix, __m512d hiy,
-                                                           __m512d hiz) {
+                                                           __m512d loy, __m512d loz, __m512d hix,
+                                                           __m512d hiy, __m512d hiz) {
   const __m512d gx = gap_lanes(_mm512_sub_pd(t.lox, hix), _mm512_sub_pd(lox, t.hix));
   const __m512d gy = gap_lanes(_mm512_sub_pd(t.loy, hiy), _mm512_sub_pd(loy, t.hiy));
   const __m512d gz = gap_lanes(_mm512_sub_pd(t.loz, hiz), _mm512_sub_pd(loz, t.hiz));
@@ -983,9 +984,8 @@ __attribute__((target("avx512f"))) inline __m512d load_lanes(const std::vector<d
 
 // The lanes of `keep` stored in order at out[at...] (compressed in a register, stored whole:
 // the arrays have room for 8 past `at`).
-__attribute__((target("avx512f"))) inline void pack_lanes(std::vector<double>& out,
-                                                          std::size_t at, __mmask8 keep,
-                                                          __m512d v) {
+__attribute__((target("avx512f"))) inline void pack_lanes(std::vector<double>& out, std::size_t at,
+                                                          __mmask8 keep, __m512d v) {
   _mm512_storeu_pd(out.data() + at, _mm512_maskz_compress_pd(keep, v));
 }
 
@@ -999,11 +999,10 @@ __attribute__((target("avx512f"))) void GravityTree::walk_avx512(
     walk(targets, target_clear2, l, stack);  // a tree of one leaf, or a far bucket
     return;
   }
-  const TargetLanes t{_mm512_set1_pd(targets.lo[0]), _mm512_set1_pd(targets.lo[1]),
-                      _mm512_set1_pd(targets.lo[2]), _mm512_set1_pd(targets.hi[0]),
-                      _mm512_set1_pd(targets.hi[1]), _mm512_set1_pd(targets.hi[2]),
-                      _mm512_set1_pd(0.5), _mm512_set1_pd(target_clear2),
-                      settings_.symmetric_softening};
+  const TargetLanes t{
+      _mm512_set1_pd(targets.lo[0]), _mm512_set1_pd(targets.lo[1]), _mm512_set1_pd(targets.lo[2]),
+      _mm512_set1_pd(targets.hi[0]), _mm512_set1_pd(targets.hi[1]), _mm512_set1_pd(targets.hi[2]),
+      _mm512_set1_pd(0.5),           _mm512_set1_pd(target_clear2), settings_.symmetric_softening};
   const OpeningLanes& w = lanes_;
   stack.assign(1, 0);
   while (!stack.empty()) {
@@ -1056,8 +1055,8 @@ __attribute__((target("avx512f"))) void GravityTree::walk_avx512(
         const __m512d z = load_lanes(octree_.z, s, in), m = load_lanes(slot_mass_, s, in);
         const __m512d c2 = load_lanes(slot_clear2_, s, in);
         const auto far = static_cast<__mmask8>(
-            _mm512_cmp_pd_mask(box_gap2(t, x, y, z, x, y, z), clearance2_lanes(t, c2),
-                               _CMP_GT_OQ) & in);
+            _mm512_cmp_pd_mask(box_gap2(t, x, y, z, x, y, z), clearance2_lanes(t, c2), _CMP_GT_OQ) &
+            in);
         const auto near = static_cast<__mmask8>(in & ~far);
         pack_lanes(l.fx, l.n_far, far, x);
         pack_lanes(l.fy, l.n_far, far, y);

@@ -22,7 +22,8 @@ struct GravityEssentials {
   std::vector<gravity::PointRecord> points;
   std::vector<gravity::MultipoleRecord> multipoles;
 };
-GravityEssentials exchange_gravity_essentials(const domain::Communicator& comm, const domain::DomainMap& map,
+GravityEssentials exchange_gravity_essentials(const domain::Communicator& comm,
+                                              const domain::DomainMap& map,
                                               const gravity::GravityTree& local_tree) {
   GravityEssentials in;
   if (comm.size() == 1) return in;
@@ -43,7 +44,6 @@ GravityEssentials exchange_gravity_essentials(const domain::Communicator& comm, 
 }
 
 }  // namespace
-
 
 namespace {
 
@@ -104,7 +104,8 @@ void check_positions(const domain::Communicator& comm, const Particles& particle
       // A step too long for the energy equation drives u below zero: P and c_s have no meaning.
       std::ostringstream msg;
       msg.precision(6);
-      msg << "particle " << particles.id[i] << " has a negative or non-finite specific internal energy "
+      msg << "particle " << particles.id[i]
+          << " has a negative or non-finite specific internal energy "
           << particles.internal_energy[i] << " at position (" << particles.position[i].transpose()
           << "), h " << particles.smoothing_length[i];
       problem = msg.str();
@@ -145,9 +146,9 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
   particles.drop_ghosts();
 }
 
-void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
-                     Particles& particles, Extras extras, Evaluation& out,
-                     SmoothingLengths smoothing, std::span<const std::uint8_t> active) {
+void evaluate_forces(const domain::Communicator& comm, const Physics& physics, Particles& particles,
+                     Extras extras, Evaluation& out, SmoothingLengths smoothing,
+                     std::span<const std::uint8_t> active) {
   const std::size_t n = particles.n_local;
   out.acceleration.assign(n, Vec3::Zero());
   out.sound_speed.assign(n, 0.0);
@@ -155,22 +156,27 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   const bool want_extras = extras != Extras::none;  // the step bounds
   const bool want_potential = extras == Extras::step_bounds_and_potential;
 
-  if (smoothing == SmoothingLengths::update) out.h_capped = set_smoothing_lengths(physics, particles);
+  if (smoothing == SmoothingLengths::update)
+    out.h_capped = set_smoothing_lengths(physics, particles);
 
   // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
   // cube is global, so every rank orders neighbours alike.
   check_positions(comm, particles, true);
   const tree::Cube cube = domain::global_cube(comm, particles);
   const domain::DomainMap map = domain::map_domains(comm, particles, cube);
-  const bool second_pass = physics.has_pressure() && (physics.is_conservative() || physics.viscosity == Viscosity::monaghan);
+  const bool second_pass = physics.has_pressure() &&
+                           (physics.is_conservative() || physics.viscosity == Viscosity::monaghan);
   domain::GhostPlan plan;
-  out.ghosts = domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
+  out.ghosts =
+      domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
 
   std::vector<double> interactions(n, 0.0);
   // Inactive particles (individual steps) keep the density the caller predicted.
-  std::vector<double> density = active.empty() ? std::vector<double>(n)
-                                               : std::vector<double>(particles.density.begin(),
-                                                                     particles.density.begin() + static_cast<std::ptrdiff_t>(n));
+  std::vector<double> density =
+      active.empty()
+          ? std::vector<double>(n)
+          : std::vector<double>(particles.density.begin(),
+                                particles.density.begin() + static_cast<std::ptrdiff_t>(n));
   sph::NeighbourSettings settings;
   settings.q_max = physics.q_max;
   settings.hydro = physics.has_pressure();
@@ -213,7 +219,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
       }
       out.sound_speed[i] = std::sqrt(cs2);
       // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
-      if (!physics.is_conservative()) out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
+      if (!physics.is_conservative())
+        out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
     }
   } else {
     out.pressure.clear();
@@ -230,7 +237,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     if (settings.vorticity) out.balsara.resize(n, 1.0);
     for (std::size_t i = 0; i < n; ++i) {
       local[i].density = density[i];
-      local[i].pressure_term = physics.is_conservative() ? out.pressure[i] / (density[i] * density[i]) : 0.0;
+      local[i].pressure_term =
+          physics.is_conservative() ? out.pressure[i] / (density[i] * density[i]) : 0.0;
       local[i].sound_speed = out.sound_speed[i];
       // div v = -rho-dot / rho (3.3.3); an inactive particle's as the caller left it
       if (settings.vorticity && (active.empty() || active[i]))
@@ -238,7 +246,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
                                              out.sound_speed[i], particles.smoothing_length[i]);
       local[i].balsara = settings.vorticity ? out.balsara[i] : 1.0;
     }
-    const std::vector<domain::GhostFields> ghosts = domain::exchange_ghost_fields(comm, plan, local);
+    const std::vector<domain::GhostFields> ghosts =
+        domain::exchange_ghost_fields(comm, plan, local);
     local.insert(local.end(), ghosts.begin(), ghosts.end());
     const std::size_t n_all = local.size();
     std::vector<double> rho_all(n_all), a_all(n_all), c_all(n_all), f_all(n_all);
@@ -263,7 +272,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     out.potential.assign(n, 0.0);
   else
     out.potential.clear();
-  const std::span<double> potential = want_potential ? std::span<double>(out.potential) : std::span<double>();
+  const std::span<double> potential =
+      want_potential ? std::span<double>(out.potential) : std::span<double>();
   const std::span<const ParticleId> local_id(particles.id.data(), n);
   const std::span<const Vec3> local_position(particles.position.data(), n);
   const std::span<const double> local_mass(particles.mass.data(), n);
@@ -289,8 +299,9 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
         position[k] = local_position[index[k]];
         h[k] = local_h[index[k]];
       }
-      gravity::add_direct_gravity(sources, id, position, physics.gravitational_constant, pull, phi,
-                                  physics.is_conservative() ? std::span<const double>(h) : std::span<const double>());
+      gravity::add_direct_gravity(
+          sources, id, position, physics.gravitational_constant, pull, phi,
+          physics.is_conservative() ? std::span<const double>(h) : std::span<const double>());
       for (std::size_t k = 0; k < m; ++k) {
         out.acceleration[index[k]] += pull[k];
         if (!phi.empty()) potential[index[k]] = phi[k];
@@ -302,15 +313,15 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
     const gravity::GravityTree local_tree(local_id, local_position, local_mass, local_h, {}, {},
                                           cube, physics.tree);
     if (comm.size() == 1) {
-      local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions,
-                            active);
+      local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential,
+                            interactions, active);
     } else {
       const GravityEssentials essentials = exchange_gravity_essentials(comm, map, local_tree);
       const gravity::GravityTree full_tree(local_id, local_position, local_mass, local_h,
                                            essentials.points, essentials.multipoles, cube,
                                            physics.tree);
-      full_tree.add_forces(physics.gravitational_constant, out.acceleration, potential, interactions,
-                           active);
+      full_tree.add_forces(physics.gravitational_constant, out.acceleration, potential,
+                           interactions, active);
     }
   }
 
@@ -342,7 +353,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
   }
 
   if (physics.damping_time > 0.0)
-    for (std::size_t i = 0; i < n; ++i) out.acceleration[i] -= particles.velocity[i] / physics.damping_time;
+    for (std::size_t i = 0; i < n; ++i)
+      out.acceleration[i] -= particles.velocity[i] / physics.damping_time;
 
   particles.drop_ghosts();
   std::copy(density.begin(), density.end(), particles.density.begin());
@@ -354,8 +366,11 @@ timestep::LocalFields step_fields(const Particles& particles, const Evaluation& 
   const std::size_t n = particles.n_local;
   return {std::span<const ParticleId>(particles.id.data(), n),
           std::span<const double>(particles.density.data(), n),
-          std::span<const double>(particles.smoothing_length.data(), n), evaluation.sound_speed,
-          evaluation.approach_time, evaluation.separation, evaluation.external_step};
+          std::span<const double>(particles.smoothing_length.data(), n),
+          evaluation.sound_speed,
+          evaluation.approach_time,
+          evaluation.separation,
+          evaluation.external_step};
 }
 
 }  // namespace tidesph::integrate

@@ -2,9 +2,9 @@
 
 namespace tidesph::integrate {
 
-StepTaken take_step(const Integrator& integrator, const domain::Communicator& comm, Physics& physics,
-                    Particles& particles, const StepRequest& request, const Evaluation& first,
-                    Evaluation& scratch) {
+StepTaken take_step(const Integrator& integrator, const domain::Communicator& comm,
+                    Physics& physics, Particles& particles, const StepRequest& request,
+                    const Evaluation& first, Evaluation& scratch) {
   const double dt = request.choice.dt;
   return std::visit(
       [&](const auto& method) -> StepTaken {
@@ -20,9 +20,9 @@ StepTaken take_step(const Integrator& integrator, const domain::Communicator& co
           open_leapfrog_step(particles, physics, dt, first);
           taken.closing_kick_pending = true;
         } else {
-          const BlockStep block = block_leapfrog_step(comm, physics, particles, request.choice, method.levels,
-                                                      request.previous_dt, request.time, request.end_time,
-                                                      method.dt_min, first, scratch);
+          const BlockStep block = block_leapfrog_step(
+              comm, physics, particles, request.choice, method.levels, request.previous_dt,
+              request.time, request.end_time, method.dt_min, first, scratch);
           taken.dt = block.base;
           taken.smallest = block.smallest;
           taken.closing_kick_pending = true;

@@ -9,8 +9,8 @@
 
 namespace tidesph::integrate {
 
-void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles,
-              double dt, const Evaluation& first, Evaluation& scratch) {
+void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles, double dt,
+              const Evaluation& first, Evaluation& scratch) {
   const std::size_t n = particles.n_local;
   // A live point mass is one more body of the same ODE: its x and v step with the stages.
   external::PointMass& hole = physics.black_hole;
@@ -18,8 +18,10 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
   const Vec3 hole_x0 = hole.position, hole_v0 = hole.velocity;
   Vec3 hole_dx = hole_v0, hole_dv = first.hole_acceleration;
   Vec3 hole_kx = hole_v0, hole_kv = first.hole_acceleration;
-  const std::vector<Vec3> x0(particles.position.begin(), particles.position.begin() + static_cast<std::ptrdiff_t>(n));
-  const std::vector<Vec3> v0(particles.velocity.begin(), particles.velocity.begin() + static_cast<std::ptrdiff_t>(n));
+  const std::vector<Vec3> x0(particles.position.begin(),
+                             particles.position.begin() + static_cast<std::ptrdiff_t>(n));
+  const std::vector<Vec3> v0(particles.velocity.begin(),
+                             particles.velocity.begin() + static_cast<std::ptrdiff_t>(n));
   // Running sums of k1 + 2 k2 + 2 k3 + k4 for dx/dt = v and dv/dt = a.
   std::vector<Vec3> dx(v0);
   std::vector<Vec3> dv(first.acceleration);
@@ -79,7 +81,8 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
   }
 }
 
-void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first) {
+void open_leapfrog_step(Particles& particles, Physics& physics, double dt,
+                        const Evaluation& first) {
   const std::size_t n = particles.n_local;
   if (physics.live_hole) {
     external::PointMass& hole = physics.black_hole;
@@ -109,9 +112,11 @@ void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const
     }
 }
 
-void close_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first) {
+void close_leapfrog_step(Particles& particles, Physics& physics, double dt,
+                         const Evaluation& first) {
   if (physics.live_hole)
-    physics.black_hole.velocity = physics.black_hole.half_step_velocity + (0.5 * dt) * first.hole_acceleration;
+    physics.black_hole.velocity =
+        physics.black_hole.half_step_velocity + (0.5 * dt) * first.hole_acceleration;
   const bool own = particles.carries_step_length;
   for (std::size_t i = 0; i < particles.n_local; ++i) {
     const double half = 0.5 * (own ? particles.step_length[i] : dt);
@@ -134,8 +139,9 @@ int checked_level(int level, double base, double dt_min, ParticleId id, double b
   if (problem.empty()) {
     std::ostringstream msg;
     msg.precision(6);
-    msg << "particle " << id << "'s own time step bound " << bound << " fell under time.dt_min = "
-        << dt_min << " or base / 2^" << timestep::deepest_level << " (base " << base << ")";
+    msg << "particle " << id << "'s own time step bound " << bound
+        << " fell under time.dt_min = " << dt_min << " or base / 2^" << timestep::deepest_level
+        << " (base " << base << ")";
     problem = msg.str();
   }
   return std::min(level, timestep::deepest_level);
@@ -205,11 +211,12 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
     particles.step_length[i] = length;
     particles.half_step_velocity[i] = particles.velocity[i] + (0.5 * length) * kick_acceleration[i];
     if (energy)
-      particles.half_step_internal_energy[i] = particles.internal_energy[i] + (0.5 * length) * kick_rate[i];
+      particles.half_step_internal_energy[i] =
+          particles.internal_energy[i] + (0.5 * length) * kick_rate[i];
   };
   for (std::size_t i = 0; i < n; ++i)
-    open(i, checked_level(timestep::level_for(base, bound[i]), base, dt_min, particles.id[i], bound[i],
-                          problem));
+    open(i, checked_level(timestep::level_for(base, bound[i]), base, dt_min, particles.id[i],
+                          bound[i], problem));
 
   std::vector<std::uint8_t> active(n, 0);
   std::int64_t now = 0;
@@ -221,19 +228,23 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
     for (std::size_t i = 0; i < n; ++i)
       next = std::min(next, start[i] + (timestep::ticks_per_base >> level[i]));
     next = static_cast<std::int64_t>(comm.min(static_cast<double>(next)));
-    const double drift = base * std::ldexp(static_cast<double>(next - now), -timestep::deepest_level);
+    const double drift =
+        base * std::ldexp(static_cast<double>(next - now), -timestep::deepest_level);
     now = next;
     for (std::size_t i = 0; i < n; ++i) {
       particles.position[i] += drift * particles.half_step_velocity[i];
       // Predicted to now: v_half + (t - t_mid) a, which at the step's end is v_half + dt/2 a.
       const double length = particles.step_length[i];
       const double since_mid =
-          base * std::ldexp(static_cast<double>(now - start[i]), -timestep::deepest_level) - 0.5 * length;
+          base * std::ldexp(static_cast<double>(now - start[i]), -timestep::deepest_level) -
+          0.5 * length;
       particles.velocity[i] = particles.half_step_velocity[i] + since_mid * kick_acceleration[i];
       if (energy)
-        particles.internal_energy[i] = particles.half_step_internal_energy[i] + since_mid * kick_rate[i];
+        particles.internal_energy[i] =
+            particles.half_step_internal_energy[i] + since_mid * kick_rate[i];
       if (hydro)
-        particles.density[i] = start_density[i] * std::exp(density_rate[i] * (since_mid + 0.5 * length));
+        particles.density[i] =
+            start_density[i] * std::exp(density_rate[i] * (since_mid + 0.5 * length));
     }
     if (now == timestep::ticks_per_base) break;
 
@@ -242,8 +253,8 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
       active[i] = start[i] + (timestep::ticks_per_base >> level[i]) == now ? 1 : 0;
       count += active[i];
     }
-    evaluate_forces(comm, physics, particles, Extras::step_bounds, scratch, SmoothingLengths::update,
-                    active);
+    evaluate_forces(comm, physics, particles, Extras::step_bounds, scratch,
+                    SmoothingLengths::update, active);
     ++out.evaluations;
     out.updates += comm.sum(count);
     const timestep::LocalFields fields = step_fields(particles, scratch);
@@ -253,16 +264,17 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
       const double half = 0.5 * particles.step_length[i];
       particles.velocity[i] = particles.half_step_velocity[i] + half * scratch.acceleration[i];
       if (energy)
-        particles.internal_energy[i] = particles.half_step_internal_energy[i] + half * scratch.energy_rate[i];
-      const double b =
-          std::min(timestep::particle_step(fields, i, physics.step, G), 2.0 * particles.step_length[i]);
+        particles.internal_energy[i] =
+            particles.half_step_internal_energy[i] + half * scratch.energy_rate[i];
+      const double b = std::min(timestep::particle_step(fields, i, physics.step, G),
+                                2.0 * particles.step_length[i]);
       kick_acceleration[i] = scratch.acceleration[i];
       if (energy) kick_rate[i] = scratch.energy_rate[i];
       start_density[i] = particles.density[i];
       if (hydro) density_rate[i] = scratch.density_rate[i] / particles.density[i];
       start[i] = now;
-      open(i, checked_level(timestep::next_level(base, b, level[i], now), base, dt_min, particles.id[i], b,
-                            problem));
+      open(i, checked_level(timestep::next_level(base, b, level[i], now), base, dt_min,
+                            particles.id[i], b, problem));
     }
   }
   std::copy(work.begin(), work.end(), particles.work.begin());

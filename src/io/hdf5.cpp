@@ -27,14 +27,19 @@ void checked_status(herr_t status, const std::string& what) {
   if (status < 0) fail(what);
 }
 
-Handle property_list(hid_t cls) { return Handle(checked(H5Pcreate(cls), "HDF5: property list"), H5Pclose); }
+Handle property_list(hid_t cls) {
+  return Handle(checked(H5Pcreate(cls), "HDF5: property list"), H5Pclose);
+}
 
-Handle scalar_space() { return Handle(checked(H5Screate(H5S_SCALAR), "HDF5: dataspace"), H5Sclose); }
+Handle scalar_space() {
+  return Handle(checked(H5Screate(H5S_SCALAR), "HDF5: dataspace"), H5Sclose);
+}
 
 Handle simple_space(std::initializer_list<hsize_t> dims) {
   std::vector<hsize_t> d(dims);
-  return Handle(checked(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), "HDF5: dataspace"),
-                H5Sclose);
+  return Handle(
+      checked(H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), "HDF5: dataspace"),
+      H5Sclose);
 }
 
 Handle string_type(std::size_t length) {
@@ -48,10 +53,12 @@ Handle string_type(std::size_t length) {
 void write_attribute_raw(hid_t location, const std::string& name, hid_t file_type,
                          hid_t memory_type, const Handle& space, const void* data) {
   const std::string what = "HDF5: cannot write attribute '" + name + "'";
-  if (H5Aexists(location, name.c_str()) > 0) checked_status(H5Adelete(location, name.c_str()), what);
-  Handle attribute(checked(H5Acreate2(location, name.c_str(), file_type, space.get(), H5P_DEFAULT,
-                                      H5P_DEFAULT), what),
-                   H5Aclose);
+  if (H5Aexists(location, name.c_str()) > 0)
+    checked_status(H5Adelete(location, name.c_str()), what);
+  Handle attribute(
+      checked(H5Acreate2(location, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+              what),
+      H5Aclose);
   checked_status(H5Awrite(attribute.get(), memory_type, data), what);
 }
 
@@ -143,14 +150,15 @@ Handle open_parallel(const std::string& path, const domain::Communicator& comm) 
   quiet_errors();
   Handle access = property_list(H5P_FILE_ACCESS);
   checked_status(domain::use_mpi_io(access.get(), comm), path + ": HDF5 MPI-IO driver");
-  return Handle(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()),
-                        path + ": cannot open the file"),
-                H5Fclose);
+  return Handle(
+      checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()), path + ": cannot open the file"),
+      H5Fclose);
 }
 
 Handle open_serial(const std::string& path) {
   quiet_errors();
-  return Handle(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path + ": not a readable HDF5 file"),
+  return Handle(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT),
+                        path + ": not a readable HDF5 file"),
                 H5Fclose);
 }
 
@@ -171,8 +179,9 @@ Handle create_group(hid_t location, const std::string& name) {
 }
 
 Handle open_group(hid_t location, const std::string& name) {
-  return Handle(checked(H5Gopen2(location, name.c_str(), H5P_DEFAULT), "group '" + name + "' is missing"),
-                H5Gclose);
+  return Handle(
+      checked(H5Gopen2(location, name.c_str(), H5P_DEFAULT), "group '" + name + "' is missing"),
+      H5Gclose);
 }
 
 bool has_link(hid_t location, const std::string& name) {
@@ -200,13 +209,16 @@ void write_attribute(hid_t location, const std::string& name, const std::string&
 void write_attribute(hid_t location, const std::string& name, std::span<const double> values) {
   write_array(location, name, H5T_NATIVE_DOUBLE, values);
 }
-void write_attribute(hid_t location, const std::string& name, std::span<const std::int32_t> values) {
+void write_attribute(hid_t location, const std::string& name,
+                     std::span<const std::int32_t> values) {
   write_array(location, name, H5T_NATIVE_INT32, values);
 }
-void write_attribute(hid_t location, const std::string& name, std::span<const std::uint32_t> values) {
+void write_attribute(hid_t location, const std::string& name,
+                     std::span<const std::uint32_t> values) {
   write_array(location, name, H5T_NATIVE_UINT32, values);
 }
-void write_attribute(hid_t location, const std::string& name, std::span<const std::uint64_t> values) {
+void write_attribute(hid_t location, const std::string& name,
+                     std::span<const std::uint64_t> values) {
   write_array(location, name, H5T_NATIVE_UINT64, values);
 }
 
@@ -217,7 +229,8 @@ double read_double(hid_t location, const std::string& name) {
   return read_scalar<double>(location, name, H5T_NATIVE_DOUBLE);
 }
 std::vector<double> read_doubles(hid_t location, const std::string& name, std::size_t count) {
-  const std::string what = "attribute '" + name + "' is missing or not " + std::to_string(count) + " numbers";
+  const std::string what =
+      "attribute '" + name + "' is missing or not " + std::to_string(count) + " numbers";
   Handle attribute(checked(H5Aopen(location, name.c_str(), H5P_DEFAULT), what), H5Aclose);
   Handle space(checked(H5Aget_space(attribute.get()), what), H5Sclose);
   if (H5Sget_simple_extent_npoints(space.get()) != static_cast<hssize_t>(count)) fail(what);
@@ -232,28 +245,33 @@ std::uint64_t read_uint64(hid_t location, const std::string& name) {
   return read_scalar<std::uint64_t>(location, name, H5T_NATIVE_UINT64);
 }
 std::string read_string(hid_t location, const std::string& name) {
-  Handle attribute(checked(H5Aopen(location, name.c_str(), H5P_DEFAULT),
-                           "attribute '" + name + "' is missing"),
-                   H5Aclose);
+  Handle attribute(
+      checked(H5Aopen(location, name.c_str(), H5P_DEFAULT), "attribute '" + name + "' is missing"),
+      H5Aclose);
   return read_fixed_string(attribute.get(), false, name);
 }
 
-void write_text(hid_t location, const std::string& name, const std::string& text, const domain::Communicator& comm) {
+void write_text(hid_t location, const std::string& name, const std::string& text,
+                const domain::Communicator& comm) {
   const std::string what = "HDF5: cannot write dataset '" + name + "'";
   Handle type = string_type(text.size());
   Handle space = scalar_space();
-  const hid_t id = H5Dcreate2(location, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t id = H5Dcreate2(location, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                              H5P_DEFAULT, H5P_DEFAULT);
   agree(comm, id < 0 ? what : "");
   Handle dataset(id, H5Dclose);
   std::string padded = text;
   padded.resize(std::max<std::size_t>(text.size(), 1), '\0');
   // Every rank writes the same bytes (independent I/O to the same place).
-  agree(comm, H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()) < 0 ? what : "");
+  agree(comm, H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()) < 0
+                  ? what
+                  : "");
 }
 
 std::string read_text(hid_t location, const std::string& name) {
-  Handle dataset(checked(H5Dopen2(location, name.c_str(), H5P_DEFAULT), "dataset '" + name + "' is missing"),
-                 H5Dclose);
+  Handle dataset(
+      checked(H5Dopen2(location, name.c_str(), H5P_DEFAULT), "dataset '" + name + "' is missing"),
+      H5Dclose);
   return read_fixed_string(dataset.get(), true, name);
 }
 
@@ -270,8 +288,8 @@ void write_rows(hid_t location, const std::string& name, const RowBlock& block, 
                 hid_t memory_type, const void* values) {
   const std::string what = "HDF5: cannot write dataset '" + name + "'";
   const auto cols = static_cast<hsize_t>(columns);
-  Handle file_space = columns == 1 ? simple_space({block.total_rows})
-                                   : simple_space({block.total_rows, cols});
+  Handle file_space =
+      columns == 1 ? simple_space({block.total_rows}) : simple_space({block.total_rows, cols});
   const hid_t id = H5Dcreate2(location, name.c_str(), memory_type, file_space.get(), H5P_DEFAULT,
                               H5P_DEFAULT, H5P_DEFAULT);
   agree(*block.comm, id < 0 ? what : "");
@@ -286,7 +304,9 @@ void write_rows(hid_t location, const std::string& name, const RowBlock& block, 
   } else {
     const hsize_t start[2] = {block.first_row, 0};
     const hsize_t count[2] = {block.rows, cols};
-    checked_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), what);
+    checked_status(
+        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+        what);
   }
   Handle transfer = property_list(H5P_DATASET_XFER);
   checked_status(H5Pset_dxpl_mpio(transfer.get(), H5FD_MPIO_COLLECTIVE), what);
@@ -307,8 +327,8 @@ Shape dataset_shape(hid_t location, const std::string& name) {
   return {dims[0], rank == 2 ? dims[1] : 1};
 }
 
-void read_rows(hid_t location, const std::string& name, std::uint64_t first_row,
-               std::uint64_t rows, int columns, hid_t memory_type, void* values, bool collective) {
+void read_rows(hid_t location, const std::string& name, std::uint64_t first_row, std::uint64_t rows,
+               int columns, hid_t memory_type, void* values, bool collective) {
   const std::string what = "dataset '" + name + "' cannot be read";
   Handle dataset(checked(H5Dopen2(location, name.c_str(), H5P_DEFAULT), what), H5Dclose);
   Handle file_space(checked(H5Dget_space(dataset.get()), what), H5Sclose);
@@ -326,7 +346,9 @@ void read_rows(hid_t location, const std::string& name, std::uint64_t first_row,
     const hsize_t start[2] = {first_row, 0};
     const hsize_t count[2] = {rows, cols};
     if (rank != (columns == 1 ? 1 : 2)) fail(what + " (wrong shape)");
-    checked_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), what);
+    checked_status(
+        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+        what);
   }
   Handle transfer = property_list(H5P_DATASET_XFER);
   if (collective) checked_status(H5Pset_dxpl_mpio(transfer.get(), H5FD_MPIO_COLLECTIVE), what);
@@ -351,8 +373,8 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
   return sum;
 }
 
-void finish_or_discard(const domain::Communicator& comm, const std::string& problem, const std::string& temporary,
-                       const std::string& final_path) {
+void finish_or_discard(const domain::Communicator& comm, const std::string& problem,
+                       const std::string& temporary, const std::string& final_path) {
   try {
     agree(comm, problem);
   } catch (const IoError& e) {
@@ -362,13 +384,15 @@ void finish_or_discard(const domain::Communicator& comm, const std::string& prob
   publish(comm, temporary, final_path);
 }
 
-void publish(const domain::Communicator& comm, const std::string& temporary, const std::string& final_path) {
+void publish(const domain::Communicator& comm, const std::string& temporary,
+             const std::string& final_path) {
   // Every rank has closed the file before this: the data is in the file system.
   comm.barrier();
   char problem[512] = {0};
   if (comm.is_root()) {
     auto report = [&](const char* step, const std::string& path) {
-      std::snprintf(problem, sizeof problem, "%s: cannot %s (%s)", path.c_str(), step, std::strerror(errno));
+      std::snprintf(problem, sizeof problem, "%s: cannot %s (%s)", path.c_str(), step,
+                    std::strerror(errno));
     };
     const int fd = ::open(temporary.c_str(), O_RDONLY);
     if (fd < 0 || ::fsync(fd) != 0) {

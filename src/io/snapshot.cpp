@@ -31,7 +31,8 @@ void write_units(hid_t file, const SnapshotModel& u) {
   const double length = u.length_in_cm, mass = u.mass_in_g, time = u.time_in_s;
   const double velocity = u.velocity_in_cm_per_s;
   for (const char* group : {"Header", "Parameters"}) {
-    h5::Handle g = h5::has_link(file, group) ? h5::open_group(file, group) : h5::create_group(file, group);
+    h5::Handle g =
+        h5::has_link(file, group) ? h5::open_group(file, group) : h5::create_group(file, group);
     h5::write_attribute(g.get(), "UnitLength_in_cm", length);
     h5::write_attribute(g.get(), "UnitMass_in_g", mass);
     h5::write_attribute(g.get(), "UnitVelocity_in_cm_per_s", velocity);
@@ -78,22 +79,26 @@ void write_header(hid_t file, const SnapshotHeader& h, std::uint64_t n_gas) {
   h5::write_attribute(g, "Step", h.step);
   h5::write_attribute(g, "Kernel", std::string("gaussian"));
   h5::write_attribute(g, "KernelSupport", s.kernel_support);
-  h5::write_attribute(g, "SmoothingLengthDefinition",
-                      std::string("h of the Gaussian kernel W(r, h) = exp(-(r/h)^2) / (pi^1.5 h^3), "
-                                  "truncated at r = KernelSupport * h"));
+  h5::write_attribute(
+      g, "SmoothingLengthDefinition",
+      std::string("h of the Gaussian kernel W(r, h) = exp(-(r/h)^2) / (pi^1.5 h^3), "
+                  "truncated at r = KernelSupport * h"));
   const bool hydro = s.hydro == HydroModel::sph;
   const bool conservative = s.formulation == Formulation::conservative;
-  h5::write_attribute(g, "GravitationalSoftening",
-                      std::string(conservative ? "erf-softened with h_ij = sqrt((h_i^2 + h_j^2) / 2)"
-                                               : "erf-softened with the source's h (Gaussian mass distribution)"));
-  h5::write_attribute(g, "Hydro", std::string(!hydro ? "none (pure N-body)"
-                                              : conservative ? "sph (conservative formulation)"
-                                                             : "sph (the seed's formulation)"));
+  h5::write_attribute(
+      g, "GravitationalSoftening",
+      std::string(conservative ? "erf-softened with h_ij = sqrt((h_i^2 + h_j^2) / 2)"
+                               : "erf-softened with the source's h (Gaussian mass distribution)"));
+  h5::write_attribute(g, "Hydro",
+                      std::string(!hydro         ? "none (pure N-body)"
+                                  : conservative ? "sph (conservative formulation)"
+                                                 : "sph (the seed's formulation)"));
   const bool adiabatic = hydro && s.equation_of_state == EquationOfState::adiabatic;
-  h5::write_attribute(g, "EquationOfState",
-                      std::string(adiabatic ? "adiabatic: P = (gamma - 1) rho u, u evolved"
-                                  : s.gamma == 1.0 ? "isothermal: P = c_s0^2 rho"
-                                                        : "barotropic: P = K rho^gamma, c_s^2 = c_s0^2 rho^(gamma-1)"));
+  h5::write_attribute(
+      g, "EquationOfState",
+      std::string(adiabatic        ? "adiabatic: P = (gamma - 1) rho u, u evolved"
+                  : s.gamma == 1.0 ? "isothermal: P = c_s0^2 rho"
+                                   : "barotropic: P = K rho^gamma, c_s^2 = c_s0^2 rho^(gamma-1)"));
   h5::write_attribute(g, "Gamma", s.gamma);
   h5::write_attribute(g, "SoundSpeed0", s.sound_speed);
   h5::write_attribute(g, "ExternalPotential", std::string(potential_name(s.potential)));
@@ -115,8 +120,10 @@ void write_point_mass(const domain::Communicator& comm, hid_t file, const Snapsh
   const double mass = h.point_mass_mass;
   const std::uint64_t id = h.point_mass_id;
   const double radius = h.model.schwarzschild_radius;
-  h5::write_rows(group.get(), "Coordinates", block, 3, std::span<const double>(h.point_mass_position.data(), 3));
-  h5::write_rows(group.get(), "Velocities", block, 3, std::span<const double>(h.point_mass_velocity.data(), 3));
+  h5::write_rows(group.get(), "Coordinates", block, 3,
+                 std::span<const double>(h.point_mass_position.data(), 3));
+  h5::write_rows(group.get(), "Velocities", block, 3,
+                 std::span<const double>(h.point_mass_velocity.data(), 3));
   h5::write_rows(group.get(), "Masses", block, 1, std::span<const double>(&mass, 1));
   h5::write_rows(group.get(), "ParticleIDs", block, 1, std::span<const std::uint64_t>(&id, 1));
   h5::write_rows(group.get(), "SchwarzschildRadius", block, 1, std::span<const double>(&radius, 1));
@@ -126,7 +133,9 @@ std::span<const double> flat(std::span<const Vec3> v) {
   return {v.empty() ? nullptr : v.front().data(), 3 * v.size()};
 }
 template <class T>
-std::span<const T> flat(std::span<const T> v) { return v; }
+std::span<const T> flat(std::span<const T> v) {
+  return v;
+}
 
 template <class Visit>
 void for_each_gas_field(Visit&& visit) {
@@ -156,18 +165,21 @@ void write_xdmf(const std::string& h5_path, const SnapshotHeader& h, std::uint64
   const std::string file = std::filesystem::path(h5_path).filename().string();
   std::ostringstream x;
   x.precision(17);
-  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n "
+       "<Domain>\n";
   auto grid = [&](const char* name, const char* group, std::uint64_t n,
                   const std::vector<std::tuple<const char*, int, const char*>>& fields) {
     x << "  <Grid Name=\"" << name << "\" GridType=\"Uniform\">\n";
     x << "   <Time Value=\"" << h.time << "\"/>\n";
     x << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n";
     x << "   <Geometry GeometryType=\"XYZ\">\n    "
-      << data_item(file, std::string("/") + group + "/Coordinates", n, 3, "Float") << "\n   </Geometry>\n";
+      << data_item(file, std::string("/") + group + "/Coordinates", n, 3, "Float")
+      << "\n   </Geometry>\n";
     for (const auto& [field, columns, type] : fields) {
-      x << "   <Attribute Name=\"" << field << "\" AttributeType=\"" << (columns == 3 ? "Vector" : "Scalar")
-        << "\" Center=\"Node\">\n    "
-        << data_item(file, std::string("/") + group + "/" + field, n, columns, type) << "\n   </Attribute>\n";
+      x << "   <Attribute Name=\"" << field << "\" AttributeType=\""
+        << (columns == 3 ? "Vector" : "Scalar") << "\" Center=\"Node\">\n    "
+        << data_item(file, std::string("/") + group + "/" + field, n, columns, type)
+        << "\n   </Attribute>\n";
     }
     x << "  </Grid>\n";
   };
@@ -175,11 +187,13 @@ void write_xdmf(const std::string& h5_path, const SnapshotHeader& h, std::uint64
   for_each_gas_field([&](const auto& field) {
     using T = typename std::remove_reference_t<decltype(GasColumns{}.*field.column)>::value_type;
     if (std::string(field.name) != "Coordinates")
-      gas.emplace_back(field.name, std::is_same_v<T, Vec3> ? 3 : 1, std::is_same_v<T, ParticleId> ? "UInt" : "Float");
+      gas.emplace_back(field.name, std::is_same_v<T, Vec3> ? 3 : 1,
+                       std::is_same_v<T, ParticleId> ? "UInt" : "Float");
   });
   grid("gas", "PartType0", n_gas, gas);
   if (h.point_mass)
-    grid("point_mass", "PartType5", 1, {{"Masses", 1, "Float"}, {"SchwarzschildRadius", 1, "Float"}});
+    grid("point_mass", "PartType5", 1,
+         {{"Masses", 1, "Float"}, {"SchwarzschildRadius", 1, "Float"}});
   x << " </Domain>\n</Xdmf>\n";
 
   std::filesystem::path xmf(h5_path);
@@ -191,7 +205,8 @@ void write_xdmf(const std::string& h5_path, const SnapshotHeader& h, std::uint64
     out.flush();
     if (!out) throw IoError(temporary + ": cannot write");
   }
-  if (std::rename(temporary.c_str(), xmf.c_str()) != 0) throw IoError(xmf.string() + ": cannot rename into place");
+  if (std::rename(temporary.c_str(), xmf.c_str()) != 0)
+    throw IoError(xmf.string() + ": cannot rename into place");
 }
 
 }  // namespace

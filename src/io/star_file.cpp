@@ -48,12 +48,14 @@ StarFile read_star_file(const std::string& path, bool particles) {
     h5::Handle gas = h5::open_group(file.get(), "PartType0");
     for (const char* name : {"Gamma", "SoundSpeed0", "EquationOfState", "Time"})
       if (!h5::has_attribute(header.get(), name))
-        throw InputError(path + ": not a tidesph snapshot (no /Header attribute " + std::string(name) + ")");
+        throw InputError(path + ": not a tidesph snapshot (no /Header attribute " +
+                         std::string(name) + ")");
     star.gamma = h5::read_double(header.get(), "Gamma");
     star.sound_speed0 = h5::read_double(header.get(), "SoundSpeed0");
     star.time = h5::read_double(header.get(), "Time");
     star.gravitational_constant = h5::read_double(units.get(), "GravitationalConstant");
-    const bool adiabatic = h5::read_string(header.get(), "EquationOfState").rfind("adiabatic", 0) == 0;
+    const bool adiabatic =
+        h5::read_string(header.get(), "EquationOfState").rfind("adiabatic", 0) == 0;
     const std::uint64_t n = h5::dataset_shape(gas.get(), "Masses").rows;
     if (n == 0) throw InputError(path + ": the snapshot holds no gas particles");
     star.mass = h5::read_rows<double>(gas.get(), "Masses", 0, n, 1, false);
@@ -76,7 +78,8 @@ StarFile read_star_file(const std::string& path, bool particles) {
     }
     star.velocity = vectors("Velocities");
     star.density = h5::read_rows<double>(gas.get(), "Density", 0, n, 1, false);
-    if (adiabatic) star.internal_energy = h5::read_rows<double>(gas.get(), "InternalEnergy", 0, n, 1, false);
+    if (adiabatic)
+      star.internal_energy = h5::read_rows<double>(gas.get(), "InternalEnergy", 0, n, 1, false);
   } catch (const IoError& e) {
     throw InputError(std::string(e.what()));
   }

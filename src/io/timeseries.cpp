@@ -59,15 +59,16 @@ void TimeseriesWriter::write(const TimeseriesRow& r) {
   const auto& t = r.totals;
   const std::string limiter(timestep::limiter_name(r.step_choice.limiter));
   // %.17g: every double round-trips, so runs can be compared bit for bit.
-  std::fprintf(file_.get(),
-               "%llu,%.17g,%.17g,%s,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,"
-               "%.17g,%llu,%.17g,%.17g,%.17g,%.17g\n",
-               static_cast<unsigned long long>(r.step), r.time, r.step_choice.dt, limiter.c_str(),
-               static_cast<unsigned long long>(t.n_gas), t.mass_gas, t.r80, t.e_kin, t.e_int,
-               t.e_grav, t.e_tot(), t.momentum[0], t.momentum[1], t.momentum[2],
-               static_cast<unsigned long long>(r.h_capped), r.accretion.mass_bh,
-               static_cast<unsigned long long>(r.accretion.n_accreted), t.e_ext,
-               r.accretion.e_absorbed, t.lz, r.accretion.lz_absorbed);
+  std::fprintf(
+      file_.get(),
+      "%llu,%.17g,%.17g,%s,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,"
+      "%.17g,%llu,%.17g,%.17g,%.17g,%.17g\n",
+      static_cast<unsigned long long>(r.step), r.time, r.step_choice.dt, limiter.c_str(),
+      static_cast<unsigned long long>(t.n_gas), t.mass_gas, t.r80, t.e_kin, t.e_int, t.e_grav,
+      t.e_tot(), t.momentum[0], t.momentum[1], t.momentum[2],
+      static_cast<unsigned long long>(r.h_capped), r.accretion.mass_bh,
+      static_cast<unsigned long long>(r.accretion.n_accreted), t.e_ext, r.accretion.e_absorbed,
+      t.lz, r.accretion.lz_absorbed);
   file_.check();
 }
 

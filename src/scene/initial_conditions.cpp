@@ -14,7 +14,7 @@ namespace tidesph::scene {
 std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t* draws) {
   std::uint64_t drawn = 0;
   std::unique_ptr<gsl_rng, decltype(&gsl_rng_free)> rng(gsl_rng_alloc(gsl_rng_mt19937),
-                                                         &gsl_rng_free);
+                                                        &gsl_rng_free);
   gsl_rng_set(rng.get(), static_cast<unsigned long>(scene.particles.seed));
   std::vector<InitialParticle> out;
   out.reserve(static_cast<std::size_t>(scene.particle_count()));
@@ -30,7 +30,8 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
     const std::size_t first = out.size();
     if (body.layout == Layout::polytrope) {
       const LaneEmden solution(1.0 / (scene.hydro.gamma - 1.0));
-      const Polytrope star = polytrope_of_mass_and_radius(solution, scene.units.G, body_mass, body.radius);
+      const Polytrope star =
+          polytrope_of_mass_and_radius(solution, scene.units.G, body_mass, body.radius);
       for (const Vec3& x : polytrope_positions(solution, star, body.count))
         out.push_back({next++, center + x, velocity, mass, star.density(solution, x.norm()), u0});
     } else if (body.layout == Layout::file) {
@@ -48,13 +49,14 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
       const bool same_gamma = std::abs(star.gamma - scene.hydro.gamma) <= 1e-12 * star.gamma;
       const double file_k = star.sound_speed0 * star.sound_speed0 / star.gamma;
       for (std::size_t k = 0; k < star.mass.size(); ++k) {
-        const double u = body.internal_energy ? *body.internal_energy
+        const double u = body.internal_energy                          ? *body.internal_energy
                          : !star.internal_energy.empty() && same_gamma ? star.internal_energy[k]
-                         : same_gamma ? std::nan("")
+                         : same_gamma                                  ? std::nan("")
                                       : file_k * std::pow(star.density[k], star.gamma - 1.0) /
                                             (scene.hydro.gamma - 1.0);
-        out.push_back({next++, center + (star.position[k] - com), velocity + (star.velocity[k] - com_velocity),
-                       star.mass[k], star.density[k], u});
+        out.push_back({next++, center + (star.position[k] - com),
+                       velocity + (star.velocity[k] - com_velocity), star.mass[k], star.density[k],
+                       u});
       }
     }
     for (std::int64_t k = 0; body.layout == Layout::random && k < body.count; ++k) {
@@ -123,8 +125,9 @@ std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope
   for (std::size_t k = 0; k < n; ++k) {
     const Vec3& x = points[order[k]];
     const double s = x.norm();
-    const double r = star.length_scale *
-                     solution.xi_at_mass_fraction((static_cast<double>(k) + 0.5) / static_cast<double>(n));
+    const double r =
+        star.length_scale *
+        solution.xi_at_mass_fraction((static_cast<double>(k) + 0.5) / static_cast<double>(n));
     out[k] = s > 0.0 ? Vec3((r / s) * x) : Vec3::Zero();
   }
   return out;

@@ -97,8 +97,8 @@ double LaneEmden::interpolate(double xi, Value value, Slope slope) const {
 double LaneEmden::theta(double xi) const {
   if (xi >= xi1_) return 0.0;
   if (xi <= 0.0) return 1.0;
-  const double value =
-      interpolate(xi, [](const Node& p) { return p.theta; }, [](const Node& p) { return p.slope; });
+  const double value = interpolate(
+      xi, [](const Node& p) { return p.theta; }, [](const Node& p) { return p.slope; });
   return std::max(0.0, value);
 }
 

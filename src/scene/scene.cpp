@@ -13,12 +13,12 @@
 #include <set>
 #include <sstream>
 
+#include "section.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/external/orbit.hpp"
 #include "tidesph/io/star_file.hpp"
 #include "tidesph/scene/keys.hpp"
 #include "tidesph/scene/polytrope.hpp"
-#include "section.hpp"
 
 namespace tidesph::scene {
 
@@ -30,13 +30,16 @@ void read_table_keys(Section& s, Scene& scene, const std::string& section) {
     if (k.section != section) continue;
     switch (k.kind) {
       case KeyKind::number:
-        k.set_number(scene, s.number(k.name, k.get_number(scene),
-                                     [&](double v) { return k.range.contains(v); }, k.expected));
+        k.set_number(scene, s.number(
+                                k.name, k.get_number(scene),
+                                [&](double v) { return k.range.contains(v); }, k.expected));
         break;
       case KeyKind::integer:
-        k.set_integer(scene, s.integer(k.name, k.get_integer(scene),
-                                       [&](std::int64_t v) { return k.range.contains(static_cast<double>(v)); },
-                                       k.expected));
+        k.set_integer(scene,
+                      s.integer(
+                          k.name, k.get_integer(scene),
+                          [&](std::int64_t v) { return k.range.contains(static_cast<double>(v)); },
+                          k.expected));
         break;
       case KeyKind::choice: {
         std::vector<std::pair<std::string, std::string>> options;
@@ -44,26 +47,25 @@ void read_table_keys(Section& s, Scene& scene, const std::string& section) {
         k.set_text(scene, s.choice(k.name, k.get_text(scene), options));
         break;
       }
-      case KeyKind::text:
-        k.set_text(scene, s.text(k.name, k.get_text(scene)));
-        break;
-      case KeyKind::custom:
-        break;
+      case KeyKind::text: k.set_text(scene, s.text(k.name, k.get_text(scene))); break;
+      case KeyKind::custom: break;
     }
   }
 }
 
 bool positive(double v) { return v > 0.0; }
 // Equal to the 15 digits a scene written by to_yaml carries, and more.
-bool close_to(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)); }
+bool close_to(double a, double b) {
+  return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
+}
 bool non_negative(double v) { return v >= 0.0; }
 
 // Polytrope and file bodies: the first sets the gas's K (hydro.sound_speed, c_s0^2 = gamma K),
 // the later polytropes' radii follow from their masses under it, and the later files must agree.
 // `stars` holds the header of each file body's star (read once, where the body is parsed).
 template <class Check>
-void resolve_stars(Scene& scene, const YAML::Node& root, const std::vector<std::optional<io::StarFile>>& stars,
-                   const Check& top) {
+void resolve_stars(Scene& scene, const YAML::Node& root,
+                   const std::vector<std::optional<io::StarFile>>& stars, const Check& top) {
   const bool hydro = scene.hydro.model == HydroModel::sph;
   const double gamma = scene.hydro.gamma, G = scene.units.G;
   std::optional<double> sound_speed;  // of the first star
@@ -76,13 +78,15 @@ void resolve_stars(Scene& scene, const YAML::Node& root, const std::vector<std::
     double c0 = 0.0;
     if (b.layout == Layout::polytrope) {
       if (!(gamma > 1.2))
-        top.conflict(key + ".layout", "polytrope needs hydro.gamma above 6/5 (index n = 1 / (gamma - 1) "
+        top.conflict(key + ".layout",
+                     "polytrope needs hydro.gamma above 6/5 (index n = 1 / (gamma - 1) "
                      "below 5, a finite radius)");
       if (!solution) {
         try {
           solution.emplace(1.0 / (gamma - 1.0));
         } catch (const std::exception& e) {
-          top.conflict("hydro.gamma", std::string("gives no polytrope for ") + key + ": " + e.what());
+          top.conflict("hydro.gamma",
+                       std::string("gives no polytrope for ") + key + ": " + e.what());
         }
       }
       const double mass = scene.particle_mass(b) * static_cast<double>(b.count);
@@ -95,31 +99,37 @@ void resolve_stars(Scene& scene, const YAML::Node& root, const std::vector<std::
           const Polytrope p = polytrope_of_mass_and_radius(*solution, G, mass, b.radius);
           if (!close_to(p.pressure_constant, K))
             top.conflict(key + ".mass", "an n = 3 polytrope's mass is fixed by K, which " + set_by +
-                         " sets: give it the same mass");
+                                            " sets: give it the same mass");
         }
         if (root["bodies"][k]["radius"].IsDefined() && !close_to(radius, b.radius))
-          top.conflict(key + ".radius", "follows from its mass and the K that " + set_by +
-                       " sets (leave it out, or give that body's K through its radius)");
+          top.conflict(key + ".radius",
+                       "follows from its mass and the K that " + set_by +
+                           " sets (leave it out, or give that body's K through its radius)");
         b.radius = radius;
         continue;
       }
-      c0 = std::sqrt(gamma * polytrope_of_mass_and_radius(*solution, G, mass, b.radius).pressure_constant);
+      c0 = std::sqrt(gamma *
+                     polytrope_of_mass_and_radius(*solution, G, mass, b.radius).pressure_constant);
     } else {
       const io::StarFile& star = *stars[k];
       // An adiabatic gas may have another gamma than the star's structure (an n = 3 star of
       // gamma = 5/3 gas): it starts with the file's pressure, u = P / ((gamma - 1) rho).
       const bool adiabatic = hydro && scene.hydro.eos == EquationOfState::adiabatic;
       if (!close_to(star.gamma, gamma) && !adiabatic)
-        top.conflict(key + ".file", b.file + " holds a star of gamma " + std::to_string(star.gamma) +
-                     ", not hydro.gamma " + std::to_string(gamma) + " (only an adiabatic gas may differ)");
+        top.conflict(key + ".file", b.file + " holds a star of gamma " +
+                                        std::to_string(star.gamma) + ", not hydro.gamma " +
+                                        std::to_string(gamma) +
+                                        " (only an adiabatic gas may differ)");
       if (!close_to(star.gravitational_constant, G))
         top.conflict(key + ".file", b.file + " was made with units.G = " +
-                     std::to_string(star.gravitational_constant) + ", not " + std::to_string(G));
+                                        std::to_string(star.gravitational_constant) + ", not " +
+                                        std::to_string(G));
       // c_s0 of this gamma at the star's K: c_s0^2 = gamma K, K = c_s0(file)^2 / gamma(file).
       c0 = star.sound_speed0 * std::sqrt(gamma / star.gamma);
       if (sound_speed && hydro && !close_to(c0, *sound_speed))
-        top.conflict(key + ".file", b.file + "'s K (c_s0 " + std::to_string(c0) + ") is not the one " +
-                     set_by + " sets (" + std::to_string(*sound_speed) + ")");
+        top.conflict(key + ".file", b.file + "'s K (c_s0 " + std::to_string(c0) +
+                                        ") is not the one " + set_by + " sets (" +
+                                        std::to_string(*sound_speed) + ")");
     }
     if (!sound_speed) {
       sound_speed = c0;
@@ -128,17 +138,20 @@ void resolve_stars(Scene& scene, const YAML::Node& root, const std::vector<std::
   }
   if (!sound_speed || !hydro) return;
   if (root["hydro"]["sound_speed"].IsDefined() && !close_to(scene.hydro.sound_speed, *sound_speed))
-    top.conflict("hydro.sound_speed", "is set by " + set_by + " (K from its mass and radius, or its "
-                 "file): leave it out");
+    top.conflict("hydro.sound_speed", "is set by " + set_by +
+                                          " (K from its mass and radius, or its "
+                                          "file): leave it out");
   scene.hydro.sound_speed = *sound_speed;
 }
 
 // Bodies on orbits: their centre and velocity from the Kepler orbit about the point mass, whose
 // mass is mass_ratio times the gas mass at the start (app::physics_of).
 template <class Check>
-void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>& stars, const Check& top) {
+void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>& stars,
+                    const Check& top) {
   double gas_mass = 0.0;
-  for (const Body& b : scene.bodies) gas_mass += scene.particle_mass(b) * static_cast<double>(b.count);
+  for (const Body& b : scene.bodies)
+    gas_mass += scene.particle_mass(b) * static_cast<double>(b.count);
   const double hole_mass = scene.black_hole.mass_ratio * gas_mass;
   const bool live = scene.black_hole.live;
   Vec3 momentum = Vec3::Zero(), moment = Vec3::Zero();  // of the orbiting bodies, about the hole
@@ -157,8 +170,9 @@ void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>
     try {
       // A fixed point mass: the star's centre moves in G M_bh alone; a live one: the relative
       // orbit is the two-body one, in G (M_bh + m).
-      const external::OrbitState state = external::incoming_orbit_state(
-          scene.units.G * (hole_mass + (live ? mass : 0.0)), o.pericentre, o.eccentricity, o.start * o.tidal_radius);
+      const external::OrbitState state =
+          external::incoming_orbit_state(scene.units.G * (hole_mass + (live ? mass : 0.0)),
+                                         o.pericentre, o.eccentricity, o.start * o.tidal_radius);
       o.pericentre_time = state.time_to_pericentre;
       for (int d = 0; d < 3; ++d) {
         b.center[static_cast<std::size_t>(d)] = state.position[d];
@@ -168,8 +182,9 @@ void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>
       momentum += mass * state.velocity;
       orbiting_mass += mass;
     } catch (const std::invalid_argument& e) {
-      top.conflict(key, std::string(e.what()) + " (start " + std::to_string(o.start) + " r_t = " +
-                   std::to_string(o.start * o.tidal_radius) + ", pericentre " + std::to_string(o.pericentre) + ")");
+      top.conflict(key, std::string(e.what()) + " (start " + std::to_string(o.start) +
+                            " r_t = " + std::to_string(o.start * o.tidal_radius) + ", pericentre " +
+                            std::to_string(o.pericentre) + ")");
     }
   }
   if (!live || orbiting_mass == 0.0) return;
@@ -191,7 +206,8 @@ void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>
 
 // The bodies, each checked against its layout and orbit; returns each file body's star header
 // (read once, here) for resolve_stars and resolve_orbits.
-std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene, const std::string& source) {
+std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
+                                                     const std::string& source) {
   std::vector<std::optional<io::StarFile>> stars;  // per body: its star file's header
   const YAML::Node bodies = top.child("bodies");
   if (!bodies.IsDefined() || !bodies.IsSequence() || bodies.size() == 0)
@@ -201,11 +217,13 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     Body b;
     stars.emplace_back();
     const YAML::Node given = bodies[k];
-    b.layout = s.choice("layout", b.layout,
-                        {{"random", Layout::random}, {"polytrope", Layout::polytrope}, {"file", Layout::file}});
+    b.layout = s.choice(
+        "layout", b.layout,
+        {{"random", Layout::random}, {"polytrope", Layout::polytrope}, {"file", Layout::file}});
     // 2^40 particles is far beyond any machine; the bound keeps N's sum and its memory finite.
-    b.count = s.integer("count", 0, [](std::int64_t v) { return v > 0 && v <= (std::int64_t{1} << 40); },
-                        "a positive integer (at most 2^40)");
+    b.count = s.integer(
+        "count", 0, [](std::int64_t v) { return v > 0 && v <= (std::int64_t{1} << 40); },
+        "a positive integer (at most 2^40)");
     if (b.layout != Layout::file && !given["count"].IsDefined())
       s.fail(s.key_path("count"), "a positive integer", YAML::Node());
     b.radius = s.number("radius", 1.0, positive, "a positive number");
@@ -214,7 +232,8 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     b.profile = s.choice("profile", b.profile,
                          {{"uniform", Profile::uniform}, {"inverse_r", Profile::inverse_r}});
     if (b.layout != Layout::random && given["profile"].IsDefined())
-      s.conflict(s.key_path("profile"), "applies only to layout: random (a polytrope's profile is "
+      s.conflict(s.key_path("profile"),
+                 "applies only to layout: random (a polytrope's profile is "
                  "Lane-Emden's, a file's is the file's)");
     if (given["mass"].IsDefined())
       b.mass = s.number("mass", 1.0, positive, "a positive number (the body's total mass)");
@@ -233,12 +252,13 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
       const io::StarFile& star = stars.back().emplace(io::read_star_file(b.file, false));
       const auto n = static_cast<std::int64_t>(star.mass.size());
       if (given["count"].IsDefined() && b.count != n)
-        s.conflict(s.key_path("count"), std::to_string(b.count) + " is not the file's " + std::to_string(n) +
-                   " particles (leave it out)");
+        s.conflict(s.key_path("count"), std::to_string(b.count) + " is not the file's " +
+                                            std::to_string(n) + " particles (leave it out)");
       if (b.mass && !close_to(*b.mass, star.total_mass()))
         s.conflict(s.key_path("mass"), "is not the file's total mass (leave it out)");
       if (given["radius"].IsDefined())
-        s.conflict(s.key_path("radius"), "does not apply to layout: file (the star is as the file holds it)");
+        s.conflict(s.key_path("radius"),
+                   "does not apply to layout: file (the star is as the file holds it)");
       b.count = n;
       b.mass = star.total_mass();
     }
@@ -250,7 +270,8 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
       Orbit orbit;
       orbit.beta = o.number("beta", 0.0, positive, "a positive penetration factor r_t / r_p");
       orbit.pericentre = o.number("pericentre", 0.0, positive, "a positive distance");
-      orbit.eccentricity = o.number("eccentricity", orbit.eccentricity, non_negative, "a number >= 0 (1: parabolic)");
+      orbit.eccentricity = o.number("eccentricity", orbit.eccentricity, non_negative,
+                                    "a number >= 0 (1: parabolic)");
       orbit.start = o.number("start", orbit.start, positive, "a positive number of tidal radii");
       o.finish();
       if ((orbit.beta > 0.0) == (orbit.pericentre > 0.0))
@@ -261,11 +282,13 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
       b.orbit = orbit;
     }
     b.blast_energy = s.number("blast_energy", b.blast_energy, non_negative, "a number >= 0");
-    b.blast_particles = s.integer("blast_particles", b.blast_particles,
-                                  [](std::int64_t v) { return v > 0; }, "a positive integer");
+    b.blast_particles = s.integer(
+        "blast_particles", b.blast_particles, [](std::int64_t v) { return v > 0; },
+        "a positive integer");
     if (b.blast_energy > 0.0 && b.blast_particles > b.count)
       s.conflict(s.key_path("blast_particles"),
-                 std::to_string(b.blast_particles) + (bodies[k]["blast_particles"].IsDefined() ? "" : " (the default)") +
+                 std::to_string(b.blast_particles) +
+                     (bodies[k]["blast_particles"].IsDefined() ? "" : " (the default)") +
                      " is more than the body's count " + std::to_string(b.count));
     s.finish();
     scene.bodies.push_back(b);
@@ -293,8 +316,7 @@ double Scene::particle_mass(const Body& body) const {
 
 std::string read_scene_file(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(path + ": no such scene file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such scene file");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the scene file");
   std::stringstream ss;
@@ -347,32 +369,39 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     if (h.model == HydroModel::sph) {
       // The combinations that have no consistent meaning stop here, naming the key to change.
       if (h.eos == EquationOfState::adiabatic && h.formulation != Formulation::conservative)
-        s.conflict("hydro.eos", "adiabatic needs hydro.formulation = conservative (the seed's "
+        s.conflict("hydro.eos",
+                   "adiabatic needs hydro.formulation = conservative (the seed's "
                    "pressure term -(c_s^2 / rho) grad rho holds only for P = P(rho))");
       if (h.eos == EquationOfState::adiabatic && h.gamma <= 1.0)
-        s.conflict("hydro.gamma", "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
+        s.conflict("hydro.gamma",
+                   "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
       if (h.formulation == Formulation::conservative && h.viscosity == Viscosity::seed)
-        s.conflict("hydro.viscosity", "seed (the default) is not pairwise antisymmetric, so "
+        s.conflict("hydro.viscosity",
+                   "seed (the default) is not pairwise antisymmetric, so "
                    "hydro.formulation = conservative needs monaghan or none");
       // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
       // meant only in the seed's units.
       if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
-        s.conflict("hydro.viscosity", "seed (the default) is defined only in the seed's units "
+        s.conflict("hydro.viscosity",
+                   "seed (the default) is defined only in the seed's units "
                    "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
     }
     s.finish();
   }
   for (std::size_t k = 0; k < scene.bodies.size(); ++k) {
     const Body& b = scene.bodies[k];
-    const bool adiabatic = scene.hydro.model == HydroModel::sph && scene.hydro.eos == EquationOfState::adiabatic;
+    const bool adiabatic =
+        scene.hydro.model == HydroModel::sph && scene.hydro.eos == EquationOfState::adiabatic;
     const std::string body = "bodies." + std::to_string(k);
     if (adiabatic && b.blast_energy > 0.0 && !b.internal_energy)
-      top.conflict(body + ".internal_energy", "must be set with blast_energy (the energy of the "
+      top.conflict(body + ".internal_energy",
+                   "must be set with blast_energy (the energy of the "
                    "gas the blast goes into)");
     if (!adiabatic && (b.internal_energy || b.blast_energy > 0.0))
-      top.conflict(body + (b.internal_energy ? ".internal_energy" : ".blast_energy"),
-                   "applies only with hydro.model = sph and hydro.eos = adiabatic (a polytropic gas's u "
-                   "follows from its density)");
+      top.conflict(
+          body + (b.internal_energy ? ".internal_energy" : ".blast_energy"),
+          "applies only with hydro.model = sph and hydro.eos = adiabatic (a polytropic gas's u "
+          "follows from its density)");
   }
 
   resolve_stars(scene, root, stars, top);
@@ -414,15 +443,16 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
       // of base steps only) are not part of it yet.
       if (t.integrator != Integrator::leapfrog)
         s.conflict("time.step_levels", "individual steps need time.integrator = leapfrog");
-      if (t.dt_fixed > 0.0) s.conflict("time.step_levels", "individual steps and time.dt_fixed exclude each other");
+      if (t.dt_fixed > 0.0)
+        s.conflict("time.step_levels", "individual steps and time.dt_fixed exclude each other");
       if (scene.black_hole.potential != external::Potential::none &&
           (scene.black_hole.live || scene.black_hole.absorb))
-        s.conflict("time.step_levels", "individual steps need a fixed point mass that does not "
-                                       "absorb (black_hole.live = false, black_hole.absorb = false)");
+        s.conflict("time.step_levels",
+                   "individual steps need a fixed point mass that does not "
+                   "absorb (black_hole.live = false, black_hole.absorb = false)");
     }
     if (t.dt_min >= t.dt_initial)
-      s.fail("time.dt_min", "a number below time.dt_initial",
-             root["time"]["dt_min"]);
+      s.fail("time.dt_min", "a number below time.dt_initial", root["time"]["dt_min"]);
     s.finish();
   }
 
@@ -435,9 +465,11 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     // Intervals so short that a run would hold more than 10^9 outputs are a mistake (and would
     // overflow the output counters).
     if (o.snapshot_every > 0.0 && o.snapshot_every < 1e-9 * scene.time.end)
-      s.fail("output.snapshot_every", "0 or at least time.end / 10^9", root["output"]["snapshot_every"]);
+      s.fail("output.snapshot_every", "0 or at least time.end / 10^9",
+             root["output"]["snapshot_every"]);
     if (o.checkpoint_every > 0.0 && o.checkpoint_every < 1e-9 * scene.time.end)
-      s.fail("output.checkpoint_every", "0 or at least time.end / 10^9", root["output"]["checkpoint_every"]);
+      s.fail("output.checkpoint_every", "0 or at least time.end / 10^9",
+             root["output"]["checkpoint_every"]);
     s.finish();
   }
 
@@ -490,9 +522,11 @@ void write_bodies(YAML::Emitter& out, const Scene& s) {
       vec(b.velocity);
     }
     if (b.layout == Layout::random)
-      out << YAML::Key << "profile" << YAML::Value << (b.profile == Profile::uniform ? "uniform" : "inverse_r");
+      out << YAML::Key << "profile" << YAML::Value
+          << (b.profile == Profile::uniform ? "uniform" : "inverse_r");
     if (b.mass) out << YAML::Key << "mass" << YAML::Value << *b.mass;
-    if (b.internal_energy) out << YAML::Key << "internal_energy" << YAML::Value << *b.internal_energy;
+    if (b.internal_energy)
+      out << YAML::Key << "internal_energy" << YAML::Value << *b.internal_energy;
     out << YAML::Key << "blast_energy" << YAML::Value << b.blast_energy;
     out << YAML::Key << "blast_particles" << YAML::Value << b.blast_particles;
     out << YAML::EndMap;
@@ -523,9 +557,12 @@ std::string to_yaml(const Scene& s) {
       case KeyKind::choice:
       case KeyKind::text: out << k.get_text(s); break;
       case KeyKind::custom:
-        if (k.path() == "name") out << s.name;
-        else if (k.path() == "particles.mass") out << s.particle_mass();
-        else if (k.path() == "bodies") write_bodies(out, s);
+        if (k.path() == "name")
+          out << s.name;
+        else if (k.path() == "particles.mass")
+          out << s.particle_mass();
+        else if (k.path() == "bodies")
+          write_bodies(out, s);
         break;
     }
   }
@@ -543,7 +580,8 @@ void flatten(const YAML::Node& node, const std::string& path,
     for (const auto& kv : node)
       flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
   } else if (node.IsSequence()) {
-    for (std::size_t k = 0; k < node.size(); ++k) flatten(node[k], path + "." + std::to_string(k), out);
+    for (std::size_t k = 0; k < node.size(); ++k)
+      flatten(node[k], path + "." + std::to_string(k), out);
     if (node.size() == 0) out.emplace_back(path, "[]");
   } else {
     out.emplace_back(path, node.IsScalar() ? node.Scalar() : "");

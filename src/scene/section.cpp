@@ -64,11 +64,13 @@ void apply_override(YAML::Node& root, const std::string& assignment, const std::
       return;
     }
     if (!node.IsMap() && !node.IsNull() && node.IsDefined())
-      throw InputError(source + ": --set " + path + ": '" + part + "' is under a value, not a section");
+      throw InputError(source + ": --set " + path + ": '" + part +
+                       "' is under a value, not a section");
     if (last) {
       node[part] = value;
     } else {
-      if (!node[part].IsDefined() || node[part].IsNull()) node[part] = YAML::Node(YAML::NodeType::Map);
+      if (!node[part].IsDefined() || node[part].IsNull())
+        node[part] = YAML::Node(YAML::NodeType::Map);
       set(node[part], k + 1);
     }
   };

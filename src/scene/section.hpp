@@ -123,7 +123,8 @@ class Section {
     if (!node_.IsDefined() || node_.IsNull()) return;
     std::set<std::string> seen;
     for (const auto& kv : node_) {
-      if (!kv.first.IsScalar()) throw InputError(source_ + ": " + path_ + ": a key that is not a plain name");
+      if (!kv.first.IsScalar())
+        throw InputError(source_ + ": " + path_ + ": a key that is not a plain name");
       const std::string key = kv.first.Scalar();
       // yaml-cpp keeps a repeated key and reads the first: say so rather than drop the other.
       if (!seen.insert(key).second)
@@ -143,6 +144,5 @@ class Section {
   const std::string& source_;
   std::set<std::string> used_;
 };
-
 
 }  // namespace tidesph::scene

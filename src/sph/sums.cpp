@@ -38,8 +38,8 @@ struct Scratch {
     if (slot.size() >= n) return;
     const std::size_t m = n + n / 2 + 64;
     slot.resize(m);
-    for (auto* v : {&dx, &dy, &dz, &r2, &ih2, &ux, &uy, &uz, &w, &gf, &gx, &gy, &gz, &rate, &ax, &ay, &az,
-                    &floored, &approach})
+    for (auto* v : {&dx, &dy, &dz, &r2, &ih2, &ux, &uy, &uz, &w, &gf, &gx, &gy, &gz, &rate, &ax,
+                    &ay, &az, &floored, &approach})
       v->resize(m);
   }
 };
@@ -208,8 +208,8 @@ struct ViscosityResult {
 
 // The seed's viscosity (SPEC 4).
 TIDESPH_VECTOR_CLONES
-ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2,
-                            double softening, double compression, Scratch& b) {
+ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2, double softening,
+                                double compression, Scratch& b) {
   const double* __restrict ux = b.ux.data();
   const double* __restrict uy = b.uy.data();
   const double* __restrict uz = b.uz.data();
@@ -255,7 +255,7 @@ struct BoundResult {
 // Floored separations and approach times of the ordered pairs (i, j) and (j, i) (SPEC 6).
 TIDESPH_VECTOR_CLONES
 BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q2, double floor,
-                 std::size_t self, Scratch& b) {
+                        std::size_t self, Scratch& b) {
   const std::uint32_t* __restrict slot = b.slot.data();
   const double* __restrict h = s.h.data();
   const double* __restrict ih2 = b.ih2.data();
@@ -490,8 +490,8 @@ FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t
     gx = _mm512_add_pd(gx, kx);
     gy = _mm512_add_pd(gy, ky);
     gz = _mm512_add_pd(gz, kz);
-    rate = _mm512_add_pd(
-        rate, _mm512_fmadd_pd(uz, kz, _mm512_fmadd_pd(uy, ky, _mm512_mul_pd(ux, kx))));
+    rate = _mm512_add_pd(rate,
+                         _mm512_fmadd_pd(uz, kz, _mm512_fmadd_pd(uy, ky, _mm512_mul_pd(ux, kx))));
     pairs += static_cast<std::size_t>(__builtin_popcount(inside));
     _mm512_storeu_pd(b.dx.data() + k, ex);
     _mm512_storeu_pd(b.dy.data() + k, ey);
@@ -508,8 +508,8 @@ FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t
 }
 
 // viscosity_terms from the stored offsets, the sums in registers instead of stored and read back.
-ViscosityResult viscosity_terms_avx512(const Target& t, std::size_t n, double q2,
-                                       double softening, double compression, const Scratch& b) {
+ViscosityResult viscosity_terms_avx512(const Target& t, std::size_t n, double q2, double softening,
+                                       double compression, const Scratch& b) {
   const double inv_h2 = 1.0 / (t.h * t.h);
   const __m512d v_inv_h2 = _mm512_set1_pd(inv_h2), cut2 = _mm512_set1_pd(q2 * t.h * t.h);
   const __m512d soft2 = _mm512_set1_pd(softening * softening * t.h * t.h);
@@ -532,8 +532,8 @@ ViscosityResult viscosity_terms_avx512(const Target& t, std::size_t n, double q2
         _mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, _mm512_mul_pd(rr, v_inv_h2)), exp_floor));
     const __m512d q = _mm512_mul_pd(_mm512_fmsub_pd(rate, rate, third), e);
     // r = 0: self, or a force along no direction
-    const __mmask8 inside = _mm512_cmp_pd_mask(rr, cut2, _CMP_LT_OQ) &
-                            _mm512_cmp_pd_mask(rr, zero, _CMP_GT_OQ);
+    const __mmask8 inside =
+        _mm512_cmp_pd_mask(rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_GT_OQ);
     const __mmask8 acts = inside & _mm512_cmp_pd_mask(approach, zero, _CMP_LE_OQ) &
                           _mm512_cmp_pd_mask(q, zero, _CMP_GT_OQ);
     ax = _mm512_mask3_fmadd_pd(q, dx, ax, acts);
@@ -592,9 +592,9 @@ PairResult pair_terms_avx512(const Records& r, const PairTarget& t, std::size_t 
       const __m512d hm = _mm512_mul_pd(half, _mm512_add_pd(th, q.b));
       // v_ij . x_ij = -closing < 0: the pair approaches
       const __mmask8 approaching = _mm512_cmp_pd_mask(closing, zero, _CMP_GT_OQ);
-      const __m512d mu = _mm512_maskz_div_pd(
-          approaching, _mm512_mul_pd(_mm512_sub_pd(zero, hm), closing),
-          _mm512_fmadd_pd(_mm512_mul_pd(soft, hm), hm, rr));
+      const __m512d mu =
+          _mm512_maskz_div_pd(approaching, _mm512_mul_pd(_mm512_sub_pd(zero, hm), closing),
+                              _mm512_fmadd_pd(_mm512_mul_pd(soft, hm), hm, rr));
       const __m512d cbar = _mm512_mul_pd(half, _mm512_add_pd(tc, c.a));
       const __m512d rhobar = _mm512_mul_pd(half, _mm512_add_pd(trho, q.c));
       const __m512d fbar = _mm512_mul_pd(half, _mm512_add_pd(tf, c.b));
@@ -666,7 +666,9 @@ template <class Visit>
 void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_local,
                      std::span<const std::uint8_t> active, double q_max, Scratch& b, Visit visit) {
   const auto& order = octree.order();
-  const auto is_target = [&](std::uint32_t i) { return i < n_local && (active.empty() || active[i]); };
+  const auto is_target = [&](std::uint32_t i) {
+    return i < n_local && (active.empty() || active[i]);
+  };
   const auto dummy = static_cast<std::uint32_t>(octree.size());
   tree::NeighbourFinder finder(octree, q_max);
   // Targets that share one candidate gather (the neighbour lists themselves do not depend on
@@ -729,58 +731,61 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
   const Records records = hand_vectorised ? make_records(s) : Records{};
 #endif
   Scratch b;
-  for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
-                  [&](std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
-    Target t{s.x[ts], s.y[ts], s.z[ts], 0, 0, 0, s.h[ts]};
-    if (velocities) {
-      t.vx = s.vx[ts];
-      t.vy = s.vy[ts];
-      t.vz = s.vz[ts];
-    }
-    DensityResult density;
-    GradientResult gradient;
-    if (hand_vectorised) {
-#ifdef TIDESPH_AVX512_PASS
-      const FirstPass first = density_gradient_avx512(records, t, n, q2, b);
-      density = first.density;
-      gradient = first.gradient;
-#endif
-    } else {
-      density = density_terms(s, t, n, q2, velocities, b);
-      if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
-      if (settings.hydro) gradient = gradient_terms(n, settings.vorticity, b);
-    }
-    out.density[i] = density.density;
-    double pairs = static_cast<double>(density.pairs);
-    if (settings.hydro) {
-      out.density_gradient[i] = gradient.gradient;
-      out.density_rate[i] = gradient.rate;
-      if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;
-      // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
-      const double compression = gradient.rate / density.density;
-      if (viscosity && compression >= 0.0) {
-        ViscosityResult v;
+  for_each_target(
+      octree, s, src.n_local, settings.active, settings.q_max, b,
+      [&](std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
+        Target t{s.x[ts], s.y[ts], s.z[ts], 0, 0, 0, s.h[ts]};
+        if (velocities) {
+          t.vx = s.vx[ts];
+          t.vy = s.vy[ts];
+          t.vz = s.vz[ts];
+        }
+        DensityResult density;
+        GradientResult gradient;
         if (hand_vectorised) {
 #ifdef TIDESPH_AVX512_PASS
-          v = viscosity_terms_avx512(t, n, q2, settings.viscosity_softening, compression, b);
+          const FirstPass first = density_gradient_avx512(records, t, n, q2, b);
+          density = first.density;
+          gradient = first.gradient;
 #endif
         } else {
-          v = viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
+          density = density_terms(s, t, n, q2, velocities, b);
+          if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
+          if (settings.hydro) gradient = gradient_terms(n, settings.vorticity, b);
         }
-        pairs += static_cast<double>(v.pairs);
-        out.acceleration[i] -= v.q_sum;
-      }
-    }
-    if (settings.step_bounds) {
-      const auto self = static_cast<std::size_t>(
-          std::lower_bound(b.slot.begin(), b.slot.begin() + static_cast<std::ptrdiff_t>(found), ts) -
-          b.slot.begin());
-      const BoundResult bounds = bound_terms(s, t, n, q2, settings.pair_separation_floor, self, b);
-      out.separation[i] = bounds.separation;
-      out.approach_time[i] = bounds.approach_time;
-    }
-    out.interactions[i] = pairs;
-  });
+        out.density[i] = density.density;
+        double pairs = static_cast<double>(density.pairs);
+        if (settings.hydro) {
+          out.density_gradient[i] = gradient.gradient;
+          out.density_rate[i] = gradient.rate;
+          if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;
+          // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
+          const double compression = gradient.rate / density.density;
+          if (viscosity && compression >= 0.0) {
+            ViscosityResult v;
+            if (hand_vectorised) {
+#ifdef TIDESPH_AVX512_PASS
+              v = viscosity_terms_avx512(t, n, q2, settings.viscosity_softening, compression, b);
+#endif
+            } else {
+              v = viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
+            }
+            pairs += static_cast<double>(v.pairs);
+            out.acceleration[i] -= v.q_sum;
+          }
+        }
+        if (settings.step_bounds) {
+          const auto self = static_cast<std::size_t>(
+              std::lower_bound(b.slot.begin(), b.slot.begin() + static_cast<std::ptrdiff_t>(found),
+                               ts) -
+              b.slot.begin());
+          const BoundResult bounds =
+              bound_terms(s, t, n, q2, settings.pair_separation_floor, self, b);
+          out.separation[i] = bounds.separation;
+          out.approach_time[i] = bounds.approach_time;
+        }
+        out.interactions[i] = pairs;
+      });
 }
 
 void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree::Octree& octree,
@@ -812,20 +817,22 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
   Scratch b;
   for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
                   [&](std::uint32_t ts, std::uint32_t i, std::size_t, std::size_t n) {
-    const PairTarget t{s.x[ts], s.y[ts], s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts], s.h[ts],
-                       p.rho[ts], p.a[ts], p.c[ts], p.f[ts]};
-    PairResult r;
-    if (hand_vectorised) {
+                    const PairTarget t{s.x[ts], s.y[ts],   s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts],
+                                       s.h[ts], p.rho[ts], p.a[ts], p.c[ts],  p.f[ts]};
+                    PairResult r;
+                    if (hand_vectorised) {
 #ifdef TIDESPH_AVX512_PASS
-      r = pair_terms_avx512(records, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
+                      r = pair_terms_avx512(records, t, n, q2, settings.viscosity, settings.alpha,
+                                            settings.beta, b);
 #endif
-    } else {
-      r = pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha, settings.beta, b);
-    }
-    out.acceleration[i] += r.acceleration;
-    if (settings.energy) out.energy_rate[i] = r.energy_rate;
-    out.interactions[i] += static_cast<double>(r.pairs);
-  });
+                    } else {
+                      r = pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha,
+                                     settings.beta, b);
+                    }
+                    out.acceleration[i] += r.acceleration;
+                    if (settings.energy) out.energy_rate[i] = r.energy_rate;
+                    out.interactions[i] += static_cast<double>(r.pairs);
+                  });
 }
 
 }  // namespace tidesph::sph

@@ -52,7 +52,8 @@ std::array<double, 5> particle_terms(const LocalFields& f, std::size_t i, const 
 }
 }  // namespace
 
-Candidates local_candidates(const LocalFields& f, const Constants& c, double gravitational_constant) {
+Candidates local_candidates(const LocalFields& f, const Constants& c,
+                            double gravitational_constant) {
   Candidates out;
   for (std::size_t i = 0; i < f.id.size(); ++i) {
     const std::array<double, 5> t = particle_terms(f, i, c, gravitational_constant);
@@ -88,13 +89,15 @@ StepChoice choose_step(const Candidates& global, const Constants& c, double prev
   } else {
     choice = {c.initial, Limiter::initial, no_particle, 0.0};
   }
-  constexpr Limiter names[5] = {Limiter::dT1, Limiter::dT2, Limiter::dT3, Limiter::dT4, Limiter::ext};
+  constexpr Limiter names[5] = {Limiter::dT1, Limiter::dT2, Limiter::dT3, Limiter::dT4,
+                                Limiter::ext};
   for (std::size_t k = 0; k < global.size(); ++k)
     if (global[k].dt < choice.dt) choice = {global[k].dt, names[k], global[k].particle, 0.0};
   // Land on end_time; a sliver of under 1e-9 of a step left over is folded into this one.
   const double remaining = end_time - time;
   choice.proposed = choice.dt;
-  if (choice.dt >= remaining * (1.0 - 1e-9)) choice = {remaining, Limiter::end, no_particle, choice.dt};
+  if (choice.dt >= remaining * (1.0 - 1e-9))
+    choice = {remaining, Limiter::end, no_particle, choice.dt};
   return choice;
 }
 

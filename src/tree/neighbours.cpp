@@ -49,8 +49,9 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8_by_slot(const Octree& o
                                                                  std::size_t k, std::size_t count,
                                                                  const double (&p)[3], double q2,
                                                                  double hi2) {
-  const auto lanes = static_cast<__mmask8>(k >= count ? 0u : count - k >= 8 ? 0xffu
-                                                                             : (1u << (count - k)) - 1);
+  const auto lanes = static_cast<__mmask8>(k >= count       ? 0u
+                                           : count - k >= 8 ? 0xffu
+                                                            : (1u << (count - k)) - 1);
   const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(slots + k));
   const __m512d none = _mm512_setzero_pd();
   const __m512d x = _mm512_mask_i32gather_pd(none, lanes, j, o.x.data(), 8);
@@ -70,14 +71,13 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8_by_slot(const Octree& o
 // (vector_math.hpp), within gather_candidates' margin. On this machine the two give the same
 // lists (the tests compare them) and bit-identical runs.
 __attribute__((target("avx512f"))) std::size_t compress_neighbours(
-    const double* x, const double* y, const double* z, const double* h2,
-    const std::uint32_t* slots, std::size_t padded, const double (&p)[3], double q2, double hi2,
-    std::uint32_t* out) {
+    const double* x, const double* y, const double* z, const double* h2, const std::uint32_t* slots,
+    std::size_t padded, const double (&p)[3], double q2, double hi2, std::uint32_t* out) {
   std::size_t n = 0;
   for (std::size_t k = 0; k < padded; k += 16) {
-    const auto mask = static_cast<__mmask16>(
-        kept8(x, y, z, h2, k, p, q2, hi2) |
-        (static_cast<unsigned>(kept8(x, y, z, h2, k + 8, p, q2, hi2)) << 8));
+    const auto mask =
+        static_cast<__mmask16>(kept8(x, y, z, h2, k, p, q2, hi2) |
+                               (static_cast<unsigned>(kept8(x, y, z, h2, k + 8, p, q2, hi2)) << 8));
     const __m512i packed = _mm512_maskz_compress_epi32(mask, _mm512_loadu_si512(slots + k));
     _mm512_storeu_si512(out + n, packed);
     n += static_cast<std::size_t>(__builtin_popcount(mask));
@@ -261,9 +261,9 @@ std::size_t NeighbourFinder::find(std::uint32_t slot, std::uint32_t* out, Path p
     // 1e-3 (S >> h_i), the exact double test runs alone. A candidate's h^2 that overflows or
     // underflows in float (inf, 0) gives the double test's decision all the same.
     const double c_i = q_max_ * octree_.h[slot], u = 0x1p-24;
-    const double extent = std::max({single_.extent, std::abs(p[0] - single_.centre[0]),
-                                    std::abs(p[1] - single_.centre[1]),
-                                    std::abs(p[2] - single_.centre[2])});
+    const double extent =
+        std::max({single_.extent, std::abs(p[0] - single_.centre[0]),
+                  std::abs(p[1] - single_.centre[1]), std::abs(p[2] - single_.centre[2])});
     const double margin = u * (12.0 + 28.0 * extent / c_i);
     if (margin < 1e-3 && hi2 > 1e-30 && hi2 < 1e30 && extent < 1e14) {
       const float pf[3] = {static_cast<float>(p[0] - single_.centre[0]),

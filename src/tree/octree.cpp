@@ -53,7 +53,8 @@ void sort_entries(std::vector<SortEntry>& entries) {
   constexpr int passes = (3 * bits_per_axis + digit_bits - 1) / digit_bits;
   std::vector<std::size_t> count(passes * buckets, 0);
   for (const SortEntry& e : entries)
-    for (int p = 0; p < passes; ++p) ++count[p * buckets + ((e.key >> (p * digit_bits)) & (buckets - 1))];
+    for (int p = 0; p < passes; ++p)
+      ++count[p * buckets + ((e.key >> (p * digit_bits)) & (buckets - 1))];
   std::vector<SortEntry> buffer(n);
   for (int p = 0; p < passes; ++p) {
     std::size_t* start = count.data() + p * buckets;
@@ -64,7 +65,8 @@ void sort_entries(std::vector<SortEntry>& entries) {
       start[b] = at;
       at += in_bucket;
     }
-    for (const SortEntry& e : entries) buffer[start[(e.key >> (p * digit_bits)) & (buckets - 1)]++] = e;
+    for (const SortEntry& e : entries)
+      buffer[start[(e.key >> (p * digit_bits)) & (buckets - 1)]++] = e;
     entries.swap(buffer);
   }
   for (std::size_t first = 0; first < n;) {

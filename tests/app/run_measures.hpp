@@ -13,7 +13,8 @@ inline double largest_relative_momentum(const app::RunResult& r) {
   double worst = 0;
   for (const auto& row : r.history) {
     if (row.totals.e_kin == 0) continue;
-    worst = std::max(worst, row.totals.momentum.norm() / std::sqrt(2 * row.totals.mass_gas * row.totals.e_kin));
+    worst = std::max(
+        worst, row.totals.momentum.norm() / std::sqrt(2 * row.totals.mass_gas * row.totals.e_kin));
   }
   return worst;
 }
@@ -22,7 +23,8 @@ inline double largest_relative_momentum(const app::RunResult& r) {
 inline double largest_lz_change(const app::RunResult& r) {
   const double lz0 = r.history.front().totals.lz;
   double worst = 0;
-  for (const auto& row : r.history) worst = std::max(worst, std::abs(row.totals.lz - lz0) / std::abs(lz0));
+  for (const auto& row : r.history)
+    worst = std::max(worst, std::abs(row.totals.lz - lz0) / std::abs(lz0));
   return worst;
 }
 
@@ -30,7 +32,8 @@ inline double largest_lz_change(const app::RunResult& r) {
 inline double largest_energy_change(const app::RunResult& r) {
   const double e0 = r.history.front().totals.e_tot();
   double worst = 0;
-  for (const auto& row : r.history) worst = std::max(worst, std::abs(row.totals.e_tot() - e0) / std::abs(e0));
+  for (const auto& row : r.history)
+    worst = std::max(worst, std::abs(row.totals.e_tot() - e0) / std::abs(e0));
   return worst;
 }
 

@@ -32,7 +32,8 @@ TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
   }
   const double mirrored = largest_relative_momentum(run_simulation(s, particles, comm, in_memory));
   const double plain = largest_relative_momentum(run_simulation(s, comm, in_memory));
-  if (comm.is_root()) std::printf("largest |P| / sqrt(2 M E_kin): mirrored %.3e, plain %.3e\n", mirrored, plain);
+  if (comm.is_root())
+    std::printf("largest |P| / sqrt(2 M E_kin): mirrored %.3e, plain %.3e\n", mirrored, plain);
   if (tidesph::testing::testing_tree_gravity()) {
     // Tree forces are not pairwise antisymmetric, and the two ranks' essential trees are not
     // mirror images, so the mirror no longer cancels exactly: what is left is the tree's force
@@ -62,12 +63,15 @@ TEST(Collision, OneAndTwoRanksAgree) {
   const RunResult one = run_simulation(s, self, in_memory);
   ASSERT_EQ(many.steps, one.steps);
   const double worst = tidesph::testing::largest_difference_by_id(many, one, world);
-  if (world.is_root()) std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
+  if (world.is_root())
+    std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
   EXPECT_EQ(worst, 0.0);
   for (std::size_t k = 0; k < many.history.size(); ++k) {
     EXPECT_EQ(many.history[k].step_choice.dt, one.history[k].step_choice.dt);
-    EXPECT_NEAR(many.history[k].totals.r80, one.history[k].totals.r80, 1e-13 * one.history[k].totals.r80);
-    EXPECT_NEAR(many.history[k].totals.e_tot(), one.history[k].totals.e_tot(), 1e-13 * std::abs(one.history[k].totals.e_tot()));
+    EXPECT_NEAR(many.history[k].totals.r80, one.history[k].totals.r80,
+                1e-13 * one.history[k].totals.r80);
+    EXPECT_NEAR(many.history[k].totals.e_tot(), one.history[k].totals.e_tot(),
+                1e-13 * std::abs(one.history[k].totals.e_tot()));
   }
 }
 

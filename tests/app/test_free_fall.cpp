@@ -33,8 +33,8 @@ TEST(FreeFall, ColdSphereFollowsTheCycloid) {
   // it by 0.016, a missing erratum fix (G = 32 / (3 pi)) far more.
   const domain::Communicator comm(MPI_COMM_WORLD);
   const scene::Scene s = scene::parse_scene(
-      "bodies:\n  - {count: 1000, radius: 1}\nhydro: {model: none}\ntime: {end: 0.5}\n", "cold.yaml",
-      testing::with_test_gravity({}));
+      "bodies:\n  - {count: 1000, radius: 1}\nhydro: {model: none}\ntime: {end: 0.5}\n",
+      "cold.yaml", testing::with_test_gravity({}));
   const RunResult r = run_simulation(s, comm, RunOptions::in_memory());
   ASSERT_DOUBLE_EQ(r.time, 0.5);
   const double ratio = r.history.back().totals.r80 / r.history.front().totals.r80;

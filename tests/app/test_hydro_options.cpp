@@ -13,11 +13,11 @@
 namespace tidesph::app {
 namespace {
 
-using tidesph::testing::shipped_scene;
-using tidesph::testing::testing_tree_gravity;
 using tidesph::testing::largest_energy_change;
 using tidesph::testing::largest_lz_change;
 using tidesph::testing::largest_relative_momentum;
+using tidesph::testing::shipped_scene;
+using tidesph::testing::testing_tree_gravity;
 
 const std::vector<std::string> conservative = {"hydro.formulation=conservative",
                                                "hydro.viscosity=monaghan"};
@@ -37,9 +37,11 @@ TEST(Conservative, MomentumToRoundOffWithEitherIntegrator) {
   const domain::Communicator comm(MPI_COMM_WORLD);
   for (const char* integrator : {"time.integrator=rk4", "time.integrator=leapfrog"}) {
     for (const char* eos : {"hydro.eos=polytropic", "hydro.eos=adiabatic"}) {
-      const scene::Scene s = shipped_scene("collision-sph", plus(conservative, {"time.end=3", integrator, eos}));
+      const scene::Scene s =
+          shipped_scene("collision-sph", plus(conservative, {"time.end=3", integrator, eos}));
       const double p = largest_relative_momentum(run_simulation(s, comm, RunOptions::in_memory()));
-      if (comm.is_root()) std::printf("%s %s: largest |P| / sqrt(2 M E_kin) %.2e\n", integrator, eos, p);
+      if (comm.is_root())
+        std::printf("%s %s: largest |P| / sqrt(2 M E_kin) %.2e\n", integrator, eos, p);
       EXPECT_LT(p, 1e-13) << integrator << " " << eos;
     }
   }
@@ -58,7 +60,8 @@ TEST(Conservative, AngularMomentumToRoundOffWithLeapfrog) {
   const std::vector<std::string> off_centre = {"time.end=3", "bodies.0.velocity=[0, 0.3, 0]",
                                                "bodies.1.velocity=[0, -0.3, 0]"};
   const auto run = [&](const char* integrator) {
-    const scene::Scene s = shipped_scene("collision-sph", plus(plus(conservative, off_centre), {integrator}));
+    const scene::Scene s =
+        shipped_scene("collision-sph", plus(plus(conservative, off_centre), {integrator}));
     return largest_lz_change(run_simulation(s, comm, RunOptions::in_memory()));
   };
   const double leapfrog = run("time.integrator=leapfrog");
@@ -80,9 +83,12 @@ TEST(Adiabatic, EnergyConservedThroughTheCollision) {
   const scene::Scene adiabatic =
       shipped_scene("collision-sph", plus(conservative, {"time.end=3", "hydro.eos=adiabatic"}));
   const double de = largest_energy_change(run_simulation(adiabatic, comm, RunOptions::in_memory()));
-  const scene::Scene polytropic = shipped_scene("collision-sph", plus(conservative, {"time.end=3"}));
-  const double de_poly = largest_energy_change(run_simulation(polytropic, comm, RunOptions::in_memory()));
-  if (comm.is_root()) std::printf("largest |dE| / |E0|: adiabatic %.2e, polytropic %.2e\n", de, de_poly);
+  const scene::Scene polytropic =
+      shipped_scene("collision-sph", plus(conservative, {"time.end=3"}));
+  const double de_poly =
+      largest_energy_change(run_simulation(polytropic, comm, RunOptions::in_memory()));
+  if (comm.is_root())
+    std::printf("largest |dE| / |E0|: adiabatic %.2e, polytropic %.2e\n", de, de_poly);
   EXPECT_LT(de, 3e-2);
   EXPECT_GT(de_poly, 5e-2);
 }
@@ -102,8 +108,11 @@ double shock_radius(const domain::Communicator& comm, const Particles& p) {
   comm.sum(sums);
   std::vector<double> profile(bins, 0.0);
   for (int k = 0; k < bins; ++k)
-    if (sums[static_cast<std::size_t>(bins + k)] > 0) profile[static_cast<std::size_t>(k)] = sums[static_cast<std::size_t>(k)] / sums[static_cast<std::size_t>(bins + k)];
-  const auto peak = static_cast<std::size_t>(std::max_element(profile.begin(), profile.end()) - profile.begin());
+    if (sums[static_cast<std::size_t>(bins + k)] > 0)
+      profile[static_cast<std::size_t>(k)] =
+          sums[static_cast<std::size_t>(k)] / sums[static_cast<std::size_t>(bins + k)];
+  const auto peak =
+      static_cast<std::size_t>(std::max_element(profile.begin(), profile.end()) - profile.begin());
   const double half = 0.5 * (profile[peak] + 1.0);
   std::size_t j = peak;
   while (j + 1 < profile.size() && profile[j + 1] > half) ++j;
@@ -161,7 +170,8 @@ TEST(Evrard, CollapseConvergesTowardsTheReferenceEnergies) {
     const auto& start = r.history.front().totals;
     const auto& end = r.history.back().totals;
     const double measured[3] = {end.e_kin, end.e_int, end.e_grav};
-    for (int e = 0; e < 3; ++e) error[k][e] = std::abs(measured[e] - reference[e]) / std::abs(reference[e]);
+    for (int e = 0; e < 3; ++e)
+      error[k][e] = std::abs(measured[e] - reference[e]) / std::abs(reference[e]);
     const double de = largest_energy_change(r);
     if (comm.is_root())
       std::printf("N %s, t 0.8: kinetic %.4f thermal %.4f potential %.4f; largest |dE|/|E0| %.2e\n",

@@ -3,10 +3,10 @@
 // one global step.
 #include <gtest/gtest.h>
 
+#include <mpi.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <mpi.h>
 
 #include "run_measures.hpp"
 #include "shipped_scene.hpp"
@@ -32,22 +32,27 @@ TEST(IndividualSteps, EvrardTakesFewerUpdatesForTheSameCollapse) {
   std::vector<std::string> with_levels = common, with_one_step = common;
   with_levels.push_back("time.step_levels=5");
   with_one_step.push_back("time.step_levels=0");
-  const RunResult global = run_simulation(shipped_scene("evrard", with_one_step), comm, RunOptions::in_memory());
-  const RunResult levels = run_simulation(shipped_scene("evrard", with_levels), comm, RunOptions::in_memory());
+  const RunResult global =
+      run_simulation(shipped_scene("evrard", with_one_step), comm, RunOptions::in_memory());
+  const RunResult levels =
+      run_simulation(shipped_scene("evrard", with_levels), comm, RunOptions::in_memory());
   const auto& a = global.history.back().totals;
   const auto& b = levels.history.back().totals;
   const double de_global = largest_energy_change(global), de_levels = largest_energy_change(levels);
   if (comm.is_root())
-    std::printf("particle updates %llu (global step) vs %llu (levels), largest |dE|/|E0| %.2e vs %.2e; "
-                "kinetic %.4f vs %.4f, thermal %.4f vs %.4f, potential %.4f vs %.4f\n",
-                static_cast<unsigned long long>(global.particle_updates),
-                static_cast<unsigned long long>(levels.particle_updates), de_global, de_levels, a.e_kin,
-                b.e_kin, a.e_int, b.e_int, a.e_grav, b.e_grav);
+    std::printf(
+        "particle updates %llu (global step) vs %llu (levels), largest |dE|/|E0| %.2e vs %.2e; "
+        "kinetic %.4f vs %.4f, thermal %.4f vs %.4f, potential %.4f vs %.4f\n",
+        static_cast<unsigned long long>(global.particle_updates),
+        static_cast<unsigned long long>(levels.particle_updates), de_global, de_levels, a.e_kin,
+        b.e_kin, a.e_int, b.e_int, a.e_grav, b.e_grav);
   EXPECT_LT(3 * levels.particle_updates, global.particle_updates);
   EXPECT_LT(de_levels, 1e-2);
-  const double global_energy[3] = {a.e_kin, a.e_int, a.e_grav}, levels_energy[3] = {b.e_kin, b.e_int, b.e_grav};
+  const double global_energy[3] = {a.e_kin, a.e_int, a.e_grav},
+               levels_energy[3] = {b.e_kin, b.e_int, b.e_grav};
   for (int e = 0; e < 3; ++e)
-    EXPECT_NEAR(levels_energy[e], global_energy[e], 0.05 * std::abs(global_energy[e])) << "energy " << e;
+    EXPECT_NEAR(levels_energy[e], global_energy[e], 0.05 * std::abs(global_energy[e]))
+        << "energy " << e;
 }
 
 TEST(IndividualSteps, OneAndTwoRanksAgree) {
@@ -58,15 +63,17 @@ TEST(IndividualSteps, OneAndTwoRanksAgree) {
     GTEST_SKIP() << "tree gravity's cells depend on the decomposition (docs/scaling.md)";
   const domain::Communicator world(MPI_COMM_WORLD);
   const domain::Communicator self(MPI_COMM_SELF);
-  const scene::Scene s = shipped_scene(
-      "evrard", {"bodies.0.count=1000", "time.end=0.4", "time.step_levels=4", "gravity.self=direct"});
+  const scene::Scene s = shipped_scene("evrard", {"bodies.0.count=1000", "time.end=0.4",
+                                                  "time.step_levels=4", "gravity.self=direct"});
   const RunResult many = run_simulation(s, world, RunOptions::in_memory());
   const RunResult one = run_simulation(s, self, RunOptions::in_memory());
   ASSERT_EQ(many.steps, one.steps);
   EXPECT_EQ(many.evaluations, one.evaluations);
-  EXPECT_GT(one.evaluations, one.steps + 1) << "every particle took the base step: no levels tested";
+  EXPECT_GT(one.evaluations, one.steps + 1)
+      << "every particle took the base step: no levels tested";
   const double worst = tidesph::testing::largest_difference_by_id(many, one, world);
-  if (world.is_root()) std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
+  if (world.is_root())
+    std::printf("largest position/velocity difference, %d ranks vs 1: %.3e\n", world.size(), worst);
   EXPECT_EQ(worst, 0.0);
 }
 
@@ -86,14 +93,16 @@ TEST(IndividualSteps, KeplerOrbitsOnTwoLevelsStayOnTheirCircles) {
   char text[512];
   std::snprintf(text, sizeof text,
                 "particles: {mass: 1e-6}\nbodies:\n  - {count: 2}\nhydro: {model: none}\n"
-                "gravity: {self: none}\nblack_hole: {potential: newtonian, mass_ratio: %.17g, absorb: false}\n"
+                "gravity: {self: none}\nblack_hole: {potential: newtonian, mass_ratio: %.17g, "
+                "absorb: false}\n"
                 "time: {end: %.17g, integrator: leapfrog, step_levels: 6}\n",
                 1.0 / (G * 2 * m), 20 * M_PI);
   const scene::Scene s = scene::parse_scene(text, "kepler.yaml");
   const double radius[2] = {1.0, 4.0};
   std::vector<scene::InitialParticle> initial;
   for (int k = 0; k < 2; ++k)
-    initial.push_back({static_cast<ParticleId>(k), Vec3(radius[k], 0, 0), Vec3(0, 1 / std::sqrt(radius[k]), 0), m, 1.0});
+    initial.push_back({static_cast<ParticleId>(k), Vec3(radius[k], 0, 0),
+                       Vec3(0, 1 / std::sqrt(radius[k]), 0), m, 1.0});
   std::vector<double> times, rows;  // rows: x, y of both particles per row
   RunOptions options = RunOptions::in_memory();
   options.on_row = [&](double t, const Particles& p) {
@@ -106,22 +115,26 @@ TEST(IndividualSteps, KeplerOrbitsOnTwoLevelsStayOnTheirCircles) {
     rows.insert(rows.end(), xy, xy + 4);
   };
   const RunResult r = run_simulation(s, initial, comm, options);
-  MPI_Allreduce(MPI_IN_PLACE, rows.data(), static_cast<int>(rows.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, rows.data(), static_cast<int>(rows.size()), MPI_DOUBLE, MPI_SUM,
+                MPI_COMM_WORLD);
   double worst_radius[2] = {0, 0}, phase[2] = {0, 0};
   for (std::size_t k = 0; k < times.size(); ++k)
     for (int j = 0; j < 2; ++j) {
       const double x = rows[4 * k + 2 * j], y = rows[4 * k + 2 * j + 1];
-      worst_radius[j] = std::max(worst_radius[j], std::abs(std::hypot(x, y) - radius[j]) / radius[j]);
+      worst_radius[j] =
+          std::max(worst_radius[j], std::abs(std::hypot(x, y) - radius[j]) / radius[j]);
       // The angle, unwrapped against the exact one omega t (omega = r^-1.5).
       const double exact = times[k] * std::pow(radius[j], -1.5);
       phase[j] = std::remainder(std::atan2(y, x) - exact, 2 * M_PI);
     }
-  const double per_evaluation = static_cast<double>(r.particle_updates) / static_cast<double>(r.evaluations);
+  const double per_evaluation =
+      static_cast<double>(r.particle_updates) / static_cast<double>(r.evaluations);
   if (comm.is_root())
-    std::printf("largest |r - r0| / r0 %.2e (inner) %.2e (outer); phase at the end %.2e %.2e rad "
-                "(of %.1f and %.1f); %.3f updates per evaluation\n",
-                worst_radius[0], worst_radius[1], phase[0], phase[1], times.back(), times.back() / 8,
-                per_evaluation);
+    std::printf(
+        "largest |r - r0| / r0 %.2e (inner) %.2e (outer); phase at the end %.2e %.2e rad "
+        "(of %.1f and %.1f); %.3f updates per evaluation\n",
+        worst_radius[0], worst_radius[1], phase[0], phase[1], times.back(), times.back() / 8,
+        per_evaluation);
   for (int j = 0; j < 2; ++j) {
     const double radians = times.back() * std::pow(radius[j], -1.5);
     EXPECT_LT(worst_radius[j], 2e-3) << "particle " << j;

@@ -30,9 +30,11 @@ TEST(CollisionSph, MergesIntoOneStarOfBoundedSize) {
     if (row.time >= 7.5) largest_late = std::max(largest_late, row.totals.r80);
   }
   if (comm.is_root())
-    std::printf("collision-sph: r80(0) %.3f, smallest %.3f, largest after t = 7.5 %.3f, r80(15) %.3f, %llu steps\n",
-                r.history.front().totals.r80, smallest, largest_late, r.history.back().totals.r80,
-                static_cast<unsigned long long>(r.steps));
+    std::printf(
+        "collision-sph: r80(0) %.3f, smallest %.3f, largest after t = 7.5 %.3f, r80(15) %.3f, %llu "
+        "steps\n",
+        r.history.front().totals.r80, smallest, largest_late, r.history.back().totals.r80,
+        static_cast<unsigned long long>(r.steps));
   EXPECT_NEAR(r.history.front().totals.r80, 2.04, 0.05);
   EXPECT_LT(largest_late, 1.5);
   EXPECT_LT(smallest, 1.0);  // the stars did meet
@@ -57,8 +59,10 @@ TEST(CollisionNbody, DispersesWithItsEnergyKept) {
     worst = std::max(worst, std::abs(row.totals.e_tot() - first.e_tot()) / std::abs(first.e_grav));
   const double final_change = (last.e_tot() - first.e_tot()) / std::abs(first.e_grav);
   if (comm.is_root())
-    std::printf("collision-nbody: e_tot change over |W(0)|: largest %.4f, at t = 15 %.4f; r80 %.3f -> %.3f\n",
-                worst, final_change, first.r80, last.r80);
+    std::printf(
+        "collision-nbody: e_tot change over |W(0)|: largest %.4f, at t = 15 %.4f; r80 %.3f -> "
+        "%.3f\n",
+        worst, final_change, first.r80, last.r80);
   EXPECT_LT(std::abs(final_change), 0.03);
   EXPECT_GT(last.r80, 2 * first.r80);
 }
@@ -88,8 +92,9 @@ TEST(Tidal, PlungesAreSwallowedWholePaczynskiWiitaSooner) {
   const double newton_half = time_to_absorb(newton, 0.5), pw_half = time_to_absorb(pw, 0.5);
   const double newton_all = time_to_absorb(newton, 1.0), pw_all = time_to_absorb(pw, 1.0);
   if (comm.is_root())
-    std::printf("tidal-v0: 50 %% at t = %.4f, 100 %% at %.4f; pw-v0: 50 %% at %.4f, 100 %% at %.4f\n",
-                newton_half, newton_all, pw_half, pw_all);
+    std::printf(
+        "tidal-v0: 50 %% at t = %.4f, 100 %% at %.4f; pw-v0: 50 %% at %.4f, 100 %% at %.4f\n",
+        newton_half, newton_all, pw_half, pw_all);
   EXPECT_TRUE(newton.all_absorbed);
   EXPECT_TRUE(pw.all_absorbed);
   EXPECT_LT(pw_half, newton_half);
@@ -103,17 +108,21 @@ TEST(Tidal, AtVy3PaczynskiWiitaSwallowsTheStarNewtonianLeavesItOrbiting) {
   const domain::Communicator comm(MPI_COMM_WORLD);
   const RunResult pw = run_simulation(shipped_scene("pw-v3", {}), comm, in_memory);
   EXPECT_TRUE(pw.all_absorbed);
-  const RunResult newton = run_simulation(shipped_scene("tidal-v3", {"time.end=3"}), comm, in_memory);
+  const RunResult newton =
+      run_simulation(shipped_scene("tidal-v3", {"time.end=3"}), comm, in_memory);
   const double gm = seed_gravitational_constant * newton.history.back().accretion.mass_bh;
   double bound = 0;
   for (std::size_t i = 0; i < newton.particles.n_local; ++i) {
-    const double specific = 0.5 * newton.particles.velocity[i].squaredNorm() - gm / newton.particles.position[i].norm();
+    const double specific =
+        0.5 * newton.particles.velocity[i].squaredNorm() - gm / newton.particles.position[i].norm();
     if (specific < 0) bound += newton.particles.mass[i];
   }
   bound = comm.sum(bound) / newton.history.front().totals.mass_gas;
   if (comm.is_root())
-    std::printf("pw-v3: %.3f absorbed by t = %.3f; tidal-v3 at t = 3: %.3f absorbed, %.3f of the star bound and orbiting\n",
-                absorbed_fraction(pw), pw.time, absorbed_fraction(newton), bound);
+    std::printf(
+        "pw-v3: %.3f absorbed by t = %.3f; tidal-v3 at t = 3: %.3f absorbed, %.3f of the star "
+        "bound and orbiting\n",
+        absorbed_fraction(pw), pw.time, absorbed_fraction(newton), bound);
   EXPECT_LT(absorbed_fraction(newton), 0.5);
   EXPECT_GT(bound, 0.5);
 }

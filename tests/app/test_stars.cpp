@@ -19,8 +19,8 @@ using tidesph::testing::shipped_scene;
 // 85 % of it, between the median SPH density of the shell's particles and Lane-Emden's at the
 // shell's median radius. Outside 85 % the Gaussian kernel (h ~ 0.1 R there at N = 10^4) reaches
 // past the surface and the SPH density falls below the profile by construction.
-double profile_error(const domain::Communicator& comm, const Particles& p, const scene::LaneEmden& solution,
-                     const scene::Polytrope& star) {
+double profile_error(const domain::Communicator& comm, const Particles& p,
+                     const scene::LaneEmden& solution, const scene::Polytrope& star) {
   std::vector<double> radius, density;
   std::vector<double> mass;
   for (std::size_t i = 0; i < p.n_local; ++i) {
@@ -31,19 +31,23 @@ double profile_error(const domain::Communicator& comm, const Particles& p, const
   density = comm.allgather(density);
   std::vector<std::size_t> order(radius.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return radius[a] < radius[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return radius[a] < radius[b]; });
   double worst = 0.0;
   const auto n = static_cast<double>(order.size());
   for (double lo = 0.05; lo < 0.84; lo += 0.1) {
     std::vector<double> rho;
-    for (auto k = static_cast<std::size_t>(lo * n); k < static_cast<std::size_t>((lo + 0.1) * n); ++k)
+    for (auto k = static_cast<std::size_t>(lo * n); k < static_cast<std::size_t>((lo + 0.1) * n);
+         ++k)
       rho.push_back(density[order[k]]);
-    std::nth_element(rho.begin(), rho.begin() + static_cast<std::ptrdiff_t>(rho.size() / 2), rho.end());
+    std::nth_element(rho.begin(), rho.begin() + static_cast<std::ptrdiff_t>(rho.size() / 2),
+                     rho.end());
     const double r = radius[order[static_cast<std::size_t>((lo + 0.05) * n)]];
     const double expected = star.density(solution, r);
     const double error = std::abs(rho[rho.size() / 2] / expected - 1.0);
-    if (comm.is_root()) std::printf("  mass %.2f-%.2f: r %.3f, rho %.4f vs Lane-Emden %.4f (%.1f %%)\n", lo,
-                                    lo + 0.1, r, rho[rho.size() / 2], expected, 100 * error);
+    if (comm.is_root())
+      std::printf("  mass %.2f-%.2f: r %.3f, rho %.4f vs Lane-Emden %.4f (%.1f %%)\n", lo, lo + 0.1,
+                  r, rho[rho.size() / 2], expected, 100 * error);
     worst = std::max(worst, error);
   }
   return worst;
@@ -51,8 +55,9 @@ double profile_error(const domain::Communicator& comm, const Particles& p, const
 
 void check_star(const char* gamma, const char* file, double profile_tolerance) {
   const domain::Communicator comm(MPI_COMM_WORLD);
-  const scene::Scene s = shipped_scene("star-isolated", {std::string("hydro.gamma=") + gamma,
-                                                         std::string("bodies.0.file=../stars/") + file});
+  const scene::Scene s = shipped_scene(
+      "star-isolated",
+      {std::string("hydro.gamma=") + gamma, std::string("bodies.0.file=../stars/") + file});
   const scene::LaneEmden solution(1.0 / (s.hydro.gamma - 1.0));
   const scene::Polytrope star = polytrope_of_mass_and_radius(solution, 1.0, 1.0, 1.0);
   double initial_error = -1.0;
@@ -73,9 +78,11 @@ void check_star(const char* gamma, const char* file, double profile_tolerance) {
   const double e0 = r.history.front().totals.e_tot();
   const double de = std::abs(r.history.back().totals.e_tot() / e0 - 1.0);
   if (comm.is_root())
-    std::printf("gamma %s: profile error %.3f at t = 0, %.3f at t = 10; r80 %.4f, largest change %.2e; "
-                "dE/E %.1e; %llu steps\n", gamma, initial_error, final_error, r80, worst, de,
-                static_cast<unsigned long long>(r.steps));
+    std::printf(
+        "gamma %s: profile error %.3f at t = 0, %.3f at t = 10; r80 %.4f, largest change %.2e; "
+        "dE/E %.1e; %llu steps\n",
+        gamma, initial_error, final_error, r80, worst, de,
+        static_cast<unsigned long long>(r.steps));
   EXPECT_LT(initial_error, profile_tolerance);
   EXPECT_LT(final_error, profile_tolerance);
   EXPECT_LT(worst, 0.02);  // the bound
@@ -87,8 +94,12 @@ void check_star(const char* gamma, const char* file, double profile_tolerance) {
 // density's scale L ~ 0.5 inside 85 % of the mass); in 10 dynamical times the outer shells
 // (65-85 % of the mass, where h reaches 0.1 R) settle by 2.6-3.1 %, the inner ones stay within
 // 1 %. r80's bound is the 2 % (measured 0.9 % for n = 1.5 and 1.4 % for n = 1).
-TEST(RelaxedStar, PolytropeN1p5KeepsItsProfileAndSize) { check_star("5/3", "polytrope-g5_3-n10000.h5", 0.05); }
-TEST(RelaxedStar, PolytropeN1KeepsItsProfileAndSize) { check_star("2", "polytrope-g2-n10000.h5", 0.05); }
+TEST(RelaxedStar, PolytropeN1p5KeepsItsProfileAndSize) {
+  check_star("5/3", "polytrope-g5_3-n10000.h5", 0.05);
+}
+TEST(RelaxedStar, PolytropeN1KeepsItsProfileAndSize) {
+  check_star("2", "polytrope-g2-n10000.h5", 0.05);
+}
 
 }  // namespace
 }  // namespace tidesph::app

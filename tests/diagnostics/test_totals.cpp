@@ -18,7 +18,8 @@ TEST(RadiusEnclosing, IsTheExactOrderStatisticOnAnyRankCount) {
   }
   const double r80 = radius_enclosing(world, mine, Vec3(2, 0, 0), 0.8);
   EXPECT_NEAR(r80, 0.8, 1e-15);
-  EXPECT_EQ(radius_enclosing(world, mine, Vec3(2, 0, 0), 1.0), radius_enclosing(world, mine, Vec3(2, 0, 0), 0.9995));
+  EXPECT_EQ(radius_enclosing(world, mine, Vec3(2, 0, 0), 1.0),
+            radius_enclosing(world, mine, Vec3(2, 0, 0), 0.9995));
 }
 
 TEST(Totals, SumsOverRanks) {

@@ -9,17 +9,20 @@ namespace tidesph::domain {
 namespace {
 
 std::vector<scene::InitialParticle> two_stars() {
-  return scene::initial_particles(scene::parse_scene(
-      "bodies:\n  - {count: 300, center: [1.5, 0, 0]}\n  - {count: 100, radius: 0.5, center: [-2, 1, 0]}\n",
-      "t.yaml"));
+  return scene::initial_particles(
+      scene::parse_scene("bodies:\n  - {count: 300, center: [1.5, 0, 0]}\n  - {count: 100, radius: "
+                         "0.5, center: [-2, 1, 0]}\n",
+                         "t.yaml"));
 }
 
 // Rank r takes the particles whose index is r modulo the rank count: a spread unlike any
 // spatial one, to show the decomposition depends only on the particles themselves.
 Particles round_robin(const std::vector<scene::InitialParticle>& all, const Communicator& comm) {
   Particles p;
-  for (std::size_t k = static_cast<std::size_t>(comm.rank()); k < all.size(); k += static_cast<std::size_t>(comm.size()))
-    p.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, 1.0, 1.0 + static_cast<double>(k % 7));
+  for (std::size_t k = static_cast<std::size_t>(comm.rank()); k < all.size();
+       k += static_cast<std::size_t>(comm.size()))
+    p.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, 1.0,
+                1.0 + static_cast<double>(k % 7));
   return p;
 }
 
@@ -46,9 +49,11 @@ TEST(Decomposition, DependsOnParticlesNotOnHowTheyAreSpread) {
   const auto all = two_stars();
   Particles a = round_robin(all, comm);
   Particles b;
-  const auto [first, last] = scene::initial_block(all.size(), comm.size() - 1 - comm.rank(), comm.size());
+  const auto [first, last] =
+      scene::initial_block(all.size(), comm.size() - 1 - comm.rank(), comm.size());
   for (std::size_t k = first; k < last; ++k)
-    b.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, 1.0, 1.0 + static_cast<double>(k % 7));
+    b.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, 1.0,
+                1.0 + static_cast<double>(k % 7));
   const Decomposition da = build_decomposition(comm, {a.position.data(), a.n_local}, a.work);
   const Decomposition db = build_decomposition(comm, {b.position.data(), b.n_local}, b.work);
   ASSERT_EQ(da.nodes().size(), db.nodes().size());

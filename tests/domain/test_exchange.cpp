@@ -13,7 +13,8 @@ namespace {
 // Two stars decomposed over the ranks, with h varying by a factor 8 across particles.
 Particles decomposed_particles(const Communicator& comm) {
   const auto all = scene::initial_particles(scene::parse_scene(
-      "bodies:\n  - {count: 500, center: [1.2, 0, 0]}\n  - {count: 300, center: [-1.2, 0.5, 0]}\n", "t.yaml"));
+      "bodies:\n  - {count: 500, center: [1.2, 0, 0]}\n  - {count: 300, center: [-1.2, 0.5, 0]}\n",
+      "t.yaml"));
   Particles p;
   const auto [first, last] = scene::initial_block(all.size(), comm.rank(), comm.size());
   for (std::size_t k = first; k < last; ++k)
@@ -59,8 +60,8 @@ TEST(GhostExchange, EveryParticleInReachArrivesOnce) {
   const std::vector<int> ranks_of = [&] {
     std::vector<int> mine(p.n_local, comm.rank());
     const std::vector<int> all = comm.allgather(mine);
-    const std::vector<ParticleId> ids = comm.allgather(
-        std::vector<ParticleId>(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(p.n_local)));
+    const std::vector<ParticleId> ids = comm.allgather(std::vector<ParticleId>(
+        p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(p.n_local)));
     std::vector<int> by_id(ids.size());
     for (std::size_t k = 0; k < ids.size(); ++k) by_id[ids[k]] = all[k];
     return by_id;

@@ -53,8 +53,8 @@ void pairwise(const Cloud& c, bool symmetric, std::vector<Vec3>& a, std::vector<
       for (int d = 0; d < 3; ++d) sum[d] += pull[d];
       sum[3] += softened_potential((c.x[i] - c.x[j]).norm(), c.m[j], h, 1.0);
     }
-    a[i] = Vec3(static_cast<double>(sum[0]), static_cast<double>(sum[1]),
-                static_cast<double>(sum[2]));
+    a[i] =
+        Vec3(static_cast<double>(sum[0]), static_cast<double>(sum[1]), static_cast<double>(sum[2]));
     phi[i] = static_cast<double>(sum[3]);
   }
 }

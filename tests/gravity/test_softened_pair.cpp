@@ -10,7 +10,9 @@ namespace {
 
 // Mass of a Gaussian cloud (m, h) inside radius r, by quadrature of its density m W(s, h).
 double enclosed_mass(double m, double h, double r) {
-  struct Params { double h; } params{h};
+  struct Params {
+    double h;
+  } params{h};
   gsl_set_error_handler_off();  // a tolerance not met shows in the result, not as abort()
   gsl_integration_workspace* w = gsl_integration_workspace_alloc(1000);
   gsl_function F;
@@ -59,7 +61,8 @@ TEST(SoftenedGravity, PotentialIsTheForcesIntegral) {
   const double G = 1.0, m = 1.0, h = 0.5;
   for (double r : {0.02, 0.3, 1.0, 2.9, 3.5}) {
     const double d = 1e-6 * r;
-    const double slope = (softened_potential(r + d, m, h, G) - softened_potential(r - d, m, h, G)) / (2 * d);
+    const double slope =
+        (softened_potential(r + d, m, h, G) - softened_potential(r - d, m, h, G)) / (2 * d);
     const double pull = softened_acceleration(Vec3(r, 0, 0), m, h, G).norm();
     EXPECT_NEAR(slope, pull, 1e-7 * pull) << "r = " << r;
   }

@@ -108,9 +108,10 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
     const TreeForces f = tree_forces(c, {.opening_angle = theta});
     const Errors e = compare(f.a, f.phi, want, want_phi);
     const double mean_work = std::accumulate(f.work.begin(), f.work.end(), 0.0) / 6000.0;
-    std::printf("theta %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e, "
-                "%.0f interactions per particle\n",
-                theta, e.p99, e.largest_over_rms, e.potential_p99, mean_work);
+    std::printf(
+        "theta %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e, "
+        "%.0f interactions per particle\n",
+        theta, e.p99, e.largest_over_rms, e.potential_p99, mean_work);
     if (theta == 0.5) {
       EXPECT_LT(e.p99, 3e-3);
       EXPECT_LT(e.largest_over_rms, 3e-2);
@@ -123,9 +124,11 @@ TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
   for (const double clearance : {3.0, 4.5}) {
     const TreeForces f = tree_forces(c, {.opening_angle = 0.5, .softening_clearance = clearance});
     const Errors e = compare(f.a, f.phi, want, want_phi);
-    std::printf("clearance %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, %.0f interactions per "
-                "particle\n", clearance, e.p99, e.largest_over_rms,
-                std::accumulate(f.work.begin(), f.work.end(), 0.0) / 6000.0);
+    std::printf(
+        "clearance %.1f: p99 |da|/|a| %.2e, max |da|/rms %.2e, %.0f interactions per "
+        "particle\n",
+        clearance, e.p99, e.largest_over_rms,
+        std::accumulate(f.work.begin(), f.work.end(), 0.0) / 6000.0);
     EXPECT_LT(e.p99, 3e-3);
   }
 }
@@ -146,8 +149,8 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
   Cloud c = cloud(3000, 7);
   for (std::size_t k = 2; k < 60; k += 10) c.x[k + 1] = c.x[k];  // coincident pairs
   for (const bool symmetric : {false, true}) {
-    const TreeForces fast = tree_forces(
-        c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
+    const TreeForces fast =
+        tree_forces(c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
     const TreeForces portable =
         tree_forces(c, {.symmetric_softening = symmetric, .portable_kernels = true});
     // The hand-written walk takes the portable walk's decisions: the same interactions.
@@ -187,8 +190,8 @@ TEST(TreeGravity, SinglePrecisionFarFieldKeepsToItsRounding) {
       for (std::size_t k = 0; k < 200; ++k) c.x[k] = Vec3(1e5, 0, 0) + 1e-3 * c.x[k];
     for (const bool symmetric : {false, true}) {
       const TreeForces single = tree_forces(c, {.symmetric_softening = symmetric});
-      const TreeForces twice = tree_forces(
-          c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
+      const TreeForces twice =
+          tree_forces(c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
       // Measured on the sphere (the companion's own pulls are 10^6 times larger).
       const std::size_t first = companion ? 200 : 0;
       double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
@@ -201,8 +204,10 @@ TEST(TreeGravity, SinglePrecisionFarFieldKeepsToItsRounding) {
         largest_dphi = std::max(largest_dphi, std::abs(single.phi[i] - twice.phi[i]));
       }
       rms = std::sqrt(rms / static_cast<double>(c.x.size() - first));
-      std::printf("companion %d symmetric %d: largest |da| %.2e of the rms, |dphi| %.2e of the "
-                  "largest\n", companion, symmetric, largest_da / rms, largest_dphi / largest_phi);
+      std::printf(
+          "companion %d symmetric %d: largest |da| %.2e of the rms, |dphi| %.2e of the "
+          "largest\n",
+          companion, symmetric, largest_da / rms, largest_dphi / largest_phi);
       EXPECT_LT(largest_da, 2e-6 * rms);
       EXPECT_LT(largest_dphi, 2e-6 * largest_phi);
       if (companion) {  // every bucket fell back: the double loops' own results

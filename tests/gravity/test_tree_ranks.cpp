@@ -24,7 +24,8 @@ Particles decomposed(const domain::Communicator& comm, const scene::Scene& s) {
   const auto [first, last] = scene::initial_block(all.size(), comm.rank(), comm.size());
   for (std::size_t k = first; k < last; ++k)
     p.add_local(all[k].id, all[k].position, all[k].velocity, all[k].mass, 1.0, 1.0);
-  const domain::Decomposition d = domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
+  const domain::Decomposition d =
+      domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
   domain::migrate_particles(comm, d, p);
   return p;
 }
@@ -36,7 +37,8 @@ TEST(TreeGravityOnRanks, ForcesMatchDirectSummationWithEssentialsFromOtherRanks)
   // every rank. Hydro is off so the acceleration is gravity alone.
   const domain::Communicator comm(MPI_COMM_WORLD);
   const std::string text =
-      "bodies:\n  - {count: 3000, center: [1.1, 0, 0]}\n  - {count: 1500, radius: 0.6, center: [-1.0, 0.4, 0]}\n"
+      "bodies:\n  - {count: 3000, center: [1.1, 0, 0]}\n  - {count: 1500, radius: 0.6, center: "
+      "[-1.0, 0.4, 0]}\n"
       "hydro: {model: none}\n";
   const scene::Scene direct_scene = scene::parse_scene(text, "t.yaml", {"gravity.self=direct"});
   const scene::Scene tree_scene = scene::parse_scene(text, "t.yaml", {"gravity.self=tree"});
@@ -72,9 +74,10 @@ TEST(TreeGravityOnRanks, ForcesMatchDirectSummationWithEssentialsFromOtherRanks)
     return v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
   };
   if (comm.is_root())
-    std::printf("%d ranks: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e; bytes received "
-                "per rank: tree %.3g, direct %.3g\n",
-                comm.size(), p99(all_rel), largest / rms, p99(all_phi), tree_bytes, direct_bytes);
+    std::printf(
+        "%d ranks: p99 |da|/|a| %.2e, max |da|/rms %.2e, p99 dphi/phi %.2e; bytes received "
+        "per rank: tree %.3g, direct %.3g\n",
+        comm.size(), p99(all_rel), largest / rms, p99(all_phi), tree_bytes, direct_bytes);
   EXPECT_LT(p99(all_rel), 3e-3);
   EXPECT_LT(largest / rms, 3e-2);
   EXPECT_LT(p99(all_phi), 3e-3);
@@ -87,7 +90,8 @@ TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
   // walks) before the check after the sums; it is caught first, on every rank, naming the
   // particle.
   const domain::Communicator comm(MPI_COMM_WORLD);
-  const scene::Scene s = scene::parse_scene("bodies:\n  - {count: 400}\n", "t.yaml", {"gravity.self=tree"});
+  const scene::Scene s =
+      scene::parse_scene("bodies:\n  - {count: 400}\n", "t.yaml", {"gravity.self=tree"});
   const Physics physics = app::physics_of(s, 1.0);
   for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
     Particles p = decomposed(comm, s);
@@ -103,8 +107,10 @@ TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
       evaluate_forces(comm, physics, p, Extras::none, ev);
       ADD_FAILURE() << "no error for a position of " << bad;
     } catch (const NumericalError& e) {
-      EXPECT_NE(std::string(e.what()).find("particle " + std::to_string(victim) + " has a non-finite"),
-                std::string::npos) << e.what();
+      EXPECT_NE(
+          std::string(e.what()).find("particle " + std::to_string(victim) + " has a non-finite"),
+          std::string::npos)
+          << e.what();
     }
   }
 }

@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <unistd.h>
 
 #include "../app/shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
@@ -39,12 +39,15 @@ std::vector<std::uint32_t> read_counts(hid_t group, const char* name) {
 TEST(Snapshot, HoldsTheRunStateField_by_field) {
   const domain::Communicator comm(MPI_COMM_WORLD);
   std::string dir;
-  if (comm.is_root()) dir = std::filesystem::temp_directory_path() / ("tidesph-snapshot-" + std::to_string(::getpid()));
+  if (comm.is_root())
+    dir =
+        std::filesystem::temp_directory_path() / ("tidesph-snapshot-" + std::to_string(::getpid()));
   dir = comm.broadcast(dir);
   // tidal-v0 with 100 particles to t = 0.9: the star falls in and the hole has absorbed part of
   // it, so the point mass's mass has changed and some ids are gone.
   const scene::Scene s = testing::shipped_scene(
-      "tidal-v0", {"bodies.0.count=100", "time.end=0.9", "output.snapshot_every=0.3", "output.dir=" + dir});
+      "tidal-v0",
+      {"bodies.0.count=100", "time.end=0.9", "output.snapshot_every=0.3", "output.dir=" + dir});
 
   std::vector<Row> last;  // this rank's rows at the last evaluation: the final state
   RunOptions options = RunOptions::in_memory();
@@ -89,8 +92,10 @@ TEST(Snapshot, HoldsTheRunStateField_by_field) {
       return io::h5::read_rows<double>(f, std::string("PartType0/") + name, 0, n, columns, false);
     };
     const auto ids = io::h5::read_rows<std::uint64_t>(f, "PartType0/ParticleIDs", 0, n, 1, false);
-    const auto x = column("Coordinates", 3), v = column("Velocities", 3), a = column("Acceleration", 3);
-    const auto m = column("Masses", 1), rho = column("Density", 1), h = column("SmoothingLength", 1);
+    const auto x = column("Coordinates", 3), v = column("Velocities", 3),
+               a = column("Acceleration", 3);
+    const auto m = column("Masses", 1), rho = column("Density", 1),
+               h = column("SmoothingLength", 1);
     const auto cs = column("SoundSpeed", 1), phi = column("Potential", 1);
     const auto u = column("InternalEnergy", 1), p = column("Pressure", 1);
     std::map<ParticleId, std::size_t> row_of;
@@ -115,7 +120,8 @@ TEST(Snapshot, HoldsTheRunStateField_by_field) {
       EXPECT_NEAR(p[k], r.density * r.sound_speed * r.sound_speed / s.hydro.gamma, 1e-15 * p[k]);
       gas_mass += r.mass;
     }
-    for (const auto& e : result.absorbed) EXPECT_FALSE(row_of.count(e.id)) << "absorbed " << e.id << " still there";
+    for (const auto& e : result.absorbed)
+      EXPECT_FALSE(row_of.count(e.id)) << "absorbed " << e.id << " still there";
     // The point mass: its mass now is what it started with plus what it took.
     const auto bh = io::h5::read_rows<double>(f, "PartType5/Masses", 0, 1, 1, false);
     double absorbed = 0.0;

@@ -69,13 +69,9 @@ TEST(SceneKeys, DefaultTextsAreTheDefaults) {
         EXPECT_EQ(k.default_text, std::to_string(k.get_integer(defaults)));
         EXPECT_TRUE(k.range.contains(static_cast<double>(k.get_integer(defaults))));
         break;
-      case KeyKind::choice:
-        EXPECT_EQ(k.default_text, k.get_text(defaults));
-        break;
+      case KeyKind::choice: EXPECT_EQ(k.default_text, k.get_text(defaults)); break;
       case KeyKind::text:
-      case KeyKind::custom:
-        --checked;
-        break;
+      case KeyKind::custom: --checked; break;
     }
     ++checked;
   }
@@ -84,7 +80,8 @@ TEST(SceneKeys, DefaultTextsAreTheDefaults) {
 
 void flatten(const YAML::Node& node, const std::string& path, std::set<std::string>& out) {
   if (node.IsMap()) {
-    for (const auto& kv : node) flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+    for (const auto& kv : node)
+      flatten(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
   } else if (node.IsSequence() && path == "bodies") {
     for (std::size_t k = 0; k < node.size(); ++k) flatten(node[k], "bodies.K", out);
   } else {
@@ -95,7 +92,8 @@ void flatten(const YAML::Node& node, const std::string& path, std::set<std::stri
 // Every key that --print-scene writes has a row (an orbit's keys are the orbit row's).
 TEST(SceneKeys, EveryResolvedKeyHasARow) {
   const Scene s = parse_scene(
-      "bodies:\n  - {count: 10, radius: 1, orbit: {beta: 1}}\n  - {count: 5, radius: 1, center: [9, 0, 0]}\n"
+      "bodies:\n  - {count: 10, radius: 1, orbit: {beta: 1}}\n  - {count: 5, radius: 1, center: "
+      "[9, 0, 0]}\n"
       "black_hole: {potential: newtonian}\n",
       "s.yaml");
   std::set<std::string> written;
@@ -104,7 +102,8 @@ TEST(SceneKeys, EveryResolvedKeyHasARow) {
   for (const KeySpec& k : scene_keys()) rows.insert(k.path());
   for (const std::string& key : written) {
     const std::string row = key.rfind("bodies.K.orbit.", 0) == 0 ? "bodies.K.orbit" : key;
-    EXPECT_TRUE(rows.count(row)) << key << " is written to scene.yaml but has no row in the key table";
+    EXPECT_TRUE(rows.count(row)) << key
+                                 << " is written to scene.yaml but has no row in the key table";
   }
   EXPECT_GT(written.size(), 60u);
 }
@@ -118,12 +117,15 @@ TEST(SceneKeys, RangesAreEnforced) {
     SCOPED_TRACE(k.path());
     const double outside = std::isfinite(k.range.low) ? k.range.low - 1.0 : k.range.high + 1.0;
     std::ostringstream value;
-    value << (k.kind == KeyKind::integer ? std::to_string(static_cast<long long>(outside)) : std::to_string(outside));
+    value << (k.kind == KeyKind::integer ? std::to_string(static_cast<long long>(outside))
+                                         : std::to_string(outside));
     try {
       parse_scene(minimal, "s.yaml", {k.path() + "=" + value.str()});
       ADD_FAILURE() << value.str() << " was taken";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(k.path() + ": expected " + k.expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(k.path() + ": expected " + k.expected),
+                std::string::npos)
+          << e.what();
     }
   }
   // A choice key takes each of its names and refuses another.
@@ -131,7 +133,8 @@ TEST(SceneKeys, RangesAreEnforced) {
     parse_scene(minimal, "s.yaml", {"gravity.self=fast"});
     ADD_FAILURE() << "gravity.self=fast was taken";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("gravity.self: expected one of direct | tree | none"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("gravity.self: expected one of direct | tree | none"),
+              std::string::npos)
         << e.what();
   }
 }

@@ -49,7 +49,8 @@ TEST(Polytrope, PressureConstantAndRadiusInvertEachOther) {
   const Polytrope p = polytrope_of_mass_and_radius(n1, 0.7, 3.0, 2.0);
   // to the solution's 1e-10 (xi_1 and omega_n enter squared)
   EXPECT_NEAR(p.pressure_constant, 2.0 * 0.7 * 4.0 / pi, 1e-10);
-  EXPECT_NEAR(polytrope_radius(n1, 0.7, 5.0, p.pressure_constant), 2.0, 1e-12);  // n = 1: R free of M
+  EXPECT_NEAR(polytrope_radius(n1, 0.7, 5.0, p.pressure_constant), 2.0,
+              1e-12);  // n = 1: R free of M
   const Polytrope q = polytrope_of_mass_and_radius(n15, 1.0, 1.0, 1.0);
   EXPECT_NEAR(q.central_density, 5.99071 * 3.0 / (4.0 * pi), 1e-4);
   // n = 1.5: R ∝ M^(-1/3)
@@ -94,14 +95,16 @@ std::string error_of(const std::string& text) {
 // The first polytrope sets K (c_s0^2 = gamma K), the next one's radius follows from its mass;
 // what contradicts that is refused naming the key.
 TEST(Polytrope, SceneDerivesTheSoundSpeedAndLaterRadii) {
-  const std::string two = "units: {G: 1}\nbodies:\n"
-                          "  - {layout: polytrope, count: 100, mass: 1, radius: 1.5}\n"
-                          "  - {layout: polytrope, count: 100, mass: 3, center: [5, 0, 0]}\n";
+  const std::string two =
+      "units: {G: 1}\nbodies:\n"
+      "  - {layout: polytrope, count: 100, mass: 1, radius: 1.5}\n"
+      "  - {layout: polytrope, count: 100, mass: 3, center: [5, 0, 0]}\n";
   const Scene s = parse_scene(two + "hydro: {gamma: 2, viscosity: none}\n", "s.yaml");
   EXPECT_NEAR(s.hydro.sound_speed, std::sqrt(2.0 * 2.0 * 1.5 * 1.5 / pi), 1e-10);
   EXPECT_NEAR(s.bodies[1].radius, 1.5, 1e-12);  // n = 1: one K, one radius
   EXPECT_EQ(parse_scene(to_yaml(s), "s.yaml").hydro.sound_speed, s.hydro.sound_speed);
-  EXPECT_NE(error_of(two + "hydro: {gamma: 2, viscosity: none, sound_speed: 0.3}\n").find("hydro.sound_speed"),
+  EXPECT_NE(error_of(two + "hydro: {gamma: 2, viscosity: none, sound_speed: 0.3}\n")
+                .find("hydro.sound_speed"),
             std::string::npos);
   EXPECT_NE(error_of("units: {G: 1}\nhydro: {gamma: 2, viscosity: none}\nbodies:\n"
                      "  - {layout: polytrope, count: 100, mass: 1, radius: 1.5}\n"
@@ -109,19 +112,30 @@ TEST(Polytrope, SceneDerivesTheSoundSpeedAndLaterRadii) {
                 .find("bodies.1.radius"),
             std::string::npos);
   // gamma = 4/3 (n = 3 only to rounding): K fixes the mass, the radius is free
-  const std::string n3 = "units: {G: 1}\nhydro: {gamma: 4/3, viscosity: none}\nbodies:\n"
-                         "  - {layout: polytrope, count: 10, mass: 1, radius: 1}\n";
-  EXPECT_NEAR(parse_scene(n3 + "  - {layout: polytrope, count: 10, mass: 1, radius: 2, center: [5, 0, 0]}\n",
-                          "s.yaml").bodies[1].radius, 2.0, 1e-12);
-  EXPECT_NE(error_of(n3 + "  - {layout: polytrope, count: 10, mass: 2, center: [5, 0, 0]}\n").find("bodies.1.mass"),
+  const std::string n3 =
+      "units: {G: 1}\nhydro: {gamma: 4/3, viscosity: none}\nbodies:\n"
+      "  - {layout: polytrope, count: 10, mass: 1, radius: 1}\n";
+  EXPECT_NEAR(
+      parse_scene(
+          n3 + "  - {layout: polytrope, count: 10, mass: 1, radius: 2, center: [5, 0, 0]}\n",
+          "s.yaml")
+          .bodies[1]
+          .radius,
+      2.0, 1e-12);
+  EXPECT_NE(error_of(n3 + "  - {layout: polytrope, count: 10, mass: 2, center: [5, 0, 0]}\n")
+                .find("bodies.1.mass"),
             std::string::npos);
-  EXPECT_NE(error_of("hydro: {gamma: 1.1}\nbodies:\n  - {layout: polytrope, count: 10}\n").find("bodies.0.layout"),
+  EXPECT_NE(error_of("hydro: {gamma: 1.1}\nbodies:\n  - {layout: polytrope, count: 10}\n")
+                .find("bodies.0.layout"),
             std::string::npos);
-  EXPECT_NE(error_of("bodies:\n  - {layout: polytrope, count: 10, profile: inverse_r}\n").find("bodies.0.profile"),
+  EXPECT_NE(error_of("bodies:\n  - {layout: polytrope, count: 10, profile: inverse_r}\n")
+                .find("bodies.0.profile"),
             std::string::npos);
-  EXPECT_NE(error_of("bodies:\n  - {layout: file, count: 10}\n").find("bodies.0.file"), std::string::npos);
-  EXPECT_NE(error_of("bodies:\n  - {layout: file, file: /nonexistent.h5}\n").find("no such star file"),
+  EXPECT_NE(error_of("bodies:\n  - {layout: file, count: 10}\n").find("bodies.0.file"),
             std::string::npos);
+  EXPECT_NE(
+      error_of("bodies:\n  - {layout: file, file: /nonexistent.h5}\n").find("no such star file"),
+      std::string::npos);
 }
 
 }  // namespace

@@ -32,8 +32,8 @@ TEST(Scene, DefaultsAndParticleMass) {
 }
 
 TEST(Scene, OverridesFractionsAndListIndices) {
-  const Scene s = parse_scene(minimal, "s.yaml",
-                              {"hydro.gamma=5/3", "time.end=2.5", "bodies.0.count=7", "kernel.q_max=3"});
+  const Scene s = parse_scene(
+      minimal, "s.yaml", {"hydro.gamma=5/3", "time.end=2.5", "bodies.0.count=7", "kernel.q_max=3"});
   EXPECT_DOUBLE_EQ(s.hydro.gamma, 5.0 / 3.0);
   EXPECT_DOUBLE_EQ(s.time.end, 2.5);
   EXPECT_EQ(s.bodies[0].count, 7);
@@ -41,8 +41,8 @@ TEST(Scene, OverridesFractionsAndListIndices) {
 }
 
 TEST(Scene, ResolvedYamlReadsBackToTheSameScene) {
-  const Scene a = parse_scene(minimal, "s.yaml",
-                              {"hydro.viscosity=none", "gravity.self=none", "gravity.far_field=double"});
+  const Scene a = parse_scene(
+      minimal, "s.yaml", {"hydro.viscosity=none", "gravity.self=none", "gravity.far_field=double"});
   const Scene b = parse_scene(to_yaml(a), "resolved.yaml");
   EXPECT_EQ(to_yaml(a), to_yaml(b));
   EXPECT_EQ(b.hydro.viscosity, Viscosity::none);
@@ -52,8 +52,10 @@ TEST(Scene, ResolvedYamlReadsBackToTheSameScene) {
 }
 
 TEST(Scene, BadInputNamesTheKey) {
-  EXPECT_NE(error_of(minimal + "hydro: {gama: 2}\n").find("hydro.gama: unknown key"), std::string::npos);
-  EXPECT_NE(error_of(minimal + "hydro: {gamma: 0.5}\n").find("hydro.gamma: expected a number >= 1"), std::string::npos);
+  EXPECT_NE(error_of(minimal + "hydro: {gama: 2}\n").find("hydro.gama: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of(minimal + "hydro: {gamma: 0.5}\n").find("hydro.gamma: expected a number >= 1"),
+            std::string::npos);
   EXPECT_NE(error_of(minimal + "hydro: {gamma: fast}\n").find("hydro.gamma"), std::string::npos);
   EXPECT_NE(error_of(minimal, {"bodies.0.count=0"}).find("bodies.0.count"), std::string::npos);
   EXPECT_NE(error_of(minimal, {"bodies.0.count=2.5"}).find("bodies.0.count"), std::string::npos);
@@ -66,8 +68,10 @@ TEST(Scene, BadInputNamesTheKey) {
   EXPECT_NE(error_of(minimal, {"time.end"}).find("KEY=VALUE"), std::string::npos);
   EXPECT_NE(error_of("bodies: [\n").find("not valid YAML"), std::string::npos);
   EXPECT_NE(error_of("hydro: {}\n").find("bodies"), std::string::npos);
-  EXPECT_NE(error_of(minimal + "typo_section: 1\n").find("typo_section: unknown key"), std::string::npos);
-  EXPECT_NE(error_of("bodies:\n  - {count: 3, center: [1, 2]}\n").find("bodies.0.center"), std::string::npos);
+  EXPECT_NE(error_of(minimal + "typo_section: 1\n").find("typo_section: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of("bodies:\n  - {count: 3, center: [1, 2]}\n").find("bodies.0.center"),
+            std::string::npos);
 }
 
 TEST(Scene, DifferingKeysNameEachChangeWithBothValues) {
@@ -83,14 +87,16 @@ TEST(Scene, DifferingKeysNameEachChangeWithBothValues) {
 TEST(Scene, UnitsGiveTheTimeThatMakesGConsistent) {
   // The Sun as the unit: L = R_sun, M = M_sun. With G = 1 the time unit is sqrt(R^3 / (G M)),
   // 1593 s for these values (computed by hand: sqrt(6.957e10^3 / (6.6743e-8 * 1.989e33))).
-  const Scene s = parse_scene(minimal, "s.yaml", {"units.G=1", "units.length_in_cm=6.957e10", "units.mass_in_g=1.989e33",
-                                                  "hydro.viscosity=monaghan"});
+  const Scene s = parse_scene(minimal, "s.yaml",
+                              {"units.G=1", "units.length_in_cm=6.957e10",
+                               "units.mass_in_g=1.989e33", "hydro.viscosity=monaghan"});
   EXPECT_NEAR(s.units.time_in_s(), 1593.0, 1.0);
   const double L = s.units.length_in_cm, M = s.units.mass_in_g, T = s.units.time_in_s();
   EXPECT_NEAR(gravitational_constant_cgs * M * T * T / (L * L * L), 1.0, 1e-12);
   EXPECT_NEAR(s.units.velocity_in_cm_per_s(), L / T, 1e-9 * L / T);
-  EXPECT_NE(error_of(minimal, {"units.mass_in_g=0"}).find("units.mass_in_g: expected a positive number"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(minimal, {"units.mass_in_g=0"}).find("units.mass_in_g: expected a positive number"),
+      std::string::npos);
 }
 
 TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
@@ -99,23 +105,29 @@ TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
     EXPECT_NE(error_of(minimal, sets).find(key), std::string::npos) << key;
   };
   refused({"hydro.eos=adiabatic"}, "hydro.eos: adiabatic needs hydro.formulation = conservative");
-  refused({"hydro.formulation=conservative"}, "hydro.viscosity: seed (the default) is not pairwise");
+  refused({"hydro.formulation=conservative"},
+          "hydro.viscosity: seed (the default) is not pairwise");
   refused({"units.G=1"}, "hydro.viscosity: seed (the default) is defined only in the seed's units");
-  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan", "hydro.gamma=1"},
+  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+           "hydro.gamma=1"},
           "hydro.gamma: must be above 1");
-  refused({"bodies.0.internal_energy=1"}, "bodies.0.internal_energy: applies only with hydro.model = sph and hydro.eos = adiabatic");
+  refused(
+      {"bodies.0.internal_energy=1"},
+      "bodies.0.internal_energy: applies only with hydro.model = sph and hydro.eos = adiabatic");
   refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
            "bodies.0.blast_energy=1", "bodies.0.blast_particles=5"},
           "bodies.0.internal_energy: must be set with blast_energy");
-  refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
-           "bodies.0.internal_energy=1", "bodies.0.blast_energy=1", "bodies.0.blast_particles=1000"},
-          "bodies.0.blast_particles: 1000 is more than the body's count 10");
+  refused(
+      {"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+       "bodies.0.internal_energy=1", "bodies.0.blast_energy=1", "bodies.0.blast_particles=1000"},
+      "bodies.0.blast_particles: 1000 is more than the body's count 10");
   refused({"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
            "bodies.0.internal_energy=1", "bodies.0.blast_energy=1"},
           "bodies.0.blast_particles: 32 (the default) is more than the body's count 10");
   refused({"bodies.0.profile=cubic"}, "bodies.0.profile: expected one of");
   // Individual time steps are leapfrog's, and not with a fixed step or a live or absorbing hole.
-  refused({"time.step_levels=3"}, "time.step_levels: individual steps need time.integrator = leapfrog");
+  refused({"time.step_levels=3"},
+          "time.step_levels: individual steps need time.integrator = leapfrog");
   refused({"time.step_levels=3", "time.integrator=leapfrog", "time.dt_fixed=0.01"},
           "time.step_levels: individual steps and time.dt_fixed exclude each other");
   refused({"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian"},
@@ -123,13 +135,18 @@ TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
   refused({"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian",
            "black_hole.absorb=false", "black_hole.live=true"},
           "time.step_levels: individual steps need a fixed point mass");
-  refused({"time.step_levels=21"}, "time.step_levels: expected an integer from 0 (one global step) to 20");
-  EXPECT_EQ(parse_scene(minimal, "s.yaml", {"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian",
-                                            "black_hole.absorb=false"}).time.step_levels, 3);
+  refused({"time.step_levels=21"},
+          "time.step_levels: expected an integer from 0 (one global step) to 20");
+  EXPECT_EQ(parse_scene(minimal, "s.yaml",
+                        {"time.step_levels=3", "time.integrator=leapfrog",
+                         "black_hole.potential=newtonian", "black_hole.absorb=false"})
+                .time.step_levels,
+            3);
   // The same keys in a meaningful combination parse, with the body's own mass.
-  const Scene ok = parse_scene(minimal, "s.yaml",
-                               {"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
-                                "bodies.0.internal_energy=0.05", "bodies.0.mass=1", "bodies.0.profile=inverse_r"});
+  const Scene ok = parse_scene(
+      minimal, "s.yaml",
+      {"hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan",
+       "bodies.0.internal_energy=0.05", "bodies.0.mass=1", "bodies.0.profile=inverse_r"});
   EXPECT_DOUBLE_EQ(ok.particle_mass(ok.bodies[0]), 1.0 / static_cast<double>(ok.bodies[0].count));
 }
 
@@ -148,7 +165,8 @@ TEST(Scene, EveryShippedSceneParses) {
 }
 
 TEST(InitialConditions, UniformInEachBodysSphereAndReproducible) {
-  const Scene s = parse_scene("bodies:\n  - {count: 20000, radius: 2, center: [1, 2, 3], velocity: [0, 1, 0]}\n", "s.yaml");
+  const Scene s = parse_scene(
+      "bodies:\n  - {count: 20000, radius: 2, center: [1, 2, 3], velocity: [0, 1, 0]}\n", "s.yaml");
   const auto a = initial_particles(s);
   const auto b = initial_particles(s);
   ASSERT_EQ(a.size(), 20000u);

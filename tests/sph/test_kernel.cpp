@@ -14,7 +14,9 @@ double integrate(const std::function<double(double)>& f, double a, double b) {
   gsl_set_error_handler_off();  // a tolerance not met shows in the result, not as abort()
   gsl_integration_workspace* w = gsl_integration_workspace_alloc(1000);
   gsl_function F;
-  F.function = [](double x, void* p) { return (*static_cast<const std::function<double(double)>*>(p))(x); };
+  F.function = [](double x, void* p) {
+    return (*static_cast<const std::function<double(double)>*>(p))(x);
+  };
   F.params = const_cast<std::function<double(double)>*>(&f);
   double result = 0, error = 0;
   if (std::isinf(b))
@@ -29,7 +31,8 @@ TEST(GaussianKernel, IntegratesToOne) {
   // The quadrature's own error is ~1e-13, so 1e-11 leaves room and still catches a wrong
   // normalisation constant (pi^(3/2) against, say, pi^(1/2) or a missing h^3).
   for (double h : {0.05, 0.3, 1.0, 2.7}) {
-    const double total = integrate([h](double r) { return 4 * pi * r * r * gaussian_kernel(r * r, h); }, 0, INFINITY);
+    const double total = integrate(
+        [h](double r) { return 4 * pi * r * r * gaussian_kernel(r * r, h); }, 0, INFINITY);
     EXPECT_NEAR(total, 1.0, 1e-11) << "h = " << h;
   }
 }
@@ -46,7 +49,8 @@ TEST(GaussianKernel, GradientMatchesFiniteDifferences) {
       Vec3 up = x, down = x;
       up[k] += d;
       down[k] -= d;
-      const double numeric = (gaussian_kernel(up.squaredNorm(), h) - gaussian_kernel(down.squaredNorm(), h)) / (2 * d);
+      const double numeric =
+          (gaussian_kernel(up.squaredNorm(), h) - gaussian_kernel(down.squaredNorm(), h)) / (2 * d);
       EXPECT_NEAR(g[k], numeric, 1e-7 * g.norm()) << "component " << k;
     }
   }
@@ -59,7 +63,8 @@ TEST(GaussianKernel, TruncatedMassFractionMatchesSpecTableAndQuadrature) {
     EXPECT_NEAR(truncated_mass_fraction(q), fraction, 0.03 * fraction) << "q = " << q;
     // And against the mass inside q h by quadrature, to the quadrature's accuracy.
     const double h = 0.7;
-    const double inside = integrate([h](double r) { return 4 * pi * r * r * gaussian_kernel(r * r, h); }, 0, q * h);
+    const double inside =
+        integrate([h](double r) { return 4 * pi * r * r * gaussian_kernel(r * r, h); }, 0, q * h);
     EXPECT_NEAR(truncated_mass_fraction(q), 1.0 - inside, 1e-12) << "q = " << q;
   }
 }

@@ -142,8 +142,11 @@ struct Reference {
 Reference brute_force(const SourceView& s, double q_max, double softening, double floor) {
   const std::size_t n = s.n_local, all = s.position.size();
   const double q2 = q_max * q_max;
-  Reference r{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n, no_bound),
-              std::vector<double>(n, no_bound), std::vector<Vec3>(n, Vec3::Zero()),
+  Reference r{std::vector<double>(n),
+              std::vector<double>(n),
+              std::vector<double>(n, no_bound),
+              std::vector<double>(n, no_bound),
+              std::vector<Vec3>(n, Vec3::Zero()),
               std::vector<Vec3>(n, Vec3::Zero())};
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < all; ++j) {
@@ -207,8 +210,11 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
   // Both paths: where the CPU has AVX-512 the density and gradient pass is hand-written by
   // default, and portable_kernels forces the compiled loops (elsewhere both runs take those).
   for (const bool portable : {false, true}) {
-    const NeighbourSettings settings{.q_max = 3.0, .viscosity = true, .viscosity_softening = 0.1,
-                                     .step_bounds = true, .pair_separation_floor = 0.5,
+    const NeighbourSettings settings{.q_max = 3.0,
+                                     .viscosity = true,
+                                     .viscosity_softening = 0.1,
+                                     .step_bounds = true,
+                                     .pair_separation_floor = 0.5,
                                      .portable_kernels = portable};
     Results got(view.n_local);
     run(view, settings, got);
@@ -218,8 +224,8 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
       const double gscale = want.grad[i].norm() + want.rho[i] / h[i];
       worst_grad = std::max(worst_grad, (got.grad[i] - want.grad[i]).norm() / gscale);
       EXPECT_NEAR(got.rate[i], want.rate[i], 1e-12 * (std::abs(want.rate[i]) + gscale));
-      worst_acc = std::max(worst_acc, (got.acc[i] - want.acc[i]).norm() /
-                                          (want.acc[i].norm() + 1e-300));
+      worst_acc =
+          std::max(worst_acc, (got.acc[i] - want.acc[i]).norm() / (want.acc[i].norm() + 1e-300));
       // Isolated particles have no bound (inf) in both.
       const auto same = [](double a, double b) { return a == b || std::abs(a - b) <= 1e-15 * b; };
       EXPECT_TRUE(same(got.separation[i], want.separation[i])) << i;
@@ -228,11 +234,12 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
     EXPECT_LT(worst_rho, 1e-12);
     EXPECT_LT(worst_grad, 1e-12);
     EXPECT_LT(worst_acc, 1e-11);  // the viscosity sums terms of both signs: 10x the margin
-    std::printf("portable %d: worst relative differences: density %.2e, gradient %.2e, "
-                "viscosity %.2e\n", portable, worst_rho, worst_grad, worst_acc);
+    std::printf(
+        "portable %d: worst relative differences: density %.2e, gradient %.2e, "
+        "viscosity %.2e\n",
+        portable, worst_rho, worst_grad, worst_acc);
   }
 }
-
 
 TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
   // The conservative formulation (sums.hpp) on a random cloud, every particle a target: the
@@ -282,7 +289,11 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
     std::vector<Vec3> acc(n, Vec3::Zero());
     std::vector<double> du(n, 0.0), pairs(n, 0.0);
     sum_pair_forces(view, {rho, a_term, c, f}, tree::bounding_cube(x),
-                    {.q_max = q, .viscosity = true, .alpha = alpha, .beta = beta, .energy = true,
+                    {.q_max = q,
+                     .viscosity = true,
+                     .alpha = alpha,
+                     .beta = beta,
+                     .energy = true,
                      .portable_kernels = portable},
                     {acc, du, pairs});
     double momentum_scale = 0, work = 0, work_scale = 0;
@@ -301,8 +312,8 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
         if (vij.dot(xij) < 0) {
           const double hm = 0.5 * (h[i] + h[j]);
           const double mu = hm * vij.dot(xij) / (r2 + 0.01 * hm * hm);
-          pi_ij = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) /
-                  (0.5 * (rho[i] + rho[j])) * 0.5 * (f[i] + f[j]);
+          pi_ij = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j])) *
+                  0.5 * (f[i] + f[j]);
         }
         want_a -= m[j] * (a_term[i] + a_term[j] + pi_ij) * grad;
         want_du += m[j] * (a_term[i] + 0.5 * pi_ij) * vij.dot(grad);

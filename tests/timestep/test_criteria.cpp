@@ -83,7 +83,8 @@ TEST_F(TwoParticles, LocalCandidatesFollowSpecSix) {
 TEST(TimeStep, NbodyModeHasNoSoundSpeedBounds) {
   const Constants c;
   const std::vector<ParticleId> id{1};
-  const std::vector<double> rho{1.0}, h{0.2}, cs{0.0}, approach{std::numeric_limits<double>::infinity()}, sep{0.01};
+  const std::vector<double> rho{1.0}, h{0.2}, cs{0.0},
+      approach{std::numeric_limits<double>::infinity()}, sep{0.01};
   const Candidates k = local_candidates({id, rho, h, cs, approach, sep, {}}, c, 1.0);
   EXPECT_TRUE(std::isinf(k[1].dt));
   EXPECT_TRUE(std::isinf(k[2].dt));

@@ -30,7 +30,8 @@ struct RunOptions {
   // Poll app::stop_signal() once a step: on SIGTERM or SIGUSR1, checkpoint and stop.
   bool stop_on_signal = false;
   // Called on every rank after each row with the evaluation behind it (tests check snapshots).
-  std::function<void(double time, const Particles& particles, const integrate::Evaluation& forces)> on_evaluation;
+  std::function<void(double time, const Particles& particles, const integrate::Evaluation& forces)>
+      on_evaluation;
 
   // No files, no progress, every row kept: what tests want.
   static RunOptions in_memory() {
@@ -61,15 +62,15 @@ struct RunResult {
   double smallest_dt = 0.0;
   std::uint64_t particle_count = 0;          // at the start
   std::vector<io::AccretionEvent> absorbed;  // every absorption, on every rank
-  bool all_absorbed = false;                // the run stopped early: no gas left
+  bool all_absorbed = false;                 // the run stopped early: no gas left
   Ending ending = Ending::reached_end;
-  int stop_signal = 0;          // with Ending::stop_requested
-  std::string last_checkpoint;  // the newest checkpoint written, "" if none
-  std::uint64_t snapshots = 0;  // snapshots written by this run, over all its restarts
-  Particles particles;                      // this rank's particles at the end
-  Vec3 hole_position = Vec3::Zero();        // the point mass's at the end (moves only when live)
+  int stop_signal = 0;                // with Ending::stop_requested
+  std::string last_checkpoint;        // the newest checkpoint written, "" if none
+  std::uint64_t snapshots = 0;        // snapshots written by this run, over all its restarts
+  Particles particles;                // this rank's particles at the end
+  Vec3 hole_position = Vec3::Zero();  // the point mass's at the end (moves only when live)
   Vec3 hole_velocity = Vec3::Zero();
-  std::vector<io::TimeseriesRow> history;   // with keep_history (identical on every rank)
+  std::vector<io::TimeseriesRow> history;  // with keep_history (identical on every rank)
 };
 
 // Throws InputError when the output directory cannot be made, NumericalError on a numerical

@@ -86,14 +86,14 @@ struct Particles {
 // Particles' reordering, migration between ranks and the checkpoint all go through it, so a field
 // added here travels and restarts with no other change (docs/architecture.md shows one added).
 struct FieldSpec {
-  const char* name;        // its dataset under the checkpoint's Particles/ group
-  int components;          // 1, or 3 for a vector
-  const char* unit;        // in code units
+  const char* name;  // its dataset under the checkpoint's Particles/ group
+  int components;    // 1, or 3 for a vector
+  const char* unit;  // in code units
   const char* meaning;
   Presence presence;
-  bool ghost;              // ghosts carry it (domain/exchange.cpp's GhostRecord)
-  bool migrates;           // travels with a particle that changes rank
-  bool checkpointed;       // stored in checkpoints
+  bool ghost;         // ghosts carry it (domain/exchange.cpp's GhostRecord)
+  bool migrates;      // travels with a particle that changes rank
+  bool checkpointed;  // stored in checkpoints
 };
 template <class T>
 struct Field {
@@ -102,26 +102,42 @@ struct Field {
 };
 inline const auto particle_fields = std::make_tuple(
     Field<ParticleId>{{"ID", 1, "", "unique, 0 to N - 1 in the order of the scene's bodies",
-                       Presence::always, true, true, true}, &Particles::id},
+                       Presence::always, true, true, true},
+                      &Particles::id},
     Field<Vec3>{{"Position", 3, "length", "position", Presence::always, true, true, true},
                 &Particles::position},
     Field<Vec3>{{"Velocity", 3, "length / time", "velocity (leapfrog: the predicted full-step one)",
-                 Presence::always, true, true, true}, &Particles::velocity},
-    Field<double>{{"Mass", 1, "mass", "mass", Presence::always, true, true, true}, &Particles::mass},
-    Field<double>{{"SmoothingLength", 1, "length", "h of the last force evaluation", Presence::always,
-                   true, false, true}, &Particles::smoothing_length},
-    Field<double>{{"Density", 1, "mass / length^3", "density of the last force evaluation; the next h follows from it",
-                   Presence::always, false, true, true}, &Particles::density},
-    Field<double>{{"Work", 1, "", "interactions counted at the last evaluation: the load-balance weight",
-                   Presence::always, false, true, true}, &Particles::work},
-    Field<double>{{"InternalEnergy", 1, "length^2 / time^2", "specific internal energy u (the adiabatic EOS)",
-                   Presence::internal_energy, false, true, true}, &Particles::internal_energy},
-    Field<Vec3>{{"HalfStepVelocity", 3, "length / time", "leapfrog's half-step velocity, between drift and kick",
-                 Presence::half_step, false, true, true}, &Particles::half_step_velocity},
-    Field<double>{{"HalfStepInternalEnergy", 1, "length^2 / time^2", "leapfrog's half-step u, between drift and kick",
-                   Presence::half_step, false, true, true}, &Particles::half_step_internal_energy},
-    Field<double>{{"StepLength", 1, "time", "the particle's own step (individual time steps), between drift and kick",
-                   Presence::step_length, false, true, true}, &Particles::step_length});
+                 Presence::always, true, true, true},
+                &Particles::velocity},
+    Field<double>{{"Mass", 1, "mass", "mass", Presence::always, true, true, true},
+                  &Particles::mass},
+    Field<double>{{"SmoothingLength", 1, "length", "h of the last force evaluation",
+                   Presence::always, true, false, true},
+                  &Particles::smoothing_length},
+    Field<double>{{"Density", 1, "mass / length^3",
+                   "density of the last force evaluation; the next h follows from it",
+                   Presence::always, false, true, true},
+                  &Particles::density},
+    Field<double>{
+        {"Work", 1, "", "interactions counted at the last evaluation: the load-balance weight",
+         Presence::always, false, true, true},
+        &Particles::work},
+    Field<double>{
+        {"InternalEnergy", 1, "length^2 / time^2", "specific internal energy u (the adiabatic EOS)",
+         Presence::internal_energy, false, true, true},
+        &Particles::internal_energy},
+    Field<Vec3>{{"HalfStepVelocity", 3, "length / time",
+                 "leapfrog's half-step velocity, between drift and kick", Presence::half_step,
+                 false, true, true},
+                &Particles::half_step_velocity},
+    Field<double>{
+        {"HalfStepInternalEnergy", 1, "length^2 / time^2",
+         "leapfrog's half-step u, between drift and kick", Presence::half_step, false, true, true},
+        &Particles::half_step_internal_energy},
+    Field<double>{{"StepLength", 1, "time",
+                   "the particle's own step (individual time steps), between drift and kick",
+                   Presence::step_length, false, true, true},
+                  &Particles::step_length});
 
 // The zero of a field's values (Eigen's vectors are not zeroed by their default constructor).
 template <class T>
@@ -135,7 +151,8 @@ T zero_of() {
 // Calls visit(spec, column) for every row of particle_fields, column a pointer to member.
 template <class Visit>
 void for_each_field(Visit&& visit) {
-  std::apply([&](const auto&... field) { (visit(field.spec, field.column), ...); }, particle_fields);
+  std::apply([&](const auto&... field) { (visit(field.spec, field.column), ...); },
+             particle_fields);
 }
 
 }  // namespace tidesph

@@ -96,7 +96,8 @@ class Communicator {
   // The same for records of `width` values each, laid end to end (records whose fields are
   // chosen at run time: domain/exchange.cpp's migration).
   template <class Value>
-  std::vector<Value> exchange_rows(const std::vector<std::vector<Value>>& outgoing, std::size_t width) const {
+  std::vector<Value> exchange_rows(const std::vector<std::vector<Value>>& outgoing,
+                                   std::size_t width) const {
     static_assert(std::is_trivially_copyable_v<Value>);
     RecordType type(sizeof(Value) * width);
     return exchange_raw(outgoing, width, type.get(), nullptr);
@@ -146,11 +147,13 @@ class Communicator {
   std::vector<int> allgather_counts(int mine) const;
 
   template <class Record>
-  std::vector<Record> exchange_raw(const std::vector<std::vector<Record>>& outgoing, std::size_t width,
-                                   MPI_Datatype type, std::vector<int>* sources) const {
+  std::vector<Record> exchange_raw(const std::vector<std::vector<Record>>& outgoing,
+                                   std::size_t width, MPI_Datatype type,
+                                   std::vector<int>* sources) const {
     std::vector<int> send_counts(static_cast<std::size_t>(size_)), recv_counts(send_counts.size());
     for (int r = 0; r < size_; ++r)
-      send_counts[static_cast<std::size_t>(r)] = static_cast<int>(outgoing[static_cast<std::size_t>(r)].size() / width);
+      send_counts[static_cast<std::size_t>(r)] =
+          static_cast<int>(outgoing[static_cast<std::size_t>(r)].size() / width);
     MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
     std::vector<std::size_t> offsets(recv_counts.size() + 1, 0);
     for (std::size_t r = 0; r < recv_counts.size(); ++r)
@@ -159,15 +162,16 @@ class Communicator {
     for (int r = 0; r < size_; ++r) {
       if (r == rank_) continue;
       traffic_.sent += sizeof(Record) * outgoing[static_cast<std::size_t>(r)].size();
-      traffic_.received += sizeof(Record) * width * static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
+      traffic_.received += sizeof(Record) * width *
+                           static_cast<std::size_t>(recv_counts[static_cast<std::size_t>(r)]);
     }
     std::vector<MPI_Request> requests;
     for (int r = 0; r < size_; ++r) {
       const auto ur = static_cast<std::size_t>(r);
       if (recv_counts[ur] > 0) {
         requests.emplace_back();
-        MPI_Irecv(incoming.data() + offsets[ur] * width, recv_counts[ur], type, r, exchange_tag, comm_,
-                  &requests.back());
+        MPI_Irecv(incoming.data() + offsets[ur] * width, recv_counts[ur], type, r, exchange_tag,
+                  comm_, &requests.back());
       }
     }
     for (int r = 0; r < size_; ++r) {
@@ -183,7 +187,8 @@ class Communicator {
       sources->resize(offsets.back());
       for (std::size_t r = 0; r < recv_counts.size(); ++r)
         std::fill(sources->begin() + static_cast<std::ptrdiff_t>(offsets[r]),
-                  sources->begin() + static_cast<std::ptrdiff_t>(offsets[r + 1]), static_cast<int>(r));
+                  sources->begin() + static_cast<std::ptrdiff_t>(offsets[r + 1]),
+                  static_cast<int>(r));
     }
     return incoming;
   }

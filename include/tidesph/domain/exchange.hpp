@@ -23,9 +23,9 @@ void migrate_particles(const Communicator& comm, const Decomposition& decomposit
 // Built once per force evaluation, after h is set; it plans both the ghosts and the gravity
 // essentials.
 struct DomainMap {
-  tree::Octree local_tree;                          // this rank's local particles (none on 1 rank)
-  std::vector<std::vector<tree::Region>> regions;   // per rank
-  std::vector<tree::Region> extent;                 // per rank: the box around its regions
+  tree::Octree local_tree;                         // this rank's local particles (none on 1 rank)
+  std::vector<std::vector<tree::Region>> regions;  // per rank
+  std::vector<tree::Region> extent;                // per rank: the box around its regions
 };
 DomainMap map_domains(const Communicator& comm, const Particles& particles, const tree::Cube& cube);
 

@@ -22,8 +22,7 @@ struct Polytropic {
   // gamma = 1 the isothermal work integral c_s0^2 ln(rho / rho0) (SPEC 2).
   double specific_internal_energy(double density) const {
     if (gamma == 1.0)
-      return reference_sound_speed * reference_sound_speed *
-             std::log(density / reference_density);
+      return reference_sound_speed * reference_sound_speed * std::log(density / reference_density);
     return sound_speed_squared(density) / (gamma * (gamma - 1.0));
   }
 };

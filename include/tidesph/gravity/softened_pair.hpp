@@ -42,8 +42,8 @@ inline Vec3 softened_acceleration(const Vec3& separation, double source_mass,
     const double r = std::sqrt(r2);
     factor = gravitational_constant * source_mass / (r2 * r);
   } else {
-    factor = gravitational_constant * source_mass * enclosed_mass_over_u3(std::sqrt(u2)) /
-             (h * h * h);
+    factor =
+        gravitational_constant * source_mass * enclosed_mass_over_u3(std::sqrt(u2)) / (h * h * h);
   }
   return -factor * separation;
 }

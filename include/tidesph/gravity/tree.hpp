@@ -135,8 +135,8 @@ class GravityTree {
   std::size_t n_local_ = 0;
   std::size_t n_points_ = 0;  // local and remote points; items beyond are multipoles
   tree::Octree octree_;
-  std::vector<Moments> nodes_;        // per octree node
-  std::vector<Opening> opening_;      // per octree node
+  std::vector<Moments> nodes_;    // per octree node
+  std::vector<Opening> opening_;  // per octree node
   // The same per node as structures of arrays (children are consecutive nodes: their tests
   // load as one vector, and the accepted ones' moments are packed into the lists from it), and
   // per leaf whether it holds points only (no remote multipole).
@@ -147,9 +147,9 @@ class GravityTree {
   std::vector<std::uint8_t> points_only_;
   // Per slot: 1/h, h^2 and (softening_clearance h)^2, as the walk lists them.
   std::vector<double> slot_inv_h_, slot_h2_, slot_clear2_;
-  std::vector<double> slot_mass_;     // per slot: the point's mass (multipoles: theirs)
-  std::vector<ParticleId> slot_id_;   // per slot: the particle's id (the sort's tie-break)
-  std::vector<Moments> multipoles_;   // the remote multipoles, by item index - n_points_
+  std::vector<double> slot_mass_;    // per slot: the point's mass (multipoles: theirs)
+  std::vector<ParticleId> slot_id_;  // per slot: the particle's id (the sort's tie-break)
+  std::vector<Moments> multipoles_;  // the remote multipoles, by item index - n_points_
 };
 
 }  // namespace tidesph::gravity

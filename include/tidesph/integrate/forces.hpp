@@ -4,14 +4,14 @@
 
 #include <vector>
 
+#include "tidesph/core/constants.hpp"
+#include "tidesph/core/models.hpp"
 #include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/eos/adiabatic.hpp"
 #include "tidesph/eos/polytropic.hpp"
 #include "tidesph/external/point_mass.hpp"
 #include "tidesph/gravity/tree.hpp"
-#include "tidesph/core/constants.hpp"
-#include "tidesph/core/models.hpp"
 #include "tidesph/timestep/criteria.hpp"
 
 namespace tidesph::integrate {
@@ -19,7 +19,7 @@ namespace tidesph::integrate {
 // The physics a scene switches on, resolved once from it (app/physics.cpp): each model a typed
 // choice (core/models.hpp), each constant a number.
 struct Physics {
-  HydroModel hydro = HydroModel::sph;  // none: pure N-body
+  HydroModel hydro = HydroModel::sph;     // none: pure N-body
   Viscosity viscosity = Viscosity::seed;  // none whenever hydro is
   // Monaghan's constants and the Balsara switch (sph/sums.hpp), with Viscosity::monaghan.
   double alpha = 1.0;
@@ -33,7 +33,7 @@ struct Physics {
   // polytropic without hydro.
   EquationOfState equation_of_state = EquationOfState::polytropic;
   SelfGravity self_gravity = SelfGravity::direct;
-  gravity::TreeSettings tree;  // with SelfGravity::tree
+  gravity::TreeSettings tree;    // with SelfGravity::tree
   eos::Polytropic eos;           // the polytropic EOS (and gamma for both)
   eos::Adiabatic adiabatic_eos;  // with adiabatic
   double gravitational_constant = seed_gravitational_constant;
@@ -74,7 +74,7 @@ struct Evaluation {
   std::vector<double> external_potential;  // psi(x_i), only with a point mass
   std::vector<double> external_step;       // PointMass::step_bound(x_i), only with a point mass
   Vec3 hole_acceleration = Vec3::Zero();   // a live point mass's: -sum m_i a_i(ext) / M, all ranks
-  std::size_t h_capped = 0;  // local particles whose h was capped at h_max
+  std::size_t h_capped = 0;                // local particles whose h was capped at h_max
   std::size_t ghosts = 0;
 };
 
@@ -97,8 +97,8 @@ enum class SmoothingLengths { update, keep };
 // it and their u, and out.balsara[i] is read as the caller left it; their acceleration and
 // du/dt are not meaningful (zero or partial), their gradient, rate and step bounds as they were
 // in `out`.
-void evaluate_forces(const domain::Communicator& comm, const Physics& physics,
-                     Particles& particles, Extras extras, Evaluation& out,
+void evaluate_forces(const domain::Communicator& comm, const Physics& physics, Particles& particles,
+                     Extras extras, Evaluation& out,
                      SmoothingLengths smoothing = SmoothingLengths::update,
                      std::span<const std::uint8_t> active = {});
 

@@ -34,19 +34,21 @@ struct StepRequest {
 
 // What it did.
 struct StepTaken {
-  double dt = 0.0;                // its length (a block step's base)
-  double smallest = 0.0;          // the shortest particle step in it
-  bool lands_on_end = false;      // a block base that ends at end_time without the choice saying so
-  bool smallest_is_a_step = true; // false for a landing base's own sliver (no step of the criteria)
-  bool closing_kick_pending = false;  // the leapfrogs: close_leapfrog_step after the next evaluation
+  double dt = 0.0;            // its length (a block step's base)
+  double smallest = 0.0;      // the shortest particle step in it
+  bool lands_on_end = false;  // a block base that ends at end_time without the choice saying so
+  bool smallest_is_a_step =
+      true;  // false for a landing base's own sliver (no step of the criteria)
+  bool closing_kick_pending =
+      false;                      // the leapfrogs: close_leapfrog_step after the next evaluation
   std::uint64_t evaluations = 0;  // beyond `first`
   std::uint64_t updates = 0;      // particle updates of those evaluations, on every rank
 };
 
 // Advances the local particles (and a live point mass) by one step of `integrator` from the
 // state `first` was evaluated at. Particles stay on their rank: migration follows the step.
-StepTaken take_step(const Integrator& integrator, const domain::Communicator& comm, Physics& physics,
-                    Particles& particles, const StepRequest& request, const Evaluation& first,
-                    Evaluation& scratch);
+StepTaken take_step(const Integrator& integrator, const domain::Communicator& comm,
+                    Physics& physics, Particles& particles, const StepRequest& request,
+                    const Evaluation& first, Evaluation& scratch);
 
 }  // namespace tidesph::integrate

@@ -10,8 +10,8 @@ namespace tidesph::integrate {
 // already made to choose dt; the three further evaluations use `scratch`. Particles stay on
 // their rank during the step: migration happens between steps.
 // A live point mass (physics.live_hole) is stepped alike, its state in physics.black_hole.
-void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles,
-              double dt, const Evaluation& first, Evaluation& scratch);
+void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles, double dt,
+              const Evaluation& first, Evaluation& scratch);
 
 // Kick-drift-kick leapfrog (Verlet), split at the force evaluation so that a step costs one:
 // the opening half kick and the drift, v += dt/2 a(x), x += dt v, here; the closing half kick
@@ -25,7 +25,8 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
 // and position-only forces the scheme is the symplectic leapfrog, bit for bit.
 void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first);
 // With particles.carries_step_length (individual steps), each particle closes its own step.
-void close_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first);
+void close_leapfrog_step(Particles& particles, Physics& physics, double dt,
+                         const Evaluation& first);
 
 // Individual time steps (time.step_levels > 0), the block scheme of GADGET-2 (Springel 2005,
 // section 3) and Phantom (Price et al. 2018, section 2.3.4) on the leapfrog above. From a state
@@ -52,11 +53,11 @@ void close_leapfrog_step(Particles& particles, Physics& physics, double dt, cons
 // on their rank throughout. Throws NumericalError, on every rank,
 // when a particle's bound falls under dt_min, or its step would be below base / 2^40.
 struct BlockStep {
-  double base = 0.0;               // the base step taken
-  double smallest = 0.0;           // the shortest particle step in it
-  int deepest = 0;                 // its level
-  std::uint64_t evaluations = 0;   // evaluations inside the base (the next one not counted)
-  std::uint64_t updates = 0;       // active particles summed over those, on every rank
+  double base = 0.0;              // the base step taken
+  double smallest = 0.0;          // the shortest particle step in it
+  int deepest = 0;                // its level
+  std::uint64_t evaluations = 0;  // evaluations inside the base (the next one not counted)
+  std::uint64_t updates = 0;      // active particles summed over those, on every rank
 };
 BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& physics,
                               Particles& particles, const timestep::StepChoice& choice, int levels,

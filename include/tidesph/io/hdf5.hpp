@@ -74,8 +74,10 @@ void write_attribute(hid_t location, const std::string& name, std::int32_t value
 void write_attribute(hid_t location, const std::string& name, const std::string& value);
 void write_attribute(hid_t location, const std::string& name, std::span<const double> values);
 void write_attribute(hid_t location, const std::string& name, std::span<const std::int32_t> values);
-void write_attribute(hid_t location, const std::string& name, std::span<const std::uint32_t> values);
-void write_attribute(hid_t location, const std::string& name, std::span<const std::uint64_t> values);
+void write_attribute(hid_t location, const std::string& name,
+                     std::span<const std::uint32_t> values);
+void write_attribute(hid_t location, const std::string& name,
+                     std::span<const std::uint64_t> values);
 
 bool has_attribute(hid_t location, const std::string& name);
 double read_double(hid_t location, const std::string& name);
@@ -87,15 +89,29 @@ std::vector<double> read_doubles(hid_t location, const std::string& name, std::s
 
 // A one-element string dataset (for text longer than an attribute should hold: the scene).
 // Collective over comm.
-void write_text(hid_t location, const std::string& name, const std::string& text, const domain::Communicator& comm);
+void write_text(hid_t location, const std::string& name, const std::string& text,
+                const domain::Communicator& comm);
 std::string read_text(hid_t location, const std::string& name);
 
 // Element types of row datasets.
-template <class T> hid_t native_type();
-template <> inline hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
-template <> inline hid_t native_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
-template <> inline hid_t native_type<std::int64_t>() { return H5T_NATIVE_INT64; }
-template <> inline hid_t native_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+template <class T>
+hid_t native_type();
+template <>
+inline hid_t native_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+inline hid_t native_type<std::uint64_t>() {
+  return H5T_NATIVE_UINT64;
+}
+template <>
+inline hid_t native_type<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+inline hid_t native_type<std::uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
 
 // Where this rank's rows go in a dataset of `total_rows` rows.
 struct RowBlock {
@@ -125,8 +141,8 @@ struct Shape {
 Shape dataset_shape(hid_t location, const std::string& name);
 
 // Reads rows [first_row, first_row + rows) of a dataset; collective when the file is parallel.
-void read_rows(hid_t location, const std::string& name, std::uint64_t first_row,
-               std::uint64_t rows, int columns, hid_t memory_type, void* values, bool collective);
+void read_rows(hid_t location, const std::string& name, std::uint64_t first_row, std::uint64_t rows,
+               int columns, hid_t memory_type, void* values, bool collective);
 template <class T>
 std::vector<T> read_rows(hid_t location, const std::string& name, std::uint64_t first_row,
                          std::uint64_t rows, int columns, bool collective) {
@@ -143,12 +159,13 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
 // Makes a finished file durable and visible: rank 0 flushes `temporary` to disk, renames it
 // over `final_path` (atomic on POSIX file systems) and flushes the directory. Collective; an
 // IoError on every rank if it fails.
-void publish(const domain::Communicator& comm, const std::string& temporary, const std::string& final_path);
+void publish(const domain::Communicator& comm, const std::string& temporary,
+             const std::string& final_path);
 
 // The end of writing a file through a temporary: if `problem` (what writing it threw, "" if
 // nothing) is set on any rank, removes the temporary and throws IoError naming `final_path` on
 // every rank; otherwise publishes it. Collective.
-void finish_or_discard(const domain::Communicator& comm, const std::string& problem, const std::string& temporary,
-                       const std::string& final_path);
+void finish_or_discard(const domain::Communicator& comm, const std::string& problem,
+                       const std::string& temporary, const std::string& final_path);
 
 }  // namespace tidesph::io::h5

@@ -8,8 +8,8 @@
 #include <string>
 #include <tuple>
 
-#include "tidesph/core/particles.hpp"
 #include "tidesph/core/models.hpp"
+#include "tidesph/core/particles.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/external/point_mass.hpp"
 
@@ -39,7 +39,7 @@ struct SnapshotHeader {
   double time = 0.0;
   std::uint64_t step = 0;
   SnapshotModel model;
-  std::string scene_yaml;               // the scene as resolved
+  std::string scene_yaml;  // the scene as resolved
   bool point_mass = false;
   double point_mass_mass = 0.0;
   Vec3 point_mass_position = Vec3::Zero();
@@ -75,11 +75,13 @@ struct GasField {
 inline const auto gas_fields = std::make_tuple(
     GasField<Vec3>{"Coordinates", &GasColumns::position, "length", "position"},
     GasField<Vec3>{"Velocities", &GasColumns::velocity, "length / time", "velocity"},
-    GasField<Vec3>{"Acceleration", &GasColumns::acceleration, "length / time^2", "total acceleration"},
+    GasField<Vec3>{"Acceleration", &GasColumns::acceleration, "length / time^2",
+                   "total acceleration"},
     GasField<ParticleId>{"ParticleIDs", &GasColumns::id, "", "unique id, 0 to N - 1"},
     GasField<double>{"Masses", &GasColumns::mass, "mass", "mass"},
     GasField<double>{"Density", &GasColumns::density, "mass / length^3", "SPH density"},
-    GasField<double>{"SmoothingLength", &GasColumns::smoothing_length, "length", "h of the Gaussian kernel"},
+    GasField<double>{"SmoothingLength", &GasColumns::smoothing_length, "length",
+                     "h of the Gaussian kernel"},
     GasField<double>{"InternalEnergy", &GasColumns::internal_energy, "length^2 / time^2",
                      "specific internal energy of the EOS"},
     GasField<double>{"SoundSpeed", &GasColumns::sound_speed, "length / time", "sound speed"},

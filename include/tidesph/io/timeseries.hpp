@@ -44,7 +44,8 @@ struct AccretionEvent {
 class CsvFile {
  public:
   // InputError if it cannot be opened.
-  CsvFile(const std::string& path, const char* header, std::optional<std::uint64_t> resume_before = {});
+  CsvFile(const std::string& path, const char* header,
+          std::optional<std::uint64_t> resume_before = {});
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;

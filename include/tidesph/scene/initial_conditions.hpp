@@ -32,7 +32,8 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
 
 // `count` positions about the origin whose enclosed mass follows the polytrope's (a stretched
 // close-packed lattice: low noise, no random draws).
-std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope& star, std::int64_t count);
+std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope& star,
+                                      std::int64_t count);
 
 // The block of ids [first, last) that rank `rank` of `ranks` starts with.
 std::pair<std::size_t, std::size_t> initial_block(std::size_t count, int rank, int ranks);

@@ -29,13 +29,13 @@ struct Range {
 };
 
 struct KeySpec {
-  std::string section;       // "hydro"; "" at the top; "bodies.K" for each body
-  std::string name;          // "gamma"
+  std::string section;  // "hydro"; "" at the top; "bodies.K" for each body
+  std::string name;     // "gamma"
   KeyKind kind = KeyKind::custom;
   std::string default_text;  // the default as the documentation shows it
   std::string meaning;
-  Range range;               // number and integer keys
-  std::string expected;      // what a bad value is told it should be
+  Range range;                       // number and integer keys
+  std::string expected;              // what a bad value is told it should be
   std::vector<std::string> choices;  // choice keys: the accepted names
   // The key's value in a scene: numbers, integers, and the names of choices and texts.
   std::function<double(const Scene&)> get_number;

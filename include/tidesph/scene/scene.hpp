@@ -48,7 +48,7 @@ struct Orbit {
 
 struct Body {
   Layout layout = Layout::random;
-  std::string file;  // layout file: the snapshot, resolved against the scene file's folder
+  std::string file;        // layout file: the snapshot, resolved against the scene file's folder
   std::int64_t count = 0;  // layout file: the file's
   double radius = 1.0;
   std::array<double, 3> center{0.0, 0.0, 0.0};
@@ -57,7 +57,8 @@ struct Body {
   // The body's total mass; unset: count times particles.mass.
   std::optional<double> mass;
   // Adiabatic EOS only: every particle's starting specific internal energy; unset: the
-  // polytropic relation u = c_s0^2 (rho/rho0)^(gamma-1) / (gamma (gamma-1)) at its starting density.
+  // polytropic relation u = c_s0^2 (rho/rho0)^(gamma-1) / (gamma (gamma-1)) at its starting
+  // density.
   std::optional<double> internal_energy;
   // Adiabatic EOS only: thermal energy added in equal shares to the blast_particles particles
   // nearest the body's centre (a Sedov-Taylor blast).
@@ -105,7 +106,8 @@ struct KernelSection {
 
 struct GravitySection {
   SelfGravity self = SelfGravity::direct;
-  double opening_angle = 0.5;  // tree only: cells accepted beyond l / angle + delta (gravity/tree.hpp)
+  double opening_angle =
+      0.5;  // tree only: cells accepted beyond l / angle + delta (gravity/tree.hpp)
   // tree only: cells act as points only beyond this many of their largest h (gravity/tree.hpp)
   double softening_clearance = 3.5;
   // tree only, on CPUs with AVX-512: far cells and far point masses summed in single precision
@@ -115,9 +117,9 @@ struct GravitySection {
 
 struct BlackHoleSection {
   external::Potential potential = external::Potential::none;  // SPEC 7
-  double mass_ratio = 100.0;           // M over the gas mass at the start (the seed's 100 : 1)
-  double schwarzschild_radius = 0.3;   // a, in R0 (SPEC 7 explains the choice)
-  bool absorb = true;                  // particles inside r < a are removed, their mass added to M
+  double mass_ratio = 100.0;          // M over the gas mass at the start (the seed's 100 : 1)
+  double schwarzschild_radius = 0.3;  // a, in R0 (SPEC 7 explains the choice)
+  bool absorb = true;                 // particles inside r < a are removed, their mass added to M
   // false: fixed at the origin (the seed). true: it feels the gas and moves, conserving the
   // total momentum; bodies on orbits then follow relative orbits in G (M + m), the hole and
   // they starting with their common centre of mass at rest at the origin.
@@ -168,8 +170,8 @@ struct UnitsSection {
 };
 
 struct OutputSection {
-  std::string dir;            // default output/<scene name>
-  double progress_every = 10; // wall seconds between progress lines when not on a terminal
+  std::string dir;             // default output/<scene name>
+  double progress_every = 10;  // wall seconds between progress lines when not on a terminal
   // Snapshots at t = 0, every snapshot_every of simulated time (0: none between) and at the end.
   double snapshot_every = 0.5;
   // Checkpoints every checkpoint_every of simulated time and/or every checkpoint_wall seconds

@@ -26,8 +26,8 @@ inline double truncated_mass_fraction(double q) {
 }
 
 // h = eta (m / rho)^(1/3) (SPEC 2, thesis 3.3.11-12), kept within [h_min, h_max].
-inline double smoothing_length_from_density(double mass, double density, double eta,
-                                            double h_min, double h_max) {
+inline double smoothing_length_from_density(double mass, double density, double eta, double h_min,
+                                            double h_max) {
   const double h = eta * std::cbrt(mass / density);
   return h < h_min ? h_min : (h < h_max ? h : h_max);
 }

@@ -28,15 +28,15 @@ struct SourceView {
 // What one pass computes. Density always; the rest when switched on.
 struct NeighbourSettings {
   double q_max = 4.0;
-  bool hydro = true;            // density gradient and rate
-  bool viscosity = false;       // the seed's viscosity (needs hydro)
+  bool hydro = true;       // density gradient and rate
+  bool viscosity = false;  // the seed's viscosity (needs hydro)
   double viscosity_softening = 0.1;
-  bool step_bounds = false;     // pair bounds for dT3 and dT4
+  bool step_bounds = false;  // pair bounds for dT3 and dT4
   double pair_separation_floor = 1.0;
   // The conservative formulation: density, gradient and rate with the symmetrised kernel
   // W_ij = (W(x_ij, h_i) + W(x_ij, h_j)) / 2 in place of W(x_ij, h_j).
   bool symmetric = false;
-  bool vorticity = false;       // |curl v| for the Balsara switch (needs hydro)
+  bool vorticity = false;  // |curl v| for the Balsara switch (needs hydro)
   // Individual time steps: empty, every local target; else only those with active[i] != 0
   // (the others' outputs are left as they are).
   std::span<const std::uint8_t> active = {};
@@ -100,7 +100,7 @@ struct PairFields {
   std::span<const double> density;
   std::span<const double> pressure_term;  // P / rho^2; empty: no pressure term (seed formulation)
   std::span<const double> sound_speed;
-  std::span<const double> balsara;        // empty: 1 (no switch)
+  std::span<const double> balsara;  // empty: 1 (no switch)
 };
 
 struct PairSettings {
@@ -108,7 +108,7 @@ struct PairSettings {
   bool viscosity = false;  // Monaghan's
   double alpha = 1.0;
   double beta = 2.0;
-  bool energy = false;     // du/dt (adiabatic EOS)
+  bool energy = false;  // du/dt (adiabatic EOS)
   // Individual time steps: empty, every local target; else only those with active[i] != 0
   // (the others' outputs are left as they are).
   std::span<const std::uint8_t> active = {};
@@ -125,8 +125,8 @@ struct PairSums {
 
 void sum_pair_forces(const SourceView& sources, const PairFields& fields, const tree::Cube& cube,
                      const PairSettings& settings, const PairSums& out);
-void sum_pair_forces(const SourceView& sources, const PairFields& fields, const tree::Octree& octree,
-                     const PairSettings& settings, const PairSums& out);
+void sum_pair_forces(const SourceView& sources, const PairFields& fields,
+                     const tree::Octree& octree, const PairSettings& settings, const PairSums& out);
 
 // The Balsara (1995) factor |div v| / (|div v| + |curl v| + 1e-4 c / h): near 1 in compression,
 // near 0 in shear; 1 where the flow gives no measure (all three zero).

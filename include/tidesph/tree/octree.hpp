@@ -75,8 +75,8 @@ struct Node {
   std::int32_t first_child = -1;  // children are first_child .. first_child + n_children - 1
   std::uint8_t n_children = 0;
   std::uint8_t level = 0;
-  Box box;                // tight box of the node's points
-  double h_max = 0.0;     // largest smoothing length of its points
+  Box box;             // tight box of the node's points
+  double h_max = 0.0;  // largest smoothing length of its points
   bool leaf() const { return first_child < 0; }
   std::uint32_t count() const { return end - begin; }
 };
