@@ -124,8 +124,9 @@ add_test(NAME format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format.sh ${PROJEC
 set_tests_properties(format PROPERTIES SKIP_RETURN_CODE 77)
 
 # Each test's label and time limit: a hung run fails at its limit instead of holding the suite.
+# The cost, the limit, makes ctest start the longest tests first on a fresh build.
 function(tidesph_label label timeout)
-  set_tests_properties(${ARGN} PROPERTIES LABELS ${label} TIMEOUT ${timeout})
+  set_tests_properties(${ARGN} PROPERTIES LABELS ${label} TIMEOUT ${timeout} COST ${timeout})
 endfunction()
 tidesph_label(unit 120 unit reproduce_measures tde_diagnostics format)
 tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2

@@ -539,7 +539,8 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
       auto& values = p.*column;
       using T = typename std::remove_reference_t<decltype(values)>::value_type;
       const std::string name = std::string("Particles/") + spec.name;
-      if (spec.checkpointed && h5::has_link(f, name))
+      // A field every run stores is read even where absent, so that its absence is an error.
+      if (spec.checkpointed && (spec.presence == Presence::always || h5::has_link(f, name)))
         read_column(f, name, first, count, spec.components, values);
       else if (p.holds(spec.presence))
         values.assign(count, zero_of<T>());

@@ -296,6 +296,80 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
   return stars;
 }
 
+// hydro, and the combinations of its keys with each other and with the bodies' that have no
+// consistent meaning.
+void read_hydro(Section& top, Scene& scene, const std::string& source) {
+  {
+    Section s(top.child("hydro"), "hydro", source);
+    read_table_keys(s, scene, "hydro");
+    const auto& h = scene.hydro;
+    if (h.model == HydroModel::sph) {
+      // The combinations that have no consistent meaning stop here, naming the key to change.
+      if (h.eos == EquationOfState::adiabatic && h.formulation != Formulation::conservative)
+        s.conflict("hydro.eos",
+                   "adiabatic needs hydro.formulation = conservative (the seed's "
+                   "pressure term -(c_s^2 / rho) grad rho holds only for P = P(rho))");
+      if (h.eos == EquationOfState::adiabatic && h.gamma <= 1.0)
+        s.conflict("hydro.gamma",
+                   "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
+      if (h.formulation == Formulation::conservative && h.viscosity == Viscosity::seed)
+        s.conflict("hydro.viscosity",
+                   "seed (the default) is not pairwise antisymmetric, so "
+                   "hydro.formulation = conservative needs monaghan or none");
+      // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
+      // meant only in the seed's units.
+      if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
+        s.conflict("hydro.viscosity",
+                   "seed (the default) is defined only in the seed's units "
+                   "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
+    }
+    s.finish();
+  }
+  for (std::size_t k = 0; k < scene.bodies.size(); ++k) {
+    const Body& b = scene.bodies[k];
+    const bool adiabatic =
+        scene.hydro.model == HydroModel::sph && scene.hydro.eos == EquationOfState::adiabatic;
+    const std::string body = "bodies." + std::to_string(k);
+    if (adiabatic && b.blast_energy > 0.0 && !b.internal_energy)
+      top.conflict(body + ".internal_energy",
+                   "must be set with blast_energy (the energy of the "
+                   "gas the blast goes into)");
+    if (!adiabatic && (b.internal_energy || b.blast_energy > 0.0))
+      top.conflict(
+          body + (b.internal_energy ? ".internal_energy" : ".blast_energy"),
+          "applies only with hydro.model = sph and hydro.eos = adiabatic (a polytropic gas's u "
+          "follows from its density)");
+  }
+}
+
+// time, and the combinations of its keys with each other and with the point mass's.
+void read_time(Section& top, Scene& scene, const YAML::Node& root, const std::string& source) {
+  {
+    Section s(top.child("time"), "time", source);
+    auto& t = scene.time;
+    read_table_keys(s, scene, "time");
+    if (t.dt_fixed > 0.0 && t.dt_fixed < t.dt_min)
+      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", root["time"]["dt_fixed"]);
+    if (t.step_levels > 0) {
+      // The block scheme kicks each particle on its own step: that is the leapfrog's kick, and
+      // a fixed step, a moving point mass (stepped with the gas) and absorption (at the ends
+      // of base steps only) are not part of it yet.
+      if (t.integrator != Integrator::leapfrog)
+        s.conflict("time.step_levels", "individual steps need time.integrator = leapfrog");
+      if (t.dt_fixed > 0.0)
+        s.conflict("time.step_levels", "individual steps and time.dt_fixed exclude each other");
+      if (scene.black_hole.potential != external::Potential::none &&
+          (scene.black_hole.live || scene.black_hole.absorb))
+        s.conflict("time.step_levels",
+                   "individual steps need a fixed point mass that does not "
+                   "absorb (black_hole.live = false, black_hole.absorb = false)");
+    }
+    if (t.dt_min >= t.dt_initial)
+      s.fail("time.dt_min", "a number below time.dt_initial", root["time"]["dt_min"]);
+    s.finish();
+  }
+}
+
 }  // namespace
 
 std::int64_t Scene::particle_count() const {
@@ -362,47 +436,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
 
   const std::vector<std::optional<io::StarFile>> stars = read_bodies(top, scene, source);
 
-  {
-    Section s(top.child("hydro"), "hydro", source);
-    read_table_keys(s, scene, "hydro");
-    const auto& h = scene.hydro;
-    if (h.model == HydroModel::sph) {
-      // The combinations that have no consistent meaning stop here, naming the key to change.
-      if (h.eos == EquationOfState::adiabatic && h.formulation != Formulation::conservative)
-        s.conflict("hydro.eos",
-                   "adiabatic needs hydro.formulation = conservative (the seed's "
-                   "pressure term -(c_s^2 / rho) grad rho holds only for P = P(rho))");
-      if (h.eos == EquationOfState::adiabatic && h.gamma <= 1.0)
-        s.conflict("hydro.gamma",
-                   "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
-      if (h.formulation == Formulation::conservative && h.viscosity == Viscosity::seed)
-        s.conflict("hydro.viscosity",
-                   "seed (the default) is not pairwise antisymmetric, so "
-                   "hydro.formulation = conservative needs monaghan or none");
-      // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
-      // meant only in the seed's units.
-      if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
-        s.conflict("hydro.viscosity",
-                   "seed (the default) is defined only in the seed's units "
-                   "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
-    }
-    s.finish();
-  }
-  for (std::size_t k = 0; k < scene.bodies.size(); ++k) {
-    const Body& b = scene.bodies[k];
-    const bool adiabatic =
-        scene.hydro.model == HydroModel::sph && scene.hydro.eos == EquationOfState::adiabatic;
-    const std::string body = "bodies." + std::to_string(k);
-    if (adiabatic && b.blast_energy > 0.0 && !b.internal_energy)
-      top.conflict(body + ".internal_energy",
-                   "must be set with blast_energy (the energy of the "
-                   "gas the blast goes into)");
-    if (!adiabatic && (b.internal_energy || b.blast_energy > 0.0))
-      top.conflict(
-          body + (b.internal_energy ? ".internal_energy" : ".blast_energy"),
-          "applies only with hydro.model = sph and hydro.eos = adiabatic (a polytropic gas's u "
-          "follows from its density)");
-  }
+  read_hydro(top, scene, source);
 
   resolve_stars(scene, root, stars, top);
 
@@ -431,30 +465,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
   }
   resolve_orbits(scene, stars, top);
 
-  {
-    Section s(top.child("time"), "time", source);
-    auto& t = scene.time;
-    read_table_keys(s, scene, "time");
-    if (t.dt_fixed > 0.0 && t.dt_fixed < t.dt_min)
-      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", root["time"]["dt_fixed"]);
-    if (t.step_levels > 0) {
-      // The block scheme kicks each particle on its own step: that is the leapfrog's kick, and
-      // a fixed step, a moving point mass (stepped with the gas) and absorption (at the ends
-      // of base steps only) are not part of it yet.
-      if (t.integrator != Integrator::leapfrog)
-        s.conflict("time.step_levels", "individual steps need time.integrator = leapfrog");
-      if (t.dt_fixed > 0.0)
-        s.conflict("time.step_levels", "individual steps and time.dt_fixed exclude each other");
-      if (scene.black_hole.potential != external::Potential::none &&
-          (scene.black_hole.live || scene.black_hole.absorb))
-        s.conflict("time.step_levels",
-                   "individual steps need a fixed point mass that does not "
-                   "absorb (black_hole.live = false, black_hole.absorb = false)");
-    }
-    if (t.dt_min >= t.dt_initial)
-      s.fail("time.dt_min", "a number below time.dt_initial", root["time"]["dt_min"]);
-    s.finish();
-  }
+  read_time(top, scene, root, source);
 
   {
     Section s(top.child("output"), "output", source);

@@ -68,7 +68,8 @@ restarts_identically tree gravity.self=tree
 # uninterrupted one does.
 restarts_identically leapfrog time.integrator=leapfrog
 # The adiabatic EOS: u is state (Particles/InternalEnergy), and between leapfrog's kicks the
-# checkpoint holds the predicted v and u beside the half-step ones (Particles/HalfStep).
+# checkpoint holds the predicted v and u beside the half-step ones (Particles/HalfStepVelocity
+# and HalfStepInternalEnergy).
 restarts_identically adiabatic-leapfrog time.integrator=leapfrog hydro.formulation=conservative \
   hydro.viscosity=monaghan hydro.eos=adiabatic
 restarts_identically adiabatic-rk4 hydro.formulation=conservative hydro.viscosity=monaghan hydro.eos=adiabatic

@@ -17,7 +17,8 @@ namespace tidesph::app {
 // EOS's u; zeros when the EOS is polytropic) and Particles/HalfStep (leapfrog's half-step v
 // and u while HalfKickPending, the velocities then being the predicted ones; zeros otherwise).
 // 4: every particle field under its own name from particle_fields (core/particles.hpp):
-// HalfStep became HalfStepVelocity and HalfStepInternalEnergy. All four are read.
+// HalfStep became HalfStepVelocity and HalfStepInternalEnergy. Formats 2 to 4 are read; 1 is
+// refused.
 inline constexpr std::int64_t checkpoint_format_version = 4;
 
 // Writes DIR/<prefix>_<step>.h5; with the prefix "checkpoint" it then removes the oldest
