@@ -7,7 +7,8 @@ add_library(tidesph_lib
   tree/neighbours.cpp
   sph/sums.cpp
   gravity/direct.cpp
-  gravity/tree.cpp
+  gravity/tree_build.cpp
+  gravity/tree_walk.cpp
   timestep/criteria.cpp
   domain/communicator.cpp
   domain/decomposition.cpp

@@ -1,7 +1,7 @@
 #pragma once
 // The pair terms of softened_pair.hpp, 8 lanes at a time by AVX-512 intrinsics, for the loops
-// that gravity/direct.cpp and gravity/tree.cpp write by hand where the CPU has AVX-512 (chosen
-// at run time; the portable loops stay beside them, and the tests compare the two).
+// that gravity/direct.cpp and gravity/tree_kernels.hpp write by hand where the CPU has AVX-512
+// (chosen at run time; the portable loops stay beside them, and the tests compare the two).
 //
 // Why by hand: compiled from C++, 1/sqrt and 1/u become vsqrtpd and vdivpd, ~30 cycles a
 // vector on Intel cores and most of those loops' time. Here 1/r comes from vrsqrt14pd

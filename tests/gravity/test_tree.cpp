@@ -172,8 +172,8 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
 
 TEST(TreeGravity, SinglePrecisionFarFieldKeepsToItsRounding) {
   // The hand-vectorised path takes a bucket's far cells and far point masses in single
-  // precision, scaled about the bucket (tree.cpp, SingleFar): each term's relative rounding is
-  // a few 2^-24 (6e-8). Summed over ~2000 terms of mixed sign in 16 float lanes, the pull's
+  // precision, scaled about the bucket (tree_kernels.hpp, SingleFar): each term's relative rounding
+  // is a few 2^-24 (6e-8). Summed over ~2000 terms of mixed sign in 16 float lanes, the pull's
   // error stays a small multiple of that times the sum of |terms|, which here is a few times
   // the rms pull. Asserted: 2e-6 of the rms and of the largest |potential|, still 500 times
   // below the tree's own error (p99 ~1e-3, MatchesDirectSummationAtOpeningAngleHalf). The

@@ -28,7 +28,7 @@
 namespace tidesph::gravity {
 
 namespace walk_kernels {
-struct Lists;  // one bucket's interaction lists (tree.cpp)
+struct Lists;  // one bucket's interaction lists (tree_kernels.hpp)
 }
 
 struct TreeSettings {
@@ -44,8 +44,8 @@ struct TreeSettings {
   bool portable_kernels = false;
   // On the hand-vectorised path, a bucket's far cells and far point masses in single precision
   // (scaled about the bucket: each term within ~2e-6, measured ~2e-7 of the rms pull, against
-  // the tree's ~1e-3; tree.cpp, SingleFar), twice as many lanes a vector. False: in double, as
-  // the portable loops.
+  // the tree's ~1e-3; tree_kernels.hpp, SingleFar), twice as many lanes a vector. False: in double,
+  // as the portable loops.
   bool single_precision_far_field = true;
 };
 
@@ -114,6 +114,10 @@ class GravityTree {
     tree::Box box;
     double clear2;  // (softening_clearance h_max)^2
   };
+  // The constructor's steps after the octree (tree_build.cpp): each node's moments from its
+  // children's, then what the walk tests of each node and slot.
+  void sum_moments();
+  void fill_opening_tables();
   // The squared distance beyond which a source of squared clearance `source_clear2` acts as a
   // point on every target (with symmetric softening, h_ij^2 averages the two h^2).
   double clearance2(double source_clear2, double target_clear2) const;
