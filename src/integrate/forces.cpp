@@ -146,37 +146,28 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
   particles.drop_ghosts();
 }
 
-void evaluate_forces(const domain::Communicator& comm, const Physics& physics, Particles& particles,
-                     Extras extras, Evaluation& out, SmoothingLengths smoothing,
-                     std::span<const std::uint8_t> active) {
+namespace {
+
+// What the first SPH pass leaves for the rest of the evaluation.
+struct DensityPass {
+  std::vector<double> density;
+  std::vector<double> vorticity;  // |curl v|, with Monaghan's viscosity and the Balsara switch
+  bool vorticity_wanted = false;
+  tree::Octree neighbours;  // of the local particles and ghosts, walked by both passes
+};
+
+// Pass 1 over the neighbours: density, its gradient and rate, the seed's viscosity (into the
+// zeroed acceleration), the pair step bounds and the vorticity. Local sums over the ghosts.
+DensityPass density_pass(const Physics& physics, const Particles& particles, const tree::Cube& cube,
+                         bool want_extras, std::span<const std::uint8_t> active, Evaluation& out,
+                         std::vector<double>& interactions) {
   const std::size_t n = particles.n_local;
-  out.acceleration.assign(n, Vec3::Zero());
-  out.sound_speed.assign(n, 0.0);
-  out.hole_acceleration = Vec3::Zero();
-  const bool want_extras = extras != Extras::none;  // the step bounds
-  const bool want_potential = extras == Extras::step_bounds_and_potential;
-
-  if (smoothing == SmoothingLengths::update)
-    out.h_capped = set_smoothing_lengths(physics, particles);
-
-  // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
-  // cube is global, so every rank orders neighbours alike.
-  check_positions(comm, particles, true);
-  const tree::Cube cube = domain::global_cube(comm, particles);
-  const domain::DomainMap map = domain::map_domains(comm, particles, cube);
-  const bool second_pass = physics.has_pressure() &&
-                           (physics.is_conservative() || physics.viscosity == Viscosity::monaghan);
-  domain::GhostPlan plan;
-  out.ghosts =
-      domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
-
-  std::vector<double> interactions(n, 0.0);
+  DensityPass pass;
   // Inactive particles (individual steps) keep the density the caller predicted.
-  std::vector<double> density =
-      active.empty()
-          ? std::vector<double>(n)
-          : std::vector<double>(particles.density.begin(),
-                                particles.density.begin() + static_cast<std::ptrdiff_t>(n));
+  pass.density = active.empty() ? std::vector<double>(n)
+                                : std::vector<double>(
+                                      particles.density.begin(),
+                                      particles.density.begin() + static_cast<std::ptrdiff_t>(n));
   sph::NeighbourSettings settings;
   settings.q_max = physics.q_max;
   settings.hydro = physics.has_pressure();
@@ -187,7 +178,8 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
   settings.symmetric = physics.is_conservative();
   settings.vorticity = physics.viscosity == Viscosity::monaghan && physics.balsara;
   settings.active = active;
-  std::vector<double> vorticity(settings.vorticity ? n : 0);
+  pass.vorticity_wanted = settings.vorticity;
+  pass.vorticity.resize(settings.vorticity ? n : 0);
   if (physics.has_pressure()) {
     out.density_gradient.resize(n);
     out.density_rate.resize(n);
@@ -199,13 +191,17 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
     out.approach_time.resize(n);
     out.separation.resize(n);
   }
-  // The viscosity is accumulated into the (zeroed) acceleration; pressure is added after.
-  // Both SPH passes walk one octree of the local particles and ghosts.
-  const tree::Octree neighbours = sph::neighbour_octree(source_view(particles), cube);
-  sph::sum_neighbours(source_view(particles), neighbours, settings,
-                      {density, out.density_gradient, out.density_rate, out.acceleration,
-                       out.approach_time, out.separation, interactions, vorticity});
+  pass.neighbours = sph::neighbour_octree(source_view(particles), cube);
+  sph::sum_neighbours(source_view(particles), pass.neighbours, settings,
+                      {pass.density, out.density_gradient, out.density_rate, out.acceleration,
+                       out.approach_time, out.separation, interactions, pass.vorticity});
+  return pass;
+}
 
+// Pressure and sound speed from the EOS; the seed's pressure force -(c_s^2 / rho) grad rho.
+void apply_pressure(const Physics& physics, const Particles& particles,
+                    const std::vector<double>& density, Evaluation& out) {
+  const std::size_t n = particles.n_local;
   if (physics.has_pressure()) {
     out.pressure.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -229,57 +225,66 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
     out.energy_rate.assign(n, 0.0);
   else
     out.energy_rate.clear();
+}
 
-  if (second_pass) {
-    // Exchange 1b: each ghost's density, P / rho^2, sound speed and Balsara factor, from its
-    // owner, along the same plan.
-    std::vector<domain::GhostFields> local(n);
-    if (settings.vorticity) out.balsara.resize(n, 1.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      local[i].density = density[i];
-      local[i].pressure_term =
-          physics.is_conservative() ? out.pressure[i] / (density[i] * density[i]) : 0.0;
-      local[i].sound_speed = out.sound_speed[i];
-      // div v = -rho-dot / rho (3.3.3); an inactive particle's as the caller left it
-      if (settings.vorticity && (active.empty() || active[i]))
-        out.balsara[i] = sph::balsara_factor(out.density_rate[i] / density[i], vorticity[i],
-                                             out.sound_speed[i], particles.smoothing_length[i]);
-      local[i].balsara = settings.vorticity ? out.balsara[i] : 1.0;
-    }
-    const std::vector<domain::GhostFields> ghosts =
-        domain::exchange_ghost_fields(comm, plan, local);
-    local.insert(local.end(), ghosts.begin(), ghosts.end());
-    const std::size_t n_all = local.size();
-    std::vector<double> rho_all(n_all), a_all(n_all), c_all(n_all), f_all(n_all);
-    for (std::size_t k = 0; k < n_all; ++k) {
-      rho_all[k] = local[k].density;
-      a_all[k] = local[k].pressure_term;
-      c_all[k] = local[k].sound_speed;
-      f_all[k] = local[k].balsara;
-    }
-    sph::PairSettings pair;
-    pair.q_max = physics.q_max;
-    pair.viscosity = physics.viscosity == Viscosity::monaghan;
-    pair.alpha = physics.alpha;
-    pair.beta = physics.beta;
-    pair.energy = physics.evolves_internal_energy();
-    pair.active = active;
-    sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all}, neighbours, pair,
-                         {out.acceleration, out.energy_rate, interactions});
+// Exchange 1b and pass 2: each ghost's density, P / rho^2, sound speed and Balsara factor from
+// its owner, along the ghosts' plan; then the pairwise pressure force, Monaghan's viscosity and
+// du/dt over the same neighbours.
+void pair_pass(const domain::Communicator& comm, const Physics& physics, const Particles& particles,
+               const domain::GhostPlan& plan, const DensityPass& first_pass,
+               std::span<const std::uint8_t> active, Evaluation& out,
+               std::vector<double>& interactions) {
+  const std::size_t n = particles.n_local;
+  const std::vector<double>& density = first_pass.density;
+  std::vector<domain::GhostFields> local(n);
+  if (first_pass.vorticity_wanted) out.balsara.resize(n, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    local[i].density = density[i];
+    local[i].pressure_term =
+        physics.is_conservative() ? out.pressure[i] / (density[i] * density[i]) : 0.0;
+    local[i].sound_speed = out.sound_speed[i];
+    // div v = -rho-dot / rho (3.3.3); an inactive particle's as the caller left it
+    if (first_pass.vorticity_wanted && (active.empty() || active[i]))
+      out.balsara[i] =
+          sph::balsara_factor(out.density_rate[i] / density[i], first_pass.vorticity[i],
+                              out.sound_speed[i], particles.smoothing_length[i]);
+    local[i].balsara = first_pass.vorticity_wanted ? out.balsara[i] : 1.0;
   }
+  const std::vector<domain::GhostFields> ghosts = domain::exchange_ghost_fields(comm, plan, local);
+  local.insert(local.end(), ghosts.begin(), ghosts.end());
+  const std::size_t n_all = local.size();
+  std::vector<double> rho_all(n_all), a_all(n_all), c_all(n_all), f_all(n_all);
+  for (std::size_t k = 0; k < n_all; ++k) {
+    rho_all[k] = local[k].density;
+    a_all[k] = local[k].pressure_term;
+    c_all[k] = local[k].sound_speed;
+    f_all[k] = local[k].balsara;
+  }
+  sph::PairSettings pair;
+  pair.q_max = physics.q_max;
+  pair.viscosity = physics.viscosity == Viscosity::monaghan;
+  pair.alpha = physics.alpha;
+  pair.beta = physics.beta;
+  pair.energy = physics.evolves_internal_energy();
+  pair.active = active;
+  sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all},
+                       first_pass.neighbours, pair,
+                       {out.acceleration, out.energy_rate, interactions});
+}
 
-  if (want_potential && physics.self_gravity != SelfGravity::none)
-    out.potential.assign(n, 0.0);
-  else
-    out.potential.clear();
-  const std::span<double> potential =
-      want_potential ? std::span<double>(out.potential) : std::span<double>();
+// Exchange 2 and self-gravity: direct (an allgather of every particle's position, mass and h)
+// or tree (each rank's locally essential cells and points, point to point).
+void add_self_gravity(const domain::Communicator& comm, const Physics& physics,
+                      const Particles& particles, const tree::Cube& cube,
+                      const domain::DomainMap& map, std::span<const std::uint8_t> active,
+                      std::span<double> potential, Evaluation& out,
+                      std::vector<double>& interactions) {
+  const std::size_t n = particles.n_local;
   const std::span<const ParticleId> local_id(particles.id.data(), n);
   const std::span<const Vec3> local_position(particles.position.data(), n);
   const std::span<const double> local_mass(particles.mass.data(), n);
   const std::span<const double> local_h(particles.smoothing_length.data(), n);
   if (physics.self_gravity == SelfGravity::direct) {
-    // Exchange 2: every particle's position, mass and h, for the direct sum.
     const domain::GatheredParticles all = domain::allgather_gravity_sources(comm, particles);
     const gravity::GravitySources sources{all.id, all.position, all.mass, all.smoothing_length};
     if (active.empty()) {
@@ -308,8 +313,6 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
       }
     }
   } else if (physics.self_gravity == SelfGravity::tree) {
-    // Exchange 2: the locally essential tree. Each rank sends every other the cells of its own
-    // tree that are far enough from all of that rank's regions, and the points of the rest.
     const gravity::GravityTree local_tree(local_id, local_position, local_mass, local_h, {}, {},
                                           cube, physics.tree);
     if (comm.size() == 1) {
@@ -324,40 +327,87 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
                            interactions, active);
     }
   }
+}
 
-  if (physics.black_hole.active()) {
-    if (want_extras) {
-      out.external_potential.resize(n);
-      out.external_step.resize(n);
-    }
-    // A live point mass feels each particle's pull back: -m_i a_i / M, summed over every rank.
-    double reaction[3] = {0.0, 0.0, 0.0};
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& x = particles.position[i];
-      const Vec3 pull = physics.black_hole.acceleration(x);
-      out.acceleration[i] += pull;
-      if (physics.live_hole)
-        for (int d = 0; d < 3; ++d) reaction[d] -= particles.mass[i] * pull[d];
-      if (want_extras) {
-        out.external_potential[i] = physics.black_hole.potential_at(physics.black_hole.distance(x));
-        out.external_step[i] = physics.black_hole.step_bound(x);
-      }
-    }
-    if (physics.live_hole) {
-      comm.sum(std::span<double>(reaction, 3));
-      out.hole_acceleration = Vec3(reaction[0], reaction[1], reaction[2]) / physics.black_hole.mass;
-    }
-  } else {
+// The point mass's pull, its potential and step bound where asked, and a live one's reaction,
+// -sum m_i a_i / M (an allreduce over the ranks).
+void add_point_mass(const domain::Communicator& comm, const Physics& physics,
+                    const Particles& particles, bool want_extras, Evaluation& out) {
+  const std::size_t n = particles.n_local;
+  if (!physics.black_hole.active()) {
     out.external_potential.clear();
     out.external_step.clear();
+    return;
   }
+  if (want_extras) {
+    out.external_potential.resize(n);
+    out.external_step.resize(n);
+  }
+  double reaction[3] = {0.0, 0.0, 0.0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = particles.position[i];
+    const Vec3 pull = physics.black_hole.acceleration(x);
+    out.acceleration[i] += pull;
+    if (physics.live_hole)
+      for (int d = 0; d < 3; ++d) reaction[d] -= particles.mass[i] * pull[d];
+    if (want_extras) {
+      out.external_potential[i] = physics.black_hole.potential_at(physics.black_hole.distance(x));
+      out.external_step[i] = physics.black_hole.step_bound(x);
+    }
+  }
+  if (physics.live_hole) {
+    comm.sum(std::span<double>(reaction, 3));
+    out.hole_acceleration = Vec3(reaction[0], reaction[1], reaction[2]) / physics.black_hole.mass;
+  }
+}
 
+}  // namespace
+
+void evaluate_forces(const domain::Communicator& comm, const Physics& physics, Particles& particles,
+                     Extras extras, Evaluation& out, SmoothingLengths smoothing,
+                     std::span<const std::uint8_t> active) {
+  const std::size_t n = particles.n_local;
+  out.acceleration.assign(n, Vec3::Zero());
+  out.sound_speed.assign(n, 0.0);
+  out.hole_acceleration = Vec3::Zero();
+  const bool want_extras = extras != Extras::none;  // the step bounds
+  const bool want_potential = extras == Extras::step_bounds_and_potential;
+  if (smoothing == SmoothingLengths::update)
+    out.h_capped = set_smoothing_lengths(physics, particles);
+
+  // Exchange 1: ghosts within q_max h of this rank's particles, for every SPH sum below. The
+  // cube is global (an allreduce), so every rank orders neighbours alike; the domain map is an
+  // allgather of every rank's covering boxes.
+  check_positions(comm, particles, true);
+  const tree::Cube cube = domain::global_cube(comm, particles);
+  const domain::DomainMap map = domain::map_domains(comm, particles, cube);
+  const bool second_pass = physics.has_pressure() &&
+                           (physics.is_conservative() || physics.viscosity == Viscosity::monaghan);
+  domain::GhostPlan plan;
+  out.ghosts =
+      domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
+
+  std::vector<double> interactions(n, 0.0);
+  const DensityPass first_pass =
+      density_pass(physics, particles, cube, want_extras, active, out, interactions);
+  apply_pressure(physics, particles, first_pass.density, out);
+  if (second_pass)  // exchange 1b, the ghosts' fields, then pass 2
+    pair_pass(comm, physics, particles, plan, first_pass, active, out, interactions);
+
+  if (want_potential && physics.self_gravity != SelfGravity::none)
+    out.potential.assign(n, 0.0);
+  else
+    out.potential.clear();
+  const std::span<double> potential =
+      want_potential ? std::span<double>(out.potential) : std::span<double>();
+  add_self_gravity(comm, physics, particles, cube, map, active, potential, out, interactions);
+  add_point_mass(comm, physics, particles, want_extras, out);
   if (physics.damping_time > 0.0)
     for (std::size_t i = 0; i < n; ++i)
       out.acceleration[i] -= particles.velocity[i] / physics.damping_time;
 
   particles.drop_ghosts();
-  std::copy(density.begin(), density.end(), particles.density.begin());
+  std::copy(first_pass.density.begin(), first_pass.density.end(), particles.density.begin());
   for (std::size_t i = 0; i < n; ++i) particles.work[i] = 1.0 + interactions[i];
   check_finite(comm, particles, out);
 }

@@ -1,6 +1,7 @@
 #include "tidesph/scene/keys.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <sstream>
 #include <utility>
 
@@ -94,7 +95,8 @@ KeySpec custom(std::string section, std::string name, std::string default_text,
              std::move(meaning));
 }
 
-std::vector<KeySpec> make_keys() {
+// The rows of the top level, units, particles and the bodies.
+std::vector<KeySpec> top_level_keys() {
   return {
       custom("", "name", "the file's stem", "the scene's name; names the default output directory"),
       number(
@@ -176,6 +178,12 @@ std::vector<KeySpec> make_keys() {
           "blast)"),
       custom("bodies.K", "blast_particles", "32",
              "how many particles share `blast_energy` (at most the count)"),
+  };
+}
+
+// The rows of hydro.
+std::vector<KeySpec> hydro_keys() {
+  return {
       choice<HydroModel>(
           "hydro", "model", [](auto& s) -> auto& { return s.hydro.model; },
           {{"sph", HydroModel::sph}, {"none", HydroModel::none}}, "sph",
@@ -244,6 +252,12 @@ std::vector<KeySpec> make_keys() {
           "a number >= 0 (0: the seed's exact form)", "0.1",
           "s in the viscosity's (x.v) / (x^2 + s^2 h^2) (Monaghan's softened denominator, SPEC 6); "
           "0 is the seed's exact, singular form"),
+  };
+}
+
+// The rows of kernel and gravity.
+std::vector<KeySpec> kernel_and_gravity_keys() {
+  return {
       number(
           "kernel", "eta", [](auto& s) -> auto& { return s.kernel.eta; }, positive(),
           "a positive number", "1", "h = eta (m / rho)^(1/3) (SPEC 2)"),
@@ -299,6 +313,12 @@ std::vector<KeySpec> make_keys() {
           "16 times the distance to the nearest of them, fall back to double): ~2e-7 of the rms "
           "pull, against the tree's own ~1e-3, and 8 % off an evaluation at 10^5; `double`: in "
           "double, as the portable loops (CPUs without AVX-512) always are"),
+  };
+}
+
+// The rows of time.
+std::vector<KeySpec> time_keys() {
+  return {
       choice<Integrator>(
           "time", "integrator", [](auto& s) -> auto& { return s.time.integrator; },
           {{"rk4", Integrator::rk4}, {"leapfrog", Integrator::leapfrog}}, "rk4",
@@ -386,6 +406,12 @@ std::vector<KeySpec> make_keys() {
           "last step); it sees failures of the whole system's size only (S holds any bulk motion). "
           "Its memory is in the checkpoints (`EnergyGuardState`); a restart that changes a key "
           "outside `time.*` and `output.*` starts it afresh and says so. 0 turns it off"),
+  };
+}
+
+// The rows of black_hole, output, domain and relaxation.
+std::vector<KeySpec> black_hole_and_output_keys() {
+  return {
       choice<external::Potential>(
           "black_hole", "potential", [](auto& s) -> auto& { return s.black_hole.potential; },
           {{"none", external::Potential::none},
@@ -460,6 +486,18 @@ std::vector<KeySpec> make_keys() {
           "then not conserved, by design); 0: off. run/scenes/relax-polytrope.yaml uses 0.1 "
           "dynamical times"),
   };
+}
+
+// Every row, in the documentation's order.
+std::vector<KeySpec> make_keys() {
+  std::vector<KeySpec> keys;
+  for (auto rows : {top_level_keys, hydro_keys, kernel_and_gravity_keys, time_keys,
+                    black_hole_and_output_keys}) {
+    std::vector<KeySpec> part = rows();
+    keys.insert(keys.end(), std::make_move_iterator(part.begin()),
+                std::make_move_iterator(part.end()));
+  }
+  return keys;
 }
 
 // A table cell: Markdown's cell separator escaped.
