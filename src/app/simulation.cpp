@@ -529,6 +529,20 @@ void note_direct_sum_cost(const domain::Communicator& comm, const scene::Scene& 
         1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
 }
 
+// The run's end in its result: counts, the particles, and the point mass as physics holds it
+// (the last closing kick and absorption changed it after the step stored it in the state).
+void record_final_state(RunState state, const integrate::Physics& physics, RunResult& result) {
+  result.steps = state.step;
+  result.evaluations = state.evaluations;
+  result.time = state.time;
+  result.smallest_dt = state.smallest_dt;
+  result.particle_count = state.initial_particle_count;
+  result.absorbed = std::move(state.absorbed);
+  result.particles = std::move(state.particles);
+  result.hole_position = physics.black_hole.position;
+  result.hole_velocity = physics.black_hole.velocity;
+}
+
 RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
                   const RunOptions& options, bool resumed) {
   using Clock = std::chrono::steady_clock;
@@ -636,17 +650,7 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
     }
   }
   progress.finish();
-
-  result.steps = state.step;
-  result.evaluations = state.evaluations;
-  result.time = state.time;
-  result.smallest_dt = state.smallest_dt;
-  result.particle_count = state.initial_particle_count;
-  result.absorbed = state.absorbed;
-  result.particles = std::move(state.particles);
-  // From physics: the last closing kick and absorption changed it after the step stored it.
-  result.hole_position = physics.black_hole.position;
-  result.hole_velocity = physics.black_hole.velocity;
+  record_final_state(std::move(state), physics, result);
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;
 }

@@ -147,6 +147,36 @@ int checked_level(int level, double base, double dt_min, ParticleId id, double b
   return std::min(level, timestep::deepest_level);
 }
 
+// Each particle's bound: its criteria, and at most twice its last step (the run's last step
+// where the particles carry none, the first step's bound at the start).
+std::vector<double> particle_bounds(const Physics& physics, const Particles& particles,
+                                    double previous_dt, const Evaluation& first) {
+  const std::size_t n = particles.n_local;
+  std::vector<double> bound(n);
+  const timestep::LocalFields fields = step_fields(particles, first);
+  const double cap = previous_dt > 0.0 ? 2.0 * previous_dt : physics.step.initial;
+  for (std::size_t i = 0; i < n; ++i)
+    bound[i] =
+        std::min(timestep::particle_step(fields, i, physics.step, physics.gravitational_constant),
+                 particles.carries_step_length ? 2.0 * particles.step_length[i] : cap);
+  return bound;
+}
+
+// The base step: the largest bound on any rank, within 2^levels of the step rank 0 chose (the
+// particle with the smallest bound takes that step or less: the levels are powers of two below
+// the base), or what is left to end_time.
+double base_step(const domain::Communicator& comm, const std::vector<double>& bound,
+                 const timestep::StepChoice& choice, int levels, double time, double end_time) {
+  double largest = 0.0;
+  for (double b : bound) largest = std::max(largest, b);
+  largest = comm.max(largest);
+  double base = std::min(largest, std::ldexp(choice.dt, levels));
+  const double remaining = end_time - time;
+  if (choice.limiter == timestep::Limiter::end || base >= remaining * (1.0 - 1e-9))
+    base = remaining;
+  return base;
+}
+
 }  // namespace
 
 BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& physics,
@@ -156,28 +186,9 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
   const std::size_t n = particles.n_local;
   const double G = physics.gravitational_constant;
   const bool energy = particles.evolves_internal_energy;
-
-  // Each particle's bound: its criteria, and at most twice its last step (the run's last step
-  // where the particles carry none, the first step's bound at the start).
-  std::vector<double> bound(n);
-  double largest = 0.0;
-  {
-    const timestep::LocalFields fields = step_fields(particles, first);
-    const double cap = previous_dt > 0.0 ? 2.0 * previous_dt : physics.step.initial;
-    for (std::size_t i = 0; i < n; ++i) {
-      bound[i] = std::min(timestep::particle_step(fields, i, physics.step, G),
-                          particles.carries_step_length ? 2.0 * particles.step_length[i] : cap);
-      largest = std::max(largest, bound[i]);
-    }
-  }
-  largest = comm.max(largest);
+  const std::vector<double> bound = particle_bounds(physics, particles, previous_dt, first);
   BlockStep out;
-  // The largest bound, within 2^levels of the step rank 0 chose; the particle with the
-  // smallest bound takes that step or less (the levels are powers of two below the base).
-  out.base = std::min(largest, std::ldexp(choice.dt, levels));
-  const double remaining = end_time - time;
-  if (choice.limiter == timestep::Limiter::end || out.base >= remaining * (1.0 - 1e-9))
-    out.base = remaining;
+  out.base = base_step(comm, bound, choice, levels, time, end_time);
   const double base = out.base;
 
   std::vector<int> level(n);
