@@ -2,9 +2,10 @@
 // other ranks print only their failures (prefixed with the rank), and the process fails if any
 // rank failed.
 #include <gtest/gtest.h>
-#include <mpi.h>
 
 #include <cstdio>
+
+#include "tidesph/domain/communicator.hpp"
 
 namespace {
 class RankFailurePrinter : public ::testing::EmptyTestEventListener {
@@ -23,17 +24,15 @@ class RankFailurePrinter : public ::testing::EmptyTestEventListener {
 }  // namespace
 
 int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
+  const tidesph::domain::MpiSession mpi(argc, argv);
   ::testing::InitGoogleTest(&argc, argv);
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const tidesph::domain::Communicator world = mpi.world();
+  const int rank = world.rank();
   if (rank != 0) {
     auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
     delete listeners.Release(listeners.default_result_printer());
     listeners.Append(new RankFailurePrinter(rank));
   }
-  int failed = RUN_ALL_TESTS() != 0 ? 1 : 0;
-  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return failed;
+  const bool failed = world.any(RUN_ALL_TESTS() != 0);
+  return failed ? 1 : 0;
 }

@@ -22,7 +22,7 @@ TEST(Collision, MirrorSymmetricCollisionKeepsItsMomentum) {
   // mirror images sum their neighbours in different orders (~1e-16 per term) and the collision
   // amplifies it; 1e-10 of the momentum scale leaves room for that and is 10^8 below what the
   // same collision without the mirror shows.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene s = shipped_scene("collision-sph", {"time.end=2.5"});
   std::vector<scene::InitialParticle> particles = scene::initial_particles(s);
   const std::size_t half = particles.size() / 2;
@@ -56,8 +56,8 @@ TEST(Collision, OneAndTwoRanksAgree) {
   // order statistic about a centre of mass that is such a sum), agree to 1e-13 relative.
   if (tidesph::testing::testing_tree_gravity())
     GTEST_SKIP() << "tree gravity's cells depend on the decomposition (docs/scaling.md)";
-  const domain::Communicator world(MPI_COMM_WORLD);
-  const domain::Communicator self(MPI_COMM_SELF);
+  const domain::Communicator world = domain::Communicator::world();
+  const domain::Communicator self = domain::Communicator::self();
   const scene::Scene s = shipped_scene("collision-sph", {"time.end=1.5"});
   const RunResult many = run_simulation(s, world, in_memory);
   const RunResult one = run_simulation(s, self, in_memory);

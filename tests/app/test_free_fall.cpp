@@ -31,7 +31,7 @@ TEST(FreeFall, ColdSphereFollowsTheCycloid) {
   // r80 ratio +0.0114 at N = 500 and +0.0054 at N = 2000 (two seeds each, within 4e-4), about
   // +0.008 at N = 1000. So the ratio must lie in [0.8368, 0.8368 + 0.012]: a G off by 5 % moves
   // it by 0.016, a missing erratum fix (G = 32 / (3 pi)) far more.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene s = scene::parse_scene(
       "bodies:\n  - {count: 1000, radius: 1}\nhydro: {model: none}\ntime: {end: 0.5}\n",
       "cold.yaml", testing::with_test_gravity({}));

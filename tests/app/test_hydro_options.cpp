@@ -34,7 +34,7 @@ TEST(Conservative, MomentumToRoundOffWithEitherIntegrator) {
   // seed's forms, not antisymmetric, give ~1e-2 on the same collision (asserted, so the test
   // can tell the two apart). Tree gravity is not pairwise: skipped there.
   if (testing_tree_gravity()) GTEST_SKIP() << "tree forces are not pairwise antisymmetric";
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   for (const char* integrator : {"time.integrator=rk4", "time.integrator=leapfrog"}) {
     for (const char* eos : {"hydro.eos=polytropic", "hydro.eos=adiabatic"}) {
       const scene::Scene s =
@@ -56,7 +56,7 @@ TEST(Conservative, AngularMomentumToRoundOffWithLeapfrog) {
   // 1e-16 terms, amplified by the collision); RK4's stages mix positions of different times, so
   // it conserves L only to its truncation error (measured 2e-8 here, asserted > 1e-10).
   if (testing_tree_gravity()) GTEST_SKIP() << "tree forces are not pairwise antisymmetric";
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const std::vector<std::string> off_centre = {"time.end=3", "bodies.0.velocity=[0, 0.3, 0]",
                                                "bodies.1.velocity=[0, -0.3, 0]"};
   const auto run = [&](const char* integrator) {
@@ -79,7 +79,7 @@ TEST(Adiabatic, EnergyConservedThroughTheCollision) {
   // measured 1.6e-2 at most by RK4 to t = 3, the same by leapfrog, so not the time step's. The
   // seed's barotropic gas loses what the viscosity takes (measured 28 %): the bound 3e-2
   // separates the two.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene adiabatic =
       shipped_scene("collision-sph", plus(conservative, {"time.end=3", "hydro.eos=adiabatic"}));
   const double de = largest_energy_change(run_simulation(adiabatic, comm, RunOptions::in_memory()));
@@ -130,7 +130,7 @@ TEST(Sedov, ShockRadiusFollowsTheSimilaritySolution) {
   // Tolerance 0.06: under one h, 10-13 % of R, where a shock at the wrong speed (a wrong energy
   // equation, a missing thermal pressure) errs by tens of %. Energy is conserved to the
   // leapfrog's error (measured 7e-4; bound 3e-3).
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   // Loaded as it is: self-gravity stays off whatever TIDESPH_TEST_GRAVITY says.
   const std::string path = std::string(TIDESPH_SCENES_DIR) + "/sedov.yaml";
   const scene::Scene s = scene::parse_scene(scene::read_scene_file(path), path,
@@ -160,7 +160,7 @@ TEST(Evrard, CollapseConvergesTowardsTheReferenceEnergies) {
   // reference at 4000 than at 2000, each within 30 % at 4000, and E_tot conserved to 1 % (the
   // tree's force error and the block steps: measured 3.9e-3 and 1.3e-3 with the scene's
   // individual steps; 1.9e-2 and 1.2e-2 with one global step, h lagging the density).
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const double reference[3] = {0.411, 0.465, -1.493};
   double error[2][3];
   for (int k = 0; k < 2; ++k) {

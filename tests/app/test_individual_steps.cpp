@@ -3,10 +3,10 @@
 // one global step.
 #include <gtest/gtest.h>
 
-#include <mpi.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 
 #include "run_measures.hpp"
 #include "shipped_scene.hpp"
@@ -27,7 +27,7 @@ TEST(IndividualSteps, EvrardTakesFewerUpdatesForTheSameCollapse) {
   // Asserted: at least 3 times fewer updates (3.9 measured), each energy within 5 % of the
   // global step's run (the same collapse; twice the difference measured), and the energy
   // error under the 1 % that Evrard.CollapseConvergesTowardsTheReferenceEnergies allows.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const std::vector<std::string> common = {"bodies.0.count=2000", "time.end=0.8"};
   std::vector<std::string> with_levels = common, with_one_step = common;
   with_levels.push_back("time.step_levels=5");
@@ -61,8 +61,8 @@ TEST(IndividualSteps, OneAndTwoRanksAgree) {
   // does not depend on the rank count, bit for bit (as Collision.OneAndTwoRanksAgree).
   if (tidesph::testing::testing_tree_gravity())
     GTEST_SKIP() << "tree gravity's cells depend on the decomposition (docs/scaling.md)";
-  const domain::Communicator world(MPI_COMM_WORLD);
-  const domain::Communicator self(MPI_COMM_SELF);
+  const domain::Communicator world = domain::Communicator::world();
+  const domain::Communicator self = domain::Communicator::self();
   const scene::Scene s = shipped_scene("evrard", {"bodies.0.count=1000", "time.end=0.4",
                                                   "time.step_levels=4", "gravity.self=direct"});
   const RunResult many = run_simulation(s, world, RunOptions::in_memory());
@@ -88,7 +88,7 @@ TEST(IndividualSteps, KeplerOrbitsOnTwoLevelsStayOnTheirCircles) {
   // gives 1.23e-3 and 2e-5; the phase lag per radian travelled 4.7e-4 and 6.7e-4; 1.08 updates
   // per evaluation (1.125 for an 8 to 1 ratio, 2 on one level). Asserted: radii to 2e-3, lag
   // per radian under 1.5e-3, under 1.25 updates per evaluation.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   constexpr double G = seed_gravitational_constant, m = 1e-6;
   char text[512];
   std::snprintf(text, sizeof text,
@@ -115,8 +115,7 @@ TEST(IndividualSteps, KeplerOrbitsOnTwoLevelsStayOnTheirCircles) {
     rows.insert(rows.end(), xy, xy + 4);
   };
   const RunResult r = run_simulation(s, initial, comm, options);
-  MPI_Allreduce(MPI_IN_PLACE, rows.data(), static_cast<int>(rows.size()), MPI_DOUBLE, MPI_SUM,
-                MPI_COMM_WORLD);
+  comm.sum(std::span<double>(rows));
   double worst_radius[2] = {0, 0}, phase[2] = {0, 0};
   for (std::size_t k = 0; k < times.size(); ++k)
     for (int j = 0; j < 2; ++j) {

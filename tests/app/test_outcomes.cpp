@@ -22,7 +22,7 @@ TEST(CollisionSph, MergesIntoOneStarOfBoundedSize) {
   // deepest contraction (t ~ 6; gamma = 4/3 has no bound equilibrium) and re-expands to 1.27 at
   // t = 15, the largest value after t = 7.5 being 1.28. The bound 1.5 over the last half of the
   // run is what "merged" means here; two stars that missed or bounced apart would exceed it.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const RunResult r = run_simulation(shipped_scene("collision-sph", {}), comm, in_memory);
   double largest_late = 0, smallest = 1e9;
   for (const auto& row : r.history) {
@@ -50,7 +50,7 @@ TEST(CollisionNbody, DispersesWithItsEnergyKept) {
   // merger on their own. The growth is physics (escapers of the violent relaxation and of close
   // encounters) with the energy the run started with. Asserted: e_tot(15) within 3 % of
   // |W(0)| of e_tot(0), and r80(15) above twice r80(0).
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const RunResult r = run_simulation(shipped_scene("collision-nbody", {}), comm, in_memory);
   const auto& first = r.history.front().totals;
   const auto& last = r.history.back().totals;
@@ -86,7 +86,7 @@ double absorbed_fraction(const RunResult& r) {
 TEST(Tidal, PlungesAreSwallowedWholePaczynskiWiitaSooner) {
   // Thesis 5.1 and 6.2 (fig. 6.2.5): from rest at x = 4 the whole star is swallowed, and the
   // PW potential, deeper near the hole, swallows it sooner.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const RunResult newton = run_simulation(shipped_scene("tidal-v0", {}), comm, in_memory);
   const RunResult pw = run_simulation(shipped_scene("pw-v0", {}), comm, in_memory);
   const double newton_half = time_to_absorb(newton, 0.5), pw_half = time_to_absorb(pw, 0.5);
@@ -105,7 +105,7 @@ TEST(Tidal, AtVy3PaczynskiWiitaSwallowsTheStarNewtonianLeavesItOrbiting) {
   // Thesis 5.2 and 6.3: at vy = 3 (Newtonian pericentre 0.68) PW swallows the whole star while
   // stretching it; the Newtonian star is disrupted and most of it keeps orbiting, bound to the
   // hole. Shortened to t = 3, past the first pericentre (the orbit's period is 2.03).
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const RunResult pw = run_simulation(shipped_scene("pw-v3", {}), comm, in_memory);
   EXPECT_TRUE(pw.all_absorbed);
   const RunResult newton =
@@ -131,7 +131,7 @@ TEST(Tidal, AtVy10TheStarRecedesUnbound) {
   // Thesis 5.2: at vy = 10 (unbound: v^2 / 2 = 50 > G M / r = 30.8) the star is distorted, not
   // disrupted, and recedes. Shortened to t = 2: nothing absorbed, the centre of mass moving
   // outwards with positive orbital energy.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const RunResult r = run_simulation(shipped_scene("tidal-v10", {"time.end=2"}), comm, in_memory);
   EXPECT_EQ(r.absorbed.size(), 0u);
   const auto& last = r.history.back().totals;

@@ -54,7 +54,7 @@ double profile_error(const domain::Communicator& comm, const Particles& p,
 }
 
 void check_star(const char* gamma, const char* file, double profile_tolerance) {
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene s = shipped_scene(
       "star-isolated",
       {std::string("hydro.gamma=") + gamma, std::string("bodies.0.file=../stars/") + file});

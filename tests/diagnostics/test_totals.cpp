@@ -6,7 +6,7 @@ namespace tidesph::diagnostics {
 namespace {
 
 TEST(RadiusEnclosing, IsTheExactOrderStatisticOnAnyRankCount) {
-  const domain::Communicator world(MPI_COMM_WORLD);
+  const domain::Communicator world = domain::Communicator::world();
   // 1000 points at radii 0.001 k, k = 1..1000, in assorted directions: ceil(0.8 * 1000) = 800
   // of them lie within 0.8, and the answer is that radius exactly (as sqrt(r^2) rounds).
   std::vector<Vec3> mine;
@@ -23,7 +23,7 @@ TEST(RadiusEnclosing, IsTheExactOrderStatisticOnAnyRankCount) {
 }
 
 TEST(Totals, SumsOverRanks) {
-  const domain::Communicator world(MPI_COMM_WORLD);
+  const domain::Communicator world = domain::Communicator::world();
   Particles p;
   // Rank r owns one particle of mass r+1 moving at speed 2 along x.
   p.add_local(static_cast<ParticleId>(world.rank()), Vec3(world.rank(), 0, 0), Vec3(2, 0, 0),

@@ -27,7 +27,7 @@ Particles round_robin(const std::vector<scene::InitialParticle>& all, const Comm
 }
 
 TEST(Decomposition, BalancesCountedWorkAndOwnsEveryPoint) {
-  const Communicator comm(MPI_COMM_WORLD);
+  const Communicator comm = Communicator::world();
   const auto all = two_stars();
   Particles p = round_robin(all, comm);
   const Decomposition d = build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
@@ -45,7 +45,7 @@ TEST(Decomposition, BalancesCountedWorkAndOwnsEveryPoint) {
 }
 
 TEST(Decomposition, DependsOnParticlesNotOnHowTheyAreSpread) {
-  const Communicator comm(MPI_COMM_WORLD);
+  const Communicator comm = Communicator::world();
   const auto all = two_stars();
   Particles a = round_robin(all, comm);
   Particles b;

@@ -27,7 +27,7 @@ Particles decomposed_particles(const Communicator& comm) {
 }
 
 TEST(GhostExchange, EveryParticleInReachArrivesOnce) {
-  const Communicator comm(MPI_COMM_WORLD);
+  const Communicator comm = Communicator::world();
   const double q_max = 3.0;
   Particles p = decomposed_particles(comm);
   const GatheredParticles everyone = allgather_gravity_sources(comm, p);
@@ -78,7 +78,7 @@ TEST(GhostExchange, EveryParticleInReachArrivesOnce) {
 }
 
 TEST(Allgather, GivesEveryParticleSortedById) {
-  const Communicator comm(MPI_COMM_WORLD);
+  const Communicator comm = Communicator::world();
   Particles p = decomposed_particles(comm);
   const GatheredParticles everyone = allgather_gravity_sources(comm, p);
   ASSERT_EQ(everyone.id.size(), 800u);

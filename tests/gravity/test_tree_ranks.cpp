@@ -35,7 +35,7 @@ TEST(TreeGravityOnRanks, ForcesMatchDirectSummationWithEssentialsFromOtherRanks)
   // gravity against the same evaluation with the direct sum: the tree's tolerance at opening
   // angle 0.5 (p99 |da|/|a| < 3e-3, largest |da| < 3e-2 rms |a|) must hold for the gravity on
   // every rank. Hydro is off so the acceleration is gravity alone.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const std::string text =
       "bodies:\n  - {count: 3000, center: [1.1, 0, 0]}\n  - {count: 1500, radius: 0.6, center: "
       "[-1.0, 0.4, 0]}\n"
@@ -89,7 +89,7 @@ TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
   // A NaN or infinite coordinate would make every Morton key equal (one leaf of N points, O(N^2)
   // walks) before the check after the sums; it is caught first, on every rank, naming the
   // particle.
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene s =
       scene::parse_scene("bodies:\n  - {count: 400}\n", "t.yaml", {"gravity.self=tree"});
   const Physics physics = app::physics_of(s, 1.0);

@@ -37,7 +37,7 @@ std::vector<std::uint32_t> read_counts(hid_t group, const char* name) {
 }
 
 TEST(Snapshot, HoldsTheRunStateField_by_field) {
-  const domain::Communicator comm(MPI_COMM_WORLD);
+  const domain::Communicator comm = domain::Communicator::world();
   std::string dir;
   if (comm.is_root())
     dir =
