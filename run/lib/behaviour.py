@@ -3,8 +3,8 @@
 Runs every scene of run/scenes (or those named) with two tidesph binaries, on 1 and 2 ranks, to
 a short end time, and compares what the runs wrote:
   - timeseries.csv, byte for byte;
-  - the last snapshot's particles (by ID): the largest position difference, relative to the
-    spread of the particles.
+  - the last snapshot's particles (by ID): the largest distance between the two runs'
+    positions, relative to the spread of the particles.
 A scene with direct gravity (or none) must come out bit-identical: both builds do the same
 arithmetic in the same order. A tree-gravity scene must too unless a change touched the tree's
 arithmetic; where it did, the position difference says how far apart the runs ended.
@@ -20,8 +20,10 @@ import shutil
 import subprocess
 import sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tde  # read_snapshot, distances_by_id: the snapshot reader the other benches share
 
 SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
 
@@ -40,11 +42,9 @@ def last_positions(out):
     snapshots = sorted(glob.glob(os.path.join(out, "snapshot_*.h5")))
     if not snapshots:
         return None
-    with h5py.File(snapshots[-1], "r") as f:
-        ids = f["PartType0/ParticleIDs"][:]
-        x = f["PartType0/Coordinates"][:]
-    order = np.argsort(ids)
-    return ids[order], x[order]
+    snap = tde.read_snapshot(snapshots[-1])
+    order = np.argsort(snap["ids"])
+    return snap["ids"][order], snap["x"][order]
 
 
 def compare(base_out, new_out):
@@ -57,7 +57,8 @@ def compare(base_out, new_out):
     dx = float("nan")
     if pa is not None and pb is not None and np.array_equal(pa[0], pb[0]) and len(pa[0]) > 0:
         spread = max(float(np.ptp(pa[1], axis=0).max()), 1e-300)
-        dx = float(np.abs(pa[1] - pb[1]).max()) / spread
+        d, _ = tde.distances_by_id(pa[0], pa[1], pb[0], pb[1])
+        dx = float(np.abs(d).max()) / spread
     return same, dx
 
 

@@ -45,9 +45,10 @@ std::vector<DatasetSpec> checkpoint_datasets() {
   std::vector<DatasetSpec> out;
   for_each_field([&](const FieldSpec& spec, auto column) {
     using T = typename std::remove_reference_t<decltype(Particles{}.*column)>::value_type;
+    // Every particle dataset has as many rows as Particles/ID.
     if (!spec.checkpointed) return;
     out.push_back({std::string("Particles/") + spec.name, std::is_same_v<T, ParticleId> ? u64 : f64,
-                   8, spec.components, out.empty() ? "" : "Particles/ID",
+                   8, spec.components, std::string(spec.name) == "ID" ? "" : "Particles/ID",
                    spec.presence != Presence::always});
   });
   out.push_back({legacy_half_step, f64, 8, 4, "Particles/ID", true});

@@ -299,32 +299,30 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
 // hydro, and the combinations of its keys with each other and with the bodies' that have no
 // consistent meaning.
 void read_hydro(Section& top, Scene& scene, const std::string& source) {
-  {
-    Section s(top.child("hydro"), "hydro", source);
-    read_table_keys(s, scene, "hydro");
-    const auto& h = scene.hydro;
-    if (h.model == HydroModel::sph) {
-      // The combinations that have no consistent meaning stop here, naming the key to change.
-      if (h.eos == EquationOfState::adiabatic && h.formulation != Formulation::conservative)
-        s.conflict("hydro.eos",
-                   "adiabatic needs hydro.formulation = conservative (the seed's "
-                   "pressure term -(c_s^2 / rho) grad rho holds only for P = P(rho))");
-      if (h.eos == EquationOfState::adiabatic && h.gamma <= 1.0)
-        s.conflict("hydro.gamma",
-                   "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
-      if (h.formulation == Formulation::conservative && h.viscosity == Viscosity::seed)
-        s.conflict("hydro.viscosity",
-                   "seed (the default) is not pairwise antisymmetric, so "
-                   "hydro.formulation = conservative needs monaghan or none");
-      // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
-      // meant only in the seed's units.
-      if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
-        s.conflict("hydro.viscosity",
-                   "seed (the default) is defined only in the seed's units "
-                   "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
-    }
-    s.finish();
+  Section s(top.child("hydro"), "hydro", source);
+  read_table_keys(s, scene, "hydro");
+  const auto& h = scene.hydro;
+  if (h.model == HydroModel::sph) {
+    // The combinations that have no consistent meaning stop here, naming the key to change.
+    if (h.eos == EquationOfState::adiabatic && h.formulation != Formulation::conservative)
+      s.conflict("hydro.eos",
+                 "adiabatic needs hydro.formulation = conservative (the seed's "
+                 "pressure term -(c_s^2 / rho) grad rho holds only for P = P(rho))");
+    if (h.eos == EquationOfState::adiabatic && h.gamma <= 1.0)
+      s.conflict("hydro.gamma",
+                 "must be above 1 with hydro.eos = adiabatic (P = (gamma - 1) rho u)");
+    if (h.formulation == Formulation::conservative && h.viscosity == Viscosity::seed)
+      s.conflict("hydro.viscosity",
+                 "seed (the default) is not pairwise antisymmetric, so "
+                 "hydro.formulation = conservative needs monaghan or none");
+    // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
+    // meant only in the seed's units.
+    if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
+      s.conflict("hydro.viscosity",
+                 "seed (the default) is defined only in the seed's units "
+                 "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
   }
+  s.finish();
   for (std::size_t k = 0; k < scene.bodies.size(); ++k) {
     const Body& b = scene.bodies[k];
     const bool adiabatic =
