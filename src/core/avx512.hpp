@@ -1,5 +1,5 @@
 #pragma once
-// What every hand-written AVX-512 loop shares (tree/neighbours.cpp, gravity/pair_avx512.hpp,
+// What every hand-written AVX-512 loop shares (tree/neighbours.cpp, gravity/pair_lanes.hpp,
 // sph/sums.cpp): the run-time check that picks them, libmvec's 8-lane exp and erf, and the
 // horizontal sum in lane_sum's order. Internal to src/: its contents exist only where it
 // defines TIDESPH_AVX512 (GCC on x86-64), and the functions compiled for AVX-512 may be called

@@ -7,16 +7,17 @@
 #include <vector>
 
 #include "tidesph/core/vector_math.hpp"
-#include "tidesph/gravity/softened_pair.hpp"
 #include "tidesph/tree/octree.hpp"
 
-#include "pair_avx512.hpp"
+#include "pair_lanes.hpp"
 
 namespace tidesph::gravity {
 
 // Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
 // linkage (and a function taking a type of internal linkage has internal linkage).
 namespace direct_kernels {
+
+using namespace portable_lanes;
 
 // Sources are taken a chunk at a time, so one target's per-pair terms stay in L1 cache.
 constexpr std::size_t chunk = 256;
@@ -102,13 +103,14 @@ void softened_chunk(const Sources& s, std::size_t begin, double x, double y, dou
 #pragma omp simd
   for (std::size_t k = 0; k < chunk; ++k) {
     const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
-    const double inv_h = symmetric ? 1.0 / std::sqrt(0.5 * (sh2[k] + target_h2)) : sinv_h[k];
-    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h, sm[k], bounds);
+    const double inv_h = symmetric ? symmetric_inverse_h(target_h2, sh2[k]) : sinv_h[k];
+    const PairTerms<double> t =
+        softened_cloud_terms(dot3(dx, dy, dz, dx, dy, dz), inv_h, sm[k], bounds);
     const double force = sid[k] == self ? 0.0 : t.force;
     ax[k] = force * dx;
     ay[k] = force * dy;
     az[k] = force * dz;
-    if (want_potential) phi[k] = sid[k] == self ? 0.0 : -sm[k] * t.potential;
+    if (want_potential) phi[k] = sid[k] == self ? 0.0 : -t.depth;
   }
 }
 
@@ -128,37 +130,38 @@ void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, do
 #pragma omp simd
   for (std::size_t k = 0; k < chunk; ++k) {
     const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
-    const SoftenedTerms t = newtonian_terms(dx * dx + dy * dy + dz * dz, sm[k]);
+    const PairTerms<double> t = point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), sm[k]);
     ax[k] = t.force * dx;
     ay[k] = t.force * dy;
     az[k] = t.force * dz;
-    if (want_potential) phi[k] = -sm[k] * t.potential;
+    if (want_potential) phi[k] = -t.depth;
   }
 }
 
 #ifdef TIDESPH_AVX512_PAIRS
 // softened_chunk, and newtonian_chunk as avx512::add_point_masses, where the CPU has AVX-512, by
-// hand (pair_avx512.hpp: 1/r and r from vrsqrt14pd and two Newton steps; a few ulp from the
-// portable loops), adding into running sums in lane_sum's order instead of storing the terms.
+// hand (pair_lanes.hpp: the same formulas, 1/r and r from vrsqrt14pd and two Newton steps; a few
+// ulp from the portable loops), adding into running sums in lane_sum's order instead of storing the
+// terms.
 __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, std::size_t begin,
                                                               double x, double y, double z,
                                                               ParticleId self, double target_h2,
                                                               avx512::Sums& sums) {
   static_assert(sizeof(ParticleId) == 8);
-  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  using lanes::F64x8;
+  const F64x8 tx(x), ty(y), tz(z), th2(target_h2);
   const __m512i own_id = _mm512_set1_epi64(static_cast<long long>(self));
   const bool symmetric = target_h2 > 0.0;
-  const __m512d half = _mm512_set1_pd(0.5), th2 = _mm512_set1_pd(target_h2);
   const ArgumentBounds bounds;
   for (std::size_t k = begin; k < begin + chunk; k += 8) {
     const auto [dx, dy, dz, r2] =
         avx512::offsets(s.x.data(), s.y.data(), s.z.data(), k, tx, ty, tz);
-    const __m512d h2_ij = _mm512_mul_pd(half, _mm512_add_pd(_mm512_loadu_pd(s.h2.data() + k), th2));
-    const __m512d inv_h =
-        symmetric ? avx512::inverse_sqrt(h2_ij) : _mm512_loadu_pd(s.inv_h.data() + k);
-    const avx512::Terms t = avx512::softened(r2, inv_h, _mm512_loadu_pd(s.m.data() + k), bounds);
+    const F64x8 inv_h = symmetric ? avx512::symmetric_inverse_h(th2, F64x8::load(s.h2.data() + k))
+                                  : F64x8::load(s.inv_h.data() + k);
+    const avx512::PairTerms<F64x8> t =
+        avx512::softened_cloud_terms(r2, inv_h, F64x8::load(s.m.data() + k), bounds);
     const __mmask8 own = _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(s.id.data() + k), own_id);
-    avx512::add(sums, static_cast<__mmask8>(~own), t.force, dx, dy, dz, t.phi);
+    avx512::add(sums, static_cast<__mmask8>(~own), t.force, dx, dy, dz, t.depth);
   }
 }
 

@@ -11,16 +11,17 @@
 
 #include "tidesph/core/constants.hpp"
 #include "tidesph/core/vector_math.hpp"
-#include "tidesph/gravity/softened_pair.hpp"
 #include "tidesph/gravity/tree.hpp"
 
-#include "pair_avx512.hpp"
+#include "pair_lanes.hpp"
 
 namespace tidesph::gravity {
 
 // Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
 // linkage (and a function taking a type of internal linkage has internal linkage).
 namespace walk_kernels {
+
+using namespace portable_lanes;
 
 // One bucket's interaction lists, as structures of arrays.
 struct Lists {
@@ -177,14 +178,14 @@ void near_softening(Lists& l, bool symmetric, double target_h2) {
   double* __restrict inv_h = l.near_inv_h.data();
   if (symmetric) {
 #pragma omp simd
-    for (std::size_t k = 0; k < n; ++k) inv_h[k] = 1.0 / std::sqrt(0.5 * (h2[near[k]] + target_h2));
+    for (std::size_t k = 0; k < n; ++k) inv_h[k] = symmetric_inverse_h(target_h2, h2[near[k]]);
   } else {
 #pragma omp simd
     for (std::size_t k = 0; k < n; ++k) inv_h[k] = own[near[k]];
   }
 }
 
-// Pull of the near points on a target at (x, y, z) (SPEC 3, softened_terms), with no
+// Pull of the near points on a target at (x, y, z) (SPEC 3, softened_cloud_terms), with no
 // potential from the target itself (slot `self`).
 TIDESPH_VECTOR_CLONES
 Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
@@ -208,11 +209,12 @@ Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool
     const double dx = px[j] - x, dy = py[j] - y, dz = pz[j] - z;
     const double m = pm[j];
     const bool is_self = pslot[j] == self;
-    const SoftenedTerms t = softened_terms(dx * dx + dy * dy + dz * dz, inv_h[k], m, bounds);
+    const PairTerms<double> t =
+        softened_cloud_terms(dot3(dx, dy, dz, dx, dy, dz), inv_h[k], m, bounds);
     ax[k] = t.force * dx;
     ay[k] = t.force * dy;
     az[k] = t.force * dz;
-    if (want_potential) phi[k] = is_self ? 0.0 : -m * t.potential;
+    if (want_potential) phi[k] = is_self ? 0.0 : -t.depth;
   }
   return summed(l, n, want_potential);
 }
@@ -235,15 +237,14 @@ Pull beyond_terms(Lists& l, double x, double y, double z, bool want_potential) {
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
-    const double r2 = dx * dx + dy * dy + dz * dz;
     const bool beyond = is_beyond[k] != 0.0;
     // A near lane (the target itself at r = 0 among them) is computed and dropped.
-    const SoftenedTerms t = newtonian_terms(r2, pm[k]);
+    const PairTerms<double> t = point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), pm[k]);
     const double force = beyond ? t.force : 0.0;
     ax[k] = force * dx;
     ay[k] = force * dy;
     az[k] = force * dz;
-    if (want_potential) phi[k] = beyond ? -pm[k] * t.potential : 0.0;
+    if (want_potential) phi[k] = beyond ? -t.depth : 0.0;
   }
   return summed(l, n, want_potential);
 }
@@ -264,17 +265,16 @@ Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = fx[k] - x, dy = fy[k] - y, dz = fz[k] - z;
-    const SoftenedTerms t = newtonian_terms(dx * dx + dy * dy + dz * dz, fm[k]);
+    const PairTerms<double> t = point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), fm[k]);
     ax[k] = t.force * dx;
     ay[k] = t.force * dy;
     az[k] = t.force * dz;
-    if (want_potential) phi[k] = -fm[k] * t.potential;
+    if (want_potential) phi[k] = -t.depth;
   }
   return summed(l, n, want_potential);
 }
 
-// Monopole and quadrupole of far cells: with d = com - x and r = -d,
-//   phi = -G [M / r + (1/2) d.Q.d / r^5],  a = G [M d / r^3 - Q d / r^5 + (5/2) (d.Q.d) d / r^7].
+// Monopole and quadrupole of far cells (multipole_terms).
 TIDESPH_VECTOR_CLONES
 Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
   const std::size_t n = l.n_cells;
@@ -295,30 +295,36 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
-    const double dx = cx[k] - x, dy = cy[k] - y, dz = cz[k] - z;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double inv_r = 1.0 / std::sqrt(r2);
-    const double inv_r2 = inv_r * inv_r;
-    const double inv_r3 = inv_r * inv_r2;
-    const double inv_r5 = inv_r3 * inv_r2;
-    const double qx = qxx[k] * dx + qxy[k] * dy + qxz[k] * dz;
-    const double qy = qxy[k] * dx + qyy[k] * dy + qyz[k] * dz;
-    const double qz = qxz[k] * dx + qyz[k] * dy + qzz[k] * dz;
-    const double dqd = dx * qx + dy * qy + dz * qz;
-    const double radial = cm[k] * inv_r3 + 2.5 * dqd * inv_r5 * inv_r2;
-    ax[k] = radial * dx - qx * inv_r5;
-    ay[k] = radial * dy - qy * inv_r5;
-    az[k] = radial * dz - qz * inv_r5;
-    if (want_potential) phi[k] = -(cm[k] * inv_r + 0.5 * dqd * inv_r5);
+    const CellTerms<double> t = multipole_terms(cx[k] - x, cy[k] - y, cz[k] - z, cm[k],
+                                                {qxx[k], qyy[k], qzz[k], qxy[k], qxz[k], qyz[k]});
+    ax[k] = t.x;
+    ay[k] = t.y;
+    az[k] = t.z;
+    if (want_potential) phi[k] = -t.depth;
   }
   return summed(l, n, want_potential);
 }
 
 #ifdef TIDESPH_AVX512_PAIRS
-// The loops below where the CPU has AVX-512, by hand (pair_avx512.hpp says why): the same
+// The loops below where the CPU has AVX-512, by hand (pair_lanes.hpp says why): the same
 // terms, with 1/r from vrsqrt14pd and two Newton steps, and the sums kept in registers in
 // lane_sum's order. They differ from the portable loops only by rounding: 1/r (and r), fused
 // multiply-adds, and the order of some products; the split itself is the same.
+
+// Lanes k.. of v, and of v at the 8 indices j (functions, not lambdas: a lambda does not
+// inherit the target attribute).
+__attribute__((target("avx512f"))) inline lanes::F64x8 load(const std::vector<double>& v,
+                                                            std::size_t k) {
+  return lanes::F64x8::load(v.data() + k);
+}
+__attribute__((target("avx512f"))) inline lanes::F32x16 load(const std::vector<float>& v,
+                                                             std::size_t k) {
+  return lanes::F32x16::load(v.data() + k);
+}
+__attribute__((target("avx512f"))) inline lanes::F64x8 gather(const std::vector<double>& v,
+                                                              __m256i j) {
+  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xff, j, v.data(), 8);
+}
 
 // split_points and beyond_terms in one pass: the near points' indices packed into l.near, and
 // the pull of the others (the target itself is near) as point masses returned.
@@ -326,8 +332,8 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
                                                                 double z,
                                                                 const Clearance& clearance,
                                                                 bool want_potential) {
-  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
-  const __m512d half = _mm512_set1_pd(clearance.half), target = _mm512_set1_pd(clearance.target);
+  using lanes::F64x8;
+  const F64x8 tx(x), ty(y), tz(z), half(clearance.half), target(clearance.target);
   __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512i step = _mm512_set1_epi32(16);
   avx512::Sums s;
@@ -336,16 +342,14 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
     unsigned mask = 0;
     for (std::size_t half_block = 0; half_block < 2; ++half_block) {
       const std::size_t b = k + 8 * half_block;
-      const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(l.px.data() + b), tx);
-      const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(l.py.data() + b), ty);
-      const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(l.pz.data() + b), tz);
+      const F64x8 dx = F64x8::load(l.px.data() + b) - tx, dy = F64x8::load(l.py.data() + b) - ty;
+      const F64x8 dz = F64x8::load(l.pz.data() + b) - tz;
       // Unfused, as split_points rounds it: the two paths make the same split.
-      const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                       _mm512_mul_pd(dz, dz));
-      const __m512d c2 = _mm512_fmadd_pd(half, _mm512_loadu_pd(l.pclear2.data() + b), target);
-      const __mmask8 near = _mm512_cmp_pd_mask(r2, c2, _CMP_LE_OQ);
-      const avx512::Terms t = avx512::newtonian(r2, _mm512_loadu_pd(l.pm.data() + b));
-      avx512::add(s, static_cast<__mmask8>(~near), t.force, dx, dy, dz, t.phi);
+      const F64x8 r2 = dx * dx + dy * dy + dz * dz;
+      const F64x8 c2 = mul_add(half, F64x8::load(l.pclear2.data() + b), target);
+      const __mmask8 near = (r2 <= c2).bits;
+      const avx512::PairTerms<F64x8> t = avx512::point_mass_terms(r2, F64x8::load(l.pm.data() + b));
+      avx512::add(s, static_cast<__mmask8>(~near), t.force, dx, dy, dz, t.depth);
       mask |= static_cast<unsigned>(near) << (8 * half_block);
     }
     _mm512_storeu_si512(l.near.data() + a,
@@ -362,7 +366,8 @@ __attribute__((target("avx512f"))) Pull split_and_beyond_avx512(Lists& l, double
 __attribute__((target("avx512f"))) Pull near_terms_avx512(const Lists& l, double x, double y,
                                                           double z, std::uint32_t self,
                                                           bool want_potential) {
-  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
+  using lanes::F64x8;
+  const F64x8 tx(x), ty(y), tz(z);
   const __m512i self16 = _mm512_set1_epi32(static_cast<int>(self));
   const ArgumentBounds bounds;
   avx512::Sums s;
@@ -375,23 +380,17 @@ __attribute__((target("avx512f"))) Pull near_terms_avx512(const Lists& l, double
     for (std::size_t half_block = 0; half_block < 2; ++half_block) {
       const __m256i j = half_block == 0 ? _mm512_maskz_extracti64x4_epi64(0xf, j16, 0)
                                         : _mm512_maskz_extracti64x4_epi64(0xf, j16, 1);
-      const __m512d none = _mm512_setzero_pd();
-      const __m512d px = _mm512_mask_i32gather_pd(none, 0xff, j, l.px.data(), 8);
-      const __m512d py = _mm512_mask_i32gather_pd(none, 0xff, j, l.py.data(), 8);
-      const __m512d pz = _mm512_mask_i32gather_pd(none, 0xff, j, l.pz.data(), 8);
-      const __m512d pm = _mm512_mask_i32gather_pd(none, 0xff, j, l.pm.data(), 8);
-      const __m512d dx = _mm512_sub_pd(px, tx), dy = _mm512_sub_pd(py, ty);
-      const __m512d dz = _mm512_sub_pd(pz, tz);
-      const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-      const __m512d inv_h = _mm512_loadu_pd(l.near_inv_h.data() + k + 8 * half_block);
-      const avx512::Terms t = avx512::softened(r2, inv_h, pm, bounds);
+      const F64x8 dx = gather(l.px, j) - tx, dy = gather(l.py, j) - ty, dz = gather(l.pz, j) - tz;
+      const F64x8 inv_h = F64x8::load(l.near_inv_h.data() + k + 8 * half_block);
+      const avx512::PairTerms<F64x8> t = avx512::softened_cloud_terms(
+          dot3(dx, dy, dz, dx, dy, dz), inv_h, gather(l.pm, j), bounds);
       // Every lane pulls (the target itself by 0: it sits at d = 0); the target's own lane
       // gives no potential.
-      s.ax = _mm512_fmadd_pd(t.force, dx, s.ax);
-      s.ay = _mm512_fmadd_pd(t.force, dy, s.ay);
-      s.az = _mm512_fmadd_pd(t.force, dz, s.az);
+      s.ax = mul_add(t.force, dx, s.ax).v;
+      s.ay = mul_add(t.force, dy, s.ay).v;
+      s.az = mul_add(t.force, dz, s.az).v;
       const auto own = static_cast<__mmask8>(is_self >> (8 * half_block));
-      s.phi = _mm512_mask_sub_pd(s.phi, static_cast<__mmask8>(~own), s.phi, t.phi);
+      s.phi = _mm512_mask_sub_pd(s.phi, static_cast<__mmask8>(~own), s.phi, t.depth.v);
     }
   }
   const avx512::Totals t = avx512::totals(s);
@@ -412,32 +411,18 @@ __attribute__((target("avx512f"))) Pull far_terms_avx512(const Lists& l, double 
 // cell_terms' monopole and quadrupole.
 __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double x, double y,
                                                           double z, bool want_potential) {
-  const __m512d tx = _mm512_set1_pd(x), ty = _mm512_set1_pd(y), tz = _mm512_set1_pd(z);
-  const __m512d two_and_half = _mm512_set1_pd(2.5), one_half = _mm512_set1_pd(0.5);
+  using lanes::F64x8;
+  const F64x8 tx(x), ty(y), tz(z);
   avx512::Sums s;
   for (std::size_t k = 0; k < l.n_cells; k += 8) {  // n_cells: a multiple of 16
-    const auto [dx, dy, dz, r2] =
-        avx512::offsets(l.cx.data(), l.cy.data(), l.cz.data(), k, tx, ty, tz);
-    const __m512d inv_r = avx512::inverse_sqrt(r2);
-    const __m512d inv_r2 = _mm512_mul_pd(inv_r, inv_r);
-    const __m512d inv_r3 = _mm512_mul_pd(inv_r, inv_r2);
-    const __m512d inv_r5 = _mm512_mul_pd(inv_r3, inv_r2);
-    const __m512d xx = _mm512_loadu_pd(l.qxx.data() + k), yy = _mm512_loadu_pd(l.qyy.data() + k);
-    const __m512d zz = _mm512_loadu_pd(l.qzz.data() + k), xy = _mm512_loadu_pd(l.qxy.data() + k);
-    const __m512d xz = _mm512_loadu_pd(l.qxz.data() + k), yz = _mm512_loadu_pd(l.qyz.data() + k);
-    const __m512d qx = _mm512_fmadd_pd(xz, dz, _mm512_fmadd_pd(xy, dy, _mm512_mul_pd(xx, dx)));
-    const __m512d qy = _mm512_fmadd_pd(yz, dz, _mm512_fmadd_pd(yy, dy, _mm512_mul_pd(xy, dx)));
-    const __m512d qz = _mm512_fmadd_pd(zz, dz, _mm512_fmadd_pd(yz, dy, _mm512_mul_pd(xz, dx)));
-    const __m512d dqd = _mm512_fmadd_pd(dz, qz, _mm512_fmadd_pd(dy, qy, _mm512_mul_pd(dx, qx)));
-    const __m512d m = _mm512_loadu_pd(l.cm.data() + k);
-    const __m512d radial = _mm512_fmadd_pd(
-        m, inv_r3, _mm512_mul_pd(_mm512_mul_pd(two_and_half, dqd), _mm512_mul_pd(inv_r5, inv_r2)));
-    s.ax = _mm512_add_pd(s.ax, _mm512_fmsub_pd(radial, dx, _mm512_mul_pd(qx, inv_r5)));
-    s.ay = _mm512_add_pd(s.ay, _mm512_fmsub_pd(radial, dy, _mm512_mul_pd(qy, inv_r5)));
-    s.az = _mm512_add_pd(s.az, _mm512_fmsub_pd(radial, dz, _mm512_mul_pd(qz, inv_r5)));
-    if (want_potential)
-      s.phi = _mm512_sub_pd(
-          s.phi, _mm512_fmadd_pd(m, inv_r, _mm512_mul_pd(_mm512_mul_pd(one_half, dqd), inv_r5)));
+    const avx512::CellTerms<F64x8> t = avx512::multipole_terms(
+        load(l.cx, k) - tx, load(l.cy, k) - ty, load(l.cz, k) - tz, load(l.cm, k),
+        {load(l.qxx, k), load(l.qyy, k), load(l.qzz, k), load(l.qxy, k), load(l.qxz, k),
+         load(l.qyz, k)});
+    s.ax = (F64x8(s.ax) + t.x).v;
+    s.ay = (F64x8(s.ay) + t.y).v;
+    s.az = (F64x8(s.az) + t.z).v;
+    if (want_potential) s.phi = (F64x8(s.phi) - t.depth).v;
   }
   const avx512::Totals t = avx512::totals(s);
   return {t.acceleration, want_potential ? t.potential : 0.0};
@@ -562,16 +547,9 @@ bool prepare_single_far(const Lists& l, std::size_t n_cells, std::size_t n_far,
   return true;
 }
 
-// 1/sqrt(x) to ~2^-23 for normal x > 0: vrsqrt14ps (2^-14) and one Newton step.
-__attribute__((target("avx512f"))) inline __m512 inverse_sqrt_single(__m512 x) {
-  const __m512 y = _mm512_maskz_rsqrt14_ps(0xffff, x);
-  return _mm512_mul_ps(y, _mm512_fnmadd_ps(_mm512_mul_ps(x, _mm512_set1_ps(0.5f)),
-                                           _mm512_mul_ps(y, y), _mm512_set1_ps(1.5f)));
-}
-
 // The 16 lanes summed in double, in a fixed order.
 __attribute__((target("avx512f"))) inline double total_single(__m512 v) {
-  // (masked forms: the unmasked ones warn in GCC 12, as pair_avx512.hpp says)
+  // (masked forms: the unmasked ones warn in GCC 12, as pair_lanes.hpp says)
   const __m512d bits = _mm512_castps_pd(v);
   const __m512d low =
       _mm512_maskz_cvtps_pd(0xff, _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xf, bits, 0)));
@@ -584,54 +562,32 @@ __attribute__((target("avx512f"))) inline double total_single(__m512 v) {
 __attribute__((target("avx512f"))) Pull single_far_terms_avx512(const SingleFar& f, double x,
                                                                 double y, double z,
                                                                 bool want_potential) {
-  const __m512 tx = _mm512_set1_ps(static_cast<float>((x - f.origin[0]) * f.inv_length));
-  const __m512 ty = _mm512_set1_ps(static_cast<float>((y - f.origin[1]) * f.inv_length));
-  const __m512 tz = _mm512_set1_ps(static_cast<float>((z - f.origin[2]) * f.inv_length));
-  const __m512 two_and_half = _mm512_set1_ps(2.5f), one_half = _mm512_set1_ps(0.5f);
-  __m512 ax = _mm512_setzero_ps(), ay = _mm512_setzero_ps(), az = _mm512_setzero_ps();
-  __m512 phi = _mm512_setzero_ps();
+  using lanes::F32x16;
+  const F32x16 tx((x - f.origin[0]) * f.inv_length), ty((y - f.origin[1]) * f.inv_length);
+  const F32x16 tz((z - f.origin[2]) * f.inv_length);
+  F32x16 ax(0.0), ay(0.0), az(0.0), phi(0.0);
   for (std::size_t k = 0; k < f.n_cells; k += 16) {
-    const __m512 dx = _mm512_sub_ps(_mm512_loadu_ps(f.cx.data() + k), tx);
-    const __m512 dy = _mm512_sub_ps(_mm512_loadu_ps(f.cy.data() + k), ty);
-    const __m512 dz = _mm512_sub_ps(_mm512_loadu_ps(f.cz.data() + k), tz);
-    const __m512 r2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
-    const __m512 inv_r = inverse_sqrt_single(r2);
-    const __m512 inv_r2 = _mm512_mul_ps(inv_r, inv_r);
-    const __m512 inv_r3 = _mm512_mul_ps(inv_r, inv_r2);
-    const __m512 inv_r5 = _mm512_mul_ps(inv_r3, inv_r2);
-    const __m512 xx = _mm512_loadu_ps(f.qxx.data() + k), yy = _mm512_loadu_ps(f.qyy.data() + k);
-    const __m512 zz = _mm512_loadu_ps(f.qzz.data() + k), xy = _mm512_loadu_ps(f.qxy.data() + k);
-    const __m512 xz = _mm512_loadu_ps(f.qxz.data() + k), yz = _mm512_loadu_ps(f.qyz.data() + k);
-    const __m512 qx = _mm512_fmadd_ps(xz, dz, _mm512_fmadd_ps(xy, dy, _mm512_mul_ps(xx, dx)));
-    const __m512 qy = _mm512_fmadd_ps(yz, dz, _mm512_fmadd_ps(yy, dy, _mm512_mul_ps(xy, dx)));
-    const __m512 qz = _mm512_fmadd_ps(zz, dz, _mm512_fmadd_ps(yz, dy, _mm512_mul_ps(xz, dx)));
-    const __m512 dqd = _mm512_fmadd_ps(dz, qz, _mm512_fmadd_ps(dy, qy, _mm512_mul_ps(dx, qx)));
-    const __m512 m = _mm512_loadu_ps(f.cm.data() + k);
-    const __m512 radial = _mm512_fmadd_ps(
-        m, inv_r3, _mm512_mul_ps(_mm512_mul_ps(two_and_half, dqd), _mm512_mul_ps(inv_r5, inv_r2)));
-    ax = _mm512_add_ps(ax, _mm512_fmsub_ps(radial, dx, _mm512_mul_ps(qx, inv_r5)));
-    ay = _mm512_add_ps(ay, _mm512_fmsub_ps(radial, dy, _mm512_mul_ps(qy, inv_r5)));
-    az = _mm512_add_ps(az, _mm512_fmsub_ps(radial, dz, _mm512_mul_ps(qz, inv_r5)));
-    if (want_potential)
-      phi = _mm512_sub_ps(
-          phi, _mm512_fmadd_ps(m, inv_r, _mm512_mul_ps(_mm512_mul_ps(one_half, dqd), inv_r5)));
+    const avx512::CellTerms<F32x16> t = avx512::multipole_terms(
+        load(f.cx, k) - tx, load(f.cy, k) - ty, load(f.cz, k) - tz, load(f.cm, k),
+        {load(f.qxx, k), load(f.qyy, k), load(f.qzz, k), load(f.qxy, k), load(f.qxz, k),
+         load(f.qyz, k)});
+    ax = ax + t.x;
+    ay = ay + t.y;
+    az = az + t.z;
+    if (want_potential) phi = phi - t.depth;
   }
   for (std::size_t k = 0; k < f.n_far; k += 16) {
-    const __m512 dx = _mm512_sub_ps(_mm512_loadu_ps(f.fx.data() + k), tx);
-    const __m512 dy = _mm512_sub_ps(_mm512_loadu_ps(f.fy.data() + k), ty);
-    const __m512 dz = _mm512_sub_ps(_mm512_loadu_ps(f.fz.data() + k), tz);
-    const __m512 r2 = _mm512_fmadd_ps(dz, dz, _mm512_fmadd_ps(dy, dy, _mm512_mul_ps(dx, dx)));
-    const __m512 inv_r = inverse_sqrt_single(r2);
-    const __m512 m_inv_r = _mm512_mul_ps(_mm512_loadu_ps(f.fm.data() + k), inv_r);
-    const __m512 force = _mm512_mul_ps(_mm512_mul_ps(m_inv_r, inv_r), inv_r);
-    ax = _mm512_fmadd_ps(force, dx, ax);
-    ay = _mm512_fmadd_ps(force, dy, ay);
-    az = _mm512_fmadd_ps(force, dz, az);
-    if (want_potential) phi = _mm512_sub_ps(phi, m_inv_r);
+    const F32x16 dx = load(f.fx, k) - tx, dy = load(f.fy, k) - ty, dz = load(f.fz, k) - tz;
+    const avx512::PairTerms<F32x16> t =
+        avx512::point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), load(f.fm, k));
+    ax = mul_add(t.force, dx, ax);
+    ay = mul_add(t.force, dy, ay);
+    az = mul_add(t.force, dz, az);
+    if (want_potential) phi = phi - t.depth;
   }
-  const Vec3 acceleration(total_single(ax), total_single(ay), total_single(az));
+  const Vec3 acceleration(total_single(ax.v), total_single(ay.v), total_single(az.v));
   return {f.acceleration_scale * acceleration,
-          want_potential ? f.potential_scale * total_single(phi) : 0.0};
+          want_potential ? f.potential_scale * total_single(phi.v) : 0.0};
 }
 #endif
 

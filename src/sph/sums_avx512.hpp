@@ -61,15 +61,30 @@ struct FirstPass {
 #pragma GCC target("avx512f")
 
 namespace tidesph::sph {
+
+namespace avx512_lanes {
+using namespace tidesph::lanes;
+#include "sum_formulas.hpp"
+}  // namespace avx512_lanes
+
 namespace pass_kernels {
+
+using lanes::F64x8;
 
 // Four fields of the records r[j[0..8)] (4 doubles each) as four vectors: two records to a
 // register, then unpacks and two-source permutes. GCC 12's generic tuning turns a gather into
 // 8 scalar loads and inserts (vgatherdpd measured no faster on this project's Intel machine),
 // so one 32-byte load per record and 8 shuffles for four fields are ~3 times less work.
 struct Fields4 {
-  __m512d a, b, c, d;
+  F64x8 a, b, c, d;
 };
+
+// Lanes k.. of a per-neighbour array, loaded and stored; the lanes summed in lane_sum's order.
+inline F64x8 load(const std::vector<double>& v, std::size_t k) { return F64x8::load(v.data() + k); }
+inline void store(std::vector<double>& v, std::size_t k, F64x8 x) {
+  _mm512_storeu_pd(v.data() + k, x.v);
+}
+inline double total(F64x8 x) { return avx512::total(x.v); }
 
 inline Fields4 load_records(const double* r, const std::uint32_t* j) {
   const auto rec = [&](int l) { return _mm256_loadu_pd(r + 4 * static_cast<std::size_t>(j[l])); };
@@ -92,156 +107,100 @@ inline Fields4 load_records(const double* r, const std::uint32_t* j) {
 // offsets, r^2, 1/h_j^2 and v_i - v_j stored for viscosity_terms and bound_terms as there.
 FirstPass density_gradient_avx512(const Records& r, const Target& t, std::size_t n, double q2,
                                   Scratch& b) {
-  const __m512d tx = _mm512_set1_pd(t.x), ty = _mm512_set1_pd(t.y), tz = _mm512_set1_pd(t.z);
-  const __m512d tvx = _mm512_set1_pd(t.vx), tvy = _mm512_set1_pd(t.vy);
-  const __m512d tvz = _mm512_set1_pd(t.vz);
+  const F64x8 tx(t.x), ty(t.y), tz(t.z), tvx(t.vx), tvy(t.vy), tvz(t.vz), cut(q2);
   const ArgumentBounds bounds;
-  const __m512d exp_floor = _mm512_set1_pd(bounds.exp_floor), cut = _mm512_set1_pd(q2);
-  const __m512d two = _mm512_set1_pd(2.0);
-  __m512d rho = _mm512_setzero_pd(), gx = _mm512_setzero_pd(), gy = _mm512_setzero_pd();
-  __m512d gz = _mm512_setzero_pd(), rate = _mm512_setzero_pd();
+  F64x8 rho(0.0), gx(0.0), gy(0.0), gz(0.0), rate(0.0);
   std::size_t pairs = 0;
-  for (std::size_t k = 0; k < n; k += 8) {  // n: a multiple of 16
-    const Fields4 p = load_records(r.position.data(), b.slot.data() + k);
-    const Fields4 v = load_records(r.velocity.data(), b.slot.data() + k);
-    const __m512d ex = _mm512_sub_pd(p.a, tx), ey = _mm512_sub_pd(p.b, ty);
-    const __m512d ez = _mm512_sub_pd(p.c, tz);
-    const __m512d rr = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ex, ex)));
-    const __m512d u2 = _mm512_mul_pd(rr, p.d);
+  for (std::size_t k = 0; k < n; k += 8) {                                 // n: a multiple of 16
+    const Fields4 p = load_records(r.position.data(), b.slot.data() + k);  // x, y, z, 1/h_j^2
+    const Fields4 v = load_records(r.velocity.data(), b.slot.data() + k);  // v, norm_j
+    const F64x8 ex = p.a - tx, ey = p.b - ty, ez = p.c - tz;
+    const F64x8 rr = dot3(ex, ey, ez, ex, ey, ez);
+    const F64x8 u2 = rr * p.d;
     // exp of every pair, its argument clamped (ArgumentBounds), then cut at q_max h_j.
-    const __m512d e =
-        _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(_mm512_setzero_pd(), u2), exp_floor));
-    const __mmask8 inside = _mm512_cmp_pd_mask(u2, cut, _CMP_LT_OQ);
-    const __m512d w = _mm512_maskz_mul_pd(inside, v.d, e);
-    const __m512d gf = _mm512_mul_pd(_mm512_mul_pd(two, w), p.d);
-    const __m512d ux = _mm512_sub_pd(tvx, v.a), uy = _mm512_sub_pd(tvy, v.b);
-    const __m512d uz = _mm512_sub_pd(tvz, v.c);
-    const __m512d kx = _mm512_mul_pd(gf, ex), ky = _mm512_mul_pd(gf, ey);
-    const __m512d kz = _mm512_mul_pd(gf, ez);
-    rho = _mm512_add_pd(rho, w);
-    gx = _mm512_add_pd(gx, kx);
-    gy = _mm512_add_pd(gy, ky);
-    gz = _mm512_add_pd(gz, kz);
-    rate = _mm512_add_pd(rate,
-                         _mm512_fmadd_pd(uz, kz, _mm512_fmadd_pd(uy, ky, _mm512_mul_pd(ux, kx))));
-    pairs += static_cast<std::size_t>(__builtin_popcount(inside));
-    _mm512_storeu_pd(b.dx.data() + k, ex);
-    _mm512_storeu_pd(b.dy.data() + k, ey);
-    _mm512_storeu_pd(b.dz.data() + k, ez);
-    _mm512_storeu_pd(b.r2.data() + k, rr);
-    _mm512_storeu_pd(b.ih2.data() + k, p.d);
-    _mm512_storeu_pd(b.ux.data() + k, ux);
-    _mm512_storeu_pd(b.uy.data() + k, uy);
-    _mm512_storeu_pd(b.uz.data() + k, uz);
+    const lanes::Mask8 inside = u2 < cut;
+    const avx512_lanes::Weight<F64x8> weight =
+        avx512_lanes::cut_weight(inside, v.d, gaussian(u2, bounds), p.d);
+    const F64x8 ux = tvx - v.a, uy = tvy - v.b, uz = tvz - v.c;
+    const F64x8 kx = weight.gf * ex, ky = weight.gf * ey, kz = weight.gf * ez;
+    rho = rho + weight.w;
+    gx = gx + kx;
+    gy = gy + ky;
+    gz = gz + kz;
+    rate = rate + dot3(ux, uy, uz, kx, ky, kz);
+    pairs += static_cast<std::size_t>(__builtin_popcount(inside.bits));
+    store(b.dx, k, ex);
+    store(b.dy, k, ey);
+    store(b.dz, k, ez);
+    store(b.r2, k, rr);
+    store(b.ih2, k, p.d);
+    store(b.ux, k, ux);
+    store(b.uy, k, uy);
+    store(b.uz, k, uz);
   }
-  return {{avx512::total(rho), pairs},
-          {Vec3(avx512::total(gx), avx512::total(gy), avx512::total(gz)), avx512::total(rate),
-           Vec3::Zero()}};
+  return {{total(rho), pairs}, {Vec3(total(gx), total(gy), total(gz)), total(rate), Vec3::Zero()}};
 }
 
 // viscosity_terms from the stored offsets, the sums in registers instead of stored and read back.
 ViscosityResult viscosity_terms_avx512(const Target& t, std::size_t n, double q2, double softening,
                                        double compression, const Scratch& b) {
-  const double inv_h2 = 1.0 / (t.h * t.h);
-  const __m512d v_inv_h2 = _mm512_set1_pd(inv_h2), cut2 = _mm512_set1_pd(q2 * t.h * t.h);
-  const __m512d soft2 = _mm512_set1_pd(softening * softening * t.h * t.h);
-  const __m512d third = _mm512_set1_pd(compression / 3.0), zero = _mm512_setzero_pd();
+  const F64x8 inv_h2(1.0 / (t.h * t.h)), cut2(q2 * t.h * t.h);
+  const F64x8 soft2(softening * softening * t.h * t.h), third(compression / 3.0);
   const ArgumentBounds bounds;
-  const __m512d exp_floor = _mm512_set1_pd(bounds.exp_floor);
-  __m512d ax = zero, ay = zero, az = zero;
+  F64x8 ax(0.0), ay(0.0), az(0.0);
   std::size_t pairs = 0;
   for (std::size_t k = 0; k < n; k += 8) {  // n: a multiple of 16
-    const __m512d rr = _mm512_loadu_pd(b.r2.data() + k);
-    const __m512d dx = _mm512_loadu_pd(b.dx.data() + k), dy = _mm512_loadu_pd(b.dy.data() + k);
-    const __m512d dz = _mm512_loadu_pd(b.dz.data() + k);
-    const __m512d ux = _mm512_loadu_pd(b.ux.data() + k), uy = _mm512_loadu_pd(b.uy.data() + k);
-    const __m512d uz = _mm512_loadu_pd(b.uz.data() + k);
-    // x_ji . v_ji, with v_ji = v_j - v_i = -u
-    const __m512d approach = _mm512_sub_pd(
-        zero, _mm512_fmadd_pd(dz, uz, _mm512_fmadd_pd(dy, uy, _mm512_mul_pd(dx, ux))));
-    const __m512d rate = _mm512_div_pd(approach, _mm512_add_pd(rr, soft2));
-    const __m512d e = _ZGVeN8v_exp(
-        _mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, _mm512_mul_pd(rr, v_inv_h2)), exp_floor));
-    const __m512d q = _mm512_mul_pd(_mm512_fmsub_pd(rate, rate, third), e);
-    // r = 0: self, or a force along no direction
-    const __mmask8 inside =
-        _mm512_cmp_pd_mask(rr, cut2, _CMP_LT_OQ) & _mm512_cmp_pd_mask(rr, zero, _CMP_GT_OQ);
-    const __mmask8 acts = inside & _mm512_cmp_pd_mask(approach, zero, _CMP_LE_OQ) &
-                          _mm512_cmp_pd_mask(q, zero, _CMP_GT_OQ);
-    ax = _mm512_mask3_fmadd_pd(q, dx, ax, acts);
-    ay = _mm512_mask3_fmadd_pd(q, dy, ay, acts);
-    az = _mm512_mask3_fmadd_pd(q, dz, az, acts);
-    pairs += static_cast<std::size_t>(__builtin_popcount(inside));
+    const F64x8 dx = load(b.dx, k), dy = load(b.dy, k), dz = load(b.dz, k);
+    const auto v =
+        avx512_lanes::seed_viscosity_terms(dx, dy, dz, load(b.ux, k), load(b.uy, k), load(b.uz, k),
+                                           load(b.r2, k), inv_h2, cut2, soft2, third, bounds);
+    ax = _mm512_mask3_fmadd_pd(v.q.v, dx.v, ax.v, v.acts.bits);
+    ay = _mm512_mask3_fmadd_pd(v.q.v, dy.v, ay.v, v.acts.bits);
+    az = _mm512_mask3_fmadd_pd(v.q.v, dz.v, az.v, v.acts.bits);
+    pairs += static_cast<std::size_t>(__builtin_popcount(v.inside.bits));
   }
-  return {Vec3(avx512::total(ax), avx512::total(ay), avx512::total(az)), pairs};
+  return {Vec3(total(ax), total(ay), total(az)), pairs};
 }
 
 // pair_terms: the same terms from the records, the sums in registers.
 PairResult pair_terms_avx512(const Records& r, const PairTarget& t, std::size_t n, double q2,
                              bool viscosity, double alpha, double beta, Scratch& b) {
-  const __m512d tx = _mm512_set1_pd(t.x), ty = _mm512_set1_pd(t.y), tz = _mm512_set1_pd(t.z);
-  const __m512d tvx = _mm512_set1_pd(t.vx), tvy = _mm512_set1_pd(t.vy);
-  const __m512d tvz = _mm512_set1_pd(t.vz);
+  const F64x8 tx(t.x), ty(t.y), tz(t.z), tvx(t.vx), tvy(t.vy), tvz(t.vz);
   const double inv_hi2 = 1.0 / (t.h * t.h);
-  const __m512d v_inv_hi2 = _mm512_set1_pd(inv_hi2);
-  const __m512d norm_i = _mm512_set1_pd(1.0 / (pi_to_1_5 * t.h * t.h * t.h));
-  const __m512d cut_i2 = _mm512_set1_pd(q2 * t.h * t.h), cut = _mm512_set1_pd(q2);
+  const F64x8 v_inv_hi2(inv_hi2), norm_i(1.0 / (pi_to_1_5 * t.h * t.h * t.h));
+  const F64x8 cut_i2(q2 * t.h * t.h), cut(q2), zero(0.0);
+  const avx512_lanes::PairSide<F64x8> target{F64x8(t.h), F64x8(t.c), F64x8(t.rho), F64x8(t.a),
+                                             F64x8(t.f)};
   const ArgumentBounds bounds;
-  const __m512d exp_floor = _mm512_set1_pd(bounds.exp_floor), zero = _mm512_setzero_pd();
-  const __m512d half = _mm512_set1_pd(0.5), ta = _mm512_set1_pd(t.a);
-  const __m512d th = _mm512_set1_pd(t.h), tc = _mm512_set1_pd(t.c);
-  const __m512d trho = _mm512_set1_pd(t.rho), tf = _mm512_set1_pd(t.f);
-  const __m512d va = _mm512_set1_pd(-alpha), vb = _mm512_set1_pd(beta);
-  const __m512d soft = _mm512_set1_pd(0.01);
-  __m512d ax = zero, ay = zero, az = zero, du = zero;
+  F64x8 ax = zero, ay = zero, az = zero, du = zero;
   std::size_t pairs = 0;
   for (std::size_t k = 0; k < n; k += 8) {  // n: a multiple of 16
     const std::uint32_t* j = b.slot.data() + k;
     const Fields4 p = load_records(r.position.data(), j);  // x, y, z, 1/h_j^2
     const Fields4 v = load_records(r.velocity.data(), j);  // vx, vy, vz, norm_j
     const Fields4 q = load_records(r.pair.data(), j);      // m, h, rho, a
-    const __m512d ex = _mm512_sub_pd(p.a, tx), ey = _mm512_sub_pd(p.b, ty);
-    const __m512d ez = _mm512_sub_pd(p.c, tz);
-    const __m512d rr = _mm512_fmadd_pd(ez, ez, _mm512_fmadd_pd(ey, ey, _mm512_mul_pd(ex, ex)));
-    const __m512d ei = _ZGVeN8v_exp(
-        _mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, _mm512_mul_pd(rr, v_inv_hi2)), exp_floor));
-    const __m512d uj = _mm512_mul_pd(rr, p.d);
-    const __m512d ej = _ZGVeN8v_exp(_mm512_maskz_max_pd(0xff, _mm512_sub_pd(zero, uj), exp_floor));
-    const __mmask8 in_i = _mm512_cmp_pd_mask(rr, cut_i2, _CMP_LT_OQ);
-    const __mmask8 in_j = _mm512_cmp_pd_mask(uj, cut, _CMP_LT_OQ);
-    // m_j grad_i W_ij = (x_j - x_i) g
-    const __m512d gi =
-        _mm512_maskz_mul_pd(in_i, _mm512_mul_pd(_mm512_mul_pd(q.a, norm_i), ei), v_inv_hi2);
-    const __m512d gj = _mm512_maskz_mul_pd(in_j, _mm512_mul_pd(v.d, ej), p.d);
-    const __m512d g = _mm512_add_pd(gi, gj);
-    const __m512d ux = _mm512_sub_pd(tvx, v.a), uy = _mm512_sub_pd(tvy, v.b);
-    const __m512d uz = _mm512_sub_pd(tvz, v.c);
-    // v_ij . (x_j - x_i)
-    const __m512d closing = _mm512_fmadd_pd(uz, ez, _mm512_fmadd_pd(uy, ey, _mm512_mul_pd(ux, ex)));
-    __m512d pi_ij = zero;
-    if (viscosity) {
-      const Fields4 c = load_records(r.sound.data(), j);  // c, f
-      const __m512d hm = _mm512_mul_pd(half, _mm512_add_pd(th, q.b));
-      // v_ij . x_ij = -closing < 0: the pair approaches
-      const __mmask8 approaching = _mm512_cmp_pd_mask(closing, zero, _CMP_GT_OQ);
-      const __m512d mu =
-          _mm512_maskz_div_pd(approaching, _mm512_mul_pd(_mm512_sub_pd(zero, hm), closing),
-                              _mm512_fmadd_pd(_mm512_mul_pd(soft, hm), hm, rr));
-      const __m512d cbar = _mm512_mul_pd(half, _mm512_add_pd(tc, c.a));
-      const __m512d rhobar = _mm512_mul_pd(half, _mm512_add_pd(trho, q.c));
-      const __m512d fbar = _mm512_mul_pd(half, _mm512_add_pd(tf, c.b));
-      const __m512d top =
-          _mm512_fmadd_pd(_mm512_mul_pd(vb, mu), mu, _mm512_mul_pd(_mm512_mul_pd(va, cbar), mu));
-      pi_ij = _mm512_mul_pd(_mm512_div_pd(top, rhobar), fbar);
-    }
-    const __m512d force = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(ta, q.d), pi_ij), g);
-    ax = _mm512_fnmadd_pd(force, ex, ax);
-    ay = _mm512_fnmadd_pd(force, ey, ay);
-    az = _mm512_fnmadd_pd(force, ez, az);
-    du = _mm512_fmadd_pd(_mm512_mul_pd(_mm512_fmadd_pd(half, pi_ij, ta), g), closing, du);
-    pairs += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in_i | in_j)));
+    const F64x8 ex = p.a - tx, ey = p.b - ty, ez = p.c - tz;
+    const F64x8 rr = dot3(ex, ey, ez, ex, ey, ez);
+    const F64x8 ei = gaussian(rr * v_inv_hi2, bounds);
+    const F64x8 uj = rr * p.d;
+    const F64x8 ej = gaussian(uj, bounds);
+    const lanes::Mask8 in_i = rr < cut_i2, in_j = uj < cut;
+    const F64x8 g =
+        avx512_lanes::pair_gradient_factor(in_i, in_j, q.a, norm_i, ei, v_inv_hi2, v.d, ej, p.d);
+    const F64x8 ux = tvx - v.a, uy = tvy - v.b, uz = tvz - v.c;
+    const F64x8 closing = dot3(ux, uy, uz, ex, ey, ez);
+    // c, f: only the viscosity reads them
+    const Fields4 c = viscosity ? load_records(r.sound.data(), j) : Fields4{zero, zero, zero, zero};
+    const avx512_lanes::PairForce<F64x8> f = avx512_lanes::pair_force_terms(
+        target, {q.b, c.a, q.c, q.d, c.b}, g, closing, rr, viscosity, alpha, beta);
+    ax = neg_mul_add(f.force, ex, ax);
+    ay = neg_mul_add(f.force, ey, ay);
+    az = neg_mul_add(f.force, ez, az);
+    du = mul_add(f.heating, closing, du);
+    pairs +=
+        static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>((in_i || in_j).bits)));
   }
-  return {Vec3(avx512::total(ax), avx512::total(ay), avx512::total(az)), avx512::total(du), pairs};
+  return {Vec3(total(ax), total(ay), total(az)), total(du), pairs};
 }
 
 }  // namespace pass_kernels

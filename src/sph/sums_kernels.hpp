@@ -11,15 +11,22 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/tree/neighbours.hpp"
 
-#include "../core/avx512.hpp"
+#include "../core/lanes.hpp"
 
 #include "tidesph/sph/sums.hpp"
 
 namespace tidesph::sph {
 
+namespace portable_lanes {
+using namespace tidesph::lanes;
+#include "sum_formulas.hpp"
+}  // namespace portable_lanes
+
 // Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
 // linkage (and a function taking a type of internal linkage has internal linkage).
 namespace pass_kernels {
+
+using namespace portable_lanes;
 
 // Slot-ordered source fields, for gathered vector loads, and one more: a massless dummy far away
 // that pads every neighbour list to a multiple of the vector width, so no loop has a scalar
@@ -82,12 +89,12 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
     const double ex = x[j] - t.x, ey = y[j] - t.y, ez = z[j] - t.z;
-    const double rr = ex * ex + ey * ey + ez * ez;
+    const double rr = dot3(ex, ey, ez, ex, ey, ez);
     // exp of every pair, its argument kept inside exp's range (libmvec hands |x| > ~700 lane
     // by lane to the scalar exp, 10x slower), stored before the cut is applied: a select right
     // after the call lets GCC sink the call under the select, and libmvec has no masked exp.
     const double ihh = inv_h2[j];
-    w[k] = exp(std::max(-rr * ihh, bounds.exp_floor));
+    w[k] = gaussian(rr * ihh, bounds);
     dx[k] = ex;
     dy[k] = ey;
     dz[k] = ez;
@@ -99,11 +106,11 @@ DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, doub
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
     const bool inside = r2[k] * ih2[k] < q2;
-    // Gathered before the select: a gather under it makes control flow that GCC 12 leaves
-    // scalar (this was every clone's loop, AVX-512's too, until session 10).
-    const double nj = norm[j];
-    w[k] = inside ? nj * w[k] : 0.0;
-    gf[k] = 2.0 * w[k] * ih2[k];
+    // norm[j] is gathered before the select (cut_weight takes it as a value): a gather under it
+    // makes control flow that GCC 12 leaves scalar.
+    const Weight<double> weight = cut_weight(inside, norm[j], w[k], ih2[k]);
+    w[k] = weight.w;
+    gf[k] = weight.gf;
     pairs += inside ? 1 : 0;
   }
   if (with_velocity) {
@@ -143,7 +150,7 @@ double symmetrise_terms(const Slots& s, const Target& t, std::size_t n, double q
   double* __restrict e = b.floored.data();
   const ArgumentBounds bounds;
 #pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) e[k] = exp(std::max(-r2[k] * inv_hi2, bounds.exp_floor));
+  for (std::size_t k = 0; k < n; ++k) e[k] = gaussian(r2[k] * inv_hi2, bounds);
 #pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
@@ -185,7 +192,7 @@ GradientResult gradient_terms(std::size_t n, bool with_curl, Scratch& b) {
     gx_out[k] = gx;
     gy_out[k] = gy;
     gz_out[k] = gz;
-    rate[k] = ux[k] * gx + uy[k] * gy + uz[k] * gz;
+    rate[k] = dot3(ux[k], uy[k], uz[k], gx, gy, gz);
   }
   GradientResult out{Vec3(lane_sum(gx_out, n), lane_sum(gy_out, n), lane_sum(gz_out, n)),
                      lane_sum(rate, n), Vec3::Zero()};
@@ -234,20 +241,12 @@ ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2, doubl
   // The vectoriser needs the pragma to see these loops as independent (GCC 12).
 #pragma omp simd reduction(+ : pairs)
   for (std::size_t k = 0; k < n; ++k) {
-    const double rr = r2[k];
-    // x_ji . v_ji, with v_ji = v_j - v_i = -u
-    const double approach = -(dx[k] * ux[k] + dy[k] * uy[k] + dz[k] * uz[k]);
-    const double rate = approach / (rr + soft2);
-    // Clamped (ArgumentBounds): libmvec's exp is slow beyond |x| ~ 700; only pairs inside
-    // q_max h_i act.
-    const double q = (rate * rate - third) * exp(std::max(-rr * inv_h2, bounds.exp_floor));
-    // r = 0: self, or a force along no direction
-    const bool inside = rr < cut2 && rr > 0.0;
-    const bool acts = inside && approach <= 0.0 && q > 0.0;
-    ax[k] = acts ? q * dx[k] : 0.0;
-    ay[k] = acts ? q * dy[k] : 0.0;
-    az[k] = acts ? q * dz[k] : 0.0;
-    pairs += inside ? 1 : 0;
+    const auto v = seed_viscosity_terms(dx[k], dy[k], dz[k], ux[k], uy[k], uz[k], r2[k], inv_h2,
+                                        cut2, soft2, third, bounds);
+    ax[k] = v.acts ? v.q * dx[k] : 0.0;
+    ay[k] = v.acts ? v.q * dy[k] : 0.0;
+    az[k] = v.acts ? v.q * dz[k] : 0.0;
+    pairs += v.inside ? 1 : 0;
   }
   return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), pairs};
 }
@@ -343,13 +342,13 @@ PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, s
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t j = slot[k];
     const double ex = x[j] - t.x, ey = y[j] - t.y, ez = z[j] - t.z;
-    const double rr = ex * ex + ey * ey + ez * ez;
+    const double rr = dot3(ex, ey, ez, ex, ey, ez);
     dx[k] = ex;
     dy[k] = ey;
     dz[k] = ez;
     r2[k] = rr;
-    ei[k] = exp(std::max(-rr * inv_hi2, bounds.exp_floor));
-    ej[k] = exp(std::max(-rr * inv_h2[j], bounds.exp_floor));
+    ei[k] = gaussian(rr * inv_hi2, bounds);
+    ej[k] = gaussian(rr * inv_h2[j], bounds);
   }
   std::size_t pairs = 0;
 #pragma omp simd reduction(+ : pairs)
@@ -359,23 +358,16 @@ PairResult pair_terms(const Slots& s, const PairSlots& p, const PairTarget& t, s
     const bool in_i = rr < cut_i2;
     const double mj = m[j], nj = norm[j], ihj = inv_h2[j];  // gathered before the selects
     const bool in_j = rr * ihj < q2;
-    // m_j grad_i W_ij = (x_j - x_i) g
-    const double g = (in_i ? mj * norm_i * ei[k] * inv_hi2 : 0.0) + (in_j ? nj * ej[k] * ihj : 0.0);
+    const double g = pair_gradient_factor(in_i, in_j, mj, norm_i, ei[k], inv_hi2, nj, ej[k], ihj);
     const double ux = t.vx - vx[j], uy = t.vy - vy[j], uz = t.vz - vz[j];
-    const double closing = ux * dx[k] + uy * dy[k] + uz * dz[k];  // v_ij . (x_j - x_i)
-    double pi_ij = 0.0;
-    if (viscosity) {
-      // v_ij . x_ij = -closing < 0: the pair approaches
-      const double hm = 0.5 * (t.h + h[j]);
-      const double mu = closing > 0.0 ? -hm * closing / (rr + 0.01 * hm * hm) : 0.0;
-      pi_ij = (-alpha * 0.5 * (t.c + c[j]) * mu + beta * mu * mu) / (0.5 * (t.rho + rho[j])) *
-              (0.5 * (t.f + f[j]));
-    }
-    const double force = (t.a + a[j] + pi_ij) * g;
-    ax[k] = -force * dx[k];
-    ay[k] = -force * dy[k];
-    az[k] = -force * dz[k];
-    du[k] = (t.a + 0.5 * pi_ij) * g * closing;
+    const double closing = dot3(ux, uy, uz, dx[k], dy[k], dz[k]);
+    const PairForce<double> pair =
+        pair_force_terms<double>({t.h, t.c, t.rho, t.a, t.f}, {h[j], c[j], rho[j], a[j], f[j]}, g,
+                                 closing, rr, viscosity, alpha, beta);
+    ax[k] = -pair.force * dx[k];
+    ay[k] = -pair.force * dy[k];
+    az[k] = -pair.force * dz[k];
+    du[k] = pair.heating * closing;
     pairs += (in_i || in_j) ? 1 : 0;
   }
   return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), lane_sum(du, n), pairs};

@@ -5,7 +5,7 @@
 // sum order is the same on every rank count. A chunk whose box lies beyond u = 6.5 of its
 // largest h (with symmetric softening, of the larger of that and the target's h) pulls as point
 // masses (exact to rounding there); the others by the vectorised softened pair
-// (softened_terms). A target among the sources must be given at its source's position.
+// (softened_cloud_terms). A target among the sources must be given at its source's position.
 
 #include <span>
 
@@ -25,7 +25,7 @@ struct GravitySources {
 // With `target_h` (the conservative formulation) each pair is softened by the symmetric
 // h_ij = sqrt((h_i^2 + h_j^2) / 2) in place of the source's h_j, so the pull of j on i is
 // minus that of i on j; h_ij is the seed's h when the two are equal. Where the CPU has AVX-512
-// the pairs run in hand-written loops (src/gravity/pair_avx512.hpp), a few ulp from the
+// the pairs run in hand-written loops (src/gravity/pair_lanes.hpp), a few ulp from the
 // portable ones; `portable_kernels` forces those (the tests compare the two).
 void add_direct_gravity(const GravitySources& sources, std::span<const ParticleId> target_id,
                         std::span<const Vec3> target_position, double gravitational_constant,

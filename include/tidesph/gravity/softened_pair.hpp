@@ -3,6 +3,8 @@
 // radius x_ij pulls as a point, so
 //   a_i = -G m_j x_ij / r^3 * [erf(u) - (2/sqrt(pi)) u exp(-u^2)],  u = r / h_j,
 //   phi_j(x_i) = -G m_j erf(u) / r.
+// These are the scalar forms, by the library functions, that the tests hold the kernels to; the
+// loops evaluate the same terms branch-free (src/gravity/pair_formulas.hpp).
 
 #include <algorithm>
 #include <cmath>
@@ -56,45 +58,6 @@ inline double softened_potential(double distance, double source_mass,
   if (u > newtonian_beyond_u) return -gravitational_constant * source_mass / distance;
   if (u < 1e-8) return -gravitational_constant * source_mass * 2.0 / (sqrt_pi * h);
   return -gravitational_constant * source_mass * std::erf(u) / distance;
-}
-
-// One pair's terms inside a vectorised loop (the direct sum and the tree's near points), for
-// the separation r2 = |x_j - x_i|^2, 1/h and the source's mass m, with G = 1:
-//   pull = force * (x_j - x_i), force = m [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),
-//   phi = -m * potential, potential = erf(u) / r, and 2 / (sqrt(pi) h) at r = 0.
-// Branch-free: erf and exp run on every lane (their vector forms have no masked variant) with
-// their arguments clamped by `bounds` (made before the loop) into the range where libmvec stays
-// vectorised: erf(6) is 1 in double precision, and e^-700 u is far below erf's ulp. At r = 0
-// the series is taken and the pull is zero (x_j - x_i = 0). One division a pair: 1/r =
-// (1/h) / u and the bracket over u^3 both follow from 1/u.
-struct SoftenedTerms {
-  double force;
-  double potential;
-};
-
-inline SoftenedTerms softened_terms(double r2, double inv_h, double m,
-                                    const ArgumentBounds& bounds) {
-  constexpr double two_over_sqrt_pi = 2.0 / sqrt_pi;
-  const double u2 = r2 * inv_h * inv_h;
-  const double u = std::sqrt(u2);
-  const double inv_u = 1.0 / u;  // inf at u = 0, where the series and the limit take over
-  const double ef = erf(std::min(u, bounds.erf_ceiling));
-  const double e = exp(std::max(-u2, bounds.exp_floor));
-  const double series =
-      two_over_sqrt_pi *
-      (2.0 / 3.0 + u2 * (-2.0 / 5.0 + u2 * (1.0 / 7.0 + u2 * (-1.0 / 27.0 + u2 / 132.0))));
-  const double full = (ef - two_over_sqrt_pi * u * e) * (inv_u * inv_u * inv_u);
-  const double bracket = u < series_below_u ? series : full;
-  return {m * inv_h * inv_h * inv_h * bracket,
-          u > 0.0 ? ef * inv_h * inv_u : two_over_sqrt_pi * inv_h};
-}
-
-// A point mass's terms in the same form (G = 1): beyond u = newtonian_beyond_u the softened
-// terms equal these to rounding. The tree's far points and the direct sum's far chunks.
-inline SoftenedTerms newtonian_terms(double r2, double m) {
-  const double inv_r = 1.0 / std::sqrt(r2);
-  const double m_inv_r = m * inv_r;
-  return {m_inv_r * inv_r * inv_r, inv_r};
 }
 
 }  // namespace tidesph::gravity
