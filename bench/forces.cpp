@@ -104,7 +104,8 @@ int main(int argc, char** argv) {
     const double n = static_cast<double>(all.size());
     // The initial conditions are the benchmark's, not the code's: free them before memory counts.
     std::vector<scene::InitialParticle>().swap(all);
-    const integrate::Physics physics = app::physics_of(s, gas);
+    const integrate::Physics physics = app::physics_of(s);
+    const external::PointMassState hole = app::initial_point_mass(s, gas);
     // Uniform star: the density is 1 (R0 = rho0 = 1); two passes settle h as a run starts.
     std::fill(p.density.begin(), p.density.end(), 1.0);
     domain::Decomposition d =
@@ -113,7 +114,8 @@ int main(int argc, char** argv) {
     integrate::settle_smoothing_lengths(comm, physics, p, s.kernel.initial_passes);
     integrate::Evaluation ev;
     // One evaluation sets the counted work; the decomposition is then rebuilt on it, as runs do.
-    integrate::evaluate_forces(comm, physics, p, integrate::Extras::step_bounds_and_potential, ev);
+    integrate::evaluate_forces(comm, physics, p, hole, integrate::Extras::step_bounds_and_potential,
+                               ev);
     d = domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
     domain::migrate_particles(comm, d, p);
     reset_peak_memory();
@@ -127,11 +129,11 @@ int main(int argc, char** argv) {
       comm.barrier();
       comm.reset_traffic();
       const auto start = std::chrono::steady_clock::now();
-      integrate::evaluate_forces(comm, physics, p, integrate::Extras::step_bounds_and_potential,
-                                 ev);
+      integrate::evaluate_forces(comm, physics, p, hole,
+                                 integrate::Extras::step_bounds_and_potential, ev);
       first_wall.push_back(comm.max(seconds_since(start)));
       for (int k = 0; k < 3; ++k)
-        integrate::evaluate_forces(comm, physics, p, integrate::Extras::none, ev);
+        integrate::evaluate_forces(comm, physics, p, hole, integrate::Extras::none, ev);
       wall.push_back(comm.max(seconds_since(start)) / 4.0);
       sent.push_back(comm.max(static_cast<double>(comm.traffic().sent)) / 4.0);
       received.push_back(comm.max(static_cast<double>(comm.traffic().received)) / 4.0);

@@ -23,6 +23,7 @@ add_library(tidesph_lib
   scene/polytrope.cpp
   integrate/forces.cpp
   integrate/integrator.cpp
+  integrate/step.cpp
   integrate/steppers.cpp
   io/timeseries.cpp
   io/hdf5.cpp

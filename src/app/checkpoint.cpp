@@ -268,11 +268,11 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
       h5::write_attribute(f, "Version", std::string(version()));
       scalars_of(state, comm.size()).write(f);
       // A live point mass's state (format 3 readers without it take the fixed one at the origin).
-      const double hole[9] = {state.hole_position.x(),           state.hole_position.y(),
-                              state.hole_position.z(),           state.hole_velocity.x(),
-                              state.hole_velocity.y(),           state.hole_velocity.z(),
-                              state.hole_half_step_velocity.x(), state.hole_half_step_velocity.y(),
-                              state.hole_half_step_velocity.z()};
+      const external::PointMassState& h = state.hole;
+      const double hole[9] = {
+          h.position.x(),           h.position.y(),           h.position.z(),
+          h.velocity.x(),           h.velocity.y(),           h.velocity.z(),
+          h.half_step_velocity.x(), h.half_step_velocity.y(), h.half_step_velocity.z()};
       io::h5::write_attribute(f, "PointMassState", std::span<const double>(hole, 9));
       io::h5::write_attribute(f, "PointMassChecksum", point_mass_checksum(hole));
       const auto guard = energy_guard_state(state.energy_guard);
@@ -495,11 +495,12 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
     const hid_t f = file.get();
     const Scalars scalars = Scalars::read(f);
     apply_scalars(scalars, s);
+    s.hole.mass = s.accretion.mass_bh;
     if (h5::has_attribute(f, "PointMassState")) {
       const std::vector<double> hole = h5::read_doubles(f, "PointMassState", 9);
-      s.hole_position = Vec3(hole[0], hole[1], hole[2]);
-      s.hole_velocity = Vec3(hole[3], hole[4], hole[5]);
-      s.hole_half_step_velocity = Vec3(hole[6], hole[7], hole[8]);
+      s.hole.position = Vec3(hole[0], hole[1], hole[2]);
+      s.hole.velocity = Vec3(hole[3], hole[4], hole[5]);
+      s.hole.half_step_velocity = Vec3(hole[6], hole[7], hole[8]);
     }
     if (h5::has_attribute(f, "EnergyGuardState")) {
       const std::vector<double> g = h5::read_doubles(f, "EnergyGuardState", energy_guard_values);

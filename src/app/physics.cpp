@@ -2,7 +2,7 @@
 
 namespace tidesph::app {
 
-integrate::Physics physics_of(const scene::Scene& s, double gas_mass) {
+integrate::Physics physics_of(const scene::Scene& s) {
   integrate::Physics p;
   const bool hydro = s.hydro.model == HydroModel::sph;
   p.hydro = s.hydro.model;
@@ -33,17 +33,23 @@ integrate::Physics physics_of(const scene::Scene& s, double gas_mass) {
             s.time.dtgmax, s.time.dt_initial, s.time.fext};
   p.black_hole.potential = s.black_hole.potential;
   p.black_hole.gravitational_constant = s.units.G;
-  p.black_hole.mass = p.black_hole.active() ? s.black_hole.mass_ratio * gas_mass : 0.0;
   p.black_hole.schwarzschild_radius = s.black_hole.schwarzschild_radius;
   p.absorb = p.black_hole.active() && s.black_hole.absorb;
   p.black_hole.absorbing = p.absorb;
   p.damping_time = s.relaxation.damping_time;
   p.live_hole = p.black_hole.active() && s.black_hole.live;
-  for (int d = 0; d < 3; ++d) {
-    p.black_hole.position[d] = s.black_hole.position[static_cast<std::size_t>(d)];
-    p.black_hole.velocity[d] = s.black_hole.velocity[static_cast<std::size_t>(d)];
-  }
   return p;
+}
+
+external::PointMassState initial_point_mass(const scene::Scene& s, double gas_mass) {
+  external::PointMassState hole;
+  if (s.black_hole.potential != external::Potential::none)
+    hole.mass = s.black_hole.mass_ratio * gas_mass;
+  for (int d = 0; d < 3; ++d) {
+    hole.position[d] = s.black_hole.position[static_cast<std::size_t>(d)];
+    hole.velocity[d] = s.black_hole.velocity[static_cast<std::size_t>(d)];
+  }
+  return hole;
 }
 
 integrate::Integrator integrator_of(const scene::Scene& s) {

@@ -116,46 +116,6 @@ Particles initial_local_particles(const std::vector<scene::InitialParticle>& all
   return p;
 }
 
-// Rank 0 takes every rank's candidates, their minimum and the growth cap, and decides; the
-// others follow (the user's design).
-timestep::StepChoice decide_step(const domain::Communicator& comm, const timestep::Candidates& mine,
-                                 const timestep::Constants& constants, double previous_dt,
-                                 double time, double end_time) {
-  const std::vector<timestep::Candidates> all = comm.gather_to_root(mine);
-  timestep::StepChoice choice;
-  if (comm.is_root()) {
-    timestep::Candidates global;
-    for (const auto& c : all) global = timestep::combine(global, c);
-    choice = timestep::choose_step(global, constants, previous_dt, time, end_time);
-  }
-  comm.broadcast_record(choice);
-  return choice;
-}
-
-std::vector<double> specific_internal_energies(const integrate::Physics& physics,
-                                               const Particles& particles) {
-  if (!physics.has_pressure()) return {};
-  if (physics.evolves_internal_energy())
-    return std::vector<double>(
-        particles.internal_energy.begin(),
-        particles.internal_energy.begin() + static_cast<std::ptrdiff_t>(particles.n_local));
-  std::vector<double> u(particles.n_local);
-  for (std::size_t i = 0; i < particles.n_local; ++i)
-    u[i] = physics.eos.specific_internal_energy(particles.density[i]);
-  return u;
-}
-
-void rebalance_and_migrate(const domain::Communicator& comm, double threshold,
-                           domain::Decomposition& decomposition, Particles& particles) {
-  if (comm.size() == 1) return;
-  domain::migrate_particles(comm, decomposition, particles);
-  if (domain::load_imbalance(comm, particles.work) > threshold) {
-    decomposition = domain::build_decomposition(
-        comm, std::span<const Vec3>(particles.position.data(), particles.n_local), particles.work);
-    domain::migrate_particles(comm, decomposition, particles);
-  }
-}
-
 // diagnostics::EnergyGuard on the global totals, its memory kept in the run state. Rank 0's
 // verdict is every rank's (the totals are reduced alike everywhere, but a stop must never rest
 // on that); its diagnosis names the fastest particle, the one a runaway flings out.
@@ -198,97 +158,6 @@ void check_energy(const domain::Communicator& comm, const scene::Scene& scene, R
   throw NumericalError(diagnosis + comm.first_message(mine));
 }
 
-// A live point mass's kinetic energy, momentum and L_z join the gas's (its interaction energy
-// with the gas is already e_ext), so that the totals are the whole system's.
-diagnostics::Totals with_hole(diagnostics::Totals t, const integrate::Physics& physics) {
-  if (!physics.live_hole) return t;
-  const external::PointMass& hole = physics.black_hole;
-  t.e_kin += 0.5 * hole.mass * hole.velocity.squaredNorm();
-  t.momentum += hole.mass * hole.velocity;
-  t.lz +=
-      hole.mass * (hole.position.x() * hole.velocity.y() - hole.position.y() * hole.velocity.x());
-  return t;
-}
-
-// Removes the particles inside the point mass's Schwarzschild radius (SPEC 7) on whichever rank
-// owns them, adds their mass to M, logs them, and re-evaluates the forces without them. The
-// whole change of e_tot and lz that the event causes goes into the accretion totals, so that
-// e_tot + e_absorbed is the conserved figure. Returns the number absorbed on all ranks.
-std::uint64_t absorb_particles(const domain::Communicator& comm, integrate::Physics& physics,
-                               Particles& particles, integrate::Evaluation& first, double time,
-                               io::AccretionTotals& accretion, io::AccretionLog* log,
-                               std::vector<io::AccretionEvent>& record) {
-  const double radius = physics.black_hole.schwarzschild_radius;
-  std::vector<bool> keep(particles.n_local, true);
-  std::vector<io::AccretionEvent> mine;
-  const std::vector<double> u = specific_internal_energies(physics, particles);
-  Vec3 taken_momentum = Vec3::Zero();
-  for (std::size_t i = 0; i < particles.n_local; ++i) {
-    const Vec3& x = particles.position[i];
-    if (!(physics.black_hole.distance(x) < radius)) continue;
-    taken_momentum += particles.mass[i] * particles.velocity[i];
-    keep[i] = false;
-    const double m = particles.mass[i];
-    io::AccretionEvent e{};
-    e.id = particles.id[i];
-    e.time = time;
-    e.mass = m;
-    e.energy = 0.5 * m * particles.velocity[i].squaredNorm() + (u.empty() ? 0.0 : m * u[i]) +
-               (first.potential.empty() ? 0.0 : m * first.potential[i]) +
-               m * first.external_potential[i];
-    e.lz = m * (x.x() * particles.velocity[i].y() - x.y() * particles.velocity[i].x());
-    for (int d = 0; d < 3; ++d) e.position[d] = x[d];
-    e.rank = comm.rank();
-    mine.push_back(e);
-  }
-  const std::uint64_t count = comm.sum(static_cast<std::uint64_t>(mine.size()));
-  if (count == 0) return 0;
-
-  const diagnostics::Totals before = with_hole(
-      diagnostics::measure_totals(comm, particles, u, first.potential, first.external_potential),
-      physics);
-  std::vector<io::AccretionEvent> events = comm.allgather(mine);
-  std::sort(events.begin(), events.end(),
-            [](const io::AccretionEvent& a, const io::AccretionEvent& b) { return a.id < b.id; });
-  double absorbed_mass = 0.0;
-  for (const auto& e : events) {
-    absorbed_mass += e.mass;
-    if (log) log->write(e);
-    record.push_back(e);
-  }
-  particles.keep_local(keep);
-  if (physics.live_hole) {  // the hole takes the particles' momentum with their mass
-    double p[3] = {taken_momentum.x(), taken_momentum.y(), taken_momentum.z()};
-    comm.sum(std::span<double>(p, 3));
-    external::PointMass& hole = physics.black_hole;
-    const Vec3 taken(p[0], p[1], p[2]);
-    hole.velocity = (hole.mass * hole.velocity + taken) / (hole.mass + absorbed_mass);
-    hole.half_step_velocity =
-        (hole.mass * hole.half_step_velocity + taken) / (hole.mass + absorbed_mass);
-  }
-  physics.black_hole.mass += absorbed_mass;
-  integrate::evaluate_forces(comm, physics, particles, integrate::Extras::step_bounds_and_potential,
-                             first, integrate::SmoothingLengths::keep);
-  const diagnostics::Totals after = with_hole(
-      diagnostics::measure_totals(comm, particles, specific_internal_energies(physics, particles),
-                                  first.potential, first.external_potential),
-      physics);
-  accretion.mass_bh = physics.black_hole.mass;
-  accretion.n_accreted += count;
-  accretion.e_absorbed += before.e_tot() - after.e_tot();
-  accretion.lz_absorbed += before.lz - after.lz;
-  return count;
-}
-
-std::string describe_small_step(const timestep::StepChoice& c, double dt_min) {
-  std::ostringstream msg;
-  msg.precision(6);
-  msg << "time step " << c.dt << " fell under time.dt_min = " << dt_min << ", set by "
-      << timestep::limiter_name(c.limiter);
-  if (c.particle != timestep::no_particle) msg << " at particle " << c.particle;
-  return msg.str();
-}
-
 // The gas columns of a snapshot from the particles, the evaluation at their state and the
 // specific internal energies the row already computed (empty without hydro: zeros).
 void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& scene,
@@ -312,9 +181,9 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   header.model = snapshot_model_of(scene);
   header.scene_yaml = scene_yaml;
   header.point_mass = physics.black_hole.active();
-  header.point_mass_mass = physics.black_hole.mass;
-  header.point_mass_position = physics.black_hole.position;
-  header.point_mass_velocity = physics.black_hole.velocity;
+  header.point_mass_mass = state.hole.mass;
+  header.point_mass_position = state.hole.position;
+  header.point_mass_velocity = state.hole.velocity;
   header.point_mass_id = state.initial_particle_count;  // one past the gas ids
   io::GasColumns gas;
   gas.id = std::span<const ParticleId>(p.id.data(), n);
@@ -362,10 +231,9 @@ RunState fresh_state(const scene::Scene& scene, const std::vector<scene::Initial
   RunState state;
   state.initial_particle_count = initial.size();
   for (const auto& p : initial) state.initial_gas_mass += p.mass;
-  const integrate::Physics physics = physics_of(scene, state.initial_gas_mass);
-  state.accretion.mass_bh = physics.black_hole.mass;
-  state.hole_position = physics.black_hole.position;
-  state.hole_velocity = physics.black_hole.velocity;
+  const integrate::Physics physics = physics_of(scene);
+  state.hole = initial_point_mass(scene, state.initial_gas_mass);
+  state.accretion.mass_bh = state.hole.mass;
   state.particles = initial_local_particles(initial, comm, physics.evolves_internal_energy());
   decompose(comm, state);
   integrate::settle_smoothing_lengths(comm, physics, state.particles, scene.kernel.initial_passes);
@@ -398,80 +266,6 @@ StepEndFlags agree_on_flags(const domain::Communicator& comm, const RunOptions& 
   if (flags[2] > 0.0)
     throw IoError(out.dir + "/timeseries.csv or accretion.csv: cannot write (is the disk full?)");
   return {static_cast<int>(flags[0]), flags[1] > 0.0};
-}
-
-// A state seen: its first evaluation (which gives the diagnostics and the next step's bounds),
-// the closing kick a leapfrog step left pending, absorption by the point mass, and the totals.
-struct Observed {
-  io::TimeseriesRow row;
-  std::vector<double> specific_energy;  // u of every local particle, for the snapshot
-  std::uint64_t particles = 0;          // on every rank, after absorption
-};
-Observed observe_state(const domain::Communicator& comm, integrate::Physics& physics,
-                       RunState& state, integrate::Evaluation& first, io::AccretionLog* accretion) {
-  Particles& particles = state.particles;
-  integrate::evaluate_forces(comm, physics, particles, integrate::Extras::step_bounds_and_potential,
-                             first);
-  ++state.evaluations;
-  if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
-    integrate::close_leapfrog_step(particles, physics, state.last_step.dt, first);
-    state.half_kick_pending = false;
-  }
-  if (physics.absorb && absorb_particles(comm, physics, particles, first, state.time,
-                                         state.accretion, accretion, state.absorbed) > 0)
-    ++state.evaluations;
-  Observed seen;
-  seen.particles = comm.sum(static_cast<std::uint64_t>(particles.n_local));
-  seen.specific_energy = specific_internal_energies(physics, particles);
-  io::TimeseriesRow& row = seen.row;
-  row.step = state.step;
-  row.time = state.time;
-  row.step_choice = state.last_step;
-  row.totals = with_hole(diagnostics::measure_totals(comm, particles, seen.specific_energy,
-                                                     first.potential, first.external_potential),
-                         physics);
-  row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
-  row.accretion = state.accretion;
-  return seen;
-}
-
-// From an observed state to the next: the step rank 0 decides (or time.dt_fixed), the
-// integrator's step, and the particles' migration to their (rebalanced) domains.
-integrate::StepTaken step_forward(const domain::Communicator& comm, const scene::Scene& scene,
-                                  integrate::Physics& physics,
-                                  const integrate::Integrator& integrator, RunState& state,
-                                  const integrate::Evaluation& first,
-                                  integrate::Evaluation& scratch, std::uint64_t particles) {
-  const double end_time = scene.time.end;
-  // After an evaluation the store holds local particles only.
-  const timestep::Candidates mine = timestep::local_candidates(
-      integrate::step_fields(state.particles, first), physics.step, physics.gravitational_constant);
-  const timestep::StepChoice choice =
-      scene.time.dt_fixed > 0.0
-          ? timestep::fixed_step(scene.time.dt_fixed, state.time, end_time)
-          : decide_step(comm, mine, physics.step, state.last_step.proposed, state.time, end_time);
-  if (choice.dt < scene.time.dt_min && choice.limiter != timestep::Limiter::end)
-    throw NumericalError(describe_small_step(choice, scene.time.dt_min));
-
-  const integrate::StepTaken step = integrate::take_step(
-      integrator, comm, physics, state.particles,
-      {choice, state.step > 0 ? state.last_step.dt : 0.0, state.time, end_time, particles}, first,
-      scratch);
-  state.half_kick_pending = step.closing_kick_pending;
-  timestep::StepChoice taken = choice;
-  taken.dt = step.dt;
-  if (step.lands_on_end) taken.limiter = timestep::Limiter::end;
-  if (taken.limiter != timestep::Limiter::end || (step.lands_on_end && step.smallest_is_a_step))
-    state.smallest_dt = std::min(state.smallest_dt, step.smallest);
-  state.time = taken.limiter == timestep::Limiter::end ? end_time : state.time + taken.dt;
-  ++state.step;
-  state.last_step = taken;
-  state.hole_position = physics.black_hole.position;
-  state.hole_velocity = physics.black_hole.velocity;
-  state.hole_half_step_velocity = physics.black_hole.half_step_velocity;
-  rebalance_and_migrate(comm, scene.domain.rebalance_threshold, state.decomposition,
-                        state.particles);
-  return step;
 }
 
 // A numerical failure: the last good state goes into a file of its own, never counted among the
@@ -529,9 +323,8 @@ void note_direct_sum_cost(const domain::Communicator& comm, const scene::Scene& 
         1.14e-8 * static_cast<double>(n_gas) * static_cast<double>(n_gas));
 }
 
-// The run's end in its result: counts, the particles, and the point mass as physics holds it
-// (the last closing kick and absorption changed it after the step stored it in the state).
-void record_final_state(RunState state, const integrate::Physics& physics, RunResult& result) {
+// The run's end in its result: counts, the particles and the point mass.
+void record_final_state(RunState state, RunResult& result) {
   result.steps = state.step;
   result.evaluations = state.evaluations;
   result.time = state.time;
@@ -539,20 +332,26 @@ void record_final_state(RunState state, const integrate::Physics& physics, RunRe
   result.particle_count = state.initial_particle_count;
   result.absorbed = std::move(state.absorbed);
   result.particles = std::move(state.particles);
-  result.hole_position = physics.black_hole.position;
-  result.hole_velocity = physics.black_hole.velocity;
+  result.hole_position = state.hole.position;
+  result.hole_velocity = state.hole.velocity;
+}
+
+// The absorption events a state added, into accretion.csv.
+void log_absorptions(const OutputFiles& files, const RunState& state,
+                     const integrate::Observation& seen) {
+  if (!files.accretion) return;
+  for (std::size_t k = state.absorbed.size() - seen.new_events; k < state.absorbed.size(); ++k)
+    files.accretion->write(state.absorbed[k]);
 }
 
 RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
                   const RunOptions& options, bool resumed) {
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
-  integrate::Physics physics = physics_of(scene, state.initial_gas_mass);
+  const integrate::Physics physics = physics_of(scene);
   const integrate::Integrator integrator = integrator_of(scene);
-  physics.black_hole.mass = state.accretion.mass_bh;
-  physics.black_hole.position = state.hole_position;
-  physics.black_hole.velocity = state.hole_velocity;
-  physics.black_hole.half_step_velocity = state.hole_half_step_velocity;
+  const integrate::StepLimits limits{scene.time.end, scene.time.dt_fixed, scene.time.dt_min,
+                                     scene.domain.rebalance_threshold};
   const double end_time = scene.time.end;
   const std::string scene_yaml = scene::to_yaml(scene);
   const auto& out = scene.output;
@@ -568,42 +367,45 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
 
   RunResult result;
   result.first_step = state.step;
-  Particles& particles = state.particles;
   Progress progress(end_time, out.progress_every, options.show_progress && comm.is_root());
   integrate::Evaluation first;
   integrate::Evaluation scratch;
   auto last_checkpoint_wall = Clock::now();
-  bool after_step = false;  // the loop's first pass is at a state already checkpointed (or t = 0)
+  // What a failure (a NumericalError, thrown on every rank alike) falls back to: a state, once
+  // its first evaluation has succeeded; until then the one before. The candidate is the state as
+  // it was before that evaluation (a checkpoint holds those bytes).
   RunState candidate;
   std::optional<RunState> last_good;
+  bool checkpoint_due = false;  // the observed state's, written once the guard has passed it
 
-  while (true) {
+  // At each step's end, before the new state is evaluated: the flags every rank agrees on, a
+  // stop there (signal or --stop-at: that state as it is), and the checkpoint due at it.
+  const auto arrived = [&]() {
     const bool at_end = state.time >= end_time;
-    bool checkpoint_due = false;  // written once this state has passed its first evaluation
-    if (after_step) {
-      const StepEndFlags flags = agree_on_flags(
-          comm, options, files, out,
-          std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count());
-      const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
-      if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
-      checkpoint_due = options.write_output && (by_time || flags.checkpoint_wall_due || at_end);
-      const bool stop_time = !at_end && state.time >= options.stop_at;
-      if (!at_end && (flags.stop_signal != 0 || stop_time)) {  // asked to stop: this state as it is
-        if (options.write_output)
-          result.last_checkpoint =
-              write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
-        result.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
-        result.stop_signal = flags.stop_signal;
-        break;
-      }
+    const StepEndFlags flags =
+        agree_on_flags(comm, options, files, out,
+                       std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count());
+    const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
+    if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
+    checkpoint_due = options.write_output && (by_time || flags.checkpoint_wall_due || at_end);
+    const bool stop_time = !at_end && state.time >= options.stop_at;
+    if (!at_end && (flags.stop_signal != 0 || stop_time)) {
+      if (options.write_output)
+        result.last_checkpoint =
+            write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
+      result.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
+      result.stop_signal = flags.stop_signal;
+      return false;
     }
-    after_step = true;
-    // What a failure (a NumericalError, thrown on every rank alike) falls back to: this state,
-    // once its first evaluation has succeeded; until then the one before.
     if (options.write_output) candidate = state;
+    return true;
+  };
 
-    try {
-      const Observed seen = observe_state(comm, physics, state, first, files.accretion.get());
+  try {
+    if (options.write_output) candidate = state;
+    integrate::Observation seen = integrate::observe(comm, physics, state, first);
+    while (seen.observed) {
+      log_absorptions(files, state, seen);
       result.particle_updates += seen.particles;
       // Before this state counts as good, and before its row and snapshot are written: the
       // failed checkpoint then holds the last state the guard passed.
@@ -619,11 +421,12 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
       }
       if (files.timeseries) files.timeseries->write(seen.row);
       if (options.keep_history) result.history.push_back(seen.row);
-      if (options.on_row) options.on_row(state.time, particles);
-      if (options.on_evaluation) options.on_evaluation(state.time, particles, first);
+      if (options.on_row) options.on_row(state.time, state.particles);
+      if (options.on_evaluation) options.on_evaluation(state.time, state.particles, first);
       progress.update(state.step, state.time, state.last_step.dt,
                       std::string(timestep::limiter_name(state.last_step.limiter)));
 
+      const bool at_end = state.time >= end_time;
       const bool none_left = seen.row.totals.n_gas == 0;  // the point mass took everything
       if (options.write_output &&
           (state.snapshots_written == 0 || at_end || none_left ||
@@ -640,17 +443,16 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
         result.ending = Ending::all_absorbed;
         break;
       }
-      const integrate::StepTaken step =
-          step_forward(comm, scene, physics, integrator, state, first, scratch, seen.particles);
-      state.evaluations += step.evaluations;
-      result.particle_updates += step.updates;
-    } catch (const NumericalError& e) {
-      if (!options.write_output) throw;
-      fail_with_last_good(comm, out.dir, scene_yaml, last_good, e);
+      seen =
+          integrate::step(comm, physics, integrator, limits, state, seen, first, scratch, arrived);
+      result.particle_updates += seen.taken.updates;
     }
+  } catch (const NumericalError& e) {
+    if (!options.write_output) throw;
+    fail_with_last_good(comm, out.dir, scene_yaml, last_good, e);
   }
   progress.finish();
-  record_final_state(std::move(state), physics, result);
+  record_final_state(std::move(state), result);
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;
 }

@@ -332,9 +332,11 @@ void add_self_gravity(const domain::Communicator& comm, const Physics& physics,
 // The point mass's pull, its potential and step bound where asked, and a live one's reaction,
 // -sum m_i a_i / M (an allreduce over the ranks).
 void add_point_mass(const domain::Communicator& comm, const Physics& physics,
-                    const Particles& particles, bool want_extras, Evaluation& out) {
+                    const Particles& particles, const external::PointMassState& state,
+                    bool want_extras, Evaluation& out) {
   const std::size_t n = particles.n_local;
-  if (!physics.black_hole.active()) {
+  const external::PointMass hole{physics.black_hole, state};
+  if (!hole.active()) {
     out.external_potential.clear();
     out.external_step.clear();
     return;
@@ -346,26 +348,26 @@ void add_point_mass(const domain::Communicator& comm, const Physics& physics,
   double reaction[3] = {0.0, 0.0, 0.0};
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = particles.position[i];
-    const Vec3 pull = physics.black_hole.acceleration(x);
+    const Vec3 pull = hole.acceleration(x);
     out.acceleration[i] += pull;
     if (physics.live_hole)
       for (int d = 0; d < 3; ++d) reaction[d] -= particles.mass[i] * pull[d];
     if (want_extras) {
-      out.external_potential[i] = physics.black_hole.potential_at(physics.black_hole.distance(x));
-      out.external_step[i] = physics.black_hole.step_bound(x);
+      out.external_potential[i] = hole.potential_at(hole.distance(x));
+      out.external_step[i] = hole.step_bound(x);
     }
   }
   if (physics.live_hole) {
     comm.sum(std::span<double>(reaction, 3));
-    out.hole_acceleration = Vec3(reaction[0], reaction[1], reaction[2]) / physics.black_hole.mass;
+    out.hole_acceleration = Vec3(reaction[0], reaction[1], reaction[2]) / state.mass;
   }
 }
 
 }  // namespace
 
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics, Particles& particles,
-                     Extras extras, Evaluation& out, SmoothingLengths smoothing,
-                     std::span<const std::uint8_t> active) {
+                     const external::PointMassState& hole, Extras extras, Evaluation& out,
+                     SmoothingLengths smoothing, std::span<const std::uint8_t> active) {
   const std::size_t n = particles.n_local;
   out.acceleration.assign(n, Vec3::Zero());
   out.sound_speed.assign(n, 0.0);
@@ -401,7 +403,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
   const std::span<double> potential =
       want_potential ? std::span<double>(out.potential) : std::span<double>();
   add_self_gravity(comm, physics, particles, cube, map, active, potential, out, interactions);
-  add_point_mass(comm, physics, particles, want_extras, out);
+  add_point_mass(comm, physics, particles, hole, want_extras, out);
   if (physics.damping_time > 0.0)
     for (std::size_t i = 0; i < n; ++i)
       out.acceleration[i] -= particles.velocity[i] / physics.damping_time;

@@ -3,8 +3,8 @@
 namespace tidesph::integrate {
 
 StepTaken take_step(const Integrator& integrator, const domain::Communicator& comm,
-                    Physics& physics, Particles& particles, const StepRequest& request,
-                    const Evaluation& first, Evaluation& scratch) {
+                    const Physics& physics, Particles& particles, external::PointMassState& hole,
+                    const StepRequest& request, const Evaluation& first, Evaluation& scratch) {
   const double dt = request.choice.dt;
   return std::visit(
       [&](const auto& method) -> StepTaken {
@@ -13,15 +13,15 @@ StepTaken take_step(const Integrator& integrator, const domain::Communicator& co
         taken.dt = dt;
         taken.smallest = dt;
         if constexpr (std::is_same_v<Method, RungeKutta4>) {
-          rk4_step(comm, physics, particles, dt, first, scratch);
+          rk4_step(comm, physics, particles, hole, dt, first, scratch);
           taken.evaluations = 3;
           taken.updates = 3 * request.particles;
         } else if constexpr (std::is_same_v<Method, Leapfrog>) {
-          open_leapfrog_step(particles, physics, dt, first);
+          open_leapfrog_step(particles, hole, physics, dt, first);
           taken.closing_kick_pending = true;
         } else {
           const BlockStep block = block_leapfrog_step(
-              comm, physics, particles, request.choice, method.levels, request.previous_dt,
+              comm, physics, particles, hole, request.choice, method.levels, request.previous_dt,
               request.time, request.end_time, method.dt_min, first, scratch);
           taken.dt = block.base;
           taken.smallest = block.smallest;

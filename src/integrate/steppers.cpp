@@ -9,11 +9,11 @@
 
 namespace tidesph::integrate {
 
-void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles, double dt,
-              const Evaluation& first, Evaluation& scratch) {
+void rk4_step(const domain::Communicator& comm, const Physics& physics, Particles& particles,
+              external::PointMassState& hole, double dt, const Evaluation& first,
+              Evaluation& scratch) {
   const std::size_t n = particles.n_local;
   // A live point mass is one more body of the same ODE: its x and v step with the stages.
-  external::PointMass& hole = physics.black_hole;
   const bool live = physics.live_hole;
   const Vec3 hole_x0 = hole.position, hole_v0 = hole.velocity;
   Vec3 hole_dx = hole_v0, hole_dv = first.hole_acceleration;
@@ -51,7 +51,7 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
       hole_stage_velocity = hole_v0 + h * hole_kv;
       hole.velocity = hole_stage_velocity;
     }
-    evaluate_forces(comm, physics, particles, Extras::none, scratch);
+    evaluate_forces(comm, physics, particles, hole, Extras::none, scratch);
     if (live) {
       hole_dx += weight[stage] * hole_stage_velocity;
       hole_dv += weight[stage] * scratch.hole_acceleration;
@@ -81,11 +81,10 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
   }
 }
 
-void open_leapfrog_step(Particles& particles, Physics& physics, double dt,
-                        const Evaluation& first) {
+void open_leapfrog_step(Particles& particles, external::PointMassState& hole,
+                        const Physics& physics, double dt, const Evaluation& first) {
   const std::size_t n = particles.n_local;
   if (physics.live_hole) {
-    external::PointMass& hole = physics.black_hole;
     const Vec3 kick = (0.5 * dt) * first.hole_acceleration;
     hole.half_step_velocity = hole.velocity + kick;
     hole.position += dt * hole.half_step_velocity;
@@ -112,11 +111,10 @@ void open_leapfrog_step(Particles& particles, Physics& physics, double dt,
     }
 }
 
-void close_leapfrog_step(Particles& particles, Physics& physics, double dt,
-                         const Evaluation& first) {
+void close_leapfrog_step(Particles& particles, external::PointMassState& hole,
+                         const Physics& physics, double dt, const Evaluation& first) {
   if (physics.live_hole)
-    physics.black_hole.velocity =
-        physics.black_hole.half_step_velocity + (0.5 * dt) * first.hole_acceleration;
+    hole.velocity = hole.half_step_velocity + (0.5 * dt) * first.hole_acceleration;
   const bool own = particles.carries_step_length;
   for (std::size_t i = 0; i < particles.n_local; ++i) {
     const double half = 0.5 * (own ? particles.step_length[i] : dt);
@@ -180,9 +178,10 @@ double base_step(const domain::Communicator& comm, const std::vector<double>& bo
 }  // namespace
 
 BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& physics,
-                              Particles& particles, const timestep::StepChoice& choice, int levels,
-                              double previous_dt, double time, double end_time, double dt_min,
-                              const Evaluation& first, Evaluation& scratch) {
+                              Particles& particles, const external::PointMassState& hole,
+                              const timestep::StepChoice& choice, int levels, double previous_dt,
+                              double time, double end_time, double dt_min, const Evaluation& first,
+                              Evaluation& scratch) {
   const std::size_t n = particles.n_local;
   const double G = physics.gravitational_constant;
   const bool energy = particles.evolves_internal_energy;
@@ -264,7 +263,7 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
       active[i] = start[i] + (timestep::ticks_per_base >> level[i]) == now ? 1 : 0;
       count += active[i];
     }
-    evaluate_forces(comm, physics, particles, Extras::step_bounds, scratch,
+    evaluate_forces(comm, physics, particles, hole, Extras::step_bounds, scratch,
                     SmoothingLengths::update, active);
     ++out.evaluations;
     out.updates += comm.sum(count);

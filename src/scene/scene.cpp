@@ -145,7 +145,7 @@ void resolve_stars(Scene& scene, const YAML::Node& root,
 }
 
 // Bodies on orbits: their centre and velocity from the Kepler orbit about the point mass, whose
-// mass is mass_ratio times the gas mass at the start (app::physics_of).
+// mass is mass_ratio times the gas mass at the start (app::initial_point_mass).
 template <class Check>
 void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>& stars,
                     const Check& top) {

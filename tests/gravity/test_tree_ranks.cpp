@@ -43,16 +43,17 @@ TEST(TreeGravityOnRanks, ForcesMatchDirectSummationWithEssentialsFromOtherRanks)
   const scene::Scene direct_scene = scene::parse_scene(text, "t.yaml", {"gravity.self=direct"});
   const scene::Scene tree_scene = scene::parse_scene(text, "t.yaml", {"gravity.self=tree"});
   Particles p = decomposed(comm, direct_scene);
-  const Physics direct = app::physics_of(direct_scene, 1.0);
-  const Physics tree = app::physics_of(tree_scene, 1.0);
+  const Physics direct = app::physics_of(direct_scene);
+  const Physics tree = app::physics_of(tree_scene);
+  const external::PointMassState hole = app::initial_point_mass(direct_scene, 1.0);
   settle_smoothing_lengths(comm, direct, p, 2);
   Particles q = p;
   Evaluation want, got;
   comm.reset_traffic();
-  evaluate_forces(comm, direct, p, Extras::step_bounds_and_potential, want);
+  evaluate_forces(comm, direct, p, hole, Extras::step_bounds_and_potential, want);
   const double direct_bytes = comm.max(static_cast<double>(comm.traffic().received));
   comm.reset_traffic();
-  evaluate_forces(comm, tree, q, Extras::step_bounds_and_potential, got);
+  evaluate_forces(comm, tree, q, hole, Extras::step_bounds_and_potential, got);
   const double tree_bytes = comm.max(static_cast<double>(comm.traffic().received));
   ASSERT_EQ(p.id, q.id);
 
@@ -92,7 +93,8 @@ TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
   const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene s =
       scene::parse_scene("bodies:\n  - {count: 400}\n", "t.yaml", {"gravity.self=tree"});
-  const Physics physics = app::physics_of(s, 1.0);
+  const Physics physics = app::physics_of(s);
+  const external::PointMassState hole = app::initial_point_mass(s, 1.0);
   for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
     Particles p = decomposed(comm, s);
     settle_smoothing_lengths(comm, physics, p, 1);
@@ -104,7 +106,7 @@ TEST(TreeGravityOnRanks, NonFinitePositionStopsBeforeAnyTreeNamingTheParticle) {
     victim = static_cast<ParticleId>(comm.max(static_cast<double>(victim)));
     Evaluation ev;
     try {
-      evaluate_forces(comm, physics, p, Extras::none, ev);
+      evaluate_forces(comm, physics, p, hole, Extras::none, ev);
       ADD_FAILURE() << "no error for a position of " << bad;
     } catch (const NumericalError& e) {
       EXPECT_NE(

@@ -9,8 +9,11 @@
 
 namespace tidesph::app {
 
-// The black hole's mass is mass_ratio times `gas_mass`, the gas mass at the start.
-integrate::Physics physics_of(const scene::Scene& scene, double gas_mass);
+integrate::Physics physics_of(const scene::Scene& scene);
+
+// The point mass at the start: mass_ratio times `gas_mass` (the gas mass at the start), at the
+// scene's position and velocity (mass 0 without one).
+external::PointMassState initial_point_mass(const scene::Scene& scene, double gas_mass);
 
 // The scene's integrator: RK4, leapfrog, or leapfrog with individual time steps.
 integrate::Integrator integrator_of(const scene::Scene& scene);

@@ -6,27 +6,14 @@
 #include <limits>
 #include <vector>
 
-#include "tidesph/core/particles.hpp"
 #include "tidesph/diagnostics/energy_guard.hpp"
-#include "tidesph/domain/decomposition.hpp"
-#include "tidesph/io/timeseries.hpp"
-#include "tidesph/timestep/criteria.hpp"
+#include "tidesph/integrate/step.hpp"
 
 namespace tidesph::app {
 
-struct RunState {
-  Particles particles;  // this rank's local particles (no ghosts between steps)
-  domain::Decomposition decomposition;
-  bool decomposition_valid = false;  // false: rebuild it from the particles (new rank count)
-
-  double time = 0.0;
-  std::uint64_t step = 0;
-  timestep::StepChoice last_step;  // its dt is the growth cap's previous dt
-  double smallest_dt = std::numeric_limits<double>::infinity();
-  std::uint64_t evaluations = 0;
-  // Leapfrog: the last step's closing kick (by last_step.dt / 2, with the forces at the new
-  // positions) is still to come; the particles hold the predicted v and u and the half-step ones.
-  bool half_kick_pending = false;
+// The step's state (integrate::StepState: the particles, the point mass, the clock, the
+// absorption record) and what only the run loop reads.
+struct RunState : integrate::StepState {
   // Read from a checkpoint: whether it held Particles/InternalEnergy (a run that evolves u
   // cannot go on from one that did not: its u would be zeros).
   bool internal_energy_stored = false;
@@ -36,13 +23,6 @@ struct RunState {
   // with the seed is its whole state. Only the initial conditions draw (0 for given particles).
   std::uint64_t random_draws = 0;
   double initial_gas_mass = 0.0;  // sets the point mass's starting mass
-  io::AccretionTotals accretion;  // mass_bh is the point mass's current mass
-  // A live point mass's position and velocity (and, between leapfrog's kicks, its half-step
-  // velocity); a fixed one stays at the origin.
-  Vec3 hole_position = Vec3::Zero();
-  Vec3 hole_velocity = Vec3::Zero();
-  Vec3 hole_half_step_velocity = Vec3::Zero();
-  std::vector<io::AccretionEvent> absorbed;  // every absorption so far, on every rank
 
   // Output schedule: written "at the first step end at or after" slot * every.
   std::uint64_t snapshots_written = 0;  // also the next snapshot's number

@@ -44,11 +44,12 @@ struct Physics {
   double viscosity_softening = 0.1;
   double pair_separation_floor = 1.0;
   timestep::Constants step;
-  // The point mass (SPEC 7); its mass is run state, raised by the run loop as it absorbs.
-  external::PointMass black_hole;
+  // The point mass (SPEC 7): what it is. Its mass, position and velocity are run state
+  // (external::PointMassState), which the evaluation reads and the steppers step.
+  external::PointMassModel black_hole;
   bool absorb = false;
-  // The point mass moves (black_hole.live): its position and velocity in black_hole are state,
-  // stepped by the steppers with Evaluation::hole_acceleration.
+  // The point mass moves (black_hole.live): the steppers step its state with
+  // Evaluation::hole_acceleration.
   bool live_hole = false;
   // > 0: a relaxation run, every particle damped by -v / damping_time.
   double damping_time = 0.0;
@@ -98,7 +99,7 @@ enum class SmoothingLengths { update, keep };
 // du/dt are not meaningful (zero or partial), their gradient, rate and step bounds as they were
 // in `out`.
 void evaluate_forces(const domain::Communicator& comm, const Physics& physics, Particles& particles,
-                     Extras extras, Evaluation& out,
+                     const external::PointMassState& hole, Extras extras, Evaluation& out,
                      SmoothingLengths smoothing = SmoothingLengths::update,
                      std::span<const std::uint8_t> active = {});
 

@@ -48,7 +48,7 @@ struct StepTaken {
 // Advances the local particles (and a live point mass) by one step of `integrator` from the
 // state `first` was evaluated at. Particles stay on their rank: migration follows the step.
 StepTaken take_step(const Integrator& integrator, const domain::Communicator& comm,
-                    Physics& physics, Particles& particles, const StepRequest& request,
-                    const Evaluation& first, Evaluation& scratch);
+                    const Physics& physics, Particles& particles, external::PointMassState& hole,
+                    const StepRequest& request, const Evaluation& first, Evaluation& scratch);
 
 }  // namespace tidesph::integrate

@@ -9,9 +9,10 @@ namespace tidesph::integrate {
 // Advances the local particles by dt. `first` holds the evaluation at the current state (k1),
 // already made to choose dt; the three further evaluations use `scratch`. Particles stay on
 // their rank during the step: migration happens between steps.
-// A live point mass (physics.live_hole) is stepped alike, its state in physics.black_hole.
-void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& particles, double dt,
-              const Evaluation& first, Evaluation& scratch);
+// A live point mass (physics.live_hole) is stepped alike, its state in `hole`.
+void rk4_step(const domain::Communicator& comm, const Physics& physics, Particles& particles,
+              external::PointMassState& hole, double dt, const Evaluation& first,
+              Evaluation& scratch);
 
 // Kick-drift-kick leapfrog (Verlet), split at the force evaluation so that a step costs one:
 // the opening half kick and the drift, v += dt/2 a(x), x += dt v, here; the closing half kick
@@ -23,10 +24,11 @@ void rk4_step(const domain::Communicator& comm, Physics& physics, Particles& par
 // order in dt (a Sedov blast gained 12 % of its energy). The half-step values are kept
 // (Particles::half_step_velocity) and the closing kick starts from them, so with a fixed dt
 // and position-only forces the scheme is the symplectic leapfrog, bit for bit.
-void open_leapfrog_step(Particles& particles, Physics& physics, double dt, const Evaluation& first);
+void open_leapfrog_step(Particles& particles, external::PointMassState& hole,
+                        const Physics& physics, double dt, const Evaluation& first);
 // With particles.carries_step_length (individual steps), each particle closes its own step.
-void close_leapfrog_step(Particles& particles, Physics& physics, double dt,
-                         const Evaluation& first);
+void close_leapfrog_step(Particles& particles, external::PointMassState& hole,
+                         const Physics& physics, double dt, const Evaluation& first);
 
 // Individual time steps (time.step_levels > 0), the block scheme of GADGET-2 (Springel 2005,
 // section 3) and Phantom (Price et al. 2018, section 2.3.4) on the leapfrog above. From a state
@@ -60,8 +62,9 @@ struct BlockStep {
   std::uint64_t updates = 0;      // active particles summed over those, on every rank
 };
 BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& physics,
-                              Particles& particles, const timestep::StepChoice& choice, int levels,
-                              double previous_dt, double time, double end_time, double dt_min,
-                              const Evaluation& first, Evaluation& scratch);
+                              Particles& particles, const external::PointMassState& hole,
+                              const timestep::StepChoice& choice, int levels, double previous_dt,
+                              double time, double end_time, double dt_min, const Evaluation& first,
+                              Evaluation& scratch);
 
 }  // namespace tidesph::integrate
