@@ -20,13 +20,15 @@ import os
 import re
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import snapshot  # noqa: E402  (the snapshot reader every script shares)
 
 STYLE = {
     "figure.dpi": 110,
@@ -78,15 +80,9 @@ def snapshot_files(directory):
 
 
 def read_snapshot(path):
-    with h5py.File(path, "r") as f:
-        s = {"time": float(f["Header"].attrs["Time"]), "path": path,
-             "number": int(re.search(r"snapshot_(\d+)\.h5$", path).group(1))}
-        gas = f["PartType0"]
-        s["x"] = gas["Coordinates"][:] if gas["Coordinates"].shape[0] else np.zeros((0, 3))
-        s["rho"] = gas["Density"][:]
-        s["hole"] = None
-        if "PartType5" in f:
-            s["hole"] = (float(f["PartType5/Masses"][0]), float(f["PartType5/SchwarzschildRadius"][0]))
+    """snapshot.read_snapshot with `hole`: (M, a) of the point mass, or None."""
+    s = snapshot.read_snapshot(path)
+    s["hole"] = (s["hole_mass"], s["hole_radius"]) if s["hole_radius"] is not None else None
     return s
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot  # noqa: E402
+import snapshot  # noqa: E402  (the snapshot reader every script shares)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENES = os.path.join(ROOT, "run", "scenes")
@@ -77,13 +78,7 @@ def run(binary, mpirun, out_root, scene, end, seed, reuse):
 
 
 def final_snapshot(directory):
-    import h5py
-    path = plot.snapshot_files(directory)[-1]
-    with h5py.File(path, "r") as f:
-        gas = f["PartType0"]
-        s = {"x": gas["Coordinates"][:], "v": gas["Velocities"][:], "phi": gas["Potential"][:],
-             "rho": gas["Density"][:], "m": gas["Masses"][:], "time": float(f["Header"].attrs["Time"])}
-    return s
+    return snapshot.read_snapshot(plot.snapshot_files(directory)[-1])
 
 
 def bound_fraction(s):

@@ -31,8 +31,9 @@ import subprocess
 import sys
 import time
 
-import h5py
 import numpy as np
+
+from snapshot import read_snapshot  # noqa: F401  (the reader every script shares; tde.read_snapshot)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENES = os.path.join(HERE, "..", "scenes")
@@ -40,38 +41,6 @@ SCENES = os.path.join(HERE, "..", "scenes")
 # The penetration factors of full disruption that Guillochon & Ramirez-Ruiz 2013 (ApJ 767, 25;
 # grid hydrodynamics, FLASH) and Mainetti et al. 2017 (A&A 600, A124; SPH and others) give.
 FULL_DISRUPTION = {"5/3": {"GRR13": 0.90, "M17": 0.92}, "4/3": {"GRR13": 1.85, "M17": 2.01}}
-
-
-def read_snapshot(path):
-    with h5py.File(path, "r") as f:
-        gas = f["PartType0"]
-        out = dict(
-            time=float(f["Header"].attrs["Time"]),
-            x=gas["Coordinates"][:],
-            v=gas["Velocities"][:],
-            m=gas["Masses"][:],
-            rho=gas["Density"][:],
-            G=float(f["Units"].attrs["GravitationalConstant"]),
-        )
-        if "ParticleIDs" in gas:
-            out["ids"] = gas["ParticleIDs"][:]
-        # a star file (run/stars) keeps no h: SPEC 2's eta = 1 gives it from the density
-        out["h"] = gas["SmoothingLength"][:] if "SmoothingLength" in gas else np.cbrt(out["m"] / out["rho"])
-        if "PartType5" in f:
-            hole = f["PartType5"]
-            out["hole_mass"] = float(hole["Masses"][0])
-            out["hole_x"] = hole["Coordinates"][0]
-            out["hole_v"] = hole["Velocities"][0]
-            # The Paczynski-Wiita potential -G M / (r - a) (SPEC 7); Newtonian: a = 0 here.
-            potential = f["Header"].attrs.get("ExternalPotential", b"newtonian")
-            potential = potential.decode() if isinstance(potential, bytes) else str(potential)
-            if potential == "paczynski_wiita":
-                out["hole_pw_radius"] = float(hole["SchwarzschildRadius"][0])
-        else:
-            out["hole_mass"] = 0.0
-            out["hole_x"] = np.zeros(3)
-            out["hole_v"] = np.zeros(3)
-    return out
 
 
 def distances_by_id(ids_a, x_a, ids_b, x_b):
