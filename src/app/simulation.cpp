@@ -344,117 +344,149 @@ void log_absorptions(const OutputFiles& files, const RunState& state,
     files.accretion->write(state.absorbed[k]);
 }
 
-RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
-                  const RunOptions& options, bool resumed) {
+// A run from its state to its end: the scheduling around integrate::step(), each part a
+// method: what the loop does at a step's end before the new state is evaluated (at_step_end),
+// with an observed state (keep_observed), and the loop itself (run).
+class RunLoop {
   using Clock = std::chrono::steady_clock;
-  const auto wall_start = Clock::now();
-  const integrate::Physics physics = physics_of(scene);
-  const integrate::Integrator integrator = integrator_of(scene);
-  const integrate::StepLimits limits{scene.time.end, scene.time.dt_fixed, scene.time.dt_min,
-                                     scene.domain.rebalance_threshold};
-  const double end_time = scene.time.end;
-  const std::string scene_yaml = scene::to_yaml(scene);
-  const auto& out = scene.output;
 
-  if (!state.decomposition_valid) decompose(comm, state);  // a checkpoint from another rank count
+ public:
+  RunLoop(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
+          const RunOptions& options, bool resumed)
+      : scene_(scene),
+        out_(scene.output),
+        comm_(comm),
+        options_(options),
+        physics_(physics_of(scene)),
+        integrator_(integrator_of(scene)),
+        limits_{scene.time.end, scene.time.dt_fixed, scene.time.dt_min,
+                scene.domain.rebalance_threshold},
+        scene_yaml_(scene::to_yaml(scene)),
+        state_(std::move(state)),
+        progress_(scene.time.end, out_.progress_every, options.show_progress && comm.is_root()) {
+    if (!state_.decomposition_valid) decompose(comm_, state_);  // another rank count
+    reschedule_outputs(state_, out_);
+    note_direct_sum_cost(comm_, scene_, state_.particles, options_.show_progress);
+    if (options_.write_output)
+      files_ = prepare_output(comm_, scene_, physics_.absorb, resumed ? &state_ : nullptr);
+    result_.first_step = state_.step;
+  }
 
-  reschedule_outputs(state, out);
-  note_direct_sum_cost(comm, scene, state.particles, options.show_progress);
+  RunResult run() {
+    const auto wall_start = Clock::now();
+    try {
+      keep_candidate();
+      integrate::Observation seen = integrate::observe(comm_, physics_, state_, first_);
+      while (seen.observed && !keep_observed(seen)) {
+        seen = integrate::step(comm_, physics_, integrator_, limits_, state_, seen, first_,
+                               scratch_, [this] { return at_step_end(); });
+        result_.particle_updates += seen.taken.updates;
+      }
+    } catch (const NumericalError& e) {
+      if (!options_.write_output) throw;
+      fail_with_last_good(comm_, out_.dir, scene_yaml_, last_good_, e);
+    }
+    progress_.finish();
+    record_final_state(std::move(state_), result_);
+    result_.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    return std::move(result_);
+  }
 
-  OutputFiles files;
-  if (options.write_output)
-    files = prepare_output(comm, scene, physics.absorb, resumed ? &state : nullptr);
-
-  RunResult result;
-  result.first_step = state.step;
-  Progress progress(end_time, out.progress_every, options.show_progress && comm.is_root());
-  integrate::Evaluation first;
-  integrate::Evaluation scratch;
-  auto last_checkpoint_wall = Clock::now();
+ private:
   // What a failure (a NumericalError, thrown on every rank alike) falls back to: a state, once
-  // its first evaluation has succeeded; until then the one before. The candidate is the state as
-  // it was before that evaluation (a checkpoint holds those bytes).
-  RunState candidate;
-  std::optional<RunState> last_good;
-  bool checkpoint_due = false;  // the observed state's, written once the guard has passed it
+  // its first evaluation has succeeded; until then the one before. The candidate is the state
+  // as it was before that evaluation (a checkpoint holds those bytes).
+  void keep_candidate() {
+    if (options_.write_output) candidate_ = state_;
+  }
 
-  // At each step's end, before the new state is evaluated: the flags every rank agrees on, a
-  // stop there (signal or --stop-at: that state as it is), and the checkpoint due at it.
-  const auto arrived = [&]() {
-    const bool at_end = state.time >= end_time;
+  // At a step's end, before the new state is evaluated: the flags every rank agrees on, a stop
+  // (a signal or --stop-at: the state as it is, checkpointed), and whether a checkpoint is due at
+  // this state. False: stop here.
+  bool at_step_end() {
+    const bool at_end = state_.time >= limits_.end_time;
     const StepEndFlags flags =
-        agree_on_flags(comm, options, files, out,
-                       std::chrono::duration<double>(Clock::now() - last_checkpoint_wall).count());
-    const bool by_time = slot_due(state.time, out.checkpoint_every, state.next_checkpoint_slot);
-    if (by_time) state.next_checkpoint_slot = next_slot(state.time, out.checkpoint_every);
-    checkpoint_due = options.write_output && (by_time || flags.checkpoint_wall_due || at_end);
-    const bool stop_time = !at_end && state.time >= options.stop_at;
+        agree_on_flags(comm_, options_, files_, out_,
+                       std::chrono::duration<double>(Clock::now() - last_checkpoint_wall_).count());
+    const bool by_time = slot_due(state_.time, out_.checkpoint_every, state_.next_checkpoint_slot);
+    if (by_time) state_.next_checkpoint_slot = next_slot(state_.time, out_.checkpoint_every);
+    checkpoint_due_ = options_.write_output && (by_time || flags.checkpoint_wall_due || at_end);
+    const bool stop_time = !at_end && state_.time >= options_.stop_at;
     if (!at_end && (flags.stop_signal != 0 || stop_time)) {
-      if (options.write_output)
-        result.last_checkpoint =
-            write_checkpoint(comm, out.dir, scene_yaml, state, out.checkpoint_keep);
-      result.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
-      result.stop_signal = flags.stop_signal;
+      if (options_.write_output)
+        result_.last_checkpoint =
+            write_checkpoint(comm_, out_.dir, scene_yaml_, state_, out_.checkpoint_keep);
+      result_.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
+      result_.stop_signal = flags.stop_signal;
       return false;
     }
-    if (options.write_output) candidate = state;
+    keep_candidate();
     return true;
-  };
-
-  try {
-    if (options.write_output) candidate = state;
-    integrate::Observation seen = integrate::observe(comm, physics, state, first);
-    while (seen.observed) {
-      log_absorptions(files, state, seen);
-      result.particle_updates += seen.particles;
-      // Before this state counts as good, and before its row and snapshot are written: the
-      // failed checkpoint then holds the last state the guard passed.
-      check_energy(comm, scene, state, seen.row.totals);
-      if (options.write_output) last_good = std::move(candidate);
-      // A checkpoint due at this state holds it as it was before the evaluation (the same bytes
-      // as when it was written first thing), but only once the evaluation and the energy guard
-      // have passed it: a kept checkpoint is never of a state that failed.
-      if (checkpoint_due) {
-        result.last_checkpoint =
-            write_checkpoint(comm, out.dir, scene_yaml, *last_good, out.checkpoint_keep);
-        last_checkpoint_wall = Clock::now();
-      }
-      if (files.timeseries) files.timeseries->write(seen.row);
-      if (options.keep_history) result.history.push_back(seen.row);
-      if (options.on_row) options.on_row(state.time, state.particles);
-      if (options.on_evaluation) options.on_evaluation(state.time, state.particles, first);
-      progress.update(state.step, state.time, state.last_step.dt,
-                      std::string(timestep::limiter_name(state.last_step.limiter)));
-
-      const bool at_end = state.time >= end_time;
-      const bool none_left = seen.row.totals.n_gas == 0;  // the point mass took everything
-      if (options.write_output &&
-          (state.snapshots_written == 0 || at_end || none_left ||
-           slot_due(state.time, out.snapshot_every, state.next_snapshot_slot))) {
-        write_snapshot_of(comm, scene, scene_yaml, physics, state, first, seen.specific_energy);
-        ++state.snapshots_written;
-        ++result.snapshots;
-        if (out.snapshot_every > 0.0)
-          state.next_snapshot_slot = next_slot(state.time, out.snapshot_every);
-      }
-      if (at_end) break;
-      if (none_left) {
-        result.all_absorbed = true;
-        result.ending = Ending::all_absorbed;
-        break;
-      }
-      seen =
-          integrate::step(comm, physics, integrator, limits, state, seen, first, scratch, arrived);
-      result.particle_updates += seen.taken.updates;
-    }
-  } catch (const NumericalError& e) {
-    if (!options.write_output) throw;
-    fail_with_last_good(comm, out.dir, scene_yaml, last_good, e);
   }
-  progress.finish();
-  record_final_state(std::move(state), result);
-  result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  return result;
+
+  // An observed state: the energy guard, then (the state now good) its checkpoint if due, its
+  // row, the callers' hooks and progress, and its snapshot if due. True: the run ends here.
+  bool keep_observed(const integrate::Observation& seen) {
+    log_absorptions(files_, state_, seen);
+    result_.particle_updates += seen.particles;
+    // Before this state counts as good, and before its row and snapshot are written: the
+    // failed checkpoint then holds the last state the guard passed.
+    check_energy(comm_, scene_, state_, seen.row.totals);
+    if (options_.write_output) last_good_ = std::move(candidate_);
+    // A checkpoint due at this state holds it as it was before the evaluation (the same bytes
+    // as when it was written first thing), but only once the evaluation and the energy guard
+    // have passed it: a kept checkpoint is never of a state that failed.
+    if (checkpoint_due_) {
+      result_.last_checkpoint =
+          write_checkpoint(comm_, out_.dir, scene_yaml_, *last_good_, out_.checkpoint_keep);
+      last_checkpoint_wall_ = Clock::now();
+    }
+    if (files_.timeseries) files_.timeseries->write(seen.row);
+    if (options_.keep_history) result_.history.push_back(seen.row);
+    if (options_.on_row) options_.on_row(state_.time, state_.particles);
+    if (options_.on_evaluation) options_.on_evaluation(state_.time, state_.particles, first_);
+    progress_.update(state_.step, state_.time, state_.last_step.dt,
+                     std::string(timestep::limiter_name(state_.last_step.limiter)));
+    const bool at_end = state_.time >= limits_.end_time;
+    const bool none_left = seen.row.totals.n_gas == 0;  // the point mass took everything
+    if (options_.write_output &&
+        (state_.snapshots_written == 0 || at_end || none_left ||
+         slot_due(state_.time, out_.snapshot_every, state_.next_snapshot_slot))) {
+      write_snapshot_of(comm_, scene_, scene_yaml_, physics_, state_, first_, seen.specific_energy);
+      ++state_.snapshots_written;
+      ++result_.snapshots;
+      if (out_.snapshot_every > 0.0)
+        state_.next_snapshot_slot = next_slot(state_.time, out_.snapshot_every);
+    }
+    if (none_left && !at_end) {
+      result_.all_absorbed = true;
+      result_.ending = Ending::all_absorbed;
+    }
+    return at_end || none_left;
+  }
+
+  const scene::Scene& scene_;
+  const scene::OutputSection& out_;
+  const domain::Communicator& comm_;
+  const RunOptions& options_;
+  const integrate::Physics physics_;
+  const integrate::Integrator integrator_;
+  const integrate::StepLimits limits_;
+  const std::string scene_yaml_;
+  RunState state_;
+  Progress progress_;
+  OutputFiles files_;
+  RunResult result_;
+  integrate::Evaluation first_, scratch_;
+  Clock::time_point last_checkpoint_wall_ = Clock::now();
+  RunState candidate_;
+  std::optional<RunState> last_good_;
+  bool checkpoint_due_ = false;  // the observed state's, written once the guard has passed it
+};
+
+RunResult advance(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
+                  const RunOptions& options, bool resumed) {
+  return RunLoop(scene, std::move(state), comm, options, resumed).run();
 }
 
 }  // namespace
