@@ -116,26 +116,12 @@ void softened_chunk(const Sources& s, std::size_t begin, double x, double y, dou
 
 // A chunk whose every pair is beyond u = newtonian_beyond_u: point masses, no erf or exp. It
 // never holds the target itself (which lies inside its own chunk's box).
-TIDESPH_VECTOR_CLONES
 void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
                      bool want_potential, Terms& out) {
-  const double* __restrict sx = s.x.data() + begin;
-  const double* __restrict sy = s.y.data() + begin;
-  const double* __restrict sz = s.z.data() + begin;
-  const double* __restrict sm = s.m.data() + begin;
-  double* __restrict ax = out.ax;
-  double* __restrict ay = out.ay;
-  double* __restrict az = out.az;
-  double* __restrict phi = out.phi;
-#pragma omp simd
-  for (std::size_t k = 0; k < chunk; ++k) {
-    const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
-    const PairTerms<double> t = point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), sm[k]);
-    ax[k] = t.force * dx;
-    ay[k] = t.force * dy;
-    az[k] = t.force * dz;
-    if (want_potential) phi[k] = -t.depth;
-  }
+  const double t[3] = {x, y, z};
+  point_mass_loop<false>(s.x.data() + begin, s.y.data() + begin, s.z.data() + begin,
+                         s.m.data() + begin, nullptr, chunk, t, want_potential, out.ax, out.ay,
+                         out.az, out.phi);
 }
 
 #ifdef TIDESPH_AVX512_PAIRS

@@ -219,59 +219,22 @@ Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool
   return summed(l, n, want_potential);
 }
 
-// Points beyond their clearance of a target at (x, y, z) (l.beyond, from split_points) act as point
-// masses; the near ones contribute nothing here.
-TIDESPH_VECTOR_CLONES
+// Points beyond their clearance of a target at (x, y, z) (l.beyond, from split_points) act as
+// point masses; the near ones (the target itself at r = 0 among them) are computed and dropped.
 Pull beyond_terms(Lists& l, double x, double y, double z, bool want_potential) {
-  const std::size_t n = l.n_points;
-  const double* __restrict px = l.px.data();
-  const double* __restrict py = l.py.data();
-  const double* __restrict pz = l.pz.data();
-  const double* __restrict pm = l.pm.data();
-  const double* __restrict is_beyond = l.beyond.data();
-  double* __restrict ax = l.ax.data();
-  double* __restrict ay = l.ay.data();
-  double* __restrict az = l.az.data();
-  double* __restrict phi = l.phi.data();
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const double dx = px[k] - x, dy = py[k] - y, dz = pz[k] - z;
-    const bool beyond = is_beyond[k] != 0.0;
-    // A near lane (the target itself at r = 0 among them) is computed and dropped.
-    const PairTerms<double> t = point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), pm[k]);
-    const double force = beyond ? t.force : 0.0;
-    ax[k] = force * dx;
-    ay[k] = force * dy;
-    az[k] = force * dz;
-    if (want_potential) phi[k] = beyond ? -t.depth : 0.0;
-  }
-  return summed(l, n, want_potential);
+  const double t[3] = {x, y, z};
+  point_mass_loop<true>(l.px.data(), l.py.data(), l.pz.data(), l.pm.data(), l.beyond.data(),
+                        l.n_points, t, want_potential, l.ax.data(), l.ay.data(), l.az.data(),
+                        l.phi.data());
+  return summed(l, l.n_points, want_potential);
 }
 
 // Point masses: phi = -G m / r, a = G m d / r^3 (d = x_j - x): the bucket's far points.
-TIDESPH_VECTOR_CLONES
 Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
-  const std::size_t n = l.n_far;
-  const double* __restrict fx = l.fx.data();
-  const double* __restrict fy = l.fy.data();
-  const double* __restrict fz = l.fz.data();
-  const double* __restrict fm = l.fm.data();
-  double* __restrict ax = l.ax.data();
-  double* __restrict ay = l.ay.data();
-  double* __restrict az = l.az.data();
-  double* __restrict phi = l.phi.data();
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const double dx = fx[k] - x, dy = fy[k] - y, dz = fz[k] - z;
-    const PairTerms<double> t = point_mass_terms(dot3(dx, dy, dz, dx, dy, dz), fm[k]);
-    ax[k] = t.force * dx;
-    ay[k] = t.force * dy;
-    az[k] = t.force * dz;
-    if (want_potential) phi[k] = -t.depth;
-  }
-  return summed(l, n, want_potential);
+  const double t[3] = {x, y, z};
+  point_mass_loop<false>(l.fx.data(), l.fy.data(), l.fz.data(), l.fm.data(), nullptr, l.n_far, t,
+                         want_potential, l.ax.data(), l.ay.data(), l.az.data(), l.phi.data());
+  return summed(l, l.n_far, want_potential);
 }
 
 // Monopole and quadrupole of far cells (multipole_terms).
