@@ -107,6 +107,14 @@ add_test(NAME stress_short
                  --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2,sedov-fixed-step,adiabatic-coincident,radial-fixed-step)
 set_tests_properties(stress_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
+# A 2-rank run killed with SIGKILL three times (once inside a checkpoint write) and restarted
+# each time ends bit-identical to the run never killed (run/bench faults: twenty kills).
+add_test(NAME faults_short
+         COMMAND ${TIDESPH_PYTHON} ${PROJECT_SOURCE_DIR}/run/lib/faults.py $<TARGET_FILE:tidesph>
+                 ${CMAKE_CURRENT_BINARY_DIR}/faults_short "${TIDESPH_MPIEXEC} -q" --kills 3 --in-write 1
+                 --seed 2)
+set_tests_properties(faults_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+
 # The seed's outcomes: long runs, on 2 ranks only.
 add_executable(outcome_tests app/test_outcomes.cpp)
 target_link_libraries(outcome_tests PRIVATE tidesph_mpi_main tidesph_warnings)
@@ -133,4 +141,4 @@ tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 di
               io_tests_np1 io_tests_np2 snapshot_python)
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
 tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
-              command_line_np2)
+              command_line_np2 faults_short)

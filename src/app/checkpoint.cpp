@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iterator>
 #include <regex>
+#include <thread>
 #include <type_traits>
 
 #include "tidesph/core/errors.hpp"
@@ -250,6 +253,18 @@ void remove_old_checkpoints(const std::string& directory, std::uint64_t step, st
     fs::remove(older[k].second, ec);
 }
 
+// A fault-injection hook for the kill tests (run/lib/faults.py): with
+// TIDESPH_FAULT_CHECKPOINT_PAUSE set to S seconds, every checkpoint write holds for S seconds with
+// its temporary file written but not yet closed and renamed, so that a SIGKILL can land inside the
+// write.
+void pause_inside_checkpoint_write() {
+  static const double seconds = [] {
+    const char* text = std::getenv("TIDESPH_FAULT_CHECKPOINT_PAUSE");
+    return text ? std::atof(text) : 0.0;
+  }();
+  if (seconds > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+}
+
 }  // namespace
 
 std::string write_checkpoint(const domain::Communicator& comm, const std::string& directory,
@@ -331,6 +346,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
                                  static_cast<std::uint64_t>(comm.rank()), 1, &comm},
                     1, &mine);
     }
+    pause_inside_checkpoint_write();
     h5::close_file(file, temporary, comm);
   } catch (const IoError& e) {
     problem = e.what();

@@ -55,7 +55,8 @@ std::size_t remove_other_runs_files(const std::string& directory, const RunState
   static const std::regex snapshot(R"(snapshot_([0-9]+)\.(h5|xmf))");
   static const std::regex checkpoint(R"(checkpoint_([0-9]{10})\.h5)");
   static const std::regex failed(R"(failed_checkpoint_([0-9]{10})\.h5)");
-  static const std::regex temporary(R"((snapshot|checkpoint|failed_checkpoint)_.*\.tmp)");
+  static const std::regex temporary(
+      R"((snapshot_.*|checkpoint_.*|failed_checkpoint_.*|timeseries\.csv)\.tmp)");
   std::size_t removed = 0;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(directory, ec)) {
