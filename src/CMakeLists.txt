@@ -1,6 +1,7 @@
 # One library with every concern; the executable is only the command line around it.
 add_library(tidesph_lib
   core/allocator.cpp
+  core/code_path.cpp
   core/particles.cpp
   core/version.cpp
   tree/octree.cpp

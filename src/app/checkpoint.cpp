@@ -281,6 +281,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
       const hid_t f = file.get();
       h5::write_attribute(f, "Format", std::string(format_name));
       h5::write_attribute(f, "Version", std::string(version()));
+      h5::write_attribute(f, "CodePaths", state.code_paths);
       scalars_of(state, comm.size()).write(f);
       // A live point mass's state (format 3 readers without it take the fixed one at the origin).
       const external::PointMassState& h = state.hole;
@@ -512,6 +513,7 @@ RunState read_checkpoint(const domain::Communicator& comm, const std::string& pa
     const Scalars scalars = Scalars::read(f);
     apply_scalars(scalars, s);
     s.hole.mass = s.accretion.mass_bh;
+    if (h5::has_attribute(f, "CodePaths")) s.code_paths = h5::read_string(f, "CodePaths");
     if (h5::has_attribute(f, "PointMassState")) {
       const std::vector<double> hole = h5::read_doubles(f, "PointMassState", 9);
       s.hole.position = Vec3(hole[0], hole[1], hole[2]);

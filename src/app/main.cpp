@@ -14,6 +14,7 @@
 #include "tidesph/app/simulation.hpp"
 #include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/allocator.hpp"
+#include "tidesph/core/code_path.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/domain/communicator.hpp"
 #include "tidesph/io/hdf5.hpp"
@@ -208,6 +209,7 @@ void report_end(const tidesph::domain::Communicator& comm, const tidesph::scene:
 }
 
 int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
+  tidesph::code_path();  // TIDESPH_KERNELS checked before anything is read or written
   tidesph::app::RunOptions options;
   options.show_progress = !cl.quiet;
   options.stop_at = cl.stop_at;

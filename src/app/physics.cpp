@@ -1,5 +1,7 @@
 #include "tidesph/app/physics.hpp"
 
+#include "tidesph/core/code_path.hpp"
+
 namespace tidesph::app {
 
 integrate::Physics physics_of(const scene::Scene& s) {
@@ -38,6 +40,8 @@ integrate::Physics physics_of(const scene::Scene& s) {
   p.black_hole.absorbing = p.absorb;
   p.damping_time = s.relaxation.damping_time;
   p.live_hole = p.black_hole.active() && s.black_hole.live;
+  p.portable_kernels = !code_path().hand_written;
+  p.tree.portable_kernels = p.portable_kernels;
   return p;
 }
 

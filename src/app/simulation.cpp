@@ -15,6 +15,7 @@
 #include "tidesph/app/physics.hpp"
 #include "tidesph/app/progress.hpp"
 #include "tidesph/app/stop_request.hpp"
+#include "tidesph/core/code_path.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/diagnostics/energy_guard.hpp"
 #include "tidesph/diagnostics/totals.hpp"
@@ -181,6 +182,7 @@ void write_snapshot_of(const domain::Communicator& comm, const scene::Scene& sce
   header.step = state.step;
   header.model = snapshot_model_of(scene);
   header.scene_yaml = scene_yaml;
+  header.code_paths = state.code_paths;
   header.point_mass = physics.black_hole.active();
   header.point_mass_mass = state.hole.mass;
   header.point_mass_position = state.hole.position;
@@ -230,6 +232,7 @@ void decompose(const domain::Communicator& comm, RunState& state) {
 RunState fresh_state(const scene::Scene& scene, const std::vector<scene::InitialParticle>& initial,
                      const domain::Communicator& comm) {
   RunState state;
+  state.code_paths = comm.broadcast(code_path().describe());  // rank 0's, as every record
   state.initial_particle_count = initial.size();
   for (const auto& p : initial) state.initial_gas_mass += p.mass;
   const integrate::Physics physics = physics_of(scene);
@@ -507,6 +510,32 @@ RunResult run_simulation(const scene::Scene& scene,
   return advance(scene, fresh_state(scene, initial, comm), comm, options, false);
 }
 
+namespace {
+
+// A restart on another code path than the run's last (another CPU, another build, or
+// TIDESPH_KERNELS) goes on, and says once that the run is no longer bit-reproducible from its
+// start; the path joins the run's record.
+void note_code_path(const domain::Communicator& comm, RunState& state) {
+  const std::string now = comm.broadcast(code_path().describe());
+  const std::size_t last = state.code_paths.rfind(" | ");
+  const std::string before =
+      last == std::string::npos ? state.code_paths : state.code_paths.substr(last + 3);
+  if (before == now) return;
+  if (state.code_paths.empty()) {
+    state.code_paths = "unrecorded | " + now;  // a checkpoint older than the record
+    return;
+  }
+  state.code_paths += " | " + now;
+  if (comm.is_root())
+    std::fprintf(stderr,
+                 "tidesph: note: the checkpoint was written on another code path (%s); this run "
+                 "takes %s, so from here on it is no longer bit-reproducible from its start "
+                 "(snapshots' /Code/CodePaths lists the paths)\n",
+                 before.c_str(), now.c_str());
+}
+
+}  // namespace
+
 RunResult resume_simulation(const scene::Scene& scene, RunState state,
                             const domain::Communicator& comm, const RunOptions& options) {
   // u reads as zeros from a checkpoint that has none (a polytropic or pure N-body run's).
@@ -517,6 +546,7 @@ RunResult resume_simulation(const scene::Scene& scene, RunState state,
         "the checkpoint holds no Particles/InternalEnergy (its run did not evolve u), so it "
         "cannot go on with hydro.model = sph and hydro.eos = adiabatic");
   if (!state.particles.evolves_internal_energy) state.particles.internal_energy.clear();
+  note_code_path(comm, state);
   return advance(scene, std::move(state), comm, options, true);
 }
 

@@ -139,6 +139,7 @@ void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& p
     settings.q_max = physics.q_max;
     settings.hydro = false;
     settings.symmetric = physics.is_conservative();
+    settings.portable_kernels = physics.portable_kernels;
     sph::sum_neighbours(source_view(particles), cube, settings,
                         {density, {}, {}, {}, {}, {}, particles.work});
     std::copy(density.begin(), density.end(), particles.density.begin());
@@ -178,6 +179,7 @@ DensityPass density_pass(const Physics& physics, const Particles& particles, con
   settings.symmetric = physics.is_conservative();
   settings.vorticity = physics.viscosity == Viscosity::monaghan && physics.balsara;
   settings.active = active;
+  settings.portable_kernels = physics.portable_kernels;
   pass.vorticity_wanted = settings.vorticity;
   pass.vorticity.resize(settings.vorticity ? n : 0);
   if (physics.has_pressure()) {
@@ -267,6 +269,7 @@ void pair_pass(const domain::Communicator& comm, const Physics& physics, const P
   pair.beta = physics.beta;
   pair.energy = physics.evolves_internal_energy();
   pair.active = active;
+  pair.portable_kernels = physics.portable_kernels;
   sph::sum_pair_forces(source_view(particles), {rho_all, a_all, c_all, f_all},
                        first_pass.neighbours, pair,
                        {out.acceleration, out.energy_rate, interactions});
@@ -290,7 +293,8 @@ void add_self_gravity(const domain::Communicator& comm, const Physics& physics,
     if (active.empty()) {
       gravity::add_direct_gravity(sources, local_id, local_position, physics.gravitational_constant,
                                   out.acceleration, potential,
-                                  physics.is_conservative() ? local_h : std::span<const double>());
+                                  physics.is_conservative() ? local_h : std::span<const double>(),
+                                  physics.portable_kernels);
     } else {  // the active targets only, gathered and scattered back
       std::vector<std::size_t> index;
       for (std::size_t i = 0; i < n; ++i)
@@ -306,7 +310,8 @@ void add_self_gravity(const domain::Communicator& comm, const Physics& physics,
       }
       gravity::add_direct_gravity(
           sources, id, position, physics.gravitational_constant, pull, phi,
-          physics.is_conservative() ? std::span<const double>(h) : std::span<const double>());
+          physics.is_conservative() ? std::span<const double>(h) : std::span<const double>(),
+          physics.portable_kernels);
       for (std::size_t k = 0; k < m; ++k) {
         out.acceleration[index[k]] += pull[k];
         if (!phi.empty()) potential[index[k]] = phi[k];

@@ -110,6 +110,7 @@ void write_code(const domain::Communicator& comm, hid_t file, const SnapshotHead
   h5::write_attribute(code.get(), "Code", std::string("tidesph"));
   h5::write_attribute(code.get(), "Version", std::string(version()));
   h5::write_attribute(code.get(), "Scene", h.model.scene_name);
+  h5::write_attribute(code.get(), "CodePaths", h.code_paths);
   h5::write_text(code.get(), "SceneYAML", h.scene_yaml, comm);
 }
 

@@ -239,5 +239,34 @@ head -c 5000 "$good" >"$work/skip/checkpoint_9999999999.h5.tmp"
 # At time.end already: nothing to do, exit 0, and it says how to go on.
 "${mpirun[@]}" "$tidesph" --restart "$good" -q 2>&1 | grep -q "nothing to do" && pass || fail "restart at time.end"
 
+# --- another code path: TIDESPH_KERNELS=portable takes the compiled loops where the CPU has
+# AVX-512. The restart goes on, says once that the run is no longer bit-reproducible from its
+# start, records both paths in /Code/CodePaths, and agrees with the run never stopped to 1e-3 of
+# the spread (the tree's force error) but not bit for bit (the two paths differ by rounding,
+# which the steps to t = 1 grow to ~1e-16 of the spread here).
+if grep -q avx512f /proc/cpuinfo; then
+  mkdir -p "$work/path" && cp "$middle" "$work/path/"
+  TIDESPH_KERNELS=portable "${mpirun[@]}" "$tidesph" --restart "$work/path/$(basename "$middle")" -q >"$work/path.log" 2>&1 \
+    && [ "$(grep -c "no longer bit-reproducible" "$work/path.log")" -eq 1 ] && pass \
+    || fail "restart on another code path: $(cat "$work/path.log")"
+  "$python" - "$work/full/snapshot_0004.h5" "$work/path/snapshot_0004.h5" <<'PY' && pass || fail "the other code path disagrees"
+import sys, h5py, numpy as np
+a, b = (h5py.File(p, "r") for p in sys.argv[1:3])
+paths = b["Code"].attrs["CodePaths"]
+paths = paths.decode() if isinstance(paths, bytes) else str(paths)
+assert paths.count(" | ") == 1 and "compiled loops only" in paths.split(" | ")[1], paths
+ga, gb = a["PartType0"], b["PartType0"]
+oa, ob = np.argsort(ga["ParticleIDs"][:]), np.argsort(gb["ParticleIDs"][:])
+x, y = ga["Coordinates"][:][oa], gb["Coordinates"][:][ob]
+worst = float(np.max(np.linalg.norm(x - y, axis=1)) / np.max(np.abs(x - x.mean(axis=0))))
+print("another code path: largest |dx| / spread", worst)
+sys.exit(0 if 0.0 < worst <= 1e-3 else 1)
+PY
+else
+  echo "no AVX-512 here: the code-path restart is skipped (both paths are the compiled loops)"
+fi
+TIDESPH_KERNELS=fast expect 2 "TIDESPH_KERNELS=fast: expected auto" "$scene" --set output.dir="$work/never"
+[ -e "$work/never" ] && fail "a bad TIDESPH_KERNELS left $work/never behind" || pass
+
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]

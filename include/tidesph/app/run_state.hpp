@@ -23,6 +23,9 @@ struct RunState : integrate::StepState {
   // with the seed is its whole state. Only the initial conditions draw (0 for given particles).
   std::uint64_t random_draws = 0;
   double initial_gas_mass = 0.0;  // sets the point mass's starting mass
+  // Every code path the run has taken (CodePath::describe), in order, joined by " | ": one
+  // entry while it stays bit-reproducible from its start. Empty from checkpoints before it.
+  std::string code_paths;
 
   // Output schedule: written "at the first step end at or after" slot * every.
   std::uint64_t snapshots_written = 0;  // also the next snapshot's number

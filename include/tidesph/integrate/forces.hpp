@@ -51,6 +51,8 @@ struct Physics {
   // The point mass moves (black_hole.live): the steppers step its state with
   // Evaluation::hole_acceleration.
   bool live_hole = false;
+  // The compiled loops even where the CPU has AVX-512 (TIDESPH_KERNELS=portable, CodePath).
+  bool portable_kernels = false;
   // > 0: a relaxation run, every particle damped by -v / damping_time.
   double damping_time = 0.0;
 

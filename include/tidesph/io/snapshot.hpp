@@ -40,6 +40,7 @@ struct SnapshotHeader {
   std::uint64_t step = 0;
   SnapshotModel model;
   std::string scene_yaml;  // the scene as resolved
+  std::string code_paths;  // the code paths the run took (app::RunState::code_paths)
   bool point_mass = false;
   double point_mass_mass = 0.0;
   Vec3 point_mass_position = Vec3::Zero();
