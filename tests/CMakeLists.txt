@@ -107,6 +107,12 @@ add_test(NAME stress_short
                  --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2,sedov-fixed-step,adiabatic-coincident,radial-fixed-step)
 set_tests_properties(stress_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
+# One rank failing inside an exchange ends every rank promptly, with one line.
+add_test(NAME injected_fault
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/domain/injected_fault.sh $<TARGET_FILE:tidesph>
+                 "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} 2" ${PROJECT_SOURCE_DIR}/run/scenes)
+set_tests_properties(injected_fault PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+
 # A 2-rank run killed with SIGKILL three times (once inside a checkpoint write) and restarted
 # each time ends bit-identical to the run never killed (run/bench faults: twenty kills).
 add_test(NAME faults_short
@@ -138,7 +144,7 @@ function(tidesph_label label timeout)
 endfunction()
 tidesph_label(unit 120 unit reproduce_measures tde_diagnostics format)
 tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2
-              io_tests_np1 io_tests_np2 snapshot_python)
+              io_tests_np1 io_tests_np2 snapshot_python injected_fault)
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
 tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
               command_line_np2 faults_short)

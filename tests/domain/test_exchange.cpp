@@ -26,6 +26,24 @@ Particles decomposed_particles(const Communicator& comm) {
   return p;
 }
 
+TEST(MpiCalls, CountsBeyondAnIntAreRefusedNotWrapped) {
+  // MPI counts are ints: 2^31 records would wrap to a negative count (and 2^32 + 5 to 5, a
+  // silent truncation); the call is refused instead, naming itself.
+  EXPECT_EQ(mpi_count(2147483647u, "MPI_Isend"), 2147483647);
+  for (const std::size_t n : {std::size_t{2147483648u}, (std::size_t{1} << 32) + 5}) {
+    try {
+      mpi_count(n, "MPI_Isend");
+      ADD_FAILURE() << n << " was accepted";
+    } catch (const MpiError& e) {
+      EXPECT_NE(std::string(e.what()).find("MPI_Isend"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::to_string(n)), std::string::npos) << e.what();
+    }
+  }
+  // A failed call names itself and MPI's reason (MPI_ERRORS_RETURN is set by MpiSession).
+  EXPECT_THROW(check_mpi(MPI_ERR_COUNT, "MPI_Alltoall"), MpiError);
+  EXPECT_NO_THROW(check_mpi(MPI_SUCCESS, "MPI_Alltoall"));
+}
+
 TEST(GhostExchange, EveryParticleInReachArrivesOnce) {
   const Communicator comm = Communicator::world();
   const double q_max = 3.0;

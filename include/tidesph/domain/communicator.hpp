@@ -8,11 +8,25 @@
 #include <algorithm>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 namespace tidesph::domain {
+
+// MPI calls return their error codes (MpiSession sets MPI_ERRORS_RETURN) and every one is
+// checked: a failed call throws MpiError naming the call, the rank and MPI's reason. It is not
+// collective (the other ranks may be waiting in the call), so the program ends every rank
+// (MpiSession::abort) with one line.
+class MpiError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+void check_mpi(int code, const char* call);
+// A count for an MPI call: counts are ints, so more than 2^31 - 1 records in one call is refused
+// (MpiError naming the call and the count) rather than wrapped.
+int mpi_count(std::size_t n, const char* call);
 
 // An MPI datatype of one record of `bytes` bytes, freed on destruction: counts then go in
 // records, not bytes, so 10^7 particles do not overflow an int.
@@ -109,19 +123,20 @@ class Communicator {
                                 std::vector<int>* counts_out = nullptr) const {
     static_assert(std::is_trivially_copyable_v<Record>);
     RecordType type(sizeof(Record));
-    std::vector<int> counts = allgather_counts(static_cast<int>(mine.size()));
+    std::vector<int> counts = allgather_counts(mpi_count(mine.size(), "MPI_Allgatherv"));
     if (counts_out) *counts_out = counts;
     std::vector<int> offsets(counts.size(), 0);
     std::size_t total = 0;
     for (std::size_t r = 0; r < counts.size(); ++r) {
-      offsets[r] = static_cast<int>(total);
+      offsets[r] = mpi_count(total, "MPI_Allgatherv");  // displacements are ints too
       total += static_cast<std::size_t>(counts[r]);
     }
     std::vector<Record> all(total);
     traffic_.sent += sizeof(Record) * mine.size() * static_cast<std::size_t>(size_ - 1);
     traffic_.received += sizeof(Record) * (total - mine.size());
-    MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), type.get(), all.data(),
-                   counts.data(), offsets.data(), type.get(), comm_);
+    check_mpi(MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), type.get(), all.data(),
+                             counts.data(), offsets.data(), type.get(), comm_),
+              "MPI_Allgatherv");
     return all;
   }
 
@@ -131,7 +146,7 @@ class Communicator {
     static_assert(std::is_trivially_copyable_v<Record>);
     RecordType type(sizeof(Record));
     std::vector<Record> all(is_root() ? static_cast<std::size_t>(size_) : 0);
-    MPI_Gather(&mine, 1, type.get(), all.data(), 1, type.get(), 0, comm_);
+    check_mpi(MPI_Gather(&mine, 1, type.get(), all.data(), 1, type.get(), 0, comm_), "MPI_Gather");
     return all;
   }
 
@@ -139,11 +154,15 @@ class Communicator {
   template <class Record>
   void broadcast_record(Record& record) const {
     static_assert(std::is_trivially_copyable_v<Record>);
-    MPI_Bcast(&record, static_cast<int>(sizeof(Record)), MPI_BYTE, 0, comm_);
+    check_mpi(MPI_Bcast(&record, static_cast<int>(sizeof(Record)), MPI_BYTE, 0, comm_),
+              "MPI_Bcast");
   }
 
  private:
   friend herr_t use_mpi_io(hid_t file_access, const Communicator& comm);
+  // A fault-injection hook for the tests: with TIDESPH_FAULT_THROW_IN_EXCHANGE=R, rank R throws
+  // at the start of its first exchange, while the others wait in it.
+  void inject_exchange_fault() const;
   std::vector<int> allgather_counts(int mine) const;
 
   template <class Record>
@@ -153,8 +172,10 @@ class Communicator {
     std::vector<int> send_counts(static_cast<std::size_t>(size_)), recv_counts(send_counts.size());
     for (int r = 0; r < size_; ++r)
       send_counts[static_cast<std::size_t>(r)] =
-          static_cast<int>(outgoing[static_cast<std::size_t>(r)].size() / width);
-    MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
+          mpi_count(outgoing[static_cast<std::size_t>(r)].size() / width, "MPI_Isend");
+    inject_exchange_fault();
+    check_mpi(MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_),
+              "MPI_Alltoall");
     std::vector<std::size_t> offsets(recv_counts.size() + 1, 0);
     for (std::size_t r = 0; r < recv_counts.size(); ++r)
       offsets[r + 1] = offsets[r] + static_cast<std::size_t>(recv_counts[r]);
@@ -170,19 +191,22 @@ class Communicator {
       const auto ur = static_cast<std::size_t>(r);
       if (recv_counts[ur] > 0) {
         requests.emplace_back();
-        MPI_Irecv(incoming.data() + offsets[ur] * width, recv_counts[ur], type, r, exchange_tag,
-                  comm_, &requests.back());
+        check_mpi(MPI_Irecv(incoming.data() + offsets[ur] * width, recv_counts[ur], type, r,
+                            exchange_tag, comm_, &requests.back()),
+                  "MPI_Irecv");
       }
     }
     for (int r = 0; r < size_; ++r) {
       const auto ur = static_cast<std::size_t>(r);
       if (send_counts[ur] > 0) {
         requests.emplace_back();
-        MPI_Isend(outgoing[ur].data(), send_counts[ur], type, r, exchange_tag, comm_,
-                  &requests.back());
+        check_mpi(MPI_Isend(outgoing[ur].data(), send_counts[ur], type, r, exchange_tag, comm_,
+                            &requests.back()),
+                  "MPI_Isend");
       }
     }
-    MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    check_mpi(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE),
+              "MPI_Waitall");
     if (sources) {
       sources->resize(offsets.back());
       for (std::size_t r = 0; r < recv_counts.size(); ++r)
