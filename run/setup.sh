@@ -29,7 +29,8 @@ tidesph_install_packages() {
 
 tidesph_build() {
   if [ ! -f "$TIDESPH_BUILD/CMakeCache.txt" ]; then
-    cmake -S "$TIDESPH_ROOT" -B "$TIDESPH_BUILD" -DCMAKE_BUILD_TYPE=Release >&2 || exit 1
+    # shellcheck disable=SC2086  # TIDESPH_CMAKE_ARGS: extra configure options, split on spaces
+    cmake -S "$TIDESPH_ROOT" -B "$TIDESPH_BUILD" -DCMAKE_BUILD_TYPE=Release ${TIDESPH_CMAKE_ARGS:-} >&2 || exit 1
   fi
   cmake --build "$TIDESPH_BUILD" -j "$(nproc)" >&2 || { echo "run: build failed" >&2; exit 1; }
 }
