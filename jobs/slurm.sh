@@ -27,6 +27,10 @@
 #   TIDESPH_BINARY    the executable (default: build/tidesph under the submit directory)
 #   TIDESPH_LAUNCHER  "srun" (default) or "mpirun"; both forward SIGUSR1 to the ranks
 #   TIDESPH_CHAIN     links still allowed (default 100): a guard against a run that never ends
+#   TIDESPH_SBATCH_OPTIONS  sbatch options every link is submitted with (options given to the
+#                     first sbatch on its command line are not inherited by the next links):
+#                     TIDESPH_SBATCH_OPTIONS="--time=2:00:00 --ntasks-per-node=16" \
+#                       sbatch $TIDESPH_SBATCH_OPTIONS --export=ALL jobs/slurm.sh SCENE.yaml
 set -uo pipefail
 cd "${SLURM_SUBMIT_DIR:-.}"
 binary=${TIDESPH_BINARY:-$PWD/build/tidesph}
@@ -60,7 +64,8 @@ cat "$log"
 if [ "$status" -eq 0 ] && grep -q "stopped at t = .* with checkpoint" "$log"; then
   if [ "$chain" -gt 1 ]; then
     echo "tidesph job: not at time.end yet; submitting the next link ($((chain - 1)) left)"
-    TIDESPH_CHAIN=$((chain - 1)) sbatch --export=ALL "$PWD/jobs/slurm.sh" "$scene" "$@"
+    # shellcheck disable=SC2086  # the options split on spaces, as sbatch takes them
+    TIDESPH_CHAIN=$((chain - 1)) sbatch ${TIDESPH_SBATCH_OPTIONS:-} --export=ALL "$PWD/jobs/slurm.sh" "$scene" "$@"
   else
     echo "tidesph job: TIDESPH_CHAIN is spent; resume with: sbatch jobs/slurm.sh $scene $*"
   fi
