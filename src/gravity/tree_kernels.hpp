@@ -393,8 +393,8 @@ __attribute__((target("avx512f"))) Pull cell_terms_avx512(const Lists& l, double
 #endif
 
 #ifdef TIDESPH_AVX512_PAIRS
-// The bucket's cells and far point masses in single precision, for the AVX-512 path (issue 6:
-// they were a seventh of an evaluation at 10^5, in double). Coordinates are taken about the
+// The bucket's cells and far point masses in single precision, for the AVX-512 path (in
+// double they were a seventh of an evaluation at 10^5). Coordinates are taken about the
 // bucket's centre in units of L, the least distance from the targets' box to any of them, and
 // masses in units of the largest, M: every scaled r is at least 1, so r^-7 neither overflows
 // nor (with the range check in prepare_single_far) turns denormal (products with small masses

@@ -61,8 +61,8 @@ __attribute__((target("avx512f"))) inline __mmask8 kept8_by_slot(const Octree& o
   return kept_lanes(x, y, z, _mm512_mul_pd(h, h), p, q2, hi2) & lanes;
 }
 
-// find()'s filter where AVX-512 is present (issue 6: the compaction loop was a tenth of an
-// evaluation). Per 16 candidates, two 8-wide comparisons give a mask, and the kept slots are
+// find()'s filter where AVX-512 is present (as compiled code the compaction loop was a tenth
+// of an evaluation). Per 16 candidates, two 8-wide comparisons give a mask, and the kept slots are
 // packed in a register and stored whole (vpcompressd to memory is slow on some AMD cores); the
 // lanes stored past the kept ones are overwritten next, or lie in out_spare. The test is the
 // portable loop's expression, fused in the order GCC 12 fuses it (objdump of the clone); another

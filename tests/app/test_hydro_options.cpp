@@ -1,4 +1,4 @@
-// The accuracy options beside the seed's (issue 7): the conservative formulation, Monaghan's
+// The accuracy options beside the seed's: the conservative formulation, Monaghan's
 // viscosity, the adiabatic EOS, and the Sedov and Evrard scenes that need them.
 #include <gtest/gtest.h>
 

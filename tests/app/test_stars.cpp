@@ -1,4 +1,4 @@
-// Relaxed polytropes (issue 8): a star from run/stars/ left alone keeps its Lane-Emden density
+// Relaxed polytropes: a star from run/stars/ left alone keeps its Lane-Emden density
 // profile and its size.
 #include <gtest/gtest.h>
 

@@ -96,8 +96,8 @@ TreeForces tree_forces(const Cloud& c, const TreeSettings& settings) {
 }
 
 TEST(TreeGravity, MatchesDirectSummationAtOpeningAngleHalf) {
-  // Issue 6's target: at opening angle 0.5 the 99th percentile of |da|/|a| under 3e-3 and the
-  // largest |da| under 3e-2 of the rms |a| (|a| vanishes at a sphere's centre).
+  // The tree's accuracy target: at opening angle 0.5 the 99th percentile of |da|/|a| under 3e-3 and
+  // the largest |da| under 3e-2 of the rms |a| (|a| vanishes at a sphere's centre).
   const Cloud c = cloud(6000, 3);
   std::vector<std::size_t> all(c.x.size());
   std::iota(all.begin(), all.end(), std::size_t{0});
