@@ -6,7 +6,8 @@
 # output.dir and goes on with `tidesph --restart` (the checkpoint holds the scene and its --set
 # overrides, so later jobs are given nothing else).
 #
-# The header, line by line (edit for your site; `sbatch --time=...` etc. override it):
+# The header, line by line (edit for your site; `sbatch --time=...` on the command line holds
+# for the first link only, TIDESPH_SBATCH_OPTIONS below for every link):
 #SBATCH --job-name=tidesph
 #   One node, one MPI rank per core. More nodes: raise --nodes and --ntasks together.
 #SBATCH --nodes=1
@@ -67,7 +68,7 @@ if [ "$status" -eq 0 ] && grep -q "stopped at t = .* with checkpoint" "$log"; th
     # shellcheck disable=SC2086  # the options split on spaces, as sbatch takes them
     TIDESPH_CHAIN=$((chain - 1)) sbatch ${TIDESPH_SBATCH_OPTIONS:-} --export=ALL "$PWD/jobs/slurm.sh" "$scene" "$@"
   else
-    echo "tidesph job: TIDESPH_CHAIN is spent; resume with: sbatch jobs/slurm.sh $scene $*"
+    echo "tidesph job: TIDESPH_CHAIN is spent; resume with: sbatch ${TIDESPH_SBATCH_OPTIONS:-}${TIDESPH_SBATCH_OPTIONS:+ }--export=ALL jobs/slurm.sh $scene $*"
   fi
 fi
 rm -f "$log"

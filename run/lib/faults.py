@@ -11,8 +11,9 @@ written but not renamed, and the kill is sent once the temporary file is there. 
 kill is at a moment drawn uniformly from the run's wall time once its first checkpoint exists.
 
 Checked after each kill: --restart DIR takes the newest checkpoint without skipping a damaged
-one; at the end: the last snapshot equals the uninterrupted run's bit for bit (h5diff, /Code
-aside), and so does timeseries.csv. Printed: each kill's moment, whether it was inside a write,
+one; at each end the killed run reaches (the last, and any a segment reached before its kill
+came, after which the killed run starts anew): the last snapshot equals the uninterrupted run's
+bit for bit (h5diff, /Code aside), and so does timeseries.csv. Printed: each kill's moment, whether it was inside a write,
 the step restarted from and the steps lost (those since that checkpoint), and the verdict.
 Usage: faults.py TIDESPH OUT_DIR "MPIRUN" [--kills K] [--in-write M] [--seed S]
 Exit status: 0 when every check holds, 1 otherwise, 2 on bad arguments.
@@ -96,6 +97,21 @@ def start(cmd, env):
                             start_new_session=True, env=env)
 
 
+def compare_end(full, killed):
+    """What differs between the killed run's end and the uninterrupted one's (empty: nothing)."""
+    last = lambda d: sorted(glob.glob(os.path.join(d, "snapshot_[0-9]*.h5")))[-1]
+    problems = []
+    same = subprocess.run(["h5diff", "--exclude-path", "/Code", last(full), last(killed)],
+                          capture_output=True, text=True)
+    if same.returncode != 0:
+        problems.append(f"{last(killed)} differs from {last(full)}: {same.stdout[:300]}")
+    with open(os.path.join(full, "timeseries.csv"), "rb") as a, \
+            open(os.path.join(killed, "timeseries.csv"), "rb") as b:
+        if a.read() != b.read():
+            problems.append("timeseries.csv differs from the uninterrupted run's")
+    return problems
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("tidesph")
@@ -171,7 +187,11 @@ def main():
                 failures.append(f"segment {kills}: exit {process.returncode}: "
                                 + process.stderr.read().strip())
                 break
-            print("     (the run reached its end before the kill came: it starts anew)")
+            # the kills so far are checked at this end, then the killed run starts anew
+            ended = compare_end(full, killed)
+            failures += ended
+            print("     (the run reached its end before the kill came: "
+                  f"{'bit-identical' if not ended else 'DIFFERS'}; it starts anew)")
             shutil.rmtree(killed)
             restarting = False
             continue
@@ -190,16 +210,8 @@ def main():
               f"{max(reached - step, 0):>10}", flush=True)
 
     # The killed run's end against the uninterrupted one's.
-    last = lambda d: sorted(glob.glob(os.path.join(d, "snapshot_[0-9]*.h5")))[-1]
     if not failures:
-        same = subprocess.run(["h5diff", "--exclude-path", "/Code", last(full), last(killed)],
-                              capture_output=True, text=True)
-        if same.returncode != 0:
-            failures.append(f"{last(killed)} differs from {last(full)}: {same.stdout[:300]}")
-        with open(os.path.join(full, "timeseries.csv"), "rb") as a, \
-                open(os.path.join(killed, "timeseries.csv"), "rb") as b:
-            if a.read() != b.read():
-                failures.append("timeseries.csv differs from the uninterrupted run's")
+        failures += compare_end(full, killed)
     print(f"faults: {kills} kills ({sum(1 for k in in_write if k < kills)} drawn inside a checkpoint "
           f"write), {len(failures)} failures")
     for f in failures:

@@ -357,7 +357,8 @@ class RunLoop {
  public:
   RunLoop(const scene::Scene& scene, RunState state, const domain::Communicator& comm,
           const RunOptions& options, bool resumed)
-      : scene_(scene),
+      : wall_start_(Clock::now()),
+        scene_(scene),
         out_(scene.output),
         comm_(comm),
         options_(options),
@@ -374,10 +375,10 @@ class RunLoop {
     if (options_.write_output)
       files_ = prepare_output(comm_, scene_, physics_.absorb, resumed ? &state_ : nullptr);
     result_.first_step = state_.step;
+    last_checkpoint_wall_ = Clock::now();
   }
 
   RunResult run() {
-    const auto wall_start = Clock::now();
     try {
       keep_candidate();
       integrate::Observation seen = integrate::observe(comm_, physics_, state_, first_);
@@ -392,7 +393,7 @@ class RunLoop {
     }
     progress_.finish();
     record_final_state(std::move(state_), result_);
-    result_.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    result_.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start_).count();
     return std::move(result_);
   }
 
@@ -469,6 +470,7 @@ class RunLoop {
     return at_end || none_left;
   }
 
+  const Clock::time_point wall_start_;  // the run's wall time counts its set-up too
   const scene::Scene& scene_;
   const scene::OutputSection& out_;
   const domain::Communicator& comm_;

@@ -58,6 +58,7 @@ MpiSession::MpiSession(int& argc, char**& argv) {
   MPI_Init(&argc, &argv);
   // Errors come back as codes, for check_mpi to report (the default aborts without a word).
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  MPI_Comm_set_errhandler(MPI_COMM_SELF, MPI_ERRORS_RETURN);
 }
 MpiSession::~MpiSession() { MPI_Finalize(); }
 Communicator MpiSession::world() const { return Communicator::world(); }

@@ -26,8 +26,8 @@ TIDESPH_LANE_INLINE PairTerms<Lane> point_mass_terms(Lane r2, Lane m) {
 // erf(6) is 1 in double precision, and e^-700 u is far below erf's ulp. Below u = series_below_u
 // the bracket loses digits to cancellation and its series (to u^8, error < 1e-13) is taken;
 // below u = 1e-8, erf(u) / u is 2 / sqrt(pi) to rounding and the limit is taken (1/u is infinite
-// or NaN there). At r = 0 the pull is zero (d = 0). No division: 1/r = (1/h) / u and the bracket
-// over u^3 both follow from 1/u.
+// or NaN there). At r = 0 the pull is zero (d = 0). 1/r = (1/h) / u and the bracket over u^3
+// both follow from 1/u: one division a pair on double, none on the AVX-512 lanes.
 template <class Lane>
 TIDESPH_LANE_INLINE PairTerms<Lane> softened_cloud_terms(Lane r2, Lane inv_h, Lane m,
                                                          const ArgumentBounds& bounds) {

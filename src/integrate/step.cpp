@@ -12,7 +12,7 @@ namespace tidesph::integrate {
 namespace {
 
 // Rank 0 takes every rank's candidates (a gather), their minimum and the growth cap, and
-// decides; the others follow (a broadcast): the user's design. time.dt_fixed needs neither.
+// decides; the others follow (a broadcast). time.dt_fixed needs neither.
 timestep::StepChoice choose_step(const domain::Communicator& comm, const Physics& physics,
                                  const StepLimits& limits, const StepState& state,
                                  const Evaluation& first) {

@@ -2,7 +2,7 @@
 // The seed's global time step (SPEC 6, thesis 3.4.1-5):
 //   dT = min(dT1, dT2, dT3, dT4, DTGMAX * PDT)
 // Each rank proposes candidates from its own particles; rank 0 takes the minimum and applies the
-// growth cap (see domain::decide_step). Both halves are pure functions here.
+// growth cap (choose_step in integrate/step.cpp). Both halves are pure functions here.
 
 #include <array>
 #include <cstdint>
