@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "avx512.hpp"
 #include "tidesph/core/vector_math.hpp"
@@ -143,6 +144,13 @@ TIDESPH_LANE_INLINE F64x8 erf_of(F64x8 x) { return _ZGVeN8v_erf(x.v); }
 TIDESPH_LANE_GAUSSIAN(F64x8)
 #endif
 TIDESPH_LANE_DOT(F64x8)
+// Lanes k.. of an array of a loop's structure of arrays, loaded and stored.
+TIDESPH_LANE_INLINE F64x8 load(const std::vector<double>& v, std::size_t k) {
+  return F64x8::load(v.data() + k);
+}
+TIDESPH_LANE_INLINE void store(std::vector<double>& v, std::size_t k, F64x8 x) {
+  _mm512_storeu_pd(v.data() + k, x.v);
+}
 
 // 16 floats: the tree's single-precision far field.
 struct F32x16 {
@@ -168,6 +176,9 @@ TIDESPH_LANE_INLINE F32x16 inverse_sqrt(F32x16 x) {
                                            _mm512_mul_ps(y, y), _mm512_set1_ps(1.5f)));
 }
 TIDESPH_LANE_DOT(F32x16)
+TIDESPH_LANE_INLINE F32x16 load(const std::vector<float>& v, std::size_t k) {
+  return F32x16::load(v.data() + k);
+}
 
 }  // namespace tidesph::lanes
 

@@ -274,16 +274,8 @@ Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
 // lane_sum's order. They differ from the portable loops only by rounding: 1/r (and r), fused
 // multiply-adds, and the order of some products; the split itself is the same.
 
-// Lanes k.. of v, and of v at the 8 indices j (functions, not lambdas: a lambda does not
-// inherit the target attribute).
-__attribute__((target("avx512f"))) inline lanes::F64x8 load(const std::vector<double>& v,
-                                                            std::size_t k) {
-  return lanes::F64x8::load(v.data() + k);
-}
-__attribute__((target("avx512f"))) inline lanes::F32x16 load(const std::vector<float>& v,
-                                                             std::size_t k) {
-  return lanes::F32x16::load(v.data() + k);
-}
+// v at the 8 indices j (a function, not a lambda: a lambda does not inherit the target
+// attribute).
 __attribute__((target("avx512f"))) inline lanes::F64x8 gather(const std::vector<double>& v,
                                                               __m256i j) {
   return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xff, j, v.data(), 8);

@@ -178,7 +178,6 @@ Observation observe(const domain::Communicator& comm, const Physics& physics, St
   if (physics.absorb && absorb_particles(comm, physics, state, first) > 0) ++state.evaluations;
   seen.new_events = state.absorbed.size() - events_before;
   // The diagnostics: the totals' reductions.
-  seen.particles = comm.sum(static_cast<std::uint64_t>(particles.n_local));
   seen.specific_energy = specific_internal_energies(physics, particles);
   io::TimeseriesRow& row = seen.row;
   row.step = state.step;
@@ -187,6 +186,7 @@ Observation observe(const domain::Communicator& comm, const Physics& physics, St
   row.totals = with_hole(diagnostics::measure_totals(comm, particles, seen.specific_energy,
                                                      first.potential, first.external_potential),
                          physics, state.hole);
+  seen.particles = row.totals.n_gas;  // every rank's particles, as the totals count them
   row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
   row.accretion = state.accretion;
   return seen;

@@ -79,11 +79,7 @@ struct Fields4 {
   F64x8 a, b, c, d;
 };
 
-// Lanes k.. of a per-neighbour array, loaded and stored; the lanes summed in lane_sum's order.
-inline F64x8 load(const std::vector<double>& v, std::size_t k) { return F64x8::load(v.data() + k); }
-inline void store(std::vector<double>& v, std::size_t k, F64x8 x) {
-  _mm512_storeu_pd(v.data() + k, x.v);
-}
+// The lanes summed in lane_sum's order.
 inline double total(F64x8 x) { return avx512::total(x.v); }
 
 inline Fields4 load_records(const double* r, const std::uint32_t* j) {
