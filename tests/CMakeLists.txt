@@ -148,3 +148,5 @@ tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 di
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
 tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
               command_line_np2 faults_short)
+
+add_subdirectory(fuzz)

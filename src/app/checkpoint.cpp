@@ -24,6 +24,14 @@ namespace {
 
 namespace fs = std::filesystem;
 const char* const format_name = "tidesph checkpoint";
+const char* const seal_kind = "checkpoint";
+
+// Checkpoints before format 5 have no seal: read only when the user says so, since HDF5 itself
+// may then meet a damaged file unchecked.
+bool read_unsealed() {
+  const char* value = std::getenv("TIDESPH_RESTART_UNSEALED");
+  return value && std::string(value) == "1";
+}
 
 // The datasets of a checkpoint and the shape each must have: `rows_of` names the dataset whose
 // length it shares ("" for none). An optional one is written only by runs that use it (a
@@ -276,7 +284,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
   const Particles& p = state.particles;
   std::string problem;
   try {
-    h5::Handle file = h5::create_parallel(temporary, comm);
+    h5::Handle file = h5::create_parallel(temporary, comm, true);
     {  // every group and dataset handle is closed before the file (MPI-IO closes "semi")
       const hid_t f = file.get();
       h5::write_attribute(f, "Format", std::string(format_name));
@@ -349,6 +357,7 @@ std::string write_checkpoint(const domain::Communicator& comm, const std::string
     }
     pause_inside_checkpoint_write();
     h5::close_file(file, temporary, comm);
+    h5::agree(comm, comm.is_root() ? h5::seal_file(temporary, seal_kind) : "");
   } catch (const IoError& e) {
     problem = e.what();
   }
@@ -362,7 +371,14 @@ std::string check_checkpoint(const std::string& path) {
   h5::quiet_errors();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return "not a file";
+  // HDF5 reads nothing of a file whose seal is missing or does not match (io/hdf5.hpp).
+  const h5::SealCheck seal = h5::check_seal(path, seal_kind);
+  if (seal.sealed && !seal.problem.empty()) return seal.problem;
+  // (H5Fis_hdf5 reads only the signature.)
   if (H5Fis_hdf5(path.c_str()) <= 0) return "not an HDF5 file (or truncated before its header)";
+  if (!seal.sealed && !read_unsealed())
+    return "an HDF5 file without a checkpoint's seal: a snapshot or another file, or a "
+           "checkpoint of format 4 or older (TIDESPH_RESTART_UNSEALED=1 reads those unchecked)";
   try {
     h5::Handle file = h5::open_serial(path);
     const hid_t f = file.get();

@@ -548,6 +548,7 @@ __attribute__((target("avx512f"))) Pull single_far_terms_avx512(const SingleFar&
 
 }  // namespace walk_kernels
 
+#ifdef TIDESPH_AVX512_PAIRS
 namespace walk_kernels {
 
 // The bucket's box and clearance, broadcast for the vector tests below. (Intrinsics only in
@@ -592,5 +593,6 @@ __attribute__((target("avx512f"))) inline void pack_lanes(std::vector<double>& o
 }
 
 }  // namespace walk_kernels
+#endif
 
 }  // namespace tidesph::gravity

@@ -3,12 +3,14 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <vector>
 
 namespace tidesph::io::h5 {
 
@@ -137,11 +139,14 @@ void quiet_errors() {
   if (!keep || std::string(keep) != "1") H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 
-Handle create_parallel(const std::string& path, const domain::Communicator& comm) {
+Handle create_parallel(const std::string& path, const domain::Communicator& comm, bool sealed) {
   quiet_errors();
   Handle access = property_list(H5P_FILE_ACCESS);
   checked_status(domain::use_mpi_io(access.get(), comm), path + ": HDF5 MPI-IO driver");
-  return Handle(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
+  Handle creation = property_list(H5P_FILE_CREATE);
+  if (sealed)
+    checked_status(H5Pset_userblock(creation.get(), seal_bytes), path + ": HDF5 user block");
+  return Handle(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()),
                         path + ": cannot create the file"),
                 H5Fclose);
 }
@@ -371,6 +376,105 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
     sum += mix(h ^ mix(first_row + r));
   }
   return sum;
+}
+
+namespace {
+
+// 64-bit words, each xor-ed in and multiplied by FNV's odd prime: every step is a bijection of
+// the running value, so one damaged word always changes the digest. The tail is zero-padded.
+struct Digest {
+  std::uint64_t value = 1469598103934665603ULL;
+  void add(const unsigned char* bytes, std::size_t n) {
+    for (std::size_t k = 0; k < n; k += 8) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, bytes + k, std::min<std::size_t>(8, n - k));
+      value = (value ^ word) * 1099511628211ULL;
+    }
+  }
+};
+
+// The digest of the bytes after the seal and their count; false if the file cannot be read.
+bool digest_after_seal(const std::string& path, std::uint64_t& digest, std::uint64_t& length) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return false;
+  std::vector<unsigned char> chunk(1 << 20);  // a multiple of 8: words never straddle chunks
+  Digest d;
+  length = 0;
+  bool ok = std::fseek(file, static_cast<long>(seal_bytes), SEEK_SET) == 0;
+  while (ok) {
+    const std::size_t got = std::fread(chunk.data(), 1, chunk.size(), file);
+    d.add(chunk.data(), got);
+    length += got;
+    if (got < chunk.size()) {
+      ok = std::ferror(file) == 0;
+      break;
+    }
+  }
+  std::fclose(file);
+  digest = d.value;
+  return ok;
+}
+
+std::string seal_line(const std::string& kind, std::uint64_t length, std::uint64_t digest) {
+  char line[160];
+  std::snprintf(line, sizeof line, "tidesph %s seal 1: %llu bytes after %zu, digest %016llx\n",
+                kind.c_str(), static_cast<unsigned long long>(length), seal_bytes,
+                static_cast<unsigned long long>(digest));
+  return line;
+}
+
+}  // namespace
+
+std::string seal_file(const std::string& path, const std::string& kind) {
+  std::uint64_t digest = 0, length = 0;
+  if (!digest_after_seal(path, digest, length)) return path + ": cannot read it back to seal it";
+  std::string block = seal_line(kind, length, digest);
+  block.resize(seal_bytes, '\0');
+  const int fd = ::open(path.c_str(), O_WRONLY);
+  const bool ok =
+      fd >= 0 && ::pwrite(fd, block.data(), block.size(), 0) == static_cast<ssize_t>(block.size());
+  if (fd >= 0) ::close(fd);
+  return ok ? "" : path + ": cannot write its seal (" + std::strerror(errno) + ")";
+}
+
+SealCheck check_seal(const std::string& path, const std::string& kind) {
+  SealCheck out;
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) {
+    out.problem = "cannot be read";
+    return out;
+  }
+  char block[seal_bytes] = {0};
+  const std::size_t got = std::fread(block, 1, seal_bytes, file);
+  std::fclose(file);
+  const std::string head(block, strnlen(block, got));
+  const std::string prefix = "tidesph " + kind + " seal 1: ";
+  if (head.rfind(prefix, 0) != 0) {
+    out.problem =
+        "no tidesph " + kind + " seal in its first " + std::to_string(seal_bytes) + " bytes";
+    return out;
+  }
+  out.sealed = true;
+  unsigned long long length = 0, digest = 0;
+  std::size_t after = 0;
+  char end = 0;
+  if (std::sscanf(head.c_str() + prefix.size(), "%llu bytes after %zu, digest %16llx%c", &length,
+                  &after, &digest, &end) != 4 ||
+      after != seal_bytes || end != '\n' || head != seal_line(kind, length, digest)) {
+    out.problem = "its seal is damaged";
+    return out;
+  }
+  std::uint64_t actual_digest = 0, actual_length = 0;
+  if (!digest_after_seal(path, actual_digest, actual_length))
+    out.problem = "cannot be read";
+  else if (actual_length != length)
+    out.problem = std::to_string(actual_length) + " bytes after its seal, which says " +
+                  std::to_string(length) + ": truncated, or changed after it was written";
+  else if (actual_digest != digest)
+    out.problem =
+        "its bytes do not match its seal's digest: damaged, or changed after it was "
+        "written";
+  return out;
 }
 
 void finish_or_discard(const domain::Communicator& comm, const std::string& problem,

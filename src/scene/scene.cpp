@@ -101,7 +101,7 @@ void resolve_stars(Scene& scene, const YAML::Node& root,
             top.conflict(key + ".mass", "an n = 3 polytrope's mass is fixed by K, which " + set_by +
                                             " sets: give it the same mass");
         }
-        if (root["bodies"][k]["radius"].IsDefined() && !close_to(radius, b.radius))
+        if (has_value(root["bodies"][k]["radius"]) && !close_to(radius, b.radius))
           top.conflict(key + ".radius",
                        "follows from its mass and the K that " + set_by +
                            " sets (leave it out, or give that body's K through its radius)");
@@ -137,7 +137,8 @@ void resolve_stars(Scene& scene, const YAML::Node& root,
     }
   }
   if (!sound_speed || !hydro) return;
-  if (root["hydro"]["sound_speed"].IsDefined() && !close_to(scene.hydro.sound_speed, *sound_speed))
+  if (has_value(value_at(root, "hydro", "sound_speed")) &&
+      !close_to(scene.hydro.sound_speed, *sound_speed))
     top.conflict("hydro.sound_speed", "is set by " + set_by +
                                           " (K from its mass and radius, or its "
                                           "file): leave it out");
@@ -224,18 +225,18 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     b.count = s.integer(
         "count", 0, [](std::int64_t v) { return v > 0 && v <= (std::int64_t{1} << 40); },
         "a positive integer (at most 2^40)");
-    if (b.layout != Layout::file && !given["count"].IsDefined())
+    if (b.layout != Layout::file && !has_value(given["count"]))
       s.fail(s.key_path("count"), "a positive integer", YAML::Node());
     b.radius = s.number("radius", 1.0, positive, "a positive number");
     b.center = s.vector3("center", b.center);
     b.velocity = s.vector3("velocity", b.velocity);
     b.profile = s.choice("profile", b.profile,
                          {{"uniform", Profile::uniform}, {"inverse_r", Profile::inverse_r}});
-    if (b.layout != Layout::random && given["profile"].IsDefined())
+    if (b.layout != Layout::random && has_value(given["profile"]))
       s.conflict(s.key_path("profile"),
                  "applies only to layout: random (a polytrope's profile is "
                  "Lane-Emden's, a file's is the file's)");
-    if (given["mass"].IsDefined())
+    if (has_value(given["mass"]))
       b.mass = s.number("mass", 1.0, positive, "a positive number (the body's total mass)");
     b.file = s.text("file", "");
     if ((b.layout == Layout::file) != !b.file.empty())
@@ -251,21 +252,21 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
       b.file = std::filesystem::absolute(path).lexically_normal().string();
       const io::StarFile& star = stars.back().emplace(io::read_star_file(b.file, false));
       const auto n = static_cast<std::int64_t>(star.mass.size());
-      if (given["count"].IsDefined() && b.count != n)
+      if (has_value(given["count"]) && b.count != n)
         s.conflict(s.key_path("count"), std::to_string(b.count) + " is not the file's " +
                                             std::to_string(n) + " particles (leave it out)");
       if (b.mass && !close_to(*b.mass, star.total_mass()))
         s.conflict(s.key_path("mass"), "is not the file's total mass (leave it out)");
-      if (given["radius"].IsDefined())
+      if (has_value(given["radius"]))
         s.conflict(s.key_path("radius"),
                    "does not apply to layout: file (the star is as the file holds it)");
       b.count = n;
       b.mass = star.total_mass();
     }
-    if (bodies[k]["internal_energy"].IsDefined())
+    if (has_value(bodies[k]["internal_energy"]))
       b.internal_energy = s.number("internal_energy", 0.0, non_negative,
                                    "a number >= 0 (specific internal energy)");
-    if (given["orbit"].IsDefined()) {
+    if (has_value(given["orbit"])) {
       Section o(s.child("orbit"), s.key_path("orbit"), source);
       Orbit orbit;
       orbit.beta = o.number("beta", 0.0, positive, "a positive penetration factor r_t / r_p");
@@ -277,7 +278,7 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
       if ((orbit.beta > 0.0) == (orbit.pericentre > 0.0))
         s.conflict(s.key_path("orbit"), "give one of beta and pericentre");
       for (const char* key : {"center", "velocity"})
-        if (given[key].IsDefined())
+        if (has_value(given[key]))
           s.conflict(s.key_path(key), "follows from the orbit (leave it out)");
       b.orbit = orbit;
     }
@@ -288,7 +289,7 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     if (b.blast_energy > 0.0 && b.blast_particles > b.count)
       s.conflict(s.key_path("blast_particles"),
                  std::to_string(b.blast_particles) +
-                     (bodies[k]["blast_particles"].IsDefined() ? "" : " (the default)") +
+                     (has_value(bodies[k]["blast_particles"]) ? "" : " (the default)") +
                      " is more than the body's count " + std::to_string(b.count));
     s.finish();
     scene.bodies.push_back(b);
@@ -347,7 +348,8 @@ void read_time(Section& top, Scene& scene, const YAML::Node& root, const std::st
     auto& t = scene.time;
     read_table_keys(s, scene, "time");
     if (t.dt_fixed > 0.0 && t.dt_fixed < t.dt_min)
-      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", root["time"]["dt_fixed"]);
+      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min",
+             value_at(root, "time", "dt_fixed"));
     if (t.step_levels > 0) {
       // The block scheme kicks each particle on its own step: that is the leapfrog's kick, and
       // a fixed step, a moving point mass (stepped with the gas) and absorption (at the ends
@@ -363,7 +365,7 @@ void read_time(Section& top, Scene& scene, const YAML::Node& root, const std::st
                    "absorb (black_hole.live = false, black_hole.absorb = false)");
     }
     if (t.dt_min >= t.dt_initial)
-      s.fail("time.dt_min", "a number below time.dt_initial", root["time"]["dt_min"]);
+      s.fail("time.dt_min", "a number below time.dt_initial", value_at(root, "time", "dt_min"));
     s.finish();
   }
 }
@@ -396,8 +398,10 @@ std::string read_scene_file(const std::string& path) {
   return ss.str();
 }
 
-Scene parse_scene(const std::string& yaml_text, const std::string& source,
-                  const std::vector<std::string>& overrides) {
+namespace {
+
+Scene parse_scene_text(const std::string& yaml_text, const std::string& source,
+                       const std::vector<std::string>& overrides) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -442,7 +446,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     Section s(top.child("kernel"), "kernel", source);
     read_table_keys(s, scene, "kernel");
     if (scene.kernel.h_min >= scene.kernel.h_max)
-      s.fail("kernel.h_min", "a number below kernel.h_max", root["kernel"]["h_min"]);
+      s.fail("kernel.h_min", "a number below kernel.h_max", value_at(root, "kernel", "h_min"));
     s.finish();
   }
 
@@ -458,7 +462,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     read_table_keys(s, scene, "black_hole");
     if (b.potential == external::Potential::paczynski_wiita && !(b.schwarzschild_radius > 0.0))
       s.fail("black_hole.schwarzschild_radius", "a positive number with paczynski_wiita",
-             root["black_hole"]["schwarzschild_radius"]);
+             value_at(root, "black_hole", "schwarzschild_radius"));
     s.finish();
   }
   resolve_orbits(scene, stars, top);
@@ -470,15 +474,15 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
     scene.output.dir = "output/" + scene.name;
     read_table_keys(s, scene, "output");
     const auto& o = scene.output;
-    if (o.dir.empty()) s.fail("output.dir", "a directory path", root["output"]["dir"]);
+    if (o.dir.empty()) s.fail("output.dir", "a directory path", value_at(root, "output", "dir"));
     // Intervals so short that a run would hold more than 10^9 outputs are a mistake (and would
     // overflow the output counters).
     if (o.snapshot_every > 0.0 && o.snapshot_every < 1e-9 * scene.time.end)
       s.fail("output.snapshot_every", "0 or at least time.end / 10^9",
-             root["output"]["snapshot_every"]);
+             value_at(root, "output", "snapshot_every"));
     if (o.checkpoint_every > 0.0 && o.checkpoint_every < 1e-9 * scene.time.end)
       s.fail("output.checkpoint_every", "0 or at least time.end / 10^9",
-             root["output"]["checkpoint_every"]);
+             value_at(root, "output", "checkpoint_every"));
     s.finish();
   }
 
@@ -496,6 +500,18 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source,
 
   top.finish();
   return scene;
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& yaml_text, const std::string& source,
+                  const std::vector<std::string>& overrides) {
+  try {
+    return parse_scene_text(yaml_text, source, overrides);
+  } catch (const YAML::Exception& e) {
+    // What the checks above did not foresee in a document's shape is still bad input.
+    throw InputError(source + ": cannot read the scene: " + e.msg);
+  }
 }
 
 namespace {

@@ -6,7 +6,11 @@ namespace tidesph::scene {
 
 std::string describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsScalar()) {
+    // A long value (a pasted block) is cut: the message must stay a readable line.
+    const std::string& v = node.Scalar();
+    return "'" + (v.size() <= 60 ? v : v.substr(0, 57) + "...") + "'";
+  }
   if (node.IsSequence()) return "a list";
   return "a mapping";
 }

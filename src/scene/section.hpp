@@ -21,6 +21,16 @@ namespace tidesph::scene {
 // What a node holds, for messages: 'value', a list, a mapping, nothing.
 std::string describe(const YAML::Node& node);
 
+// Whether a key holds a value: `count:` with nothing after it (a YAML null) is as absent.
+inline bool has_value(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
+
+// root[section][key], or an undefined node where the section is missing or not a mapping
+// (yaml-cpp throws on a key of a missing node).
+inline YAML::Node value_at(const YAML::Node& root, const char* section, const char* key) {
+  const YAML::Node s = root.IsMap() ? root[section] : YAML::Node();
+  return s.IsMap() ? s[key] : YAML::Node();
+}
+
 // Full-string number: a decimal or a fraction p/q (so gamma: 4/3 reads as written).
 std::optional<double> parse_number(const std::string& text);
 

@@ -93,7 +93,7 @@ old=(-q --set bodies.0.count=200 time.end=0.6 output.snapshot_every=0.2 time.ste
 mkdir -p "$work/format3-parts"
 cp "$(dirname "$0")/data/evrard-format3.h5" "$work/format3-parts/checkpoint_0000000006.h5"
 "$tidesph" "$scenes/evrard.yaml" "${old[@]}" output.dir="$work/format3-full" >/dev/null 2>&1 \
-  && "$tidesph" -q --restart "$work/format3-parts" --set output.dir="$work/format3-parts" >"$work/format3.log" 2>&1 \
+  && TIDESPH_RESTART_UNSEALED=1 "$tidesph" -q --restart "$work/format3-parts" --set output.dir="$work/format3-parts" >"$work/format3.log" 2>&1 \
   && pass || fail "the format-3 restart: $(cat "$work/format3.log")"
 same_h5 "$work/format3-full/snapshot_0003.h5" "$work/format3-parts/snapshot_0003.h5" \
   && cmp -s <(tail -n 4 "$work/format3-full/timeseries.csv") <(tail -n 4 "$work/format3-parts/timeseries.csv") \
@@ -207,17 +207,25 @@ printf 'XXXXXXXX' | dd of="$work/damaged.h5" bs=1 seek=$((offset + 16)) conv=not
 mkdir -p "$work/empty"
 expect 2 "no such file or directory" --restart "$work/no-such"
 expect 2 "not an HDF5 file" --restart "$work/foreign.h5"
-expect 2 "a snapshot, not a checkpoint" --restart "$work/full/snapshot_0001.h5"
+expect 2 "without a checkpoint's seal: a snapshot" --restart "$work/full/snapshot_0001.h5"
+cp "$(dirname "$0")/data/evrard-format3.h5" "$work/format3.h5"
+expect 2 "checkpoint of format 4 or older (TIDESPH_RESTART_UNSEALED=1" --restart "$work/format3.h5"
 expect 2 "truncated\|not an HDF5 file" --restart "$work/truncated.h5"
 expect 2 "damaged" --restart "$work/damaged.h5"
-# An attribute of the run state changed (as a stray byte or a hand edit would): refused.
+# An attribute of the run state changed (as a stray byte or a hand edit would): refused, by the
+# seal, which covers the whole file. Behind the seal each attribute and dataset has a checksum of
+# its own, the only check of an unsealed (older) checkpoint: with the seal zeroed, they find it.
+unseal() { dd if=/dev/zero of="$1" bs=512 count=1 conv=notrunc status=none; }
 "$python" -c "import h5py, shutil, sys; shutil.copy(sys.argv[1], sys.argv[2]); h5py.File(sys.argv[2], 'r+').attrs['Time'] = 0.25" "$good" "$work/edited.h5"
-expect 2 "attributes do not match their checksum" --restart "$work/edited.h5"
+expect 2 "changed after it was written" --restart "$work/edited.h5"
+unseal "$work/edited.h5"
+TIDESPH_RESTART_UNSEALED=1 expect 2 "attributes do not match their checksum" --restart "$work/edited.h5"
 # A live point mass's state has its own checksum: a changed hole position is refused.
 hole_checkpoint=$(ls "$work"/live-hole-rk4-parts/checkpoint_*.h5 | tail -1)
 "$python" -c "import h5py, shutil, sys; shutil.copy(sys.argv[1], sys.argv[2]); f = h5py.File(sys.argv[2], 'r+'); s = f.attrs['PointMassState']; s[0] += 1e-9; f.attrs['PointMassState'] = s" \
   "$hole_checkpoint" "$work/hole-edited.h5"
-expect 2 "PointMassState does not match its checksum" --restart "$work/hole-edited.h5"
+unseal "$work/hole-edited.h5"
+TIDESPH_RESTART_UNSEALED=1 expect 2 "PointMassState does not match its checksum" --restart "$work/hole-edited.h5"
 expect 2 "no valid checkpoint" --restart "$work/empty"
 expect 2 "differs from the scene of .* in bodies.0.count (100 vs 200)" --restart "$good" "$scene"
 expect 2 "only set the initial conditions" --restart "$good" --set bodies.0.count=5

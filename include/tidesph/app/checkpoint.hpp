@@ -1,8 +1,9 @@
 #pragma once
 // Checkpoints: a run's whole state (app::RunState) and its resolved scene in one HDF5 file,
-// written collectively into a temporary file, flushed and renamed into place, so a crash while
-// writing never damages the checkpoint before it. Every dataset carries a checksum that does
-// not depend on the rank count, so a truncated or damaged file is found before it is used.
+// written collectively into a temporary file, sealed, flushed and renamed into place, so a crash
+// while writing never damages the checkpoint before it. The seal (a digest of the whole file)
+// finds a truncated or damaged file before HDF5 reads it; every dataset carries a checksum of
+// its own too, which does not depend on the rank count.
 
 #include <cstdint>
 #include <string>
@@ -17,9 +18,10 @@ namespace tidesph::app {
 // EOS's u; zeros when the EOS is polytropic) and Particles/HalfStep (leapfrog's half-step v
 // and u while HalfKickPending, the velocities then being the predicted ones; zeros otherwise).
 // 4: every particle field under its own name from particle_fields (core/particles.hpp):
-// HalfStep became HalfStepVelocity and HalfStepInternalEnergy. Formats 2 to 4 are read; 1 is
-// refused.
-inline constexpr std::int64_t checkpoint_format_version = 4;
+// HalfStep became HalfStepVelocity and HalfStepInternalEnergy. 5: the file is sealed
+// (io::h5::seal_file), and checked whole before HDF5 opens it. Format 5 is read, and formats
+// 2 to 4 with TIDESPH_RESTART_UNSEALED=1; 1 is refused.
+inline constexpr std::int64_t checkpoint_format_version = 5;
 
 // Writes DIR/<prefix>_<step>.h5; with the prefix "checkpoint" it then removes the oldest
 // beyond `keep` (of those at or before this step). Collective; returns the path. Throws IoError.

@@ -44,8 +44,9 @@ class Handle {
 void quiet_errors();
 
 // Collective over `comm`: creates (truncating) or opens read-only one file with the MPI-IO
-// driver. `path` names the file in errors.
-Handle create_parallel(const std::string& path, const domain::Communicator& comm);
+// driver. `path` names the file in errors. `sealed`: the file starts with room for a seal.
+Handle create_parallel(const std::string& path, const domain::Communicator& comm,
+                       bool sealed = false);
 Handle open_parallel(const std::string& path, const domain::Communicator& comm);
 // One process alone, read-only (rank 0 checks a checkpoint before the others open it).
 Handle open_serial(const std::string& path);
@@ -155,6 +156,22 @@ std::vector<T> read_rows(hid_t location, const std::string& name, std::uint64_t 
 // 2^64, of a hash of each row's global index and bytes. Ranks add their parts.
 std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::size_t row_bytes,
                            const void* values);
+
+// A file's seal: its first seal_bytes (an HDF5 user block, which the library skips) hold a line
+// naming the file's kind, its length and a digest of every byte after the block. HDF5 1.10's own
+// reader can fail on a damaged file in ways it cannot report (reads of freed memory, found by
+// fuzzing its object headers), so a sealed file is checked whole before HDF5 reads any of it.
+inline constexpr std::size_t seal_bytes = 512;
+
+// One process alone, on a closed file made with room for a seal: writes it. "" or the problem.
+std::string seal_file(const std::string& path, const std::string& kind);
+
+struct SealCheck {
+  bool sealed = false;  // the first bytes are a seal of `kind`
+  std::string problem;  // "" when sealed and intact; else what is wrong (one line)
+};
+// One process alone: whether `path` is a sealed file of `kind` whose bytes match the seal.
+SealCheck check_seal(const std::string& path, const std::string& kind);
 
 // Makes a finished file durable and visible: rank 0 flushes `temporary` to disk, renames it
 // over `final_path` (atomic on POSIX file systems) and flushes the directory. Collective; an
