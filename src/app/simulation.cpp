@@ -17,6 +17,7 @@
 #include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/code_path.hpp"
 #include "tidesph/core/errors.hpp"
+#include "tidesph/core/version.hpp"
 #include "tidesph/diagnostics/energy_guard.hpp"
 #include "tidesph/diagnostics/totals.hpp"
 #include "tidesph/domain/decomposition.hpp"
@@ -35,15 +36,17 @@ namespace {
 
 // Rank 0 creates the output directory and writes the resolved scene; every rank learns whether
 // that worked, so a failure is the same InputError everywhere.
-// Rank 0 also opens the time series and, with absorption, the accretion log; a file that cannot
-// be opened is reported on every rank before anything else is written. A resumed run keeps
-// the time series' rows before its checkpoint's step and rewrites the accretion log from the
-// checkpoint's record.
+// Rank 0 also opens the time series, the run's log and, with absorption, the accretion log; a
+// file that cannot be opened is reported on every rank before anything else is written. A
+// resumed run keeps the time series' rows before its checkpoint's step, appends to the run's
+// log, and rewrites the accretion log from the checkpoint's record.
 struct OutputFiles {
   std::unique_ptr<io::TimeseriesWriter> timeseries;
   std::unique_ptr<io::AccretionLog> accretion;
+  std::unique_ptr<io::RunLog> log;
   bool failed() const {
-    return (timeseries && timeseries->failed()) || (accretion && accretion->failed());
+    return (timeseries && timeseries->failed()) || (accretion && accretion->failed()) ||
+           (log && log->failed());
   }
 };
 
@@ -88,6 +91,7 @@ OutputFiles prepare_output(const domain::Communicator& comm, const scene::Scene&
       if (resumed) keep_before = resumed->step;
       files.timeseries =
           std::make_unique<io::TimeseriesWriter>(scene.output.dir + "/timeseries.csv", keep_before);
+      files.log = std::make_unique<io::RunLog>(scene.output.dir + "/run.log", resumed != nullptr);
       if (with_accretion_log) {
         files.accretion = std::make_unique<io::AccretionLog>(scene.output.dir + "/accretion.csv");
         if (resumed)
@@ -348,6 +352,45 @@ void log_absorptions(const OutputFiles& files, const RunState& state,
     files.accretion->write(state.absorbed[k]);
 }
 
+// "t = 0.25 (step 38)", as run.log says when.
+std::string when(const RunState& state) {
+  char text[80];
+  std::snprintf(text, sizeof text, "t = %.9g (step %llu)", state.time,
+                static_cast<unsigned long long>(state.step));
+  return text;
+}
+
+// run.log's last line of a run: "end at t = 5 (step 812): time.end reached".
+std::string ending_line(Ending ending, const RunState& state) {
+  switch (ending) {
+    case Ending::reached_end: return "end at " + when(state) + ": time.end reached";
+    case Ending::all_absorbed:
+      return "end at " + when(state) + ": the point mass took every particle";
+    case Ending::stop_requested: return "stopped at " + when(state) + " by a signal";
+    case Ending::stop_time: return "stopped at " + when(state) + " by --stop-at";
+  }
+  return "end at " + when(state);
+}
+
+// A restart on another code path than the run's last (another CPU, another build, or
+// TIDESPH_KERNELS) goes on, and says once that the run is no longer bit-reproducible from its
+// start: returns that note ("" on the same path). The path joins the run's record.
+std::string note_code_path(const domain::Communicator& comm, RunState& state) {
+  const std::string now = comm.broadcast(code_path().describe());
+  const std::size_t last = state.code_paths.rfind(" | ");
+  const std::string before =
+      last == std::string::npos ? state.code_paths : state.code_paths.substr(last + 3);
+  if (before == now) return "";
+  if (state.code_paths.empty()) {
+    state.code_paths = "unrecorded | " + now;  // a checkpoint older than the record
+    return "";
+  }
+  state.code_paths += " | " + now;
+  return "the checkpoint was written on another code path (" + before + "); this run takes " + now +
+         ", so from here on it is no longer bit-reproducible from its start (snapshots' "
+         "/Code/CodePaths lists the paths)";
+}
+
 // A run from its state to its end: the scheduling around integrate::step(), each part a
 // method: what the loop does at a step's end before the new state is evaluated (at_step_end),
 // with an observed state (keep_observed), and the loop itself (run).
@@ -372,8 +415,16 @@ class RunLoop {
     if (!state_.decomposition_valid) decompose(comm_, state_);  // another rank count
     reschedule_outputs(state_, out_);
     note_direct_sum_cost(comm_, scene_, state_.particles, options_.show_progress);
+    const std::string path_note = resumed ? note_code_path(comm_, state_) : "";
     if (options_.write_output)
       files_ = prepare_output(comm_, scene_, physics_.absorb, resumed ? &state_ : nullptr);
+    log(std::string(resumed ? "restart" : "start") + " at " + when(state_) + " on " +
+        std::to_string(comm_.size()) + (comm_.size() == 1 ? " rank" : " ranks") + ": tidesph " +
+        version() + ", " + comm_.broadcast(code_path().describe()));
+    if (!path_note.empty()) {
+      if (comm_.is_root()) std::fprintf(stderr, "tidesph: note: %s\n", path_note.c_str());
+      log("note: " + path_note);
+    }
     result_.first_step = state_.step;
     last_checkpoint_wall_ = Clock::now();
   }
@@ -389,8 +440,14 @@ class RunLoop {
       }
     } catch (const NumericalError& e) {
       if (!options_.write_output) throw;
-      fail_with_last_good(comm_, out_.dir, scene_yaml_, last_good_, e);
+      try {
+        fail_with_last_good(comm_, out_.dir, scene_yaml_, last_good_, e);
+      } catch (const NumericalError& failure) {
+        log(std::string("numerical failure at ") + when(state_) + ": " + failure.what());
+        throw;
+      }
     }
+    log(ending_line(result_.ending, state_));
     progress_.finish();
     record_final_state(std::move(state_), result_);
     result_.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start_).count();
@@ -403,6 +460,17 @@ class RunLoop {
   // as it was before that evaluation (a checkpoint holds those bytes).
   void keep_candidate() {
     if (options_.write_output) candidate_ = state_;
+  }
+
+  void log(const std::string& event) {
+    if (files_.log) files_.log->write(event);
+  }
+
+  void checkpoint(const RunState& state) {
+    result_.last_checkpoint =
+        write_checkpoint(comm_, out_.dir, scene_yaml_, state, out_.checkpoint_keep);
+    log("checkpoint " + std::filesystem::path(result_.last_checkpoint).filename().string() +
+        " at " + when(state));
   }
 
   // At a step's end, before the new state is evaluated: the flags every rank agrees on, a stop
@@ -418,9 +486,7 @@ class RunLoop {
     checkpoint_due_ = options_.write_output && (by_time || flags.checkpoint_wall_due || at_end);
     const bool stop_time = !at_end && state_.time >= options_.stop_at;
     if (!at_end && (flags.stop_signal != 0 || stop_time)) {
-      if (options_.write_output)
-        result_.last_checkpoint =
-            write_checkpoint(comm_, out_.dir, scene_yaml_, state_, out_.checkpoint_keep);
+      if (options_.write_output) checkpoint(state_);
       result_.ending = flags.stop_signal != 0 ? Ending::stop_requested : Ending::stop_time;
       result_.stop_signal = flags.stop_signal;
       return false;
@@ -442,8 +508,7 @@ class RunLoop {
     // as when it was written first thing), but only once the evaluation and the energy guard
     // have passed it: a kept checkpoint is never of a state that failed.
     if (checkpoint_due_) {
-      result_.last_checkpoint =
-          write_checkpoint(comm_, out_.dir, scene_yaml_, *last_good_, out_.checkpoint_keep);
+      checkpoint(*last_good_);
       last_checkpoint_wall_ = Clock::now();
     }
     if (files_.timeseries) files_.timeseries->write(seen.row);
@@ -512,32 +577,6 @@ RunResult run_simulation(const scene::Scene& scene,
   return advance(scene, fresh_state(scene, initial, comm), comm, options, false);
 }
 
-namespace {
-
-// A restart on another code path than the run's last (another CPU, another build, or
-// TIDESPH_KERNELS) goes on, and says once that the run is no longer bit-reproducible from its
-// start; the path joins the run's record.
-void note_code_path(const domain::Communicator& comm, RunState& state) {
-  const std::string now = comm.broadcast(code_path().describe());
-  const std::size_t last = state.code_paths.rfind(" | ");
-  const std::string before =
-      last == std::string::npos ? state.code_paths : state.code_paths.substr(last + 3);
-  if (before == now) return;
-  if (state.code_paths.empty()) {
-    state.code_paths = "unrecorded | " + now;  // a checkpoint older than the record
-    return;
-  }
-  state.code_paths += " | " + now;
-  if (comm.is_root())
-    std::fprintf(stderr,
-                 "tidesph: note: the checkpoint was written on another code path (%s); this run "
-                 "takes %s, so from here on it is no longer bit-reproducible from its start "
-                 "(snapshots' /Code/CodePaths lists the paths)\n",
-                 before.c_str(), now.c_str());
-}
-
-}  // namespace
-
 RunResult resume_simulation(const scene::Scene& scene, RunState state,
                             const domain::Communicator& comm, const RunOptions& options) {
   // u reads as zeros from a checkpoint that has none (a polytropic or pure N-body run's).
@@ -548,7 +587,6 @@ RunResult resume_simulation(const scene::Scene& scene, RunState state,
         "the checkpoint holds no Particles/InternalEnergy (its run did not evolve u), so it "
         "cannot go on with hydro.model = sph and hydro.eos = adiabatic");
   if (!state.particles.evolves_internal_energy) state.particles.internal_energy.clear();
-  note_code_path(comm, state);
   return advance(scene, std::move(state), comm, options, true);
 }
 

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <vector>
 
@@ -79,6 +80,25 @@ void AccretionLog::write(const AccretionEvent& e) {
                static_cast<unsigned long long>(e.id), e.mass, e.energy, e.lz, e.position[0],
                e.position[1], e.position[2]);
   file_.check();
+}
+
+RunLog::RunLog(const std::string& path, bool append) {
+  file_ = std::fopen(path.c_str(), append ? "a" : "w");
+  if (!file_) throw InputError(path + ": cannot write (" + std::strerror(errno) + ")");
+}
+
+RunLog::~RunLog() {
+  if (file_) std::fclose(file_);
+}
+
+void RunLog::write(const std::string& event) {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  if (std::fprintf(file_, "%s %s\n", stamp, one_line(event).c_str()) < 0 || std::fflush(file_) != 0)
+    failed_ = true;
 }
 
 }  // namespace tidesph::io

@@ -44,6 +44,10 @@ for f in "$work"/full/snapshot_*.h5; do
 done
 [ "$count" -eq 5 ] && pass || fail "expected 5 snapshots (t = 0, 0.25, 0.5, 0.75, 1), found $count"
 cmp -s "$work/full/timeseries.csv" "$work/parts/timeseries.csv" && pass || fail "timeseries.csv differs after two restarts"
+# run.log: the start, each stop and restart, and the end, in order.
+events=$(sed -E 's/^[0-9TZ:-]+ //; s/ at t = .*//' "$work/parts/run.log" | grep -v '^checkpoint' | tr '\n' ,)
+[ "$events" = "start,stopped,restart,stopped,restart,end," ] && grep -q "^[0-9T:-]*Z end at t = 1 (step" "$work/parts/run.log" \
+  && pass || fail "run.log's events: $events"
 last=$(ls "$work"/full/checkpoint_*.h5 | tail -1)
 same_h5 "$last" "$work/parts/$(basename "$last")" && pass || fail "the final checkpoints differ"
 

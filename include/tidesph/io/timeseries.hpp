@@ -84,4 +84,23 @@ class TimeseriesWriter {
   CsvFile file_;
 };
 
+// run.log: one line per event of a run, each after its UTC wall time: the start or a restart
+// (the version, the code path and the ranks), a change of code path, each checkpoint, a failure
+// and the end. A restart appends to it; lines are flushed as written; rank 0 writes it. A line
+// that cannot be written is remembered (failed), as for the CSV files.
+class RunLog {
+ public:
+  // InputError if it cannot be opened.
+  RunLog(const std::string& path, bool append);
+  ~RunLog();
+  RunLog(const RunLog&) = delete;
+  RunLog& operator=(const RunLog&) = delete;
+  void write(const std::string& event);
+  bool failed() const { return failed_; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  bool failed_ = false;
+};
+
 }  // namespace tidesph::io
