@@ -42,9 +42,10 @@ target_link_libraries(tidesph_lib
   PRIVATE tidesph_warnings)
 target_compile_features(tidesph_lib PUBLIC cxx_std_20)
 
-# Vectorised hot loops (include/tidesph/core/vector_math.hpp): function multi-versioning, and
-# glibc's libmvec for exp and erf in them. Neither errno nor the floating-point exception
-# flags are ever read, so the loops may skip setting errno and may evaluate both arms of a select.
+# Vectorised hot loops (include/tidesph/core/vector_math.hpp, src/core/clones.hpp): a clone per
+# instruction set, and glibc's libmvec for exp and erf in them. Neither errno nor the
+# floating-point exception flags are ever read, so the loops may skip setting errno and may
+# evaluate both arms of a select.
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_FLAGS "-fopenmp-simd")
 set(CMAKE_REQUIRED_LIBRARIES mvec)

@@ -9,12 +9,13 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/tree/octree.hpp"
 
+#include "../core/clones.hpp"
 #include "pair_lanes.hpp"
 
 namespace tidesph::gravity {
 
-// Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
-// linkage (and a function taking a type of internal linkage has internal linkage).
+// Named, not anonymous: the clones of its loops (core/clones.hpp) have external linkage, and so
+// must the types they take.
 namespace direct_kernels {
 
 using namespace portable_lanes;
@@ -81,48 +82,14 @@ inline bool all_newtonian(const Sources& s, std::size_t c, const double (&positi
   return tree::distance_squared(s.box[c], position) > reach * reach;
 }
 
-// One chunk's terms for the target at (x, y, z) of id `self` (its own term, if the chunk holds
-// it, is dropped). `target_h2` > 0: symmetric softening by h_ij.
-TIDESPH_VECTOR_CLONES
-void softened_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
-                    ParticleId self, double target_h2, bool want_potential, Terms& out) {
-  const double* __restrict sx = s.x.data() + begin;
-  const double* __restrict sy = s.y.data() + begin;
-  const double* __restrict sz = s.z.data() + begin;
-  const double* __restrict sm = s.m.data() + begin;
-  const double* __restrict sinv_h = s.inv_h.data() + begin;
-  const double* __restrict sh2 = s.h2.data() + begin;
-  const ParticleId* __restrict sid = s.id.data() + begin;
-  double* __restrict ax = out.ax;
-  double* __restrict ay = out.ay;
-  double* __restrict az = out.az;
-  double* __restrict phi = out.phi;
-  const bool symmetric = target_h2 > 0.0;
-  const ArgumentBounds bounds;
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
-#pragma omp simd
-  for (std::size_t k = 0; k < chunk; ++k) {
-    const double dx = sx[k] - x, dy = sy[k] - y, dz = sz[k] - z;
-    const double inv_h = symmetric ? symmetric_inverse_h(target_h2, sh2[k]) : sinv_h[k];
-    const PairTerms<double> t =
-        softened_cloud_terms(dot3(dx, dy, dz, dx, dy, dz), inv_h, sm[k], bounds);
-    const double force = sid[k] == self ? 0.0 : t.force;
-    ax[k] = force * dx;
-    ay[k] = force * dy;
-    az[k] = force * dz;
-    if (want_potential) phi[k] = sid[k] == self ? 0.0 : -t.depth;
-  }
-}
+struct TargetTotals {
+  Vec3 acceleration;
+  double potential;
+};
 
-// A chunk whose every pair is beyond u = newtonian_beyond_u: point masses, no erf or exp. It
-// never holds the target itself (which lies inside its own chunk's box).
-void newtonian_chunk(const Sources& s, std::size_t begin, double x, double y, double z,
-                     bool want_potential, Terms& out) {
-  const double t[3] = {x, y, z};
-  point_mass_loop<false>(s.x.data() + begin, s.y.data() + begin, s.z.data() + begin,
-                         s.m.data() + begin, nullptr, chunk, t, want_potential, out.ax, out.ay,
-                         out.az, out.phi);
-}
+// softened_chunk, newtonian_chunk and target_terms, once per clone (direct_loops.hpp).
+#define TIDESPH_CLONED_LOOPS "../gravity/direct_loops.hpp"
+#include "../core/clone_regions.inc"
 
 #ifdef TIDESPH_AVX512_PAIRS
 // softened_chunk, and newtonian_chunk as avx512::add_point_masses, where the CPU has AVX-512, by
@@ -190,7 +157,6 @@ void add_direct_gravity(const GravitySources& sources, std::span<const ParticleI
   Terms terms;
   for (std::size_t i = 0; i < target_id.size(); ++i) {
     const Vec3 xi = target_position[i];
-    const double hi2 = symmetric ? target_h[i] * target_h[i] : 0.0;
     const double position[3] = {xi[0], xi[1], xi[2]};
     if (hand_vectorised) {
 #ifdef TIDESPH_AVX512_PAIRS
@@ -201,21 +167,10 @@ void add_direct_gravity(const GravitySources& sources, std::span<const ParticleI
 #endif
       continue;
     }
-    // Every source in the same order on any rank count, in lane_sum's fixed lanes.
-    LaneSum ax, ay, az, phi;
-    for (std::size_t c = 0; c < s.box.size(); ++c) {
-      const std::size_t begin = c * chunk;
-      if (all_newtonian(s, c, position, symmetric ? target_h[i] : 0.0))
-        newtonian_chunk(s, begin, xi[0], xi[1], xi[2], want_potential, terms);
-      else
-        softened_chunk(s, begin, xi[0], xi[1], xi[2], target_id[i], hi2, want_potential, terms);
-      ax.add(terms.ax, chunk);
-      ay.add(terms.ay, chunk);
-      az.add(terms.az, chunk);
-      if (want_potential) phi.add(terms.phi, chunk);
-    }
-    acceleration[i] += gravitational_constant * Vec3(ax.total(), ay.total(), az.total());
-    if (want_potential) potential[i] = gravitational_constant * phi.total();
+    const TargetTotals t = TIDESPH_CLONE_OF(target_terms)(
+        s, position, target_id[i], symmetric ? target_h[i] : 0.0, want_potential, terms);
+    acceleration[i] += gravitational_constant * t.acceleration;
+    if (want_potential) potential[i] = gravitational_constant * t.potential;
   }
 }
 

@@ -13,12 +13,13 @@
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/gravity/tree.hpp"
 
+#include "../core/clones.hpp"
 #include "pair_lanes.hpp"
 
 namespace tidesph::gravity {
 
-// Named, not anonymous: GCC 12 does not vectorise multi-versioned functions of internal
-// linkage (and a function taking a type of internal linkage has internal linkage).
+// Named, not anonymous: the clones of its loops (core/clones.hpp) have external linkage, and so
+// must the types they take.
 namespace walk_kernels {
 
 using namespace portable_lanes;
@@ -154,7 +155,8 @@ inline void pad_near(Lists& l, std::size_t n) {
 // l.beyond. The walk's near points are those within reach of some target of the bucket; for
 // one target three in four of them lie beyond (tidal-v3 at 10^5: 153 of 618 are near it), and
 // those cost no erf or exp. Portable form: every index written, counted only when kept; not
-// multi-versioned, so r^2 is rounded unfused, as the AVX-512 form rounds it.
+// cloned (baseline code has no fused multiply-add), so r^2 is rounded unfused, as the AVX-512
+// form rounds it.
 void split_points(Lists& l, double x, double y, double z, const Clearance& clearance) {
   std::size_t a = 0;
   for (std::size_t k = 0; k < l.n_points; ++k) {
@@ -167,106 +169,10 @@ void split_points(Lists& l, double x, double y, double z, const Clearance& clear
   pad_near(l, a);
 }
 
-// Each near point's 1/h, or with symmetric softening 1/h_ij for the target of squared h
-// `target_h2`.
-TIDESPH_VECTOR_CLONES
-void near_softening(Lists& l, bool symmetric, double target_h2) {
-  const std::size_t n = l.n_near;
-  const std::uint32_t* __restrict near = l.near.data();
-  const double* __restrict h2 = l.ph2.data();
-  const double* __restrict own = l.pinv_h.data();
-  double* __restrict inv_h = l.near_inv_h.data();
-  if (symmetric) {
-#pragma omp simd
-    for (std::size_t k = 0; k < n; ++k) inv_h[k] = symmetric_inverse_h(target_h2, h2[near[k]]);
-  } else {
-#pragma omp simd
-    for (std::size_t k = 0; k < n; ++k) inv_h[k] = own[near[k]];
-  }
-}
-
-// Pull of the near points on a target at (x, y, z) (SPEC 3, softened_cloud_terms), with no
-// potential from the target itself (slot `self`).
-TIDESPH_VECTOR_CLONES
-Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
-  const std::size_t n = l.n_near;
-  const std::uint32_t* __restrict near = l.near.data();
-  const double* __restrict px = l.px.data();
-  const double* __restrict py = l.py.data();
-  const double* __restrict pz = l.pz.data();
-  const double* __restrict pm = l.pm.data();
-  const double* __restrict inv_h = l.near_inv_h.data();
-  const std::uint32_t* __restrict pslot = l.pslot.data();
-  double* __restrict ax = l.ax.data();
-  double* __restrict ay = l.ay.data();
-  double* __restrict az = l.az.data();
-  double* __restrict phi = l.phi.data();
-  const ArgumentBounds bounds;
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = near[k];
-    const double dx = px[j] - x, dy = py[j] - y, dz = pz[j] - z;
-    const double m = pm[j];
-    const bool is_self = pslot[j] == self;
-    const PairTerms<double> t =
-        softened_cloud_terms(dot3(dx, dy, dz, dx, dy, dz), inv_h[k], m, bounds);
-    ax[k] = t.force * dx;
-    ay[k] = t.force * dy;
-    az[k] = t.force * dz;
-    if (want_potential) phi[k] = is_self ? 0.0 : -t.depth;
-  }
-  return summed(l, n, want_potential);
-}
-
-// Points beyond their clearance of a target at (x, y, z) (l.beyond, from split_points) act as
-// point masses; the near ones (the target itself at r = 0 among them) are computed and dropped.
-Pull beyond_terms(Lists& l, double x, double y, double z, bool want_potential) {
-  const double t[3] = {x, y, z};
-  point_mass_loop<true>(l.px.data(), l.py.data(), l.pz.data(), l.pm.data(), l.beyond.data(),
-                        l.n_points, t, want_potential, l.ax.data(), l.ay.data(), l.az.data(),
-                        l.phi.data());
-  return summed(l, l.n_points, want_potential);
-}
-
-// Point masses: phi = -G m / r, a = G m d / r^3 (d = x_j - x): the bucket's far points.
-Pull far_terms(Lists& l, double x, double y, double z, bool want_potential) {
-  const double t[3] = {x, y, z};
-  point_mass_loop<false>(l.fx.data(), l.fy.data(), l.fz.data(), l.fm.data(), nullptr, l.n_far, t,
-                         want_potential, l.ax.data(), l.ay.data(), l.az.data(), l.phi.data());
-  return summed(l, l.n_far, want_potential);
-}
-
-// Monopole and quadrupole of far cells (multipole_terms).
-TIDESPH_VECTOR_CLONES
-Pull cell_terms(Lists& l, double x, double y, double z, bool want_potential) {
-  const std::size_t n = l.n_cells;
-  const double* __restrict cx = l.cx.data();
-  const double* __restrict cy = l.cy.data();
-  const double* __restrict cz = l.cz.data();
-  const double* __restrict cm = l.cm.data();
-  const double* __restrict qxx = l.qxx.data();
-  const double* __restrict qyy = l.qyy.data();
-  const double* __restrict qzz = l.qzz.data();
-  const double* __restrict qxy = l.qxy.data();
-  const double* __restrict qxz = l.qxz.data();
-  const double* __restrict qyz = l.qyz.data();
-  double* __restrict ax = l.ax.data();
-  double* __restrict ay = l.ay.data();
-  double* __restrict az = l.az.data();
-  double* __restrict phi = l.phi.data();
-  // The vectoriser needs the pragma to see these loops as independent (GCC 12).
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) {
-    const CellTerms<double> t = multipole_terms(cx[k] - x, cy[k] - y, cz[k] - z, cm[k],
-                                                {qxx[k], qyy[k], qzz[k], qxy[k], qxz[k], qyz[k]});
-    ax[k] = t.x;
-    ay[k] = t.y;
-    az[k] = t.z;
-    if (want_potential) phi[k] = -t.depth;
-  }
-  return summed(l, n, want_potential);
-}
+// The sums over the lists, once per clone: near_softening, near_terms, beyond_terms, far_terms
+// and cell_terms (tree_loops.hpp).
+#define TIDESPH_CLONED_LOOPS "../gravity/tree_loops.hpp"
+#include "../core/clone_regions.inc"
 
 #ifdef TIDESPH_AVX512_PAIRS
 // The loops below where the CPU has AVX-512, by hand (pair_lanes.hpp says why): the same

@@ -75,7 +75,7 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
       if (hand_vectorised) {
 #ifdef TIDESPH_AVX512_PAIRS
         beyond = split_and_beyond_avx512(l, x, y, z, clearance, want_potential);
-        near_softening(l, symmetric, h2);
+        TIDESPH_CLONE_OF(near_softening)(l, symmetric, h2);
         near = near_terms_avx512(l, x, y, z, s, want_potential);
         if (single_far) {
           far = single_far_terms_avx512(far_single, x, y, z, want_potential);
@@ -87,11 +87,11 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
 #endif
       } else {
         split_points(l, x, y, z, clearance);
-        near_softening(l, symmetric, h2);
-        near = near_terms(l, x, y, z, s, want_potential);
-        beyond = beyond_terms(l, x, y, z, want_potential);
-        far = far_terms(l, x, y, z, want_potential);
-        cells = cell_terms(l, x, y, z, want_potential);
+        TIDESPH_CLONE_OF(near_softening)(l, symmetric, h2);
+        near = TIDESPH_CLONE_OF(near_terms)(l, x, y, z, s, want_potential);
+        beyond = TIDESPH_CLONE_OF(beyond_terms)(l, x, y, z, want_potential);
+        far = TIDESPH_CLONE_OF(far_terms)(l, x, y, z, want_potential);
+        cells = TIDESPH_CLONE_OF(cell_terms)(l, x, y, z, want_potential);
       }
       acceleration[i] += gravitational_constant * (near.acceleration + beyond.acceleration +
                                                    far.acceleration + cells.acceleration);

@@ -134,9 +134,10 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
           gradient = first.gradient;
 #endif
         } else {
-          density = density_terms(s, t, n, q2, velocities, b);
-          if (settings.symmetric) density.density = symmetrise_terms(s, t, n, q2, b);
-          if (settings.hydro) gradient = gradient_terms(n, settings.vorticity, b);
+          density = TIDESPH_CLONE_OF(density_terms)(s, t, n, q2, velocities, b);
+          if (settings.symmetric)
+            density.density = TIDESPH_CLONE_OF(symmetrise_terms)(s, t, n, q2, b);
+          if (settings.hydro) gradient = TIDESPH_CLONE_OF(gradient_terms)(n, settings.vorticity, b);
         }
         out.density[i] = density.density;
         double pairs = static_cast<double>(density.pairs);
@@ -153,7 +154,8 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
               v = viscosity_terms_avx512(t, n, q2, settings.viscosity_softening, compression, b);
 #endif
             } else {
-              v = viscosity_terms(t, n, q2, settings.viscosity_softening, compression, b);
+              v = TIDESPH_CLONE_OF(viscosity_terms)(t, n, q2, settings.viscosity_softening,
+                                                    compression, b);
             }
             pairs += static_cast<double>(v.pairs);
             out.acceleration[i] -= v.q_sum;
@@ -165,7 +167,7 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
                                ts) -
               b.slot.begin());
           const BoundResult bounds =
-              bound_terms(s, t, n, q2, settings.pair_separation_floor, self, b);
+              TIDESPH_CLONE_OF(bound_terms)(s, t, n, q2, settings.pair_separation_floor, self, b);
           out.separation[i] = bounds.separation;
           out.approach_time[i] = bounds.approach_time;
         }
@@ -211,8 +213,8 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
                                             settings.beta, b);
 #endif
                     } else {
-                      r = pair_terms(s, p, t, n, q2, settings.viscosity, settings.alpha,
-                                     settings.beta, b);
+                      r = TIDESPH_CLONE_OF(pair_terms)(s, p, t, n, q2, settings.viscosity,
+                                                       settings.alpha, settings.beta, b);
                     }
                     out.acceleration[i] += r.acceleration;
                     if (settings.energy) out.energy_rate[i] = r.energy_rate;

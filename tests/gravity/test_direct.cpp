@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 
+#include "../core/paths.hpp"
 #include "tidesph/gravity/direct.hpp"
 #include "tidesph/gravity/softened_pair.hpp"
 
@@ -65,11 +66,12 @@ TEST(DirectGravity, MatchesThePairFunctionsSummedOneByOne) {
   // vrsqrt14pd and two Newton steps in the AVX-512 loops), and the order of ~1500 terms.
   // Measured: up to 1.3e-15 of the rms pull, either path; 1e-13 of it (and of |phi|) leaves a
   // factor 80, while a wrong branch, a lost chunk or a missing Newton step errs by > 1e-9.
-  // Both paths run: where the CPU has AVX-512 the default is the hand-written one, and
-  // portable_kernels forces the compiled loops (elsewhere both runs take those).
+  // Every path runs: where the CPU has AVX-512 the default is the hand-written one, and
+  // portable_kernels forces the compiled loops, here on each clone the CPU runs.
   const Cloud c = cloud(1500);
   const double G = 0.7;
-  for (const bool portable : {false, true}) {
+  testing::on_every_kernel_path([&](const testing::KernelPath& path) {
+    const bool portable = path.portable;
     for (const bool symmetric : {false, true}) {
       std::vector<Vec3> want;
       std::vector<double> want_phi;
@@ -87,13 +89,13 @@ TEST(DirectGravity, MatchesThePairFunctionsSummedOneByOne) {
         largest = std::max(largest, (got[i] - G * want[i]).norm() / rms);
         largest_phi = std::max(largest_phi, std::abs(got_phi[i] / (G * want_phi[i]) - 1.0));
         EXPECT_LT((got[i] - G * want[i]).norm(), 1e-13 * rms)
-            << "i = " << i << " sym " << symmetric << " portable " << portable;
+            << "i = " << i << " sym " << symmetric << " " << path.name();
         EXPECT_NEAR(got_phi[i], G * want_phi[i], 1e-13 * std::abs(G * want_phi[i])) << "i = " << i;
       }
-      std::printf("portable %d symmetric %d: largest |da| %.2e of the rms, |dphi / phi| %.2e\n",
-                  portable, symmetric, largest, largest_phi);
+      std::printf("%s symmetric %d: largest |da| %.2e of the rms, |dphi / phi| %.2e\n",
+                  path.name().c_str(), symmetric, largest, largest_phi);
     }
-  }
+  });
 }
 
 TEST(DirectGravity, OneSourceAndNoneAgainstThePairFunction) {

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <random>
 
+#include "../core/paths.hpp"
 #include "tidesph/gravity/direct.hpp"
 #include "tidesph/gravity/tree.hpp"
 
@@ -148,25 +149,29 @@ TEST(TreeGravity, HandVectorisedAndPortableKernelsAgree) {
 #endif
   Cloud c = cloud(3000, 7);
   for (std::size_t k = 2; k < 60; k += 10) c.x[k + 1] = c.x[k];  // coincident pairs
+  // The compiled loops on each clone the CPU runs, against the default path.
   for (const bool symmetric : {false, true}) {
     const TreeForces fast =
         tree_forces(c, {.symmetric_softening = symmetric, .single_precision_far_field = false});
-    const TreeForces portable =
-        tree_forces(c, {.symmetric_softening = symmetric, .portable_kernels = true});
-    // The hand-written walk takes the portable walk's decisions: the same interactions.
-    EXPECT_EQ(fast.work, portable.work);
-    double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
-    for (std::size_t i = 0; i < c.x.size(); ++i) {
-      rms += fast.a[i].squaredNorm();
-      largest_da = std::max(largest_da, (fast.a[i] - portable.a[i]).norm());
-      largest_phi = std::max(largest_phi, std::abs(fast.phi[i]));
-      largest_dphi = std::max(largest_dphi, std::abs(fast.phi[i] - portable.phi[i]));
-    }
-    rms = std::sqrt(rms / static_cast<double>(c.x.size()));
-    std::printf("symmetric %d: largest |da| %.2e of the rms, |dphi| %.2e of the largest\n",
-                symmetric, largest_da / rms, largest_dphi / largest_phi);
-    EXPECT_LT(largest_da, 1e-13 * rms);
-    EXPECT_LT(largest_dphi, 1e-13 * largest_phi);
+    testing::on_every_kernel_path([&](const testing::KernelPath& path) {
+      if (!path.portable) return;
+      const TreeForces portable =
+          tree_forces(c, {.symmetric_softening = symmetric, .portable_kernels = true});
+      // The hand-written walk takes the portable walk's decisions: the same interactions.
+      EXPECT_EQ(fast.work, portable.work);
+      double rms = 0.0, largest_da = 0.0, largest_phi = 0.0, largest_dphi = 0.0;
+      for (std::size_t i = 0; i < c.x.size(); ++i) {
+        rms += fast.a[i].squaredNorm();
+        largest_da = std::max(largest_da, (fast.a[i] - portable.a[i]).norm());
+        largest_phi = std::max(largest_phi, std::abs(fast.phi[i]));
+        largest_dphi = std::max(largest_dphi, std::abs(fast.phi[i] - portable.phi[i]));
+      }
+      rms = std::sqrt(rms / static_cast<double>(c.x.size()));
+      std::printf("%s, symmetric %d: largest |da| %.2e of the rms, |dphi| %.2e of the largest\n",
+                  path.name().c_str(), symmetric, largest_da / rms, largest_dphi / largest_phi);
+      EXPECT_LT(largest_da, 1e-13 * rms);
+      EXPECT_LT(largest_dphi, 1e-13 * largest_phi);
+    });
   }
 }
 

@@ -251,22 +251,25 @@ head -c 5000 "$good" >"$work/skip/checkpoint_9999999999.h5.tmp"
 # At time.end already: nothing to do, exit 0, and it says how to go on.
 "${mpirun[@]}" "$tidesph" --restart "$good" -q 2>&1 | grep -q "nothing to do" && pass || fail "restart at time.end"
 
-# --- another code path: TIDESPH_KERNELS=portable takes the compiled loops where the CPU has
-# AVX-512. The restart goes on, says once that the run is no longer bit-reproducible from its
-# start, records both paths in /Code/CodePaths, and agrees with the run never stopped to 1e-3 of
-# the spread (the tree's force error) but not bit for bit (the two paths differ by rounding,
-# which the steps to t = 1 grow to ~1e-16 of the spread here).
-if grep -q avx512f /proc/cpuinfo; then
+# --- another code path: TIDESPH_KERNELS=baseline runs the compiled loops' x86-64 clone, not the
+# CPU's best (the v3 or v4 clone, and the intrinsics with AVX-512). The restart goes on, says
+# once that the run is no longer bit-reproducible from its start, records both paths in
+# /Code/CodePaths, and agrees with the run never stopped to 1e-3 of the spread (the tree's force
+# error) but not bit for bit (the paths differ by rounding, which the steps to t = 1 grow to
+# ~1e-16 of the spread here). A run kept on one forced path (avx2) restarts bit for bit, as a
+# chain over nodes of mixed CPUs needs.
+if grep -qw avx2 /proc/cpuinfo && grep -qw fma /proc/cpuinfo; then
   mkdir -p "$work/path" && cp "$middle" "$work/path/"
-  TIDESPH_KERNELS=portable "${mpirun[@]}" "$tidesph" --restart "$work/path/$(basename "$middle")" -q >"$work/path.log" 2>&1 \
-    && [ "$(grep -c "no longer bit-reproducible" "$work/path.log")" -eq 1 ] && pass \
+  TIDESPH_KERNELS=baseline "${mpirun[@]}" "$tidesph" --restart "$work/path/$(basename "$middle")" -q >"$work/path.log" 2>&1 \
+    && [ "$(grep -c "no longer bit-reproducible" "$work/path.log")" -eq 1 ] \
+    && [ "$(grep -c "note: .*no longer bit-reproducible" "$work/path/run.log")" -eq 1 ] && pass \
     || fail "restart on another code path: $(cat "$work/path.log")"
   "$python" - "$work/full/snapshot_0004.h5" "$work/path/snapshot_0004.h5" <<'PY' && pass || fail "the other code path disagrees"
 import sys, h5py, numpy as np
 a, b = (h5py.File(p, "r") for p in sys.argv[1:3])
 paths = b["Code"].attrs["CodePaths"]
 paths = paths.decode() if isinstance(paths, bytes) else str(paths)
-assert paths.count(" | ") == 1 and "compiled loops only" in paths.split(" | ")[1], paths
+assert paths.count(" | ") == 1 and "compiled loops only, compiled clone x86-64," in paths.split(" | ")[1], paths
 ga, gb = a["PartType0"], b["PartType0"]
 oa, ob = np.argsort(ga["ParticleIDs"][:]), np.argsort(gb["ParticleIDs"][:])
 x, y = ga["Coordinates"][:][oa], gb["Coordinates"][:][ob]
@@ -274,10 +277,13 @@ worst = float(np.max(np.linalg.norm(x - y, axis=1)) / np.max(np.abs(x - x.mean(a
 print("another code path: largest |dx| / spread", worst)
 sys.exit(0 if 0.0 < worst <= 1e-3 else 1)
 PY
+  TIDESPH_KERNELS=avx2 restarts_identically forced-avx2
+  "$python" -c "import h5py, sys; p = h5py.File(sys.argv[1], 'r')['Code'].attrs['CodePaths']; sys.exit(0 if 'compiled clone x86-64-v3' in str(p) and ' | ' not in str(p) else 1)" \
+      "$work/forced-avx2-parts/snapshot_0003.h5" && pass || fail "the forced avx2 run does not record its path alone"
 else
-  echo "no AVX-512 here: the code-path restart is skipped (both paths are the compiled loops)"
+  echo "no AVX2 here: the code-path restarts are skipped (every path is the baseline)"
 fi
-TIDESPH_KERNELS=fast expect 2 "TIDESPH_KERNELS=fast: expected auto" "$scene" --set output.dir="$work/never"
+TIDESPH_KERNELS=fast expect 2 "TIDESPH_KERNELS=fast: expected auto, avx512, avx2, baseline or portable" "$scene" --set output.dir="$work/never"
 [ -e "$work/never" ] && fail "a bad TIDESPH_KERNELS left $work/never behind" || pass
 
 echo "$passed passed, $failures failed"

@@ -4,6 +4,7 @@
 #include <numeric>
 #include <random>
 
+#include "../core/paths.hpp"
 #include "tidesph/core/constants.hpp"
 #include "tidesph/sph/kernel.hpp"
 #include "tidesph/sph/sums.hpp"
@@ -207,9 +208,10 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
   x[1] = x[4];  // same place, different h
   const SourceView view{id, x, v, m, h, 1100};
   const Reference want = brute_force(view, 3.0, 0.1, 0.5);
-  // Both paths: where the CPU has AVX-512 the density and gradient pass is hand-written by
-  // default, and portable_kernels forces the compiled loops (elsewhere both runs take those).
-  for (const bool portable : {false, true}) {
+  // Every path: where the CPU has AVX-512 the density and gradient pass is hand-written by
+  // default, and portable_kernels forces the compiled loops, here on each clone the CPU runs.
+  testing::on_every_kernel_path([&](const testing::KernelPath& path) {
+    const bool portable = path.portable;
     const NeighbourSettings settings{.q_max = 3.0,
                                      .viscosity = true,
                                      .viscosity_softening = 0.1,
@@ -234,11 +236,9 @@ TEST(SphSums, TreePassMatchesEveryPairSummedDirectly) {
     EXPECT_LT(worst_rho, 1e-12);
     EXPECT_LT(worst_grad, 1e-12);
     EXPECT_LT(worst_acc, 1e-11);  // the viscosity sums terms of both signs: 10x the margin
-    std::printf(
-        "portable %d: worst relative differences: density %.2e, gradient %.2e, "
-        "viscosity %.2e\n",
-        portable, worst_rho, worst_grad, worst_acc);
-  }
+    std::printf("%s: worst relative differences: density %.2e, gradient %.2e, viscosity %.2e\n",
+                path.name().c_str(), worst_rho, worst_grad, worst_acc);
+  });
 }
 
 TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
@@ -283,9 +283,10 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
     f[i] = uniform(gen);
   }
   const double alpha = 1.0, beta = 2.0;
-  // Both paths of the pair pass: hand-written where the CPU has AVX-512, and the compiled loops
-  // (portable_kernels; elsewhere both runs take those).
-  for (const bool portable : {false, true}) {
+  // Every path of the pair pass: hand-written where the CPU has AVX-512, and the compiled loops
+  // (portable_kernels) on each clone the CPU runs.
+  testing::on_every_kernel_path([&](const testing::KernelPath& path) {
+    const bool portable = path.portable;
     std::vector<Vec3> acc(n, Vec3::Zero());
     std::vector<double> du(n, 0.0), pairs(n, 0.0);
     sum_pair_forces(view, {rho, a_term, c, f}, tree::bounding_cube(x),
@@ -326,11 +327,11 @@ TEST(SphSums, ConservativePassesMatchBruteForceAndConserveExactly) {
       work += m[i] * (v[i].dot(acc[i]) + du[i]);
       work_scale += m[i] * (std::abs(v[i].dot(acc[i])) + std::abs(du[i]));
     }
-    std::printf("portable %d: sum m a: %.2e of %.2e; sum m (v.a + du): %.2e of %.2e\n", portable,
+    std::printf("%s: sum m a: %.2e of %.2e; sum m (v.a + du): %.2e of %.2e\n", path.name().c_str(),
                 momentum.norm(), momentum_scale, work, work_scale);
     EXPECT_LT(momentum.norm(), 1e-12 * momentum_scale);
     EXPECT_LT(std::abs(work), 1e-12 * work_scale);
-  }
+  });
   // Without viscosity (no sound-speed records in the hand-written pass): the two paths agree
   // with each other to rounding, 1e-13 of each pull.
   std::vector<Vec3> hand(n, Vec3::Zero()), compiled(n, Vec3::Zero());

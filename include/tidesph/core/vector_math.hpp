@@ -1,13 +1,15 @@
 #pragma once
-// Wide vector units without -march=native. The hot loops are compiled three times by GCC's
-// function multi-versioning (AVX-512, AVX2+FMA, baseline x86-64) and the loader picks the
-// clone the CPU supports. exp and erf inside those loops vectorise into glibc's libmvec
-// (declared SIMD-callable below, which <math.h> does only under -ffast-math); libmvec's
-// results are within 4 ulp of the scalar functions (glibc manual, "Errors in Math Functions").
+// Wide vector units without -march=native. The force loops are compiled once per clone
+// (AVX-512, AVX2+FMA, baseline x86-64; src/core/clones.hpp) and the process runs one; the
+// neighbour filter's loop is multi-versioned by GCC (TIDESPH_VECTOR_CLONES), the loader picking
+// the clone the CPU supports (its result is the same on each). exp and erf inside those loops
+// vectorise into glibc's libmvec (declared SIMD-callable below, which <math.h> does only under
+// -ffast-math); libmvec's results are within 4 ulp of the scalar functions (glibc manual,
+// "Errors in Math Functions").
 //
 // Sums inside those loops are taken in 8 fixed lanes (lane_sum), the same on every clone, so a
-// given clone's results do not depend on the decomposition; different clones (different CPUs)
-// may differ in the last bits, as their exp and erf do.
+// given clone's results do not depend on the decomposition; different clones may differ in the
+// last bits, as their exp and erf do.
 
 #include <cstddef>
 #include <limits>
