@@ -41,7 +41,10 @@ if(TIDESPH_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "TIDESPH_FUZZ needs Clang with libFuzzer (CXX=clang++; Debian: clang-14, libfuzzer-14-dev)")
   endif()
-  target_compile_options(tidesph_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  # -Wno-pass-failed: Clang cannot honour every `#pragma omp simd` that GCC vectorises; the
+  # fuzz build is about input handling, not speed.
+  target_compile_options(tidesph_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                    -fno-omit-frame-pointer -Wno-pass-failed)
   target_link_options(tidesph_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 

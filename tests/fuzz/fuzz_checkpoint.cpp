@@ -18,6 +18,7 @@
 #include "tidesph/app/checkpoint.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/domain/communicator.hpp"
+#include "tidesph/io/hdf5.hpp"
 #include "tidesph/scene/scene.hpp"
 
 namespace {
@@ -54,6 +55,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   }
+  // TIDESPH_FUZZ_RESEAL=1: every input is sealed anew before the checks, so that the damage
+  // reaches HDF5 and the code behind the seal (what the seal keeps out of a real restart).
+  static const bool reseal = [] {
+    const char* v = std::getenv("TIDESPH_FUZZ_RESEAL");
+    return v && std::string(v) == "1";
+  }();
+  if (reseal && size > tidesph::io::h5::seal_bytes) tidesph::io::h5::seal_file(path, "checkpoint");
   try {
     std::vector<std::string> skipped;
     const std::string found = tidesph::app::locate_checkpoint(path, skipped);
