@@ -18,7 +18,7 @@
 #   10 minutes before the limit Slurm sends SIGUSR1 to this script (B: the batch shell only);
 #   the trap below passes it to the launcher, which passes it to every rank. tidesph then
 #   finishes its step, writes a checkpoint and exits 0. Leave more than one step's time plus a
-#   checkpoint's write time (both are in the progress line and README's I/O table).
+#   checkpoint's write time (both are in the progress line and docs/benchmarks.md's I/O table).
 #SBATCH --signal=B:USR1@600
 #   One log for the whole chain: every link appends to it.
 #SBATCH --output=tidesph-%x.log

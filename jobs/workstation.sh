@@ -2,7 +2,7 @@
 # Run a scene on a workstation with plain mpirun.
 #   jobs/workstation.sh SCENE.yaml [RANKS] [--set key=value ...]
 #   jobs/workstation.sh --restart OUTPUT_DIR [RANKS]     go on from the newest checkpoint
-# RANKS defaults to the number of cores. Build first (run/sim does it, or cmake as in README).
+# RANKS defaults to the number of cores. Build first (run/sim does it, or cmake as in docs/getting-started.md).
 # Ctrl-C kills the run (the last checkpoint stays); `kill -USR1 <mpirun's pid>` makes it
 # checkpoint at the end of the step and exit cleanly.
 set -euo pipefail

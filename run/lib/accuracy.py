@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Run time against error: a work-precision study (issue 7).
+"""Run time against error: a work-precision study.
 
 For each scene (and particle count) it runs the scene's own settings, then one knob at a time:
 kernel.q_max, gravity (direct; tree at four opening angles), the four time-step constants
@@ -15,7 +15,7 @@ marked) and, with --doc, docs/accuracy.md.
 
 With a point mass it also compares the debris's distributions of specific orbital energy.
 --model KEY=VALUE studies another model than the scene's; --ladder S1,S2 adds the reference's
-own settings at those scales of the step (docs/accuracy.md, tidal-v3 at 3990, session 15).
+own settings at those scales of the step (docs/accuracy.md, tidal-v3 at 3990).
 
 Usage: accuracy.py TIDESPH OUTDIR "MPIRUN" [--quick] [--doc PATH] [--scenes a,b] [--model K=V]
        [--ladder S1,S2] (the rest: --help)
@@ -72,9 +72,9 @@ if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
 # scene -> (particle counts, with --full, end time, count override keys). collision-sph ends at
 # t = 2, through the stars' first contact (t ~ 1.5): later the merged star's particles mix
 # chaotically and any two runs' positions differ by ~0.1 R0 whatever their accuracy (measured to
-# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 2 (t = 3 through session 16),
-# one orbital period in, past its pericentre (t ~ 1) and the disruption: later the returning
-# debris multiplies small differences a thousandfold (docs/accuracy.md, session 15), so that
+# t = 5: the reference and its finer twin too). tidal-v3 ends at t = 2, one
+# orbital period in, past its pericentre (t ~ 1) and the disruption: later the returning
+# debris multiplies small differences a thousandfold (docs/accuracy.md), so that
 # neither the positions nor the absorbed mass converge with any affordable step; its point-mass
 # criterion makes every t_ff cost ~300 steps.
 SCENES = {
@@ -96,9 +96,9 @@ for e in args.end:
 # scene -> the time at which the particles' positions are compared, where not at the end: with
 # --end past it, tidal-v3's stay at t = 2, one orbit after the start and before the debris
 # returns past the point mass: from there to t = 3 the returning debris multiplies a small
-# difference between two runs a thousandfold (docs/accuracy.md, session 15), so that the
+# difference between two runs a thousandfold (docs/accuracy.md), so that the
 # positions at t = 3 converge with no affordable step, while at t = 2 they do, at about first
-# order (session 16). The curves and the debris's energy distribution are compared to the end.
+# order. The curves and the debris's energy distribution are compared to the end.
 POSITIONS_AT = {"tidal-v3": 2.0}
 
 
@@ -138,14 +138,13 @@ def knobs(scene, n):
 # scene -> the reference's one fixed step (time.dt_fixed) at steps x1/4; its finer twin and the
 # --ladder levels scale it as they scale the constants (x1/8: half of it). A scene not listed
 # has an adaptive reference. tidal-v3's adaptive reference does not converge: its levels' distances
-# stop at a floor (in collision-sph SPEC 6's growth cap's, which makes each step depend on the
+# stop at a floor (in collision-sph docs/physics.md §6's growth cap's, which makes each step depend on the
 # run's history; in tidal-v3 lifting the cap alone does not remove it), while one fixed step
-# converges at about first order (p = 0.7 to 1; docs/accuracy.md, sessions 15 and 16). 1e-4 is under
+# converges at about first order (p = 0.7 to 1; docs/accuracy.md). 1e-4 is under
 # the smallest step the adaptive reference took at 3990 (1.8e-4, at the pericentre).
-# collision-sph's, since session 17, for the same reason: its adaptive levels stop at the growth
+# collision-sph's, for the same reason: its adaptive levels stop at the growth
 # cap's floor (the cap sets 42 of the scene's 52 steps), while one fixed step converges at about
-# first order (session 15, conservative + Monaghan; session 17, the seed's model: order 0.84 to
-# 1.03). 1e-3 is 2000 steps to t = 2, and its own error is a 40th to a 49th of the scene's at 400
+# first order (with conservative + Monaghan, and with the seed's model: order 0.84 to 1.03). 1e-3 is 2000 steps to t = 2, and its own error is a 40th to a 49th of the scene's at 400
 # and a 17th to a 22nd at 4000; at 2e-3 it was a seventh at 4000, too near steps x0.25.
 FIXED_REFERENCE_STEP = {"tidal-v3": 1e-4, "collision-sph": 1e-3}
 
@@ -161,15 +160,15 @@ def reference_sets(scene, n, scale):
     reference step), q_max 5, direct gravity up to 10^4 particles (10^3 with a fixed step) and
     the tree at opening angle 0.2 above (the direct sum's cost is O(N^2)).
     Above 10^4, evrard's reference is leapfrog with 8 levels of individual steps at that scale
-    instead: RK4 with one global step there takes hours. Measured at 10^4 (docs/accuracy.md,
-    session 10): the two references end 5.9e-5 apart, a ninth of the scene's error, at a
+    instead: RK4 with one global step there takes hours. Measured at 10^4 (docs/accuracy.md): the
+    two references end 5.9e-5 apart, a ninth of the scene's error, at a
     thirteenth of the cost."""
     dt = reference_step(scene, scale)
     # A fixed step that resolves the point mass's pericentre takes 20000 steps to tidal-v3's
-    # t = 2: about 70 minutes with the direct sum at 3990 particles (2 cores, session 16's
-    # machine), 20 with the tree.
+    # t = 2: about 70 minutes with the direct sum at 3990 particles (2 cores of an AMD
+    # EPYC), 20 with the tree.
     # So there the tree at 0.2 too: at dt 4e-4 it ends 6.5e-4 from the direct sum at t = 2
-    # (median), a seventh to a tenth of the reference's own error (docs/accuracy.md, session 16).
+    # (median), a seventh to a tenth of the reference's own error (docs/accuracy.md).
     direct = n <= (1000 if dt is not None else 10000)
     gravity = ["gravity.self=direct"] if direct else ["gravity.self=tree", "gravity.opening_angle=0.2"]
     if scene == "evrard" and n > 10000:
@@ -288,7 +287,7 @@ def run(scene, n, end, count_sets, tag, sets):
         s for s in map(tde.read_snapshot, paths) if s["time"] >= at * (1 - 1e-12))
     largest_step = max(float(r["dt"]) for r in rows[1:]) if len(rows) > 1 else 0.0
     if seen["time"] - at > 1.01 * largest_step + 1e-12 * max(at, 1.0):
-        # a run written with other output settings (before session 16, --reuse): no snapshot
+        # a run written by an older study without snapshots at that time (--reuse): no snapshot
         # within a step of `at`, so its positions there cannot be had
         print(f"  {tag}: no snapshot within a step of t = {at:g} (the nearest after is at t = "
               f"{seen['time']:g}): written with other settings; remove {d} to run it again", file=sys.stderr)
@@ -406,7 +405,7 @@ else:
                 row["resumed"] = row.get("resumed", "") == "True"
                 row.pop("pareto", None)
                 row["model"] = row.get("model") or ""  # CSVs before --model: the scene's own
-                row["positions_at"] = row.get("positions_at") or row["end"]  # before session 16: the end
+                row["positions_at"] = row.get("positions_at") or row["end"]  # older studies: the end
                 for k, conv in numeric.items():
                     if row.get(k, "") != "":
                         row[k] = conv(row[k])

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Time-step convergence study for the defaults of time.fffl/fhcc/frcv/fhcv and the SPEC 6
+"""Time-step convergence study for the defaults of time.fffl/fhcc/frcv/fhcv and the docs/physics.md §6
 regularisation (time.pair_separation_floor, hydro.viscosity_softening).
 
 Runs collision-sph at N = 400 to t = END with the four constants scaled together, and with

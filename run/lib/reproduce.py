@@ -1,6 +1,6 @@
 """The whole thesis in one command: run/reproduce [--reuse] [--quick].
 
-Runs the twelve experiments of SPEC section 8 on 2 ranks (and the collisions again with two
+Runs the twelve experiments of docs/physics.md §8 on 2 ranks (and the collisions again with two
 more random seeds, for the spread), measures what each of the thesis's claims says, draws the
 counterparts of its figures into docs/reproduction/ and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
@@ -30,7 +30,7 @@ SCENES = os.path.join(ROOT, "run", "scenes")
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
 REPORT = os.path.join(ROOT, "docs", "reproduction.md")
 
-# id, thesis section and figures, end time (SPEC 8), times to draw, the thesis's claim.
+# id, thesis section and figures, end time (docs/physics.md §8), times to draw, the thesis's claim.
 EXPERIMENTS = [
     ("collision-sph", "4.1-4.2, fig. 4.2.1", 15, [0, 3, 6, 15], "the stars merge into one that keeps a roughly constant size (r80 flat)"),
     ("collision-nbody", "4.2, fig. 4.2.2", 15, [0, 3, 6, 15], "after the collision the particles fly apart; r80 grows without bound"),
@@ -252,16 +252,16 @@ def differences(m, spread):
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
         "size: it falls into a dense core (r80 %.2f at t = %.1f) and re-expands for the rest of the run, still growing at "
-        "t = 15 (fig. r80-gamma). With c_s0 = 0.45, chosen to put each star in virial equilibrium (README; the thesis does "
+        "t = 15 (fig. r80-gamma). With c_s0 = 0.45, chosen to put each star in virial equilibrium (docs/physics.md; the thesis does "
         "not give c_s0), the merged star's pressure does not stop the infall at once, and the seed's viscosity with the "
         "barotropic EOS removes energy without heating the gas. The merged star also drifts (to x ~ -4.5 by t = 15, so the "
-        "figure follows it): the seed's force forms do not conserve momentum (|P| reaches ~1.1; the conservative "
-        "formulation is issue 7)." % (sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"]),
+        "figure follows it): the seed's force forms do not conserve momentum (|P| reaches ~1.1; `hydro.formulation: "
+        "conservative` conserves it)." % (sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"]),
         "collision-nbody": "r80 grows (to %.2f, and %s over seeds 1-3) with the energy kept to %.3f |W(0)|, but %.0f %% of the "
-        "particles are bound at t = 15: what SPEC 8's note expects of an exact integration, a bound, virialising merger "
+        "particles are bound at t = 15: what docs/physics.md §8's note expects of an exact integration, a bound, virialising merger "
         "that loses some particles. r80 keeps growing over the run because the bound halo is still moving out and the "
         "unbound %.0f %% leave; it cannot grow without bound. (With `kernel.h_min` = 0.05: without it the cold collapse is "
-        "singular, README.)" % (nb["r80_end"], seeds["collision-nbody"], nb["energy_change"], 100 * nb["bound"],
+        "singular, docs/physics.md §8.)" % (nb["r80_end"], seeds["collision-nbody"], nb["energy_change"], 100 * nb["bound"],
                                  100 * (1 - nb["bound"])),
         "collision-gamma1": "Its scene differs from the other gammas besides gamma: the stars approach at vx = -+0.5 and "
         "`kernel.h_min` = 0.05 (without a floor the isothermal clump's dT1 falls to 1e-6 by t = 3). An isothermal gas's "
@@ -274,7 +274,7 @@ def differences(m, spread):
         "settles; and its run loses %.2f |W(0)| of energy to the seed's viscosity, which with a barotropic EOS heats "
         "nothing (gamma 4/3: %+.2f). With one c_s0 for every gamma (0.45 at rho0 = 1), c_s^2 = c_s0^2 rho^(gamma-1) is lower below rho0 for "
         "a stiffer gas, so at the stars' density 1/2 the stiffer stars start with less pressure support; a c_s0 chosen "
-        "per gamma for the same initial support would be the fair comparison, and SPEC.md leaves c_s0 open. The three "
+        "per gamma for the same initial support would be the fair comparison, and the thesis leaves c_s0 open. The three "
         "seeds agree, so the order is not chance." % (g53["binding"], sph["binding"], seeds["collision-gamma5-3"],
                                                        seeds["collision-sph"], g53["r80_min"], sph["r80_min"],
                                                        -g53["energy_change"], sph["energy_change"]),
@@ -294,9 +294,9 @@ def differences(m, spread):
         % (t10["axis_ratio_0"], t10["axis_ratio_min"], 100 * t10["remnant"], t10["axis_ratio"]),
         "pw-v6": "The debris fills all azimuths round the point mass (%.0f %%) with an ellipticity of %.2f, under what a "
         "circle of as many random particles reads (%.2f): a ring, round within the noise. But the Newtonian tidal-v6 "
-        "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (SPEC 7): with 400 "
+        "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (docs/physics.md §7): with 400 "
         "particles the measure cannot tell the circular ring of PW from the Newtonian one, so the claim's \"not "
-        "elliptical\" is not decided here. It is measured at t = 45, the run's end (SPEC: 40 t_ff)."
+        "elliptical\" is not decided here. It is measured at t = 45, the run's end (the thesis: 40 t_ff)."
         % (100 * p6["ring_cover"], p6["ring_e"], p6["ring_floor"], t6["ring_e"], t6["ring_floor"]),
     }
 
@@ -371,7 +371,7 @@ def main():
         path = os.path.join(figures, ident + ".png")
         if ident == "tidal-v10":  # the star recedes to r ~ 70: follow it
             plot.draw_sequence(shots, ident + " (each row centred on the star)", 4.0, path, follow=True)
-        elif ident == "collision-sph":  # the merger drifts to x ~ -4.5 (momentum, issue 7): follow it
+        elif ident == "collision-sph":  # the merger drifts to x ~ -4.5 (the seed forms do not conserve momentum): follow it
             plot.draw_sequence(shots, ident + " (each row centred on the gas)", 3.5, path, follow=True)
         else:
             # 80 %: the long tails of the debris would shrink the star to a dot (they are counted
@@ -445,7 +445,7 @@ def shown(command):
 def write_report(args, results, walls, commands, total, figures, dirs, notes, version):
     rel = os.path.relpath(figures, os.path.dirname(REPORT))
     versions = sorted({run_version(d) for d in dirs.values()})
-    lines = ["# Reproduction of the thesis (SPEC.md section 8)", ""]
+    lines = ["# Reproduction of the thesis (docs/physics.md §8)", ""]
     if args.quick:
         lines += ["**--quick: every run cut to a tenth of its time; this is not the reproduction.**", ""]
     lines += [

@@ -43,7 +43,7 @@ def read_snapshot(path):
                 out[key] = gas[name][:]
         if "x" in out and out["x"].shape[0] == 0:
             out["x"] = np.zeros((0, 3))
-        # a star file (run/stars) keeps no h: SPEC 2's eta = 1 gives it from the density
+        # a star file (run/stars) keeps no h: docs/physics.md §2's eta = 1 gives it from the density
         if "h" not in out:
             out["h"] = np.cbrt(out["m"] / out["rho"])
         out["hole_mass"], out["hole_x"], out["hole_v"] = 0.0, np.zeros(3), np.zeros(3)

@@ -89,7 +89,7 @@ CASES = [
     case("migrating-2", "the same on 2 ranks (particles cross the cut every step)", "completes",
          scene="collision-sph", sets=["bodies.0.velocity=[-10,0,0]", "bodies.1.velocity=[10,0,0]", "time.end=0.4"],
          ranks=2),
-    # The adiabatic EOS and the conservative forms (issue 7).
+    # The adiabatic EOS and the conservative forms.
     case("sedov-fixed-step", "sedov (5000) with dt_fixed = 0.02, ~8x the criteria's step at the blast",
          "completes or stops", scene="sedov", sets=["bodies.0.count=5000", "time.dt_fixed=0.02", "time.end=0.2"]),
     case("adiabatic-gamma-3", "collision-sph, conservative + monaghan + adiabatic, gamma = 3, to t = 5",

@@ -1,4 +1,4 @@
-# SPEC 8 collision-gamma2 (thesis 4.3.1): collision-sph with gamma = 2. Thesis: both stars and the merger loosely bound; many particles escape.
+# docs/physics.md §8 collision-gamma2 (thesis 4.3.1): collision-sph with gamma = 2. Thesis: both stars and the merger loosely bound; many particles escape.
 name: collision-gamma2
 particles:
   seed: 1

@@ -1,4 +1,4 @@
-# SPEC 8 collision-gamma5-3 (thesis 4.3.1): collision-sph with gamma = 5/3. Thesis: merges, less tightly bound than gamma = 4/3.
+# docs/physics.md §8 collision-gamma5-3 (thesis 4.3.1): collision-sph with gamma = 5/3. Thesis: merges, less tightly bound than gamma = 4/3.
 name: collision-gamma5-3
 particles:
   seed: 1

@@ -1,4 +1,4 @@
-# SPEC 8 collision-sph (thesis 4.1-4.2): two stars of 200 particles each, the halves of a
+# docs/physics.md §8 collision-sph (thesis 4.1-4.2): two stars of 200 particles each, the halves of a
 # radius-1 sphere's 400 (mean density 1/2), at rest 3 R0 apart. Thesis: they merge into one
 # star whose size stays roughly constant (r80 flat).
 name: collision-sph

@@ -1,6 +1,6 @@
-# SPEC 8 pw-v0 (thesis 6.2-6.3): a star of 399 particles (radius 1, mean density 1) at x = 4 with
+# docs/physics.md §8 pw-v0 (thesis 6.2-6.3): a star of 399 particles (radius 1, mean density 1) at x = 4 with
 # vy = 0, around a point mass 100 times heavier at the origin, paczynski_wiita potential, drawn and
-# absorbing at a = 0.3 R0 (SPEC 7). Thesis: swallowed faster than Newtonian (M(t) reaches the total sooner).
+# absorbing at a = 0.3 R0 (docs/physics.md §7). Thesis: swallowed faster than Newtonian (M(t) reaches the total sooner).
 name: pw-v0
 particles:
   seed: 1

@@ -1,7 +1,7 @@
 # A relaxed n = 1.5 polytrope (gamma = 5/3, M = R = G = 1: one dynamical time sqrt(R^3 / G M)
 # is 1) left alone for 10 dynamical times: it should keep its Lane-Emden profile and its size.
 # The star comes from run/stars/make 5/3 (run/scenes/relax-polytrope.yaml); the options are the
-# ones README recommends for new work. For the n = 1 star: --set hydro.gamma=2
+# ones docs/physics.md recommends for new work. For the n = 1 star: --set hydro.gamma=2
 # bodies.0.file=../stars/polytrope-g2-n10000.h5
 units:
   G: 1

@@ -1,6 +1,6 @@
-# SPEC 8 tidal-v10 (thesis 5.1-5.2): a star of 399 particles (radius 1, mean density 1) at x = 4 with
+# docs/physics.md §8 tidal-v10 (thesis 5.1-5.2): a star of 399 particles (radius 1, mean density 1) at x = 4 with
 # vy = 10, around a point mass 100 times heavier at the origin, newtonian potential, drawn and
-# absorbing at a = 0.3 R0 (SPEC 7). Thesis: distorted, not disrupted; recedes and becomes round again.
+# absorbing at a = 0.3 R0 (docs/physics.md §7). Thesis: distorted, not disrupted; recedes and becomes round again.
 name: tidal-v10
 particles:
   seed: 1

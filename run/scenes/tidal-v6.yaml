@@ -1,6 +1,6 @@
-# SPEC 8 tidal-v6 (thesis 5.1-5.2): a star of 399 particles (radius 1, mean density 1) at x = 4 with
+# docs/physics.md §8 tidal-v6 (thesis 5.1-5.2): a star of 399 particles (radius 1, mean density 1) at x = 4 with
 # vy = 6, around a point mass 100 times heavier at the origin, newtonian potential, drawn and
-# absorbing at a = 0.3 R0 (SPEC 7). Thesis: disrupted on a wider orbit; the debris orbits.
+# absorbing at a = 0.3 R0 (docs/physics.md §7). Thesis: disrupted on a wider orbit; the debris orbits.
 name: tidal-v6
 particles:
   seed: 1

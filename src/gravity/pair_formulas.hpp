@@ -18,7 +18,7 @@ TIDESPH_LANE_INLINE PairTerms<Lane> point_mass_terms(Lane r2, Lane m) {
   return {m_inv_r * inv_r * inv_r, m_inv_r};
 }
 
-// A Gaussian cloud of mass m and 1/h (SPEC 3, thesis 3.3.19-21), u = r / h:
+// A Gaussian cloud of mass m and 1/h (docs/physics.md §3, thesis 3.3.19-21), u = r / h:
 //   force = m [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),
 //   depth = m erf(u) / r, and m 2 / (sqrt(pi) h) at r = 0.
 // Branch-free: erf and exp run on every lane (libmvec has no masked forms) with their arguments

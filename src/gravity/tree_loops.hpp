@@ -21,8 +21,8 @@ void near_softening(Lists& l, bool symmetric, double target_h2) {
   }
 }
 
-// Pull of the near points on a target at (x, y, z) (SPEC 3, softened_cloud_terms), with no
-// potential from the target itself (slot `self`).
+// Pull of the near points on a target at (x, y, z) (docs/physics.md §3, softened_cloud_terms), with
+// no potential from the target itself (slot `self`).
 Pull near_terms(Lists& l, double x, double y, double z, std::uint32_t self, bool want_potential) {
   const std::size_t n = l.n_near;
   const std::uint32_t* __restrict near = l.near.data();

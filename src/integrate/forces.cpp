@@ -216,7 +216,7 @@ void apply_pressure(const Physics& physics, const Particles& particles,
         out.pressure[i] = density[i] * cs2 / physics.eos.gamma;  // c_s^2 = gamma P / rho
       }
       out.sound_speed[i] = std::sqrt(cs2);
-      // -(1/rho) grad P = -(c_s^2 / rho) grad rho (SPEC 2, thesis 3.3.14)
+      // -(1/rho) grad P = -(c_s^2 / rho) grad rho (docs/physics.md §2, thesis 3.3.14)
       if (!physics.is_conservative())
         out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
     }

@@ -70,11 +70,12 @@ void rebalance_and_migrate(const domain::Communicator& comm, double threshold,
   }
 }
 
-// Removes the particles inside the point mass's Schwarzschild radius (SPEC 7) on whichever rank
-// owns them (their count an allreduce, their events an allgather, in id order), adds their mass
-// (and a live hole, their momentum) to the point mass, and re-evaluates the forces without them.
-// The whole change of e_tot and lz that the event causes goes into the accretion totals, so that
-// e_tot + e_absorbed is the conserved figure. Returns the number absorbed on all ranks.
+// Removes the particles inside the point mass's Schwarzschild radius (docs/physics.md §7) on
+// whichever rank owns them (their count an allreduce, their events an allgather, in id order), adds
+// their mass (and a live hole, their momentum) to the point mass, and re-evaluates the forces
+// without them. The whole change of e_tot and lz that the event causes goes into the accretion
+// totals, so that e_tot + e_absorbed is the conserved figure. Returns the number absorbed on all
+// ranks.
 std::uint64_t absorb_particles(const domain::Communicator& comm, const Physics& physics,
                                StepState& state, Evaluation& first) {
   Particles& particles = state.particles;

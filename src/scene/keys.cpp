@@ -118,7 +118,8 @@ std::vector<KeySpec> top_level_keys() {
           "a non-negative integer", "1",
           "seed of the GSL mt19937 generator that places the particles"),
       custom("particles", "mass", "auto",
-             "mass of every particle; auto is 4 pi / (3 N), N the sum of the counts (SPEC 1)"),
+             "mass of every particle; auto is 4 pi / (3 N), N the sum of the counts "
+             "(docs/physics.md §1)"),
       custom("", "bodies", "(required)", "list of bodies, each a sphere of particles"),
       custom(
           "bodies.K", "layout", "random",
@@ -187,11 +188,13 @@ std::vector<KeySpec> hydro_keys() {
       choice<HydroModel>(
           "hydro", "model", [](auto& s) -> auto& { return s.hydro.model; },
           {{"sph", HydroModel::sph}, {"none", HydroModel::none}}, "sph",
-          "`sph`: pressure, rho-dot and viscosity; `none`: pure N-body (SPEC 5), density still "
+          "`sph`: pressure, rho-dot and viscosity; `none`: pure N-body (docs/physics.md §5), "
+          "density still "
           "summed for the softening"),
       number(
           "hydro", "gamma", [](auto& s) -> auto& { return s.hydro.gamma; }, at_least(1.0),
-          "a number >= 1", "4/3", "polytropic exponent, >= 1; 1 is isothermal (SPEC 2)"),
+          "a number >= 1", "4/3",
+          "polytropic exponent, >= 1; 1 is isothermal (docs/physics.md §2)"),
       number(
           "hydro", "sound_speed", [](auto& s) -> auto& { return s.hydro.sound_speed; },
           at_least(0.0), "a number >= 0", "0.45",
@@ -205,7 +208,8 @@ std::vector<KeySpec> hydro_keys() {
           "hydro", "viscosity", [](auto& s) -> auto& { return s.hydro.viscosity; },
           {{"seed", Viscosity::seed}, {"monaghan", Viscosity::monaghan}, {"none", Viscosity::none}},
           "seed",
-          "`seed`: the thesis's artificial viscosity (SPEC 4), defined only in the seed's units "
+          "`seed`: the thesis's artificial viscosity (docs/physics.md §4), defined only in the "
+          "seed's units "
           "(refused with another `units.G`) and not pairwise (refused with the conservative "
           "formulation); `monaghan`: Monaghan (1992), Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / "
           "rho_ij on approaching pairs, mu_ij = h_ij v_ij.x_ij / (x_ij^2 + 0.01 h_ij^2), times the "
@@ -230,7 +234,8 @@ std::vector<KeySpec> hydro_keys() {
       choice<Formulation>(
           "hydro", "formulation", [](auto& s) -> auto& { return s.hydro.formulation; },
           {{"seed", Formulation::seed}, {"conservative", Formulation::conservative}}, "seed",
-          "`seed`: SPEC 2's forms (density with each source's h_j, pressure -(c_s^2 / rho) grad "
+          "`seed`: docs/physics.md §2's forms (density with each source's h_j, pressure -(c_s^2 / "
+          "rho) grad "
           "rho, gravity softened by h_j): not pairwise symmetric, momentum not conserved; "
           "`conservative`: the symmetrised kernel W_ij = (W(h_i) + W(h_j)) / 2 in the density, a_i "
           "= -sum m_j (P_i / rho_i^2 + P_j / rho_j^2 + Pi_ij) grad W_ij (Monaghan 1992, eq. 2.23) "
@@ -250,7 +255,8 @@ std::vector<KeySpec> hydro_keys() {
           "hydro", "viscosity_softening",
           [](auto& s) -> auto& { return s.hydro.viscosity_softening; }, at_least(0.0),
           "a number >= 0 (0: the seed's exact form)", "0.1",
-          "s in the viscosity's (x.v) / (x^2 + s^2 h^2) (Monaghan's softened denominator, SPEC 6); "
+          "s in the viscosity's (x.v) / (x^2 + s^2 h^2) (Monaghan's softened denominator, "
+          "docs/physics.md §6); "
           "0 is the seed's exact, singular form"),
   };
 }
@@ -260,7 +266,7 @@ std::vector<KeySpec> kernel_and_gravity_keys() {
   return {
       number(
           "kernel", "eta", [](auto& s) -> auto& { return s.kernel.eta; }, positive(),
-          "a positive number", "1", "h = eta (m / rho)^(1/3) (SPEC 2)"),
+          "a positive number", "1", "h = eta (m / rho)^(1/3) (docs/physics.md §2)"),
       number(
           "kernel", "q_max", [](auto& s) -> auto& { return s.kernel.q_max; }, positive(),
           "a positive number", "4",
@@ -268,7 +274,8 @@ std::vector<KeySpec> kernel_and_gravity_keys() {
       number(
           "kernel", "h_max", [](auto& s) -> auto& { return s.kernel.h_max; }, positive(),
           "a positive number", "1",
-          "cap on h: a particle with fewer than ~5.6 neighbours has no finite h (SPEC 2). Capped "
+          "cap on h: a particle with fewer than ~5.6 neighbours has no finite h (docs/physics.md "
+          "§2). Capped "
           "particles are counted in the `n_h_capped` column"),
       number(
           "kernel", "h_min", [](auto& s) -> auto& { return s.kernel.h_min; }, at_least(0.0),
@@ -279,14 +286,15 @@ std::vector<KeySpec> kernel_and_gravity_keys() {
       integer(
           "kernel", "initial_passes", [](auto& s) -> auto& { return s.kernel.initial_passes; },
           between(0.0, 100.0), "an integer from 0 to 100", "4",
-          "h -> rho -> h passes at t = 0, from each body's mean density (SPEC 2)"),
+          "h -> rho -> h passes at t = 0, from each body's mean density (docs/physics.md §2)"),
       choice<SelfGravity>(
           "gravity", "self", [](auto& s) -> auto& { return s.gravity.self; },
           {{"direct", SelfGravity::direct},
            {"tree", SelfGravity::tree},
            {"none", SelfGravity::none}},
           "direct",
-          "`direct`: erf-softened O(N^2) sum over every particle (SPEC 3), exact, bit-identical on "
+          "`direct`: erf-softened O(N^2) sum over every particle (docs/physics.md §3), exact, "
+          "bit-identical on "
           "any rank count; `tree`: Barnes-Hut with quadrupoles and exact softened near pairs, O(N "
           "log N), force error ~1e-3 (docs/scaling.md); `none`"),
       number(
@@ -336,7 +344,8 @@ std::vector<KeySpec> time_keys() {
           "largest particle bound, but at most 2^step_levels times the step rank 0 chose (the "
           "smallest bound, with the growth cap); only the particles whose step ends are evaluated "
           "(the others drifted and predicted, density included, and every h follows the predicted "
-          "density, not SPEC 2's one-evaluation lag), every particle at the base's end, where "
+          "density, not docs/physics.md §2's one-evaluation lag), every particle at the base's "
+          "end, where "
           "output and checkpoints happen. `timeseries.csv` has a row per base step (`dt` the base, "
           "`dt_limiter` that of rank 0's choice: the smallest bound's criterion, `cap`, `initial`, "
           "or `end` for a base that lands on `time.end`). 0: one global step for every particle "
@@ -374,12 +383,14 @@ std::vector<KeySpec> time_keys() {
           "time", "pair_separation_floor",
           [](auto& s) -> auto& { return s.time.pair_separation_floor; }, at_least(0.0),
           "a number >= 0 (0: the seed's exact form)", "1",
-          "dT3 and dT4 separations are floored at this times h (SPEC 6 regularisation); 0 is the "
+          "dT3 and dT4 separations are floored at this times h (docs/physics.md §6 "
+          "regularisation); 0 is the "
           "seed's exact form"),
       number(
           "time", "fext", [](auto& s) -> auto& { return s.time.fext; }, at_least(0.0),
           "a number >= 0 (0: no external-force criterion)", "0.05",
-          "the external-force criterion, ours (SPEC 7: the seed has none): dt_ext = fext * sqrt(d "
+          "the external-force criterion, ours (docs/physics.md §7: the seed has none): dt_ext = "
+          "fext * sqrt(d "
           "/ "
           "|a_ext|), d = r (Newtonian) or r - a (Paczynski-Wiita; when absorbing, particles inside "
           "1.2 a, all plunging, do not bound it); named `ext` in dt_limiter; 0 turns it off, the "
@@ -418,7 +429,8 @@ std::vector<KeySpec> black_hole_and_output_keys() {
            {"newtonian", external::Potential::newtonian},
            {"paczynski_wiita", external::Potential::paczynski_wiita}},
           "none",
-          "the point mass, at the origin (SPEC 7; see `live`): `none`, `newtonian` (psi = -G M / "
+          "the point mass, at the origin (docs/physics.md §7; see `live`): `none`, `newtonian` "
+          "(psi = -G M / "
           "r) "
           "or `paczynski_wiita` (psi = -G M / (r - a))"),
       number(
@@ -429,7 +441,7 @@ std::vector<KeySpec> black_hole_and_output_keys() {
           "black_hole", "schwarzschild_radius",
           [](auto& s) -> auto& { return s.black_hole.schwarzschild_radius; }, at_least(0.0),
           "a number >= 0", "0.3",
-          "a, in R0 (SPEC 7 derives it from the seed's outcomes); fixed while M grows"),
+          "a, in R0 (docs/physics.md §7 derives it from the seed's outcomes); fixed while M grows"),
       flag(
           "black_hole", "live", [](auto& s) -> auto& { return s.black_hole.live; }, "false",
           "`false`: fixed at the origin (the seed); `true`: it feels every particle's pull back "

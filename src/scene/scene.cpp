@@ -316,12 +316,12 @@ void read_hydro(Section& top, Scene& scene, const std::string& source) {
       s.conflict("hydro.viscosity",
                  "seed (the default) is not pairwise antisymmetric, so "
                  "hydro.formulation = conservative needs monaghan or none");
-    // SPEC 4: the seed viscosity's two terms differ in dimension, so it means what the thesis
-    // meant only in the seed's units.
+    // docs/physics.md §4: the seed viscosity's two terms differ in dimension, so it means what the
+    // thesis meant only in the seed's units.
     if (h.viscosity == Viscosity::seed && scene.units.G != seed_gravitational_constant)
       s.conflict("hydro.viscosity",
                  "seed (the default) is defined only in the seed's units "
-                 "(SPEC 4); with units.G other than 3 pi / 32 use monaghan or none");
+                 "(docs/physics.md §4); with units.G other than 3 pi / 32 use monaghan or none");
   }
   s.finish();
   for (std::size_t k = 0; k < scene.bodies.size(); ++k) {

@@ -16,8 +16,8 @@ TIDESPH_LANE_INLINE Weight<Lane> cut_weight(Mask inside, Lane norm_j, Lane e, La
   return {w, Lane(2.0) * w * inv_hj2};
 }
 
-// The seed's viscosity (SPEC 4) for one pair: q_ji, and whether it acts (approaching, q > 0,
-// 0 < r < q_max h_i) and whether the pair is inside that cut at all. cut2 = (q_max h_i)^2,
+// The seed's viscosity (docs/physics.md §4) for one pair: q_ji, and whether it acts (approaching, q
+// > 0, 0 < r < q_max h_i) and whether the pair is inside that cut at all. cut2 = (q_max h_i)^2,
 // soft2 = (s h_i)^2, third = rho-dot_i / (3 rho_i).
 template <class Lane, class Mask>
 struct SeedViscosity {

@@ -2,8 +2,8 @@
 // compiled once per clone (core/clones.hpp): included by sums_kernels.hpp alone, through
 // core/clone_regions.inc, and so without an include guard.
 
-// rho_i = sum_j m_j W(x_ij, h_j) (SPEC 2), keeping what the passes after read of each neighbour
-// (its velocity only `with_velocity`).
+// rho_i = sum_j m_j W(x_ij, h_j) (docs/physics.md §2), keeping what the passes after read of each
+// neighbour (its velocity only `with_velocity`).
 DensityResult density_terms(const Slots& s, const Target& t, std::size_t n, double q2,
                             bool with_velocity, Scratch& b) {
   const std::uint32_t* __restrict slot = b.slot.data();
@@ -141,7 +141,7 @@ GradientResult gradient_terms(std::size_t n, bool with_curl, Scratch& b) {
   return out;
 }
 
-// The seed's viscosity (SPEC 4).
+// The seed's viscosity (docs/physics.md §4).
 ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2, double softening,
                                 double compression, Scratch& b) {
   const double* __restrict ux = b.ux.data();
@@ -173,7 +173,8 @@ ViscosityResult viscosity_terms(const Target& t, std::size_t n, double q2, doubl
   return {Vec3(lane_sum(ax, n), lane_sum(ay, n), lane_sum(az, n)), pairs};
 }
 
-// Floored separations and approach times of the ordered pairs (i, j) and (j, i) (SPEC 6).
+// Floored separations and approach times of the ordered pairs (i, j) and (j, i) (docs/physics.md
+// §6).
 BoundResult bound_terms(const Slots& s, const Target& t, std::size_t n, double q2, double floor,
                         std::size_t self, Scratch& b) {
   const std::uint32_t* __restrict slot = b.slot.data();

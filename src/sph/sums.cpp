@@ -145,7 +145,8 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
           out.density_gradient[i] = gradient.gradient;
           out.density_rate[i] = gradient.rate;
           if (settings.vorticity) out.vorticity[i] = gradient.curl.norm() / density.density;
-          // q_ij = 0 where rho-dot_i / rho_i < 0 (SPEC 4): expanding flow feels no viscosity.
+          // q_ij = 0 where rho-dot_i / rho_i < 0 (docs/physics.md §4): expanding flow feels no
+          // viscosity.
           const double compression = gradient.rate / density.density;
           if (viscosity && compression >= 0.0) {
             ViscosityResult v;

@@ -21,7 +21,8 @@ double cycloid_radius_ratio(double t) {
 
 TEST(FreeFall, CycloidRatioAtHalfTheFreeFallTime) {
   EXPECT_NEAR(cycloid_radius_ratio(0.5), 0.8368, 5e-5);  // the figure
-  // SPEC 1: collapse at t = 1 (beta = pi/2, where the bisection only resolves beta to ~1e-6).
+  // docs/physics.md §1: collapse at t = 1 (beta = pi/2, where the bisection only resolves beta to
+  // ~1e-6).
   EXPECT_LT(cycloid_radius_ratio(1.0), 1e-9);
 }
 

@@ -75,9 +75,9 @@ TEST(Adiabatic, EnergyConservedThroughTheCollision) {
   // With the adiabatic EOS the energy the viscosity takes from the motion heats the gas, and the
   // conservative forms exchange exactly the work they do, so E_tot is conserved to the
   // integrator's error, and the error of h that is not a function of the current positions
-  // (SPEC 2 takes it from the evaluation before, and the forms omit dh/dt, "grad-h", terms):
-  // measured 1.6e-2 at most by RK4 to t = 3, the same by leapfrog, so not the time step's. The
-  // seed's barotropic gas loses what the viscosity takes (measured 28 %): the bound 3e-2
+  // (docs/physics.md §2 takes it from the evaluation before, and the forms omit dh/dt, "grad-h",
+  // terms): measured 1.6e-2 at most by RK4 to t = 3, the same by leapfrog, so not the time step's.
+  // The seed's barotropic gas loses what the viscosity takes (measured 28 %): the bound 3e-2
   // separates the two.
   const domain::Communicator comm = domain::Communicator::world();
   const scene::Scene adiabatic =

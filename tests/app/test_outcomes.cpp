@@ -1,5 +1,5 @@
-// The seed's collision outcomes (SPEC 8), measured from full or shortened runs. Registered on
-// 2 ranks only: these are the suite's long runs.
+// The seed's collision outcomes (docs/physics.md §8), measured from full or shortened runs.
+// Registered on 2 ranks only: these are the suite's long runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,7 +42,7 @@ TEST(CollisionSph, MergesIntoOneStarOfBoundedSize) {
 
 TEST(CollisionNbody, DispersesWithItsEnergyKept) {
   // Thesis 4.2: with gravity only, the particles fly apart after the collision and r80 grows
-  // without bound. SPEC 8's note asks whether that is physics or energy error. With the
+  // without bound. docs/physics.md §8's note asks whether that is physics or energy error. With the
   // softening floor of the scene (kernel.h_min 0.05) this code measures: e_tot departs from its
   // start by up to 12.7 % of |W(0)| during the deep collapse (t ~ 1.5 to 5; e_grav is the
   // softened energy with the h of that moment, which shrinks with the density) and returns to

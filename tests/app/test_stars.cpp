@@ -88,7 +88,7 @@ void check_star(const char* gamma, const char* file, double profile_tolerance) {
   EXPECT_LT(worst, 0.02);  // the bound
 }
 
-// The relaxed stars of run/stars/ (N = 10^4) with the options README recommends, for 10
+// The relaxed stars of run/stars/ (N = 10^4) with the options docs/physics.md recommends, for 10
 // dynamical times. The profile's bound, 5 %: at t = 0 the shells lie within 0.7 % of Lane-Emden
 // (the relaxation's residual and the kernel's smoothing bias, ~(h/L)^2 with h ~ 0.06 and the
 // density's scale L ~ 0.5 inside 85 % of the mass); in 10 dynamical times the outer shells

@@ -47,9 +47,9 @@ TEST(SoftenedGravity, NewtonianFarAwayAndLinearAtTheCentre) {
   // Beyond u = 6.5 the Gaussian's mass outside r is < 1e-17: exactly Newtonian in doubles.
   const Vec3 far(3.0, 0.0, 0.0);
   EXPECT_DOUBLE_EQ(softened_acceleration(far, m, h, G).x(), -G * m / 9.0);
-  // At the centre the pull vanishes exactly (SPEC 3: handle x_ij = 0), and near it it grows
-  // linearly as -G m (4 / (3 sqrt(pi))) x / h^3, with a relative correction -(3/5) u^2 = 1.5e-11
-  // at u = 5e-6.
+  // At the centre the pull vanishes exactly (docs/physics.md §3: handle x_ij = 0), and near it it
+  // grows linearly as -G m (4 / (3 sqrt(pi))) x / h^3, with a relative correction -(3/5) u^2
+  // = 1.5e-11 at u = 5e-6.
   EXPECT_EQ(softened_acceleration(Vec3::Zero(), m, h, G).norm(), 0.0);
   const Vec3 near(1e-6, 0.0, 0.0);
   const double linear = -G * m * 4.0 / (3.0 * sqrt_pi) * 1e-6 / (h * h * h);

@@ -25,7 +25,7 @@ TEST(Scene, DefaultsAndParticleMass) {
   EXPECT_EQ(s.name, "my-scene");
   EXPECT_EQ(s.output.dir, "output/my-scene");
   EXPECT_EQ(s.particle_count(), 10);
-  EXPECT_DOUBLE_EQ(s.particle_mass(), 4 * pi / 30);  // SPEC 1: 4 pi / (3 N)
+  EXPECT_DOUBLE_EQ(s.particle_mass(), 4 * pi / 30);  // docs/physics.md §1: 4 pi / (3 N)
   EXPECT_DOUBLE_EQ(s.kernel.q_max, 4.0);
   EXPECT_DOUBLE_EQ(s.time.dtgmax, 1.05);
   EXPECT_DOUBLE_EQ(s.units.G, 3 * pi / 32);
@@ -157,7 +157,7 @@ TEST(Scene, EveryShippedSceneParses) {
     ++count;
     EXPECT_NO_THROW(parse_scene(read_scene_file(entry.path().string()), entry.path().string()))
         << entry.path();
-    // The scene's name is its file's stem, as SPEC 8's ids.
+    // The scene's name is its file's stem, as docs/physics.md §8's ids.
     EXPECT_EQ(parse_scene(read_scene_file(entry.path().string()), entry.path().string()).name,
               entry.path().stem().string());
   }

@@ -57,7 +57,7 @@ TEST(GaussianKernel, GradientMatchesFiniteDifferences) {
 }
 
 TEST(GaussianKernel, TruncatedMassFractionMatchesSpecTableAndQuadrature) {
-  // SPEC 2's table gives two significant digits: 4.6e-2, 4.4e-4, 5.2e-7, 8e-11.
+  // docs/physics.md §2's table gives two significant digits: 4.6e-2, 4.4e-4, 5.2e-7, 8e-11.
   const std::pair<double, double> table[] = {{2, 4.6e-2}, {3, 4.4e-4}, {4, 5.2e-7}, {5, 8e-11}};
   for (auto [q, fraction] : table) {
     EXPECT_NEAR(truncated_mass_fraction(q), fraction, 0.03 * fraction) << "q = " << q;

@@ -48,8 +48,8 @@ TEST(TimeStep, LastStepLandsOnTheEndTime) {
   EXPECT_EQ(choose_step(bounds(1, 1, 1, 1), c, 0.1, 0.0, 10.0).proposed, 0.1 * 1.05);
 }
 
-// Two particles and constants whose SPEC 6 terms are easy to work out by hand: particle 7's
-// are dT1 0.15, dT2 0.08, dT3 0.07, dT4 0.04; particle 8's 0.3, 0.03, 0.09, 0.02.
+// Two particles and constants whose docs/physics.md §6 terms are easy to work out by hand: particle
+// 7's are dT1 0.15, dT2 0.08, dT3 0.07, dT4 0.04; particle 8's 0.3, 0.03, 0.09, 0.02.
 struct TwoParticles : ::testing::Test {
   Constants c;
   const std::vector<ParticleId> id{7, 8};

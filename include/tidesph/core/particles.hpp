@@ -32,7 +32,7 @@ struct Particles {
   std::vector<int> ghost_owner;
 
   // Fields of local particles only.
-  // Density of the last force evaluation: SPEC 2 takes the next evaluation's h from it.
+  // Density of the last force evaluation: docs/physics.md §2 takes the next evaluation's h from it.
   std::vector<double> density;
   // Interactions counted at the last evaluation: the load-balance weight (never a timing).
   std::vector<double> work;

@@ -15,9 +15,9 @@ struct Totals {
   double mass_gas = 0.0;
   double r80 = 0.0;     // radius about the centre of mass holding 80 % of the gas particles
   double e_kin = 0.0;   // sum m v^2 / 2
-  double e_int = 0.0;   // sum m u(rho) (SPEC 2)
-  double e_grav = 0.0;  // (1/2) sum_i m_i phi_i, no self-energy (SPEC 3)
-  double e_ext = 0.0;   // sum m psi(x_i) in the point mass's potential (SPEC 7)
+  double e_int = 0.0;   // sum m u(rho) (docs/physics.md §2)
+  double e_grav = 0.0;  // (1/2) sum_i m_i phi_i, no self-energy (docs/physics.md §3)
+  double e_ext = 0.0;   // sum m psi(x_i) in the point mass's potential (docs/physics.md §7)
   Vec3 momentum = Vec3::Zero();
   double lz = 0.0;  // sum m (x v_y - y v_x), about the point mass at the origin
   Vec3 center_of_mass = Vec3::Zero();

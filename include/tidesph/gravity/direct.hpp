@@ -1,6 +1,6 @@
 #pragma once
-// Direct O(N^2) self-gravity: every local target against every particle (SPEC 3). Pure: the
-// sources are whatever the caller gathered, all of them in ascending id on every rank; they are
+// Direct O(N^2) self-gravity: every local target against every particle (docs/physics.md §3). Pure:
+// the sources are whatever the caller gathered, all of them in ascending id on every rank; they are
 // summed in chunks of 256 in Morton order (ties by id) within the cube around them all, so the
 // sum order is the same on every rank count. A chunk whose box lies beyond u = 6.5 of its
 // largest h (with symmetric softening, of the larger of that and the target's h) pulls as point

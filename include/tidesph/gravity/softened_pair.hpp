@@ -1,6 +1,6 @@
 #pragma once
-// The pull of one Gaussian mass cloud (SPEC 3, thesis 3.3.19-21): the mass of cloud j inside
-// radius x_ij pulls as a point, so
+// The pull of one Gaussian mass cloud (docs/physics.md §3, thesis 3.3.19-21): the mass of cloud j
+// inside radius x_ij pulls as a point, so
 //   a_i = -G m_j x_ij / r^3 * [erf(u) - (2/sqrt(pi)) u exp(-u^2)],  u = r / h_j,
 //   phi_j(x_i) = -G m_j erf(u) / r.
 // These are the scalar forms, by the library functions, that the tests hold the kernels to; the

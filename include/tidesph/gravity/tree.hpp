@@ -1,5 +1,5 @@
 #pragma once
-// Barnes-Hut self-gravity with the seed's Gaussian softening (SPEC 3). Pure: no MPI.
+// Barnes-Hut self-gravity with the seed's Gaussian softening (docs/physics.md §3). Pure: no MPI.
 //
 // A tree's items are points (particles, exact erf-softened pair terms when near) and, on more
 // than one rank, multipoles received from other ranks: cells of their trees that passed the

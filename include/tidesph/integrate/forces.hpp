@@ -44,7 +44,7 @@ struct Physics {
   double viscosity_softening = 0.1;
   double pair_separation_floor = 1.0;
   timestep::Constants step;
-  // The point mass (SPEC 7): what it is. Its mass, position and velocity are run state
+  // The point mass (docs/physics.md §7): what it is. Its mass, position and velocity are run state
   // (external::PointMassState), which the evaluation reads and the steppers step.
   external::PointMassModel black_hole;
   bool absorb = false;
@@ -81,8 +81,8 @@ struct Evaluation {
   std::size_t ghosts = 0;
 };
 
-// What the time-step criteria read of the local particles after an evaluation (SPEC 6): their
-// id, density and h, and the evaluation's sound speeds and step bounds.
+// What the time-step criteria read of the local particles after an evaluation (docs/physics.md §6):
+// their id, density and h, and the evaluation's sound speeds and step bounds.
 timestep::LocalFields step_fields(const Particles& particles, const Evaluation& evaluation);
 
 // step_bounds: approach_time, separation and external_step only (individual steps' substeps).
@@ -105,7 +105,7 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
                      SmoothingLengths smoothing = SmoothingLengths::update,
                      std::span<const std::uint8_t> active = {});
 
-// SPEC 2 at t = 0: `passes` rounds of h -> rho -> h from the starting density.
+// docs/physics.md §2 at t = 0: `passes` rounds of h -> rho -> h from the starting density.
 void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,
                               Particles& particles, int passes);
 

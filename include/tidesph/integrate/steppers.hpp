@@ -1,6 +1,6 @@
 #pragma once
-// The time steppers: classic fourth-order Runge-Kutta for x'' = a(x, v) (SPEC 5: the thesis's
-// "Runge-Kutta"), and kick-drift-kick leapfrog.
+// The time steppers: classic fourth-order Runge-Kutta for x'' = a(x, v) (docs/physics.md §5: the
+// thesis's "Runge-Kutta"), and kick-drift-kick leapfrog.
 
 #include "tidesph/integrate/forces.hpp"
 
@@ -43,17 +43,17 @@ void close_leapfrog_step(Particles& particles, external::PointMassState& hole,
 // particle drifts at every substep (x += dt v_half) and carries its predicted v and u
 // (v_half + (t - t_mid) a) and density (rho_0 exp((rho-dot / rho) (t - t_0)), from its last
 // evaluation; Springel 2005, section 3), which the active particles' forces read, and from which
-// every evaluation takes h: where SPEC 2 takes h from the density of the evaluation before, a
-// particle's h here follows its density predicted to the evaluation's time (as GADGET-2's;
-// step_levels = 0 keeps the seed's lag). Between
-// substeps only the active particles are summed (evaluate_forces' `active`); after that an
-// active particle closes its step, takes its new level (next_level: aligned, so that every step
-// ends on the base's end) and opens the next. The base ends with every particle drifted and
-// predicted, its closing kick pending (close_leapfrog_step after the caller's next evaluation,
-// as above), and particles.work the interactions each particle took part in over the base
-// (the decomposition's weight: the centre of a collapse does most of the work); particles stay
-// on their rank throughout. Throws NumericalError, on every rank,
-// when a particle's bound falls under dt_min, or its step would be below base / 2^40.
+// every evaluation takes h: where docs/physics.md §2 takes h from the density of the evaluation
+// before, a particle's h here follows its density predicted to the evaluation's time (as
+// GADGET-2's; step_levels = 0 keeps the seed's lag). Between substeps only the active particles are
+// summed (evaluate_forces' `active`); after that an active particle closes its step, takes its new
+// level (next_level: aligned, so that every step ends on the base's end) and opens the next. The
+// base ends with every particle drifted and predicted, its closing kick pending
+// (close_leapfrog_step after the caller's next evaluation, as above), and particles.work the
+// interactions each particle took part in over the base (the decomposition's weight: the centre of
+// a collapse does most of the work); particles stay on their rank throughout. Throws
+// NumericalError, on every rank, when a particle's bound falls under dt_min, or its step would be
+// below base / 2^40.
 struct BlockStep {
   double base = 0.0;              // the base step taken
   double smallest = 0.0;          // the shortest particle step in it

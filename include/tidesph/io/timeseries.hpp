@@ -11,7 +11,7 @@
 
 namespace tidesph::io {
 
-// What the point mass has taken so far (SPEC 7); zeros without one.
+// What the point mass has taken so far (docs/physics.md §7); zeros without one.
 struct AccretionTotals {
   double mass_bh = 0.0;
   std::uint64_t n_accreted = 0;

@@ -1,9 +1,9 @@
 #pragma once
 // Initial particles of a scene: random positions in each body's sphere from a GSL generator
-// seeded by the scene (SPEC 8), so a scene is reproducible on any rank count; a polytrope's from
-// a stretched lattice, a file body's from its snapshot. A uniform body's
-// points are uniform in the ball; an inverse_r body's are the same draws stretched radially,
-// r = R s^(3/2) for a uniform point at R s, so that the enclosed mass grows as r^2.
+// seeded by the scene (docs/physics.md §8), so a scene is reproducible on any rank count; a
+// polytrope's from a stretched lattice, a file body's from its snapshot. A uniform body's points
+// are uniform in the ball; an inverse_r body's are the same draws stretched radially, r = R s^(3/2)
+// for a uniform point at R s, so that the enclosed mass grows as r^2.
 
 #include <limits>
 #include <vector>
@@ -19,7 +19,7 @@ struct InitialParticle {
   Vec3 position;
   Vec3 velocity;
   double mass;
-  double density;  // the body's density where the particle is: where SPEC 2's h starts
+  double density;  // the body's density where the particle is: where docs/physics.md §2's h starts
   // Adiabatic EOS: the body's internal_energy plus the particle's share of the body's
   // blast_energy, per unit mass; NaN where the body sets none (the run takes the polytropic
   // relation at the settled density).

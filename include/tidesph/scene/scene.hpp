@@ -31,7 +31,7 @@ enum class Layout { random, polytrope, file };
 
 struct ParticlesSection {
   std::uint64_t seed = 1;
-  std::optional<double> mass;  // default 4 pi / (3 N) (SPEC 1)
+  std::optional<double> mass;  // default 4 pi / (3 N) (docs/physics.md §1)
 };
 
 // A body on a Kepler orbit about the point mass (its centre and velocity follow): by its
@@ -77,11 +77,12 @@ struct HydroSection {
   HydroModel model = HydroModel::sph;
   double gamma = 4.0 / 3.0;
   // c_s0, which the seed never gives: 0.45 puts a uniform gamma = 4/3 sphere of density 1/2
-  // (each collision star) in virial equilibrium, 3 int P dV = -W (README). With a polytrope or
-  // file body it is derived: the first such body's K = c_s0^2 / gamma sets it.
+  // (each collision star) in virial equilibrium, 3 int P dV = -W (docs/physics.md). With a
+  // polytrope or file body it is derived: the first such body's K = c_s0^2 / gamma sets it.
   double sound_speed = 0.45;
   Viscosity viscosity = Viscosity::seed;
-  // s in (x.v) / (x^2 + s^2 h^2): 0 is the seed's exact, singular form (SPEC 6 regularisation).
+  // s in (x.v) / (x^2 + s^2 h^2): 0 is the seed's exact, singular form (docs/physics.md §6
+  // regularisation).
   double viscosity_softening = 0.1;
   Formulation formulation = Formulation::seed;
   EquationOfState eos = EquationOfState::polytropic;
@@ -95,13 +96,13 @@ struct HydroSection {
 struct KernelSection {
   double eta = 1.0;
   double q_max = 4.0;
-  // Cap on h (SPEC 2): a particle with under ~5.6 neighbours has no finite h.
+  // Cap on h (docs/physics.md §2): a particle with under ~5.6 neighbours has no finite h.
   double h_max = 1.0;
   // Floor on h, 0 (the seed: none). In pure N-body mode h is only the gravitational softening,
-  // and a cold clump whose softening follows its density collapses without limit (SPEC 8's
-  // note); a floor ends that singularity (README).
+  // and a cold clump whose softening follows its density collapses without limit (docs/physics.md
+  // §8's note); a floor ends that singularity (docs/physics.md §8).
   double h_min = 0.0;
-  int initial_passes = 4;  // h -> rho -> h fixed-point passes at t = 0 (SPEC 2)
+  int initial_passes = 4;  // h -> rho -> h fixed-point passes at t = 0 (docs/physics.md §2)
 };
 
 struct GravitySection {
@@ -116,9 +117,9 @@ struct GravitySection {
 };
 
 struct BlackHoleSection {
-  external::Potential potential = external::Potential::none;  // SPEC 7
+  external::Potential potential = external::Potential::none;  // docs/physics.md §7
   double mass_ratio = 100.0;          // M over the gas mass at the start (the seed's 100 : 1)
-  double schwarzschild_radius = 0.3;  // a, in R0 (SPEC 7 explains the choice)
+  double schwarzschild_radius = 0.3;  // a, in R0 (docs/physics.md §7 explains the choice)
   bool absorb = true;                 // particles inside r < a are removed, their mass added to M
   // false: fixed at the origin (the seed). true: it feels the gas and moves, conserving the
   // total momentum; bodies on orbits then follow relative orbits in G (M + m), the hole and
@@ -129,7 +130,8 @@ struct BlackHoleSection {
   std::array<double, 3> velocity{0.0, 0.0, 0.0};
 };
 
-// SPEC 5: the seed's classic Runge-Kutta; leapfrog: kick-drift-kick, one evaluation a step.
+// docs/physics.md §5: the seed's classic Runge-Kutta; leapfrog: kick-drift-kick, one evaluation a
+// step.
 enum class Integrator { rk4, leapfrog };
 
 struct TimeSection {
@@ -139,7 +141,7 @@ struct TimeSection {
   // Individual time steps (leapfrog only): > 0 lets each particle take its own step, base / 2^k,
   // the base at most 2^step_levels times the step rank 0 chose (the smallest bound, with the
   // growth cap), k as deep as the particle's own bounds need (integrate/steppers.hpp). 0: one
-  // global step for every particle (SPEC 6, the seed).
+  // global step for every particle (docs/physics.md §6, the seed).
   int step_levels = 0;
   double end = 15.0;
   double dt_initial = 0.01;
@@ -148,7 +150,8 @@ struct TimeSection {
   double frcv = 0.3;
   double fhcv = 0.3;
   double dtgmax = 1.05;
-  // dT3 and dT4 separations floored at this times h (SPEC 6 regularisation; 0 = seed's form).
+  // dT3 and dT4 separations floored at this times h (docs/physics.md §6 regularisation; 0 = seed's
+  // form).
   double pair_separation_floor = 1.0;
   double dt_min = 1e-9;  // a step under this is a numerical failure (exit 3)
   // A rise of e_tot + e_absorbed above its lowest value by more than this times the energy

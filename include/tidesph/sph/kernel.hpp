@@ -1,5 +1,6 @@
 #pragma once
-// The seed's 3-D Gaussian kernel (SPEC 2, thesis 3.3.9 and 3.3.18 with its sign erratum).
+// The seed's 3-D Gaussian kernel (docs/physics.md §2, thesis 3.3.9 and 3.3.18 with its sign
+// erratum).
 
 #include <cmath>
 
@@ -20,12 +21,13 @@ inline Vec3 gaussian_kernel_gradient(const Vec3& separation, double smoothing_le
   return (-2.0 * w / (smoothing_length * smoothing_length)) * separation;
 }
 
-// Mass fraction of the Gaussian outside r = q h: erfc(q) + (2/sqrt(pi)) q exp(-q^2) (SPEC 2).
+// Mass fraction of the Gaussian outside r = q h: erfc(q) + (2/sqrt(pi)) q exp(-q^2)
+// (docs/physics.md §2).
 inline double truncated_mass_fraction(double q) {
   return std::erfc(q) + 2.0 / sqrt_pi * q * std::exp(-q * q);
 }
 
-// h = eta (m / rho)^(1/3) (SPEC 2, thesis 3.3.11-12), kept within [h_min, h_max].
+// h = eta (m / rho)^(1/3) (docs/physics.md §2, thesis 3.3.11-12), kept within [h_min, h_max].
 inline double smoothing_length_from_density(double mass, double density, double eta, double h_min,
                                             double h_max) {
   const double h = eta * std::cbrt(mass / density);

@@ -1,7 +1,7 @@
 #pragma once
-// The SPH sums of SPEC 2 and 4 over local targets and local+ghost sources, found by an octree
-// neighbour search. Pure functions: no MPI, no globals. Each target's neighbours are summed in
-// the octree's slot order, (Morton key in `cube`, id): with the same cube on every rank the
+// The SPH sums of docs/physics.md §2 and 4 over local targets and local+ghost sources, found by an
+// octree neighbour search. Pure functions: no MPI, no globals. Each target's neighbours are summed
+// in the octree's slot order, (Morton key in `cube`, id): with the same cube on every rank the
 // result does not depend on how particles are spread over ranks, nor on which extra ghosts are
 // present (a source beyond every cut is never a neighbour).
 
@@ -49,18 +49,18 @@ struct NeighbourSettings {
 // Outputs per local particle; spans of what is off may be empty.
 struct NeighbourSums {
   // rho_i = sum_j m_j W(x_ij, h_j), self term included (3.3.13); the kernel is cut to zero
-  // beyond q_max h_j, not renormalised (SPEC 2 decision).
+  // beyond q_max h_j, not renormalised (docs/physics.md §2 decision).
   std::span<double> density;
   std::span<Vec3> density_gradient;  // grad rho_i = sum_j m_j grad_i W(x_ij, h_j) (3.3.14)
   std::span<double> density_rate;    // rho-dot_i = sum_j m_j v_ij . grad_i W(x_ij, h_j) (3.3.3)
-  // The seed's artificial viscosity (SPEC 4, thesis 3.3.23-26) is added here:
+  // The seed's artificial viscosity (docs/physics.md §4, thesis 3.3.23-26) is added here:
   // a_i -= sum_j (x_j - x_i) q_ji, q_ji = [((x_ij.v_ij)/(x_ij^2 + s^2 h_i^2))^2 -
   // rhodot_i/(3 rho_i)] exp(-(x_ij/h_i)^2), over j with 0 < x_ij < q_max h_i, zero for receding
   // pairs, expanding flow (rhodot_i < 0) and negative q. s = 0 is the seed's exact form; s > 0
-  // Monaghan's softened denominator (SPEC 6, allowed regularisation).
+  // Monaghan's softened denominator (docs/physics.md §6, allowed regularisation).
   std::span<Vec3> acceleration;
-  // Pair bounds for dT3 and dT4 (SPEC 6 decisions): over ordered pairs (i, j) inside q_max h_i
-  // and (j, i) inside q_max h_j, separations floored at floor * (that particle's h):
+  // Pair bounds for dT3 and dT4 (docs/physics.md §6 decisions): over ordered pairs (i, j) inside
+  // q_max h_i and (j, i) inside q_max h_j, separations floored at floor * (that particle's h):
   //   approach_time_i = min floored separation / |v_ij|  (dT3 / FRCV)
   //   separation_i    = min floored separation (divided by c_s(i) this bounds dT4 / FHCV)
   std::span<double> approach_time;

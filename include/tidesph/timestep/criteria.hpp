@@ -1,5 +1,5 @@
 #pragma once
-// The seed's global time step (SPEC 6, thesis 3.4.1-5):
+// The seed's global time step (docs/physics.md §6, thesis 3.4.1-5):
 //   dT = min(dT1, dT2, dT3, dT4, DTGMAX * PDT)
 // Each rank proposes candidates from its own particles; rank 0 takes the minimum and applies the
 // growth cap (choose_step in integrate/step.cpp). Both halves are pure functions here.
@@ -42,8 +42,8 @@ struct Constants {
 };
 
 // Candidates from local particles. sound_speed all zero (N-body mode) gives dT2 and dT4 no
-// bound; zero relative speed gives dT3 none (SPEC 6 decisions). dT1 uses the local free-fall
-// time sqrt(3 pi / (32 G rho)), which is sqrt(rho0 / rho_max) when G = 3 pi / 32.
+// bound; zero relative speed gives dT3 none (docs/physics.md §6 decisions). dT1 uses the local
+// free-fall time sqrt(3 pi / (32 G rho)), which is sqrt(rho0 / rho_max) when G = 3 pi / 32.
 struct LocalFields {
   std::span<const ParticleId> id;
   std::span<const double> density;
