@@ -209,7 +209,16 @@ void report_end(const tidesph::domain::Communicator& comm, const tidesph::scene:
 }
 
 int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
-  tidesph::code_path();  // TIDESPH_KERNELS checked before anything is read or written
+  // TIDESPH_KERNELS checked before anything is read or written, on every rank (on a cluster of
+  // mixed CPUs one rank alone may lack the path), and every rank learns the first refusal.
+  std::string refused;
+  try {
+    tidesph::code_path();
+  } catch (const tidesph::InputError& e) {
+    refused = "rank " + std::to_string(comm.rank()) + ": " + e.what();
+  }
+  refused = comm.first_message(refused);
+  if (!refused.empty()) throw tidesph::InputError(refused);
   tidesph::app::RunOptions options;
   options.show_progress = !cl.quiet;
   options.stop_at = cl.stop_at;

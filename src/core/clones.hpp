@@ -10,12 +10,15 @@
 // Only the functions defined in the header take the clone's target: the inline functions and
 // templates defined before it (the standard library's, lanes.hpp's) keep the baseline, so no
 // definition that the linker may merge holds instructions that another CPU lacks. The formulas they
-// use are always_inline, and so compiled into each clone. Where GCC cannot make clones (another
-// compiler or CPU, or no libmvec), only clone_baseline exists.
+// use are always_inline, and so compiled into each clone. Each header of loops is included by one
+// translation unit only. Where GCC cannot make clones (another compiler or CPU, or no libmvec),
+// and in a build for its own machine (-DTIDESPH_NATIVE=ON), only clone_baseline exists,
+// compiled with the build's flags.
 
 #include "tidesph/core/code_path.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(TIDESPH_LIBMVEC) && \
+    !defined(TIDESPH_NATIVE_ARCH)
 #define TIDESPH_CLONES 1
 #define TIDESPH_CLONE_OF(f)                                                  \
   (::tidesph::compiled_clone() == ::tidesph::Clone::avx512 ? clone_avx512::f \

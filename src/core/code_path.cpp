@@ -79,15 +79,27 @@ CodePath code_path() {
       choice != "baseline" && choice != "portable")
     throw InputError("TIDESPH_KERNELS=" + choice +
                      ": expected auto, avx512, avx2, baseline or portable (docs/output.md)");
+#ifdef TIDESPH_NATIVE_ARCH
+  if (choice == "avx512" || choice == "avx2" || choice == "baseline")
+    throw InputError("TIDESPH_KERNELS=" + choice +
+                     ": this build has one path, its build machine's (-DTIDESPH_NATIVE=ON)");
+#endif
   if ((choice == "avx512" && !cpu_runs(Clone::avx512)) ||
       (choice == "avx2" && !cpu_runs(Clone::avx2)))
     throw InputError("TIDESPH_KERNELS=" + choice + ": this CPU (or this build) does not run it");
 #if defined(TIDESPH_AVX512) && defined(TIDESPH_LIBMVEC)
-  path.hand_written = (choice.empty() || choice == "auto" || choice == "avx512") &&
-                      avx512::available() && compiled_clone() == Clone::avx512;
-#endif
 #ifdef TIDESPH_CLONES
+  const bool v4_clone = compiled_clone() == Clone::avx512;  // the intrinsics go with it
+#else
+  const bool v4_clone = true;  // the one path, compiled for this machine
+#endif
+  path.hand_written =
+      (choice.empty() || choice == "auto" || choice == "avx512") && avx512::available() && v4_clone;
+#endif
+#if defined(TIDESPH_CLONES)
   path.clones = clone_name(compiled_clone());
+#elif defined(TIDESPH_NATIVE_ARCH)
+  path.clones = "none (-march=native)";
 #else
   path.clones = "none (not multi-versioned)";
 #endif

@@ -380,8 +380,11 @@ std::uint64_t row_checksum(std::uint64_t first_row, std::uint64_t rows, std::siz
 
 namespace {
 
-// 64-bit words, each xor-ed in and multiplied by FNV's odd prime: every step is a bijection of
-// the running value, so one damaged word always changes the digest. The tail is zero-padded.
+// 64-bit words, each xor-ed in, multiplied by FNV's odd prime and its high bits folded down:
+// every step is a bijection of the running value, so one damaged word always changes the
+// digest, and the fold carries a change in the high bits into the low ones, which the next
+// multiplication spreads again (without it two flips of bit 63 would cancel). The tail is
+// zero-padded.
 struct Digest {
   std::uint64_t value = 1469598103934665603ULL;
   void add(const unsigned char* bytes, std::size_t n) {
@@ -389,6 +392,7 @@ struct Digest {
       std::uint64_t word = 0;
       std::memcpy(&word, bytes + k, std::min<std::size_t>(8, n - k));
       value = (value ^ word) * 1099511628211ULL;
+      value ^= value >> 29;
     }
   }
 };
@@ -433,8 +437,10 @@ std::string seal_file(const std::string& path, const std::string& kind) {
   const int fd = ::open(path.c_str(), O_WRONLY);
   const bool ok =
       fd >= 0 && ::pwrite(fd, block.data(), block.size(), 0) == static_cast<ssize_t>(block.size());
-  if (fd >= 0) ::close(fd);
-  return ok ? "" : path + ": cannot write its seal (" + std::strerror(errno) + ")";
+  const std::string why = ok ? "" : std::strerror(errno);  // before close() can change errno
+  const bool closed = fd < 0 || ::close(fd) == 0;
+  if (!ok) return path + ": cannot write its seal (" + why + ")";
+  return closed ? "" : path + ": cannot write its seal (" + std::strerror(errno) + ")";
 }
 
 SealCheck check_seal(const std::string& path, const std::string& kind) {
@@ -450,8 +456,19 @@ SealCheck check_seal(const std::string& path, const std::string& kind) {
   const std::string head(block, strnlen(block, got));
   const std::string prefix = "tidesph " + kind + " seal 1: ";
   if (head.rfind(prefix, 0) != 0) {
+    // A file made with room for a seal has HDF5's signature right after it: its seal is damaged
+    // (never read as an unsealed file, which has the signature at its start).
+    static const unsigned char hdf5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    unsigned char after_block[8] = {0};
+    std::FILE* again = std::fopen(path.c_str(), "rb");
+    const bool room = again && std::fseek(again, static_cast<long>(seal_bytes), SEEK_SET) == 0 &&
+                      std::fread(after_block, 1, 8, again) == 8 &&
+                      std::memcmp(after_block, hdf5_signature, 8) == 0;
+    if (again) std::fclose(again);
+    out.sealed = room;
     out.problem =
-        "no tidesph " + kind + " seal in its first " + std::to_string(seal_bytes) + " bytes";
+        room ? "its seal is damaged"
+             : "no tidesph " + kind + " seal in its first " + std::to_string(seal_bytes) + " bytes";
     return out;
   }
   out.sealed = true;

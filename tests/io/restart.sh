@@ -218,8 +218,12 @@ expect 2 "truncated\|not an HDF5 file" --restart "$work/truncated.h5"
 expect 2 "damaged" --restart "$work/damaged.h5"
 # An attribute of the run state changed (as a stray byte or a hand edit would): refused, by the
 # seal, which covers the whole file. Behind the seal each attribute and dataset has a checksum of
-# its own, the only check of an unsealed (older) checkpoint: with the seal zeroed, they find it.
-unseal() { dd if=/dev/zero of="$1" bs=512 count=1 conv=notrunc status=none; }
+# its own, the only check of an unsealed (older) checkpoint: with the seal's block removed
+# (h5unjam), they find it. A damaged seal is refused as damaged, never read as unsealed.
+unseal() { h5unjam -i "$1" -o "$1.unsealed" >/dev/null && mv "$1.unsealed" "$1"; }
+cp "$good" "$work/seal-zeroed.h5"
+dd if=/dev/zero of="$work/seal-zeroed.h5" bs=16 count=1 conv=notrunc status=none
+TIDESPH_RESTART_UNSEALED=1 expect 2 "its seal is damaged" --restart "$work/seal-zeroed.h5"
 "$python" -c "import h5py, shutil, sys; shutil.copy(sys.argv[1], sys.argv[2]); h5py.File(sys.argv[2], 'r+').attrs['Time'] = 0.25" "$good" "$work/edited.h5"
 expect 2 "changed after it was written" --restart "$work/edited.h5"
 unseal "$work/edited.h5"

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -58,12 +59,12 @@ std::string sealed_test_file(const std::string& name) {
   return path;
 }
 
-void flip_byte(const std::string& path, long at) {
+void flip_byte(const std::string& path, long at, int bits = 0x10) {
   std::FILE* f = std::fopen(path.c_str(), "r+b");
   std::fseek(f, at, SEEK_SET);
   const int c = std::fgetc(f);
   std::fseek(f, at, SEEK_SET);
-  std::fputc(c ^ 0x10, f);
+  std::fputc(c ^ bits, f);
   std::fclose(f);
 }
 
@@ -93,6 +94,29 @@ TEST(Seal, FindsEveryDamagedByteTruncationAndEditedSeal) {
     flip_byte(path, at);
   }
   EXPECT_EQ(check_seal(path, "test").problem, "");
+  // Two flips of a byte's top bit 8 bytes apart (the sign bits of two doubles): in a digest
+  // without its fold of the high bits they cancel.
+  flip_byte(path, static_cast<long>(seal_bytes) + 7, 0x80);
+  flip_byte(path, static_cast<long>(seal_bytes) + 15, 0x80);
+  EXPECT_NE(check_seal(path, "test").problem, "");
+  flip_byte(path, static_cast<long>(seal_bytes) + 7, 0x80);
+  flip_byte(path, static_cast<long>(seal_bytes) + 15, 0x80);
+  // 2000 random pairs of single-bit flips: every one found (a weak digest would let some pass).
+  std::mt19937 draw(11);
+  std::uniform_int_distribution<long> place(static_cast<long>(seal_bytes), end - 1);
+  std::uniform_int_distribution<int> bit(0, 7);
+  int missed = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const long a = place(draw), b = place(draw);
+    const int ba = 1 << bit(draw), bb = 1 << bit(draw);
+    if (a == b) continue;
+    flip_byte(path, a, ba);
+    flip_byte(path, b, bb);
+    missed += check_seal(path, "test").problem.empty() ? 1 : 0;
+    flip_byte(path, a, ba);
+    flip_byte(path, b, bb);
+  }
+  EXPECT_EQ(missed, 0);
   // The first digit of the seal's length changed ("tidesph test seal 1: 3001 bytes ...").
   flip_byte(path, 21);
   EXPECT_EQ(check_seal(path, "test").problem, "its seal is damaged");

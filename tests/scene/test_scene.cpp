@@ -31,6 +31,19 @@ TEST(Scene, DefaultsAndParticleMass) {
   EXPECT_DOUBLE_EQ(s.units.G, 3 * pi / 32);
 }
 
+TEST(Scene, KeysWithoutValuesAndMissingSections) {
+  // `count:` with nothing after it is a YAML null: as absent, so the required key is missing
+  // (it was once read as 0, a body of no particles).
+  EXPECT_NE(error_of("bodies:\n  - {count: , radius: 1}\n").find("bodies.0.count"),
+            std::string::npos);
+  // A polytrope with no hydro section takes hydro's defaults (sph, gamma 4/3) and derives c_s0
+  // from its mass and radius; looking up hydro.sound_speed in the missing section once threw.
+  const Scene s =
+      parse_scene("bodies:\n  - {layout: polytrope, count: 100, radius: 1}\n", "p.yaml");
+  EXPECT_GT(s.hydro.sound_speed, 0.0);
+  EXPECT_NE(s.hydro.sound_speed, 0.45);  // derived, not the default
+}
+
 TEST(Scene, OverridesFractionsAndListIndices) {
   const Scene s = parse_scene(
       minimal, "s.yaml", {"hydro.gamma=5/3", "time.end=2.5", "bodies.0.count=7", "kernel.q_max=3"});

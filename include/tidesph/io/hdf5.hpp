@@ -167,7 +167,7 @@ inline constexpr std::size_t seal_bytes = 512;
 std::string seal_file(const std::string& path, const std::string& kind);
 
 struct SealCheck {
-  bool sealed = false;  // the first bytes are a seal of `kind`
+  bool sealed = false;  // the file has a seal of `kind`, or room for one (then damaged)
   std::string problem;  // "" when sealed and intact; else what is wrong (one line)
 };
 // One process alone: whether `path` is a sealed file of `kind` whose bytes match the seal.
