@@ -6,7 +6,7 @@ TIDESPH_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 TIDESPH_BUILD=${TIDESPH_BUILD:-$TIDESPH_ROOT/build}
 TIDESPH_PACKAGES=(g++ make cmake pkg-config openmpi-bin libopenmpi-dev libhdf5-openmpi-dev hdf5-tools
   libeigen3-dev libgsl-dev libgtest-dev libyaml-cpp-dev libcli11-dev clang-format-14
-  python3 python3-numpy python3-h5py python3-matplotlib)
+  python3 python3-numpy python3-h5py python3-matplotlib python3-yt)
 
 tidesph_install_packages() {
   local missing=()

@@ -39,6 +39,17 @@ void write_units(hid_t file, const SnapshotModel& u) {
     h5::write_attribute(g.get(), "UnitTime_in_s", time);
     h5::write_attribute(g.get(), "GravityConstantInternal", u.gravitational_constant);
   }
+  {  // in words, for a reader who opens the Header: whether the figures above mean anything
+    h5::Handle header = h5::open_group(file, "Header");
+    h5::write_attribute(
+        header.get(), "UnitSystem",
+        std::string(length == 1.0 && mass == 1.0
+                        ? "dimensionless: the scene sets no units (units.length_in_cm and "
+                          "units.mass_in_g are 1), so 1 cm and 1 g stand for its code length and "
+                          "mass (in the seed's scenes R0 and rho0 R0^3)"
+                        : "physical: code length and mass from the scene's units.length_in_cm and "
+                          "units.mass_in_g, the time unit from them and units.G"));
+  }
   h5::Handle units = h5::create_group(file, "Units");
   h5::write_attribute(units.get(), "Unit length in cgs (U_L)", length);
   h5::write_attribute(units.get(), "Unit mass in cgs (U_M)", mass);
