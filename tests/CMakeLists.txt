@@ -92,6 +92,11 @@ add_test(NAME yt_client
          COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/yt_client.py $<TARGET_FILE:tidesph>
                  ${PROJECT_SOURCE_DIR}/run/scenes)
 set_tests_properties(yt_client PROPERTIES ENVIRONMENT "${TIDESPH_TEST_ENV}" SKIP_RETURN_CODE 77)
+# ParaView's pvbatch on a snapshot's XDMF file (skipped where ParaView is not installed).
+add_test(NAME paraview_client
+         COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/io/paraview_client.py
+                 $<TARGET_FILE:tidesph> ${PROJECT_SOURCE_DIR}/run/scenes)
+set_tests_properties(paraview_client PROPERTIES ENVIRONMENT "${TIDESPH_TEST_ENV}" SKIP_RETURN_CODE 77)
 
 # The command line: bad input exits 2 with one line naming the key, on 1 and 2 ranks.
 foreach(ranks 1 2)
@@ -149,7 +154,8 @@ function(tidesph_label label timeout)
 endfunction()
 tidesph_label(unit 120 unit reproduce_measures tde_diagnostics format)
 tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2
-              io_tests_np1 io_tests_np2 snapshot_python yt_client injected_fault)
+              io_tests_np1 io_tests_np2 snapshot_python yt_client paraview_client
+              injected_fault)
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
 tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
               command_line_np2 faults_short)
