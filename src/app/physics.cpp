@@ -81,4 +81,14 @@ io::SnapshotModel snapshot_model_of(const scene::Scene& s) {
   return m;
 }
 
+std::string run_code_path(const scene::Scene& scene) {
+  const CodePath path = code_path();
+  std::string out = path.describe();
+  if (scene.gravity.self == scene::SelfGravity::tree)
+    out += std::string(", tree far field in ") +
+           (path.hand_written && scene.gravity.single_precision_far_field ? "single" : "double") +
+           " precision";
+  return out;
+}
+
 }  // namespace tidesph::app

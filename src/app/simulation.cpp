@@ -236,7 +236,7 @@ void decompose(const domain::Communicator& comm, RunState& state) {
 RunState fresh_state(const scene::Scene& scene, const std::vector<scene::InitialParticle>& initial,
                      const domain::Communicator& comm) {
   RunState state;
-  state.code_paths = comm.broadcast(code_path().describe());  // rank 0's, as every record
+  state.code_paths = comm.broadcast(run_code_path(scene));  // rank 0's, as every record
   state.initial_particle_count = initial.size();
   for (const auto& p : initial) state.initial_gas_mass += p.mass;
   const integrate::Physics physics = physics_of(scene);
@@ -375,8 +375,9 @@ std::string ending_line(Ending ending, const RunState& state) {
 // A restart on another code path than the run's last (another CPU, another build, or
 // TIDESPH_KERNELS) goes on, and says once that the run is no longer bit-reproducible from its
 // start: returns that note ("" on the same path). The path joins the run's record.
-std::string note_code_path(const domain::Communicator& comm, RunState& state) {
-  const std::string now = comm.broadcast(code_path().describe());
+std::string note_code_path(const domain::Communicator& comm, const scene::Scene& scene,
+                           RunState& state) {
+  const std::string now = comm.broadcast(run_code_path(scene));
   const std::size_t last = state.code_paths.rfind(" | ");
   const std::string before =
       last == std::string::npos ? state.code_paths : state.code_paths.substr(last + 3);
@@ -415,12 +416,12 @@ class RunLoop {
     if (!state_.decomposition_valid) decompose(comm_, state_);  // another rank count
     reschedule_outputs(state_, out_);
     note_direct_sum_cost(comm_, scene_, state_.particles, options_.show_progress);
-    const std::string path_note = resumed ? note_code_path(comm_, state_) : "";
+    const std::string path_note = resumed ? note_code_path(comm_, scene_, state_) : "";
     if (options_.write_output)
       files_ = prepare_output(comm_, scene_, physics_.absorb, resumed ? &state_ : nullptr);
     log(std::string(resumed ? "restart" : "start") + " at " + when(state_) + " on " +
         std::to_string(comm_.size()) + (comm_.size() == 1 ? " rank" : " ranks") + ": tidesph " +
-        version() + ", " + comm_.broadcast(code_path().describe()));
+        version() + ", " + comm_.broadcast(run_code_path(scene_)));
     if (!path_note.empty()) {
       if (comm_.is_root()) std::fprintf(stderr, "tidesph: note: %s\n", path_note.c_str());
       log("note: " + path_note);

@@ -67,6 +67,11 @@ restarts_identically() {
 # Tree gravity: the decomposition is in the checkpoint, so the same ranks rebuild the same
 # trees and essential trees, and a restart is bit-identical too.
 restarts_identically tree gravity.self=tree
+# The record of a tree run says the far field's precision: single where the hand-written AVX-512
+# loops run (gravity.far_field: single, the default), else double.
+far=$(grep -qw avx512f /proc/cpuinfo && echo single || echo double)
+"$python" -c "import h5py, sys; p = h5py.File(sys.argv[1], 'r')['Code'].attrs['CodePaths']; p = p.decode() if isinstance(p, bytes) else str(p); sys.exit(0 if p.endswith('tree far field in ' + sys.argv[2] + ' precision') else 1)" \
+  "$work/tree-full/snapshot_0003.h5" "$far" && pass || fail "the tree run's CodePaths does not give its far field ($far)"
 # Leapfrog: a checkpoint between the opening and the closing kick holds the half-step
 # velocities and says so (HalfKickPending), and the restarted run closes the kick as the
 # uninterrupted one does.

@@ -18,6 +18,11 @@ external::PointMassState initial_point_mass(const scene::Scene& scene, double ga
 // The scene's integrator: RK4, leapfrog, or leapfrog with individual time steps.
 integrate::Integrator integrator_of(const scene::Scene& scene);
 
+// The code path this process runs the scene on, as the run's record holds it (snapshots'
+// /Code/CodePaths, checkpoints): core/code_path.hpp's, and with tree gravity the precision its
+// far field takes ("single" only on the hand-written AVX-512 path, gravity.far_field: single).
+std::string run_code_path(const scene::Scene& scene);
+
 // What a snapshot's Header says of the scene's model and units.
 io::SnapshotModel snapshot_model_of(const scene::Scene& scene);
 
