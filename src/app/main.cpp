@@ -240,14 +240,22 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
       throw tidesph::InputError(r.checkpoint + ": cannot restart from it: " + e.what());
     }
     if (!r.keeps_energy_accounting) state.energy_guard = {};
-    if (state.time >= r.scene.time.end) {
+    if (state.time > r.scene.time.end) {
       if (comm.is_root())
         std::printf(
-            "tidesph: %s is at t = %.17g, already at time.end = %g: nothing to do "
+            "tidesph: %s is at t = %.17g, past time.end = %g: nothing to do "
             "(to go on, restart with --set time.end=LATER)\n",
             r.checkpoint.c_str(), state.time, r.scene.time.end);
       return tidesph::exit_ok;
     }
+    // The final checkpoint (at time.end exactly) is written before the final row and snapshot:
+    // a run killed between them is finished by evaluating that state once more, which writes
+    // them as the run never stopped would have (and again, identical, where they exist).
+    if (state.time == r.scene.time.end && comm.is_root())
+      std::printf(
+          "tidesph: %s is at time.end = %g: nothing to do but to write the end's row and "
+          "snapshot again (to go on, restart with --set time.end=LATER)\n",
+          r.checkpoint.c_str(), r.scene.time.end);
     if (comm.is_root())
       std::printf(
           "tidesph: %s, restarting from %s at t = %.17g (step %llu) on %d rank%s, to t = %g; "

@@ -259,6 +259,14 @@ head -c 5000 "$good" >"$work/skip/checkpoint_9999999999.h5.tmp"
   || fail "a damaged newest checkpoint was not skipped: $(cat "$work/skip.log")"
 # At time.end already: nothing to do, exit 0, and it says how to go on.
 "${mpirun[@]}" "$tidesph" --restart "$good" -q 2>&1 | grep -q "nothing to do" && pass || fail "restart at time.end"
+# Killed after the final checkpoint but before the final row and snapshot (the order the run
+# writes them in): the restart from that checkpoint writes them, as the run never stopped did.
+mkdir -p "$work/end-lost" && cp "$work"/full/checkpoint_*.h5 "$work"/full/snapshot_000[0-3].* "$work/end-lost/"
+head -n -1 "$work/full/timeseries.csv" >"$work/end-lost/timeseries.csv"
+"${mpirun[@]}" "$tidesph" --restart "$work/end-lost" -q >"$work/end-lost.log" 2>&1 \
+  && same_h5 "$work/full/snapshot_0004.h5" "$work/end-lost/snapshot_0004.h5" \
+  && cmp -s "$work/full/timeseries.csv" "$work/end-lost/timeseries.csv" \
+  && pass || fail "a run killed before its final row and snapshot is not finished by its restart: $(cat "$work/end-lost.log")"
 
 # --- another code path: TIDESPH_KERNELS=baseline runs the compiled loops' x86-64 clone, not the
 # CPU's best (the v3 or v4 clone, and the intrinsics with AVX-512). The restart goes on, says
