@@ -375,12 +375,16 @@ std::string ending_line(Ending ending, const RunState& state) {
 // A restart on another code path than the run's last (another CPU, another build, or
 // TIDESPH_KERNELS) goes on, and says once that the run is no longer bit-reproducible from its
 // start: returns that note ("" on the same path). The path joins the run's record.
+// The last of the paths a run's record lists: the one its latest part took.
+std::string latest_path(const std::string& code_paths) {
+  const std::size_t last = code_paths.rfind(" | ");
+  return last == std::string::npos ? code_paths : code_paths.substr(last + 3);
+}
+
 std::string note_code_path(const domain::Communicator& comm, const scene::Scene& scene,
                            RunState& state) {
   const std::string now = comm.broadcast(run_code_path(scene));
-  const std::size_t last = state.code_paths.rfind(" | ");
-  const std::string before =
-      last == std::string::npos ? state.code_paths : state.code_paths.substr(last + 3);
+  const std::string before = latest_path(state.code_paths);
   if (before == now) return "";
   if (state.code_paths.empty()) {
     state.code_paths = "unrecorded | " + now;  // a checkpoint older than the record
@@ -421,7 +425,8 @@ class RunLoop {
       files_ = prepare_output(comm_, scene_, physics_.absorb, resumed ? &state_ : nullptr);
     log(std::string(resumed ? "restart" : "start") + " at " + when(state_) + " on " +
         std::to_string(comm_.size()) + (comm_.size() == 1 ? " rank" : " ranks") + ": tidesph " +
-        version() + ", " + comm_.broadcast(run_code_path(scene_)));
+        version() + ", " +
+        latest_path(state_.code_paths));  // as fresh_state or note_code_path set it
     if (!path_note.empty()) {
       if (comm_.is_root()) std::fprintf(stderr, "tidesph: note: %s\n", path_note.c_str());
       log("note: " + path_note);

@@ -137,7 +137,9 @@ void resolve_stars(Scene& scene, const YAML::Node& root,
     }
   }
   if (!sound_speed || !hydro) return;
-  if (has_value(value_at(root, "hydro", "sound_speed")) &&
+  // A const lookup never inserts a key; a missing one gives an undefined node, tested first.
+  const YAML::Node hydro_given = root.IsMap() ? root["hydro"] : YAML::Node();
+  if (hydro_given.IsDefined() && hydro_given.IsMap() && has_value(hydro_given["sound_speed"]) &&
       !close_to(scene.hydro.sound_speed, *sound_speed))
     top.conflict("hydro.sound_speed", "is set by " + set_by +
                                           " (K from its mass and radius, or its "
@@ -342,14 +344,13 @@ void read_hydro(Section& top, Scene& scene, const std::string& source) {
 }
 
 // time, and the combinations of its keys with each other and with the point mass's.
-void read_time(Section& top, Scene& scene, const YAML::Node& root, const std::string& source) {
+void read_time(Section& top, Scene& scene, const std::string& source) {
   {
     Section s(top.child("time"), "time", source);
     auto& t = scene.time;
     read_table_keys(s, scene, "time");
     if (t.dt_fixed > 0.0 && t.dt_fixed < t.dt_min)
-      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min",
-             value_at(root, "time", "dt_fixed"));
+      s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", s.child("dt_fixed"));
     if (t.step_levels > 0) {
       // The block scheme kicks each particle on its own step: that is the leapfrog's kick, and
       // a fixed step, a moving point mass (stepped with the gas) and absorption (at the ends
@@ -365,7 +366,7 @@ void read_time(Section& top, Scene& scene, const YAML::Node& root, const std::st
                    "absorb (black_hole.live = false, black_hole.absorb = false)");
     }
     if (t.dt_min >= t.dt_initial)
-      s.fail("time.dt_min", "a number below time.dt_initial", value_at(root, "time", "dt_min"));
+      s.fail("time.dt_min", "a number below time.dt_initial", s.child("dt_min"));
     s.finish();
   }
 }
@@ -446,7 +447,7 @@ Scene parse_scene_text(const std::string& yaml_text, const std::string& source,
     Section s(top.child("kernel"), "kernel", source);
     read_table_keys(s, scene, "kernel");
     if (scene.kernel.h_min >= scene.kernel.h_max)
-      s.fail("kernel.h_min", "a number below kernel.h_max", value_at(root, "kernel", "h_min"));
+      s.fail("kernel.h_min", "a number below kernel.h_max", s.child("h_min"));
     s.finish();
   }
 
@@ -462,27 +463,26 @@ Scene parse_scene_text(const std::string& yaml_text, const std::string& source,
     read_table_keys(s, scene, "black_hole");
     if (b.potential == external::Potential::paczynski_wiita && !(b.schwarzschild_radius > 0.0))
       s.fail("black_hole.schwarzschild_radius", "a positive number with paczynski_wiita",
-             value_at(root, "black_hole", "schwarzschild_radius"));
+             s.child("schwarzschild_radius"));
     s.finish();
   }
   resolve_orbits(scene, stars, top);
 
-  read_time(top, scene, root, source);
+  read_time(top, scene, source);
 
   {
     Section s(top.child("output"), "output", source);
     scene.output.dir = "output/" + scene.name;
     read_table_keys(s, scene, "output");
     const auto& o = scene.output;
-    if (o.dir.empty()) s.fail("output.dir", "a directory path", value_at(root, "output", "dir"));
+    if (o.dir.empty()) s.fail("output.dir", "a directory path", s.child("dir"));
     // Intervals so short that a run would hold more than 10^9 outputs are a mistake (and would
     // overflow the output counters).
     if (o.snapshot_every > 0.0 && o.snapshot_every < 1e-9 * scene.time.end)
-      s.fail("output.snapshot_every", "0 or at least time.end / 10^9",
-             value_at(root, "output", "snapshot_every"));
+      s.fail("output.snapshot_every", "0 or at least time.end / 10^9", s.child("snapshot_every"));
     if (o.checkpoint_every > 0.0 && o.checkpoint_every < 1e-9 * scene.time.end)
       s.fail("output.checkpoint_every", "0 or at least time.end / 10^9",
-             value_at(root, "output", "checkpoint_every"));
+             s.child("checkpoint_every"));
     s.finish();
   }
 

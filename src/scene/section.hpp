@@ -24,14 +24,6 @@ std::string describe(const YAML::Node& node);
 // Whether a key holds a value: `count:` with nothing after it (a YAML null) is as absent.
 inline bool has_value(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
 
-// root[section][key], or an undefined node where the section is missing or not a mapping
-// (yaml-cpp throws on a key of a missing node).
-inline YAML::Node value_at(const YAML::Node& root, const char* section, const char* key) {
-  if (!root.IsMap()) return YAML::Node();
-  const YAML::Node s = root[section];  // a missing key gives an undefined node: test it first
-  return s.IsDefined() && s.IsMap() ? s[key] : YAML::Node();
-}
-
 // Full-string number: a decimal or a fraction p/q (so gamma: 4/3 reads as written).
 std::optional<double> parse_number(const std::string& text);
 
