@@ -85,7 +85,7 @@ void check_star(const char* gamma, const char* file, double profile_tolerance) {
         static_cast<unsigned long long>(r.steps));
   EXPECT_LT(initial_error, profile_tolerance);
   EXPECT_LT(final_error, profile_tolerance);
-  EXPECT_LT(worst, 0.02);  // the bound
+  EXPECT_LT(worst, 0.02);  // r80's bound (below)
 }
 
 // The relaxed stars of run/stars/ (N = 10^4) with the options docs/physics.md recommends, for 10
@@ -93,7 +93,9 @@ void check_star(const char* gamma, const char* file, double profile_tolerance) {
 // (the relaxation's residual and the kernel's smoothing bias, ~(h/L)^2 with h ~ 0.06 and the
 // density's scale L ~ 0.5 inside 85 % of the mass); in 10 dynamical times the outer shells
 // (65-85 % of the mass, where h reaches 0.1 R) settle by 2.6-3.1 %, the inner ones stay within
-// 1 %. r80's bound is the 2 % (measured 0.9 % for n = 1.5 and 1.4 % for n = 1).
+// 1 %. r80's bound is 2 %, 1.4 to 2.3 times the change measured (0.9 % for n = 1.5 and
+// 1.4 % for n = 1); a star out of equilibrium moves it by far more (the slightly unbound
+// n = 3 star of gamma = 4/3 gas in docs/tde.md doubled its r80 in 6 dynamical times).
 TEST(RelaxedStar, PolytropeN1p5KeepsItsProfileAndSize) {
   check_star("5/3", "polytrope-g5_3-n10000.h5", 0.05);
 }

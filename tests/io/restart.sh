@@ -161,7 +161,8 @@ mkdir -p "$work/moved" && cp "$middle" "$work/moved/"
 "$python" - "$work/full/snapshot_0004.h5" "$work/moved/snapshot_0004.h5" <<'PY' && pass || fail "another rank count disagrees"
 import sys, h5py, numpy as np
 # The sums run in particle-id order, so the rank count should not change a bit; 1e-12 of each
-# field's scale is the round-off the issue allows.
+# field's scale allows reassociated sums' round-off (~1e-15 per term), and a particle's
+# sum taken in another order or missing a neighbour is off by far more.
 a, b = (h5py.File(p, "r")["PartType0"] for p in sys.argv[1:3])
 oa, ob = np.argsort(a["ParticleIDs"][:]), np.argsort(b["ParticleIDs"][:])
 worst = 0.0

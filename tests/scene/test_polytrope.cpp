@@ -14,7 +14,7 @@ namespace {
 
 // The analytic solutions: n = 0, theta = 1 - xi^2 / 6, xi_1 = sqrt(6); n = 1, theta = sin(xi) / xi,
 // xi_1 = pi. The integration's tolerance is 1e-10 relative and the table's Hermite error
-// ~(1/512)^4: 1e-8 is what the issue asks.
+// ~(1/512)^4 = 1.5e-11: 1e-8 leaves a margin of 100 over both.
 TEST(LaneEmden, MatchesTheAnalyticSolutions) {
   const LaneEmden n0(0.0), n1(1.0);
   EXPECT_NEAR(n0.surface(), std::sqrt(6.0), 1e-8);
@@ -31,7 +31,7 @@ TEST(LaneEmden, MatchesTheAnalyticSolutions) {
   }
 }
 
-// Chandrasekhar (1939), table 4 (and the issue's figures): xi_1 and rho_c / rho_mean to the
+// Chandrasekhar (1939), table 4: xi_1 and rho_c / rho_mean to the
 // six digits tabulated.
 TEST(LaneEmden, MatchesTheTabulatedSurfacesAndConcentrations) {
   const LaneEmden n15(1.5), n3(3.0);
