@@ -1,12 +1,13 @@
-# Sourced by run/sim, run/tests and run/bench: installs what is missing (Debian 12), then
-# configures and builds tidesph in build/ (incrementally: a changed source is rebuilt).
-# Not meant to be run by itself.
+# Sourced by run/sim, run/tests, run/bench and run/reproduce: installs what is missing (Debian 12),
+# registers the Python package python/tidesph with /usr/bin/python3, then configures and builds
+# tidesph in build/ (incrementally: a changed source is rebuilt). Not meant to be run by itself.
 
 TIDESPH_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+export TIDESPH_ROOT
 TIDESPH_BUILD=${TIDESPH_BUILD:-$TIDESPH_ROOT/build}
 TIDESPH_PACKAGES=(g++ make cmake pkg-config openmpi-bin libopenmpi-dev libhdf5-openmpi-dev hdf5-tools
   libeigen3-dev libgsl-dev libgtest-dev libyaml-cpp-dev libcli11-dev clang-format-14
-  python3 python3-numpy python3-h5py python3-matplotlib python3-yt)
+  python3 python3-numpy python3-h5py python3-matplotlib python3-pytest python3-yt)
 
 tidesph_install_packages() {
   local missing=()
@@ -35,6 +36,27 @@ tidesph_build() {
   cmake --build "$TIDESPH_BUILD" -j "$(nproc)" >&2 || { echo "run: build failed" >&2; exit 1; }
 }
 
+# `import tidesph` for Debian's python3, from anywhere: a tidesph.pth file naming this checkout's
+# python/ folder in its site-packages (the user's own where not root), which is what an editable
+# `pip install -e python` would leave. A venv user runs `pip install ./python` instead.
+tidesph_register_python() {
+  local site want="$TIDESPH_ROOT/python"
+  if [ "$(id -u)" -eq 0 ]; then
+    site=$(/usr/bin/python3 -c 'import site; print(site.getsitepackages()[0])')
+  else
+    site=$(/usr/bin/python3 -m site --user-site)
+  fi
+  [ "$(cat "$site/tidesph.pth" 2>/dev/null)" = "$want" ] && return 0
+  if mkdir -p "$site" 2>/dev/null && echo "$want" >"$site/tidesph.pth" 2>/dev/null; then
+    echo "run: import tidesph now finds $want ($site/tidesph.pth)" >&2
+  else
+    echo "run: could not write $site/tidesph.pth; run/ still finds the package through PYTHONPATH" >&2
+  fi
+}
+
+# The scripts under run/ take this checkout's package whatever another checkout registered.
+export PYTHONPATH="$TIDESPH_ROOT/python${PYTHONPATH:+:$PYTHONPATH}"
+
 # Open MPI refuses root unless told; these machines run everything as root.
 if [ "$(id -u)" -eq 0 ]; then
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
@@ -50,4 +72,5 @@ tidesph_mpirun() {
 }
 
 tidesph_install_packages
+tidesph_register_python
 tidesph_build

@@ -7,7 +7,9 @@
 #            command line's and the restarts' scripts of many short runs
 # run/tests --quick runs the unit and mpi labels.
 set(TIDESPH_MPIEXEC ${MPIEXEC_EXECUTABLE})
-set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+# PYTHONPATH: the Python tests and studies import this checkout's package (python/tidesph);
+# TIDESPH_BUILD: tidesph.run finds this build's binaries.
+set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;TIDESPH_BUILD=${CMAKE_BINARY_DIR}")
 
 add_executable(tidesph_unit_tests
   sph/test_kernel.cpp
@@ -79,8 +81,11 @@ add_test(NAME plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot/plot.sh $<TARGE
                            "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} 2" ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
-# The measures run/reproduce tests the thesis's claims with, on shapes with known answers.
-add_test(NAME reproduce_measures COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_reproduce_metrics.py)
+# The Python package (python/tidesph): its measures on shapes with known answers, its readers
+# against real runs of this build (pytest; python3-pytest).
+add_test(NAME python_package COMMAND ${TIDESPH_PYTHON} -m pytest -q -p no:cacheprovider
+                                     ${PROJECT_SOURCE_DIR}/python/tests)
+set_tests_properties(python_package PROPERTIES ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
 # A snapshot read with h5py the way GADGET-format readers read it, and its XDMF file.
 add_test(NAME snapshot_python
@@ -112,10 +117,10 @@ target_compile_definitions(physics_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_S
 # The shortest stress cases (run/bench stress, docs/stress.md): each ends correct, with finite
 # output, or stops cleanly (exit 3, one line, a failed_checkpoint file).
 add_test(NAME stress_short
-         COMMAND ${TIDESPH_PYTHON} ${PROJECT_SOURCE_DIR}/run/lib/stress.py $<TARGET_FILE:tidesph>
-                 ${CMAKE_CURRENT_BINARY_DIR}/stress_short "${TIDESPH_MPIEXEC} -q"
-                 --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2,sedov-fixed-step,adiabatic-coincident,radial-fixed-step)
-set_tests_properties(stress_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+         COMMAND ${TIDESPH_PYTHON} -m tidesph.studies.stress ${CMAKE_CURRENT_BINARY_DIR}/stress_short
+                 --tidesph $<TARGET_FILE:tidesph> --cases kepler-leapfrog,coincident,n1,n2,cs0-zero,pw-grazing,huge-velocity,migrating-2,sedov-fixed-step,adiabatic-coincident,radial-fixed-step)
+set_tests_properties(stress_short PROPERTIES PROCESSORS 2
+                     ENVIRONMENT "${TIDESPH_TEST_ENV};TIDESPH_MPIRUN=${TIDESPH_MPIEXEC} -q")
 
 # One rank failing inside an exchange ends every rank promptly, with one line.
 add_test(NAME injected_fault
@@ -126,10 +131,10 @@ set_tests_properties(injected_fault PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDES
 # A 2-rank run killed with SIGKILL three times (once inside a checkpoint write) and restarted
 # each time ends bit-identical to the run never killed (run/bench faults: twenty kills).
 add_test(NAME faults_short
-         COMMAND ${TIDESPH_PYTHON} ${PROJECT_SOURCE_DIR}/run/lib/faults.py $<TARGET_FILE:tidesph>
-                 ${CMAKE_CURRENT_BINARY_DIR}/faults_short "${TIDESPH_MPIEXEC} -q" --kills 3 --in-write 1
-                 --seed 2)
-set_tests_properties(faults_short PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+         COMMAND ${TIDESPH_PYTHON} -m tidesph.studies.faults ${CMAKE_CURRENT_BINARY_DIR}/faults_short
+                 --tidesph $<TARGET_FILE:tidesph> --kills 3 --in-write 1 --seed 2)
+set_tests_properties(faults_short PROPERTIES PROCESSORS 2
+                     ENVIRONMENT "${TIDESPH_TEST_ENV};TIDESPH_MPIRUN=${TIDESPH_MPIEXEC} -q")
 
 # The seed's outcomes: long runs, on 2 ranks only.
 add_executable(outcome_tests app/test_outcomes.cpp)
@@ -137,11 +142,6 @@ target_link_libraries(outcome_tests PRIVATE tidesph_mpi_main tidesph_warnings)
 target_compile_definitions(outcome_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 add_test(NAME outcome_tests_np2 COMMAND ${TIDESPH_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:outcome_tests>)
 set_tests_properties(outcome_tests_np2 PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
-
-# The tidal-disruption diagnostics (run/lib/tde.py) on a relaxed star with known answers.
-add_test(NAME tde_diagnostics
-         COMMAND ${TIDESPH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics/test_tde.py
-                 ${PROJECT_SOURCE_DIR}/run/stars/polytrope-g5_3-n10000.h5)
 
 # The C++ files follow .clang-format (skipped where clang-format-14 is missing).
 add_test(NAME format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format.sh ${PROJECT_SOURCE_DIR})
@@ -152,10 +152,10 @@ set_tests_properties(format PROPERTIES SKIP_RETURN_CODE 77)
 function(tidesph_label label timeout)
   set_tests_properties(${ARGN} PROPERTIES LABELS ${label} TIMEOUT ${timeout} COST ${timeout})
 endfunction()
-tidesph_label(unit 120 unit reproduce_measures tde_diagnostics format)
+tidesph_label(unit 120 unit format)
 tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2
               io_tests_np1 io_tests_np2 snapshot_python yt_client paraview_client
-              injected_fault)
+              injected_fault python_package)
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
 tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
               command_line_np2 faults_short)

@@ -1,50 +1,162 @@
-"""The measures run/reproduce tests the thesis's claims with, checked against shapes whose answer
-is known analytically."""
+"""tidesph.analysis on shapes and stars whose answers are known analytically."""
+import copy
 import math
 import os
-import sys
 
 import numpy as np
+import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "run", "lib"))
-import reproduce  # noqa: E402
+from tidesph import analysis, io
+from tidesph import run as launch
 
-rng = np.random.default_rng(7)
+STAR = os.path.join(launch.repository(), "run", "stars", "polytrope-g5_3-n10000.h5")
 
-# Points spread evenly in eccentric anomaly along an ellipse of eccentricity 0.6 about its
-# focus: var x = a^2 / 2 and var y = b^2 / 2, so the second-moment ellipticity is e exactly;
-# 4000 random points leave a sampling error of ~1/sqrt(4000) of the variances, so 0.02.
-e_true, a = 0.6, 5.0
-E = rng.uniform(0, 2 * math.pi, 4000)
-x = np.stack([a * (np.cos(E) - e_true), a * math.sqrt(1 - e_true**2) * np.sin(E), np.zeros_like(E)], axis=1)
-measured = reproduce.ring_eccentricity(x, np.ones(len(x), bool))
-assert abs(measured - e_true) < 0.02, measured
-# An arc (a quarter of the circle) covers a quarter of the azimuths; the whole circle all.
-arc = np.stack([3 * np.cos(E / 4), 3 * np.sin(E / 4), np.zeros_like(E)], axis=1)
-assert abs(reproduce.ring_coverage(arc, np.ones(len(E), bool)) - 0.25) < 0.03
-assert reproduce.ring_coverage(x, np.ones(len(E), bool)) == 1.0
-# Points evenly spaced round a circle: equal variances, ellipticity 0 (to round-off).
-ring = np.linspace(0, 2 * math.pi, 360, endpoint=False)
-circle = np.stack([3 * np.cos(ring), 3 * np.sin(ring), np.zeros_like(ring)], axis=1)
-assert reproduce.ring_eccentricity(circle, np.ones(360, bool)) < 1e-6
-# Random points on a circle read above 0 (sampling): the noise floor the report quotes is the
-# 95th percentile of that, which must lie above the median of fresh draws.
-floor = reproduce.circle_noise(257)
-draws = [reproduce.ring_eccentricity(np.stack([np.cos(p), np.sin(p), 0 * p], axis=1), np.ones(257, bool))
-         for p in (rng.uniform(0, 2 * math.pi, 257) for _ in range(50))]
-assert np.median(draws) < floor < 1, (np.median(draws), floor)
 
-# Axis ratio: a uniform ball is round (sampling noise ~ 1/sqrt(N)). A uniform 1 : 1 : 0.3
-# ellipsoid reads rounder than 0.3, since keeping the half nearest the centre trims the long
-# axes and not the short one: 0.513 measured with these 10^4 points (seed 7); the band
-# 0.47-0.55 allows another seed's noise and excludes both 0.3 and round.
-ball = rng.uniform(-1, 1, (20000, 3))
-ball = ball[np.linalg.norm(ball, axis=1) < 1]
-assert reproduce.axis_ratio(ball) > 0.95, reproduce.axis_ratio(ball)
-flat = reproduce.axis_ratio(ball * [1, 1, 0.3])
-assert 0.47 < flat < 0.55, flat
+@pytest.fixture(scope="module")
+def rng():
+    return np.random.default_rng(7)
 
-# Bound fraction: two particles of mass 1 and 3, only the heavier with v^2/2 + phi < 0.
-s = {"v": np.array([[1.0, 0, 0], [0.1, 0, 0]]), "phi": np.array([-0.4, -0.4]), "m": np.array([1.0, 3.0])}
-assert reproduce.bound_fraction(s) == 0.75
-print("reproduction measures agree with their analytic cases")
+
+@pytest.fixture(scope="module")
+def star():
+    return io.read_snapshot(STAR)
+
+
+def test_r80_counts_particles_about_the_centre_of_mass():
+    # 10 particles at distances 1..10 from a centre of mass at the origin (mirror pairs in x,
+    # unequal masses balanced): 80 % of 10 is the 8th distance, 8 exactly. A mass-weighted or
+    # interpolated r80 would read otherwise; a centre taken as the mean, not the mass-weighted
+    # one, moves it.
+    d = np.arange(1.0, 11.0)
+    x = np.zeros((10, 3))
+    x[:, 0] = d * np.where(np.arange(10) % 2 == 0, 1.0, -1.0)
+    x[:, 1] = 0.0
+    # masses chosen so that sum m x = 0: each particle's mass inversely proportional to its
+    # distance, with the sign alternating, balances pairwise (1/d * d = 1, five up, five down)
+    m = 1.0 / d
+    centre = (m[:, None] * x).sum(0) / m.sum()
+    assert abs(centre[0]) < 1e-15
+    assert analysis.r80(x, m) == 8.0
+    # ceil(0.8 * 11) = 9: with an eleventh particle at the centre, the 9th smallest is 8
+    x11, m11 = np.vstack([x, np.zeros(3)]), np.append(m, 1.0)
+    assert analysis.r80(x11, m11) == 8.0
+
+
+def test_ring_measures(rng):
+    # Points spread evenly in eccentric anomaly along an ellipse of eccentricity 0.6 about its
+    # focus: var x = a^2 / 2 and var y = b^2 / 2, so the second-moment ellipticity is e exactly;
+    # 4000 random points leave a sampling error of ~1/sqrt(4000) of the variances, so 0.02.
+    e_true, a = 0.6, 5.0
+    E = rng.uniform(0, 2 * math.pi, 4000)
+    x = np.stack([a * (np.cos(E) - e_true), a * math.sqrt(1 - e_true**2) * np.sin(E), np.zeros_like(E)], axis=1)
+    assert abs(analysis.ring_eccentricity(x, np.ones(len(x), bool)) - e_true) < 0.02
+    # An arc (a quarter of the circle) covers a quarter of the azimuths; the whole ellipse all.
+    arc = np.stack([3 * np.cos(E / 4), 3 * np.sin(E / 4), np.zeros_like(E)], axis=1)
+    assert abs(analysis.ring_coverage(arc, np.ones(len(E), bool)) - 0.25) < 0.03
+    assert analysis.ring_coverage(x, np.ones(len(E), bool)) == 1.0
+    # Points evenly spaced round a circle: equal variances, ellipticity 0 (to round-off).
+    ring = np.linspace(0, 2 * math.pi, 360, endpoint=False)
+    circle = np.stack([3 * np.cos(ring), 3 * np.sin(ring), np.zeros_like(ring)], axis=1)
+    assert analysis.ring_eccentricity(circle, np.ones(360, bool)) < 1e-6
+    # Random points on a circle read above 0 (sampling): the noise floor is the 95th percentile
+    # of that, which must lie above the median of fresh draws.
+    floor = analysis.circle_noise(257)
+    draws = [analysis.ring_eccentricity(np.stack([np.cos(p), np.sin(p), 0 * p], axis=1), np.ones(257, bool))
+             for p in (rng.uniform(0, 2 * math.pi, 257) for _ in range(50))]
+    assert np.median(draws) < floor < 1
+
+
+def test_axis_ratio(rng):
+    # A uniform ball is round (sampling noise ~ 1/sqrt(N)). A uniform 1 : 1 : 0.3 ellipsoid
+    # reads rounder than 0.3, since keeping the half nearest the centre trims the long axes and
+    # not the short one: 0.513 with these 10^4 points (seed 7); the band 0.47-0.55 allows another
+    # seed's noise and excludes both 0.3 and round.
+    ball = rng.uniform(-1, 1, (20000, 3))
+    ball = ball[np.linalg.norm(ball, axis=1) < 1]
+    assert analysis.axis_ratio(ball) > 0.95
+    assert 0.47 < analysis.axis_ratio(ball * [1, 1, 0.3]) < 0.55
+
+
+def test_bound_fraction():
+    # Two particles of mass 1 and 3, only the heavier with v^2/2 + phi < 0.
+    s = {"v": np.array([[1.0, 0, 0], [0.1, 0, 0]]), "phi": np.array([-0.4, -0.4]), "m": np.array([1.0, 3.0])}
+    assert analysis.bound_fraction(s) == 0.75
+
+
+def test_a_relaxed_star_is_self_bound_whole(star):
+    # Its kinetic energy is ~1e-6 of its binding.
+    mask, _, _ = analysis.self_bound(star)
+    assert mask.all()
+
+
+def test_flung_envelope_leaves_the_remnant(star):
+    # The outer 30 % of the mass (by radius) flung outwards at 3 times the escape speed from the
+    # surface (sqrt(2 G M / R) = 1.41) leaves; the inner 70 % stays bound: exactly 0.7 of the
+    # particles (equal masses), as their own potential binds them (|phi| ~ 1 against the 1e-3
+    # kinetic energy).
+    kicked = copy.deepcopy(star)
+    _, centre, _ = analysis.self_bound(star)
+    r = np.linalg.norm(kicked["x"] - centre, axis=1)
+    outer = r > np.quantile(r, 0.7)
+    kicked["v"][outer] += 3 * math.sqrt(2.0) * (kicked["x"][outer] - centre) / r[outer, None]
+    mask, _, _ = analysis.self_bound(kicked)
+    assert abs(mask.mean() - 0.7) < 1e-3
+    assert not (mask & outer).any()
+
+
+def test_orbital_energy_and_return_period(star):
+    # The star's particles at rest at r ~ 100 from a hole of G M = 1e4 (G = 1 here): each has
+    # eps = -G M / r_i exactly, and returns one Kepler period 2 pi sqrt(a^3 / G M) with
+    # a = -G M / (2 eps) later.
+    far = copy.deepcopy(star)
+    far["G"] = 1.0
+    far["hole_mass"] = 1e4
+    far["hole_x"] = np.array([-100.0, 0.0, 0.0])
+    far["v"][:] = 0.0
+    eps = analysis.orbital_energy(far)
+    np.testing.assert_allclose(eps, -1e4 / np.linalg.norm(far["x"] - far["hole_x"], axis=1), rtol=1e-14)
+    a = 1e4 / (-2 * eps)
+    np.testing.assert_allclose(analysis.return_period(1e4, eps), 2 * math.pi * np.sqrt(a**3 / 1e4), rtol=1e-12)
+    # The Paczynski-Wiita potential -G M / (r - a): the same particles, r less a.
+    far["hole_pw_radius"] = 2.0
+    np.testing.assert_allclose(analysis.orbital_energy(far),
+                               -1e4 / (np.linalg.norm(far["x"] - far["hole_x"], axis=1) - 2.0), rtol=1e-14)
+
+
+def test_dmde_integrates_to_the_mass_inside_its_range(rng):
+    # 10^5 particles of equal mass 1e-5 with eps uniform over [-2, 2] spreads: dM/deps is 0.25 per
+    # unit spread where the particles are and 0 beyond; its integral is the total mass, 1.
+    eps = rng.uniform(-2.0, 2.0, 100000) * 0.3
+    edges, values = analysis.dmde(eps, np.full(len(eps), 1e-5), spread=0.3, bins=60)
+    width = edges[1] - edges[0]
+    assert abs(values.sum() * width - 1.0) < 1e-12
+    inside = (edges[:-1] >= -2.0) & (edges[1:] <= 2.0)
+    assert np.all(np.abs(values[inside] - 0.25) < 0.25 * 0.1)  # ~1700 particles a bin: 2.5 % noise
+    assert np.all(values[(edges[1:] <= -2.0) | (edges[:-1] >= 2.0)] == 0.0)
+
+
+def test_fallback_of_a_flat_energy_distribution_falls_as_t_to_the_minus_five_thirds(rng):
+    # With dM/deps constant, dM/dt = dM/deps |deps/dt|, and t = 2 pi G M (-2 eps)^(-3/2) gives
+    # |deps/dt| proportional to t^(-5/3): the rate's log-log slope is -5/3 (Rees 1988, Phinney
+    # 1989). A rate computed per linear instead of per logarithmic bin width would read -2/3.
+    eps = -rng.uniform(1e-3, 1.0, 400000)
+    t = analysis.return_period(1.0, eps)
+    edges, rate = analysis.fallback_rate(t, np.full(len(t), 1.0 / len(t)), bins=30, span=100.0)
+    centres = np.sqrt(edges[1:] * edges[:-1])
+    keep = rate > 0
+    slope = np.polyfit(np.log(centres[keep][2:]), np.log(rate[keep][2:]), 1)[0]
+    assert abs(slope + 5.0 / 3.0) < 0.05
+    # and the mass returned over the bins is the mass with t inside them
+    inside = (t >= edges[0]) & (t < edges[-1])
+    assert abs((rate * np.diff(edges)).sum() - inside.mean()) < 1e-12
+
+
+def test_disruption_of_an_untouched_star_strips_nothing(star):
+    # The relaxed star far from a heavy point mass (10^6 times, 1000 tidal radii away) and at
+    # rest: the remnant is the whole star; stripped, bound and unbound debris are 0.
+    s = copy.deepcopy(star)
+    s["hole_mass"], s["hole_x"] = 1e6 * s["m"].sum(), np.array([-1e5, 0.0, 0.0])
+    result = analysis.disruption(s, star_mass=float(s["m"].sum()))
+    assert result["remnant"] == 1.0 and result["stripped"] == 0.0
+    assert result["bound"] == 0.0 and result["unbound"] == 0.0
+    assert abs(result["tidal_radius"] - 100.0) < 1e-9  # R (M_bh / M)^(1/3) = 1 x 10^2

@@ -1,4 +1,5 @@
-"""Pictures of one tidesph run: run/plot OUTPUT_DIR [--snapshots LIST] [--animate].
+"""Pictures of one tidesph run (run/plot OUTPUT_DIR [--snapshots LIST] [--animate], or
+python3 -m tidesph.plot), and the drawing functions the studies use.
 
 Reads OUTPUT_DIR/timeseries.csv, scene.yaml and snapshot_*.h5 and writes PNG files next to
 them (one consistent style, code units on every axis):
@@ -13,9 +14,6 @@ them (one consistent style, code units on every axis):
 Needs Debian's python3-numpy, python3-h5py and python3-matplotlib (run/setup.sh installs them).
 """
 import argparse
-import csv
-import glob
-import math
 import os
 import re
 import sys
@@ -27,8 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import snapshot  # noqa: E402  (the snapshot reader every script shares)
+from tidesph import io  # noqa: E402
 
 STYLE = {
     "figure.dpi": 110,
@@ -51,39 +48,6 @@ LIMITER_COLOURS = {"initial": "tab:gray", "dT1": "tab:blue", "dT2": "tab:orange"
 def fail(message):
     print("run/plot: " + message, file=sys.stderr)
     sys.exit(2)
-
-
-def read_timeseries(directory):
-    path = os.path.join(directory, "timeseries.csv")
-    if not os.path.exists(path):
-        fail(path + ": not found (is this a tidesph output directory?)")
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        fail(path + ": no rows")
-    columns = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "dt_limiter"}
-    columns["dt_limiter"] = [r["dt_limiter"] for r in rows]
-    return columns
-
-
-def scene_name(directory):
-    path = os.path.join(directory, "scene.yaml")
-    if os.path.exists(path):
-        for line in open(path):
-            if line.startswith("name:"):
-                return line.split(":", 1)[1].strip()
-    return os.path.basename(os.path.normpath(directory))
-
-
-def snapshot_files(directory):
-    return sorted(glob.glob(os.path.join(directory, "snapshot_[0-9]*.h5")))
-
-
-def read_snapshot(path):
-    """snapshot.read_snapshot with `hole`: (M, a) of the point mass, or None."""
-    s = snapshot.read_snapshot(path)
-    s["hole"] = (s["hole_mass"], s["hole_radius"]) if s["hole_radius"] is not None else None
-    return s
 
 
 def chosen(files, spec):
@@ -134,9 +98,9 @@ def draw_panels(fig, cells, s, box, centre=None, small=False):
     ax3.tick_params(labelsize=6 if small else 7, pad=0)
     for set_label, axis in ((ax3.set_xlabel, "x"), (ax3.set_ylabel, "y"), (ax3.set_zlabel, "z")):
         set_label(axis + " " + R, labelpad=-4 if small else -2, fontsize=label_size)
-    if s["hole"] and np.all(np.abs(centre) < box):  # 3-D surfaces are not clipped to the box
+    if s.hole and np.all(np.abs(centre) < box):  # 3-D surfaces are not clipped to the box
         u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
-        a = s["hole"][1]
+        a = s.hole[1]
         ax3.plot_surface(a * np.cos(u) * np.sin(v) - centre[0], a * np.sin(u) * np.sin(v) - centre[1],
                          a * np.cos(v) - centre[2], color="black")
 
@@ -149,8 +113,8 @@ def draw_panels(fig, cells, s, box, centre=None, small=False):
         ax = fig.add_subplot(cells[k + 1])
         if len(x):
             ax.scatter(x[:, i], x[:, j], c=colour, s=dot, cmap="viridis", linewidths=0)
-        if s["hole"]:
-            ax.add_patch(Circle((-centre[i], -centre[j]), s["hole"][1], color="black", zorder=3))
+        if s.hole:
+            ax.add_patch(Circle((-centre[i], -centre[j]), s.hole[1], color="black", zorder=3))
         ax.set_xlim(-box, box)
         ax.set_ylim(-box, box)
         ax.set_aspect("equal")
@@ -159,7 +123,7 @@ def draw_panels(fig, cells, s, box, centre=None, small=False):
         if tick_size:
             ax.tick_params(labelsize=tick_size)
         ax.set_title(("X-Y" if k == 0 else "X-Z") + " projection" +
-                     (" (black: r < a)" if small and s["hole"] and k == 0 else ""), fontsize=9 if small else None)
+                     (" (black: r < a)" if small and s.hole and k == 0 else ""), fontsize=9 if small else None)
     outside = int(np.sum(np.abs(x).max(axis=1) > box)) if len(x) else 0
     return ax3, scatter, outside
 
@@ -173,8 +137,8 @@ def draw_particles(s, name, box, out):
     title = "%s   t = %.3f t_ff   %d particles" % (name, s["time"], len(s["x"]))
     if outside:
         title += " (%d outside the box)" % outside
-    if s["hole"]:
-        title += "   point mass M = %.4g, black: r < a = %.3g R0" % s["hole"]
+    if s.hole:
+        title += "   point mass M = %.4g, black: r < a = %.3g R0" % s.hole
     fig.suptitle(title)
     if scatter is not None:
         bar_axes = fig.add_subplot(grid[3])
@@ -280,8 +244,8 @@ def animate(snapshots, name, box, out):
     ax.set_xlabel("x " + R)
     ax.set_ylabel("y " + R)
     dots = ax.scatter([], [], s=3, color="tab:blue")
-    if snapshots[0]["hole"]:
-        ax.add_patch(Circle((0, 0), snapshots[0]["hole"][1], color="black", zorder=3))
+    if snapshots[0].hole:
+        ax.add_patch(Circle((0, 0), snapshots[0].hole[1], color="black", zorder=3))
     title = ax.set_title("")
 
     def frame(k):
@@ -294,18 +258,23 @@ def animate(snapshots, name, box, out):
     plt.close(fig)
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(prog="run/plot", description=__doc__.split("\n")[0])
     parser.add_argument("directory", help="a run's output directory")
     parser.add_argument("--snapshots", default="", help="'all', or numbers '0,4,9' (default: 4 spread over the run)")
     parser.add_argument("--animate", action="store_true", help="also write animation.gif")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     plt.rcParams.update(STYLE)
     d = args.directory
     if not os.path.isdir(d):
         fail(d + ": not a directory")
-    ts = read_timeseries(d)
-    name = scene_name(d)
+    try:
+        ts = io.read_timeseries(d)
+    except FileNotFoundError:
+        fail(os.path.join(d, "timeseries.csv") + ": not found (is this a tidesph output directory?)")
+    except ValueError as e:
+        fail(str(e))
+    name = io.scene_name(d)
     written = []
 
     def out(file):
@@ -313,9 +282,9 @@ def main():
         written.append(path)
         return path
 
-    files = snapshot_files(d)
+    files = io.snapshot_files(d)
     if files:
-        drawn = [read_snapshot(f) for f in chosen(files, args.snapshots)]
+        drawn = [io.read_snapshot(f) for f in chosen(files, args.snapshots)]
         box = half_width(drawn)
         for s in drawn:
             draw_particles(s, name, box, out("particles_%04d.png" % s["number"]))
@@ -327,7 +296,7 @@ def main():
     if args.animate:
         if not files:
             fail("--animate: no snapshots in " + d)
-        every = [read_snapshot(f) for f in files]
+        every = [io.read_snapshot(f) for f in files]
         animate(every, name, half_width(every), out("animation.gif"))
     print("run/plot: wrote " + ", ".join(os.path.basename(p) for p in written) + " in " + d)
 

@@ -261,7 +261,7 @@ void remove_old_checkpoints(const std::string& directory, std::uint64_t step, st
     fs::remove(older[k].second, ec);
 }
 
-// A fault-injection hook for the kill tests (run/lib/faults.py): with
+// A fault-injection hook for the kill tests (python/tidesph/studies/faults.py): with
 // TIDESPH_FAULT_CHECKPOINT_PAUSE set to S seconds, every checkpoint write holds for S seconds with
 // its temporary file written but not yet closed and renamed, so that a SIGKILL can land inside the
 // write.

@@ -14,14 +14,12 @@ trap 'rm -rf "$work"' EXIT
 "${mpirun[@]}" "$tidesph" "$scenes/pw-v3.yaml" -q --set bodies.0.count=100 time.end=0.9 \
   output.snapshot_every=0.2 output.dir="$work/run" units.length_in_cm=6.957e10 \
   units.mass_in_g=4.7483e32 >/dev/null
-"$python" - "$work/run" "$scenes/../lib" <<'PY'
+"$python" - "$work/run" <<'PY'
 import csv, glob, math, os, sys
 import xml.etree.ElementTree as ET
 import h5py, numpy as np
 
 run = sys.argv[1]
-sys.path.insert(0, sys.argv[2])
-import snapshot  # the scripts' reader (run/lib/snapshot.py)
 rows = {int(r["step"]): r for r in csv.DictReader(open(os.path.join(run, "timeseries.csv")))}
 files = sorted(glob.glob(os.path.join(run, "snapshot_*.h5")))
 assert len(files) == 6, files  # t = 0, 0.2, 0.4, 0.6, 0.8 and the end at 0.9
@@ -38,11 +36,6 @@ for path in files:
     assert gas["ParticleIDs"].shape == (n[0],) and len(np.unique(gas["ParticleIDs"][:])) == n[0]
     for name in ("Velocities", "Masses", "Density", "SmoothingLength", "InternalEnergy", "Acceleration"):
         assert gas[name].shape[0] == n[0], name
-    # The scripts' reader names every dataset the code writes (gas_fields), and reads each.
-    assert sorted(gas.keys()) == sorted(snapshot.GAS_FIELDS.values()), (sorted(gas.keys()), snapshot.GAS_FIELDS)
-    read = snapshot.read_snapshot(path)
-    for key, name in snapshot.GAS_FIELDS.items():
-        assert np.array_equal(read[key], gas[name][:]), name
     # MassTable[0] == 0: the masses are per particle, in Masses.
     assert hd["MassTable"][0] == 0
     row = rows[int(hd["Step"])]

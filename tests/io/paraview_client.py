@@ -76,22 +76,23 @@ def main():
     if not pvbatch:
         print("SKIP: pvbatch is not installed (Debian: apt-get install paraview python3-paraview)")
         sys.exit(77)
-    import h5py
+    from tidesph import io
+    from tidesph import run as launch
 
     tidesph, scenes = sys.argv[1], sys.argv[2]
     with tempfile.TemporaryDirectory() as work:
-        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        subprocess.run([tidesph, os.path.join(scenes, "tidal-v3.yaml"), "-q", "--set", "time.end=0.05",
-                        "--set", "output.dir=" + work], check=True, env=env, stdout=subprocess.DEVNULL)
-        snapshot = os.path.join(work, "snapshot_0000.h5")
-        with h5py.File(snapshot, "r") as f:
-            m = f["PartType0/Masses"][:]
-            rho = f["PartType0/Density"][:]
+        done = launch.run_scene(os.path.join(scenes, "tidal-v3.yaml"), work, ["time.end=0.05"], ranks=1,
+                                tidesph=tidesph)
+        if not done.ok:
+            print("FAIL: the tidal-v3 run: " + done.message())
+            sys.exit(1)
+        snapshot = io.read_snapshot(os.path.join(work, "snapshot_0000.h5"))
+        m, rho = snapshot.m, snapshot.rho
         expected = os.path.join(work, "expected.json")
         json.dump({"n": int(m.size), "mass": float(m.sum()), "rho_min": float(rho.min()),
                    "rho_max": float(rho.max())}, open(expected, "w"))
         # pvbatch starts its own MPI (a singleton): keep mpirun's variables away from it.
-        clean = {k: v for k, v in env.items() if not k.startswith(("OMPI_COMM", "PMIX"))}
+        clean = {k: v for k, v in launch.environment().items() if not k.startswith(("OMPI_COMM", "PMIX"))}
         done = subprocess.run([pvbatch, os.path.abspath(__file__), "--inside",
                                os.path.join(work, "snapshot_0000.xmf"), expected], env=clean,
                               capture_output=True, text=True, timeout=300)

@@ -1,6 +1,6 @@
 """yt, the real client: a snapshot of the tde scene loads in yt with the physical units its
-Header gives (unit_base, as docs/output.md shows), and yt's figures agree with the snapshot's
-own.
+Header gives (tidesph.io's unit_base, as docs/analysis.md shows), and yt's figures agree with
+the snapshot's own.
 
 - the gas particle count, exactly;
 - the gas mass in grams: the star is 1 code mass, the Sun's 1.989e33 g, to 1e-12 (a yt that took
@@ -14,12 +14,11 @@ own.
 Usage: yt_client.py TIDESPH SCENES. Exit 77 (skipped) where yt is not installed.
 """
 import os
-import subprocess
 import sys
 import tempfile
 
-import h5py
-import numpy as np
+from tidesph import io
+from tidesph import run as launch
 
 try:
     import yt
@@ -31,22 +30,17 @@ except ImportError:
 def main():
     tidesph, scenes = sys.argv[1], sys.argv[2]
     with tempfile.TemporaryDirectory() as work:
-        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        subprocess.run([tidesph, os.path.join(scenes, "tde.yaml"), "-q", "--set", "time.end=1e-3",
-                        "--set", "output.dir=" + work], check=True, env=env, stdout=subprocess.DEVNULL)
-        path = os.path.join(work, "snapshot_0000.h5")
-        with h5py.File(path, "r") as f:
-            header = dict(f["Header"].attrs)
-            x = f["PartType0/Coordinates"][:]
-            m = f["PartType0/Masses"][:]
-        system = header["UnitSystem"]
-        system = system.decode() if isinstance(system, bytes) else str(system)
-        if not system.startswith("physical"):
-            print("FAIL: the tde scene's Header does not say its units are physical: " + system)
+        done = launch.run_scene(os.path.join(scenes, "tde.yaml"), work, ["time.end=1e-3"], ranks=1, tidesph=tidesph)
+        if not done.ok:
+            print("FAIL: the tde run: " + done.message())
             sys.exit(1)
-        unit_base = {"UnitLength_in_cm": float(header["UnitLength_in_cm"]),
-                     "UnitMass_in_g": float(header["UnitMass_in_g"]),
-                     "UnitVelocity_in_cm_per_s": float(header["UnitVelocity_in_cm_per_s"])}
+        path = os.path.join(work, "snapshot_0000.h5")
+        snapshot = io.read_snapshot(path)
+        x, m, unit_base = snapshot.x, snapshot.m, snapshot.units
+        if unit_base is None:
+            print("FAIL: the tde scene's Header does not say its units are physical: "
+                  + str(snapshot.header["UnitSystem"]))
+            sys.exit(1)
         centre = x.mean(axis=0)
         half = 4.0  # code lengths: the star (R = 1) and its h, whole
         box = [[c - 2 * half, c + 2 * half] for c in centre]

@@ -16,7 +16,7 @@ trap 'rm -rf "$work"' EXIT
 /usr/bin/python3 - "$work/run" <<'PY'
 import os, struct, sys
 d = sys.argv[1]
-# Figure sizes in pixels at the style's 110 dpi (run/lib/plot.py): width x height.
+# Figure sizes in pixels at the style's 110 dpi (python/tidesph/plot.py): width x height.
 want = {"particles_0000.png": (1540, 539), "particles_0004.png": (1540, 539), "r80.png": (704, 462),
         "energy.png": (704, 704), "timestep.png": (704, 462), "mass.png": (704, 462)}
 for name, (w, h) in want.items():

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Run time against error: a work-precision study.
 
 For each scene (and particle count) it runs the scene's own settings, then one knob at a time:
@@ -17,29 +16,26 @@ With a point mass it also compares the debris's distributions of specific orbita
 --model KEY=VALUE studies another model than the scene's; --ladder S1,S2 adds the reference's
 own settings at those scales of the step (docs/accuracy.md, tidal-v3 at 3990).
 
-Usage: accuracy.py TIDESPH OUTDIR "MPIRUN" [--quick] [--doc PATH] [--scenes a,b] [--model K=V]
-       [--ladder S1,S2] (the rest: --help)
+Usage: python3 -m tidesph.studies.accuracy OUTDIR [--quick] [--doc PATH] [--scenes a,b] [--model K=V]
+       [--ladder S1,S2] (the rest: --help); run/bench accuracy.
 """
 import argparse
 import csv
 import glob
 import os
 import re
-import subprocess
 import sys
-import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import tde  # read_snapshot, orbital_energy (the debris's energies, as docs/tde.md measures them), distances_by_id
+from tidesph import io
+from tidesph import run as launch
+from tidesph.analysis import distances_by_id, orbital_energy
 
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-
-parser = argparse.ArgumentParser()
-parser.add_argument("tidesph")
+parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.accuracy", description=__doc__.splitlines()[0])
 parser.add_argument("outdir")
-parser.add_argument("mpirun")
+parser.add_argument("--tidesph", help="the binary (default: the build's)")
+parser.add_argument("--ranks", type=int, default=2)
 parser.add_argument("--quick", action="store_true", help="a tenth of the end times, to try the pipeline")
 parser.add_argument("--doc", help="write the markdown report here")
 parser.add_argument("--scenes", default="collision-sph,tidal-v3,evrard")
@@ -65,10 +61,6 @@ parser.add_argument("--ladder", metavar="S1,S2,...",
                          "with the reference: how fast the reference's settings converge")
 parser.add_argument("--full", action="store_true",
                     help="also ten times the particles (hours on 2 cores: the references are RK4 at a small step)")
-args = parser.parse_args()
-if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
-    parser.error("--ladder: 0.25 is the reference and 0.125 its finer twin, run already")
-
 # scene -> (particle counts, with --full, end time, count override keys). collision-sph ends at
 # t = 2, through the stars' first contact (t ~ 1.5): later the merged star's particles mix
 # chaotically and any two runs' positions differ by ~0.1 R0 whatever their accuracy (measured to
@@ -82,16 +74,7 @@ SCENES = {
     "tidal-v3": ([399], [3990], 2.0, lambda n: [f"bodies.0.count={n}"]),
     "evrard": ([10000], [100000], 0.8, lambda n: [f"bodies.0.count={n}"]),
 }
-END = {}  # --end: scene -> its runs' end time
-for e in args.end:
-    name, _, value = e.partition("=")
-    try:
-        END[name] = float(value)
-        ok = name in SCENES and np.isfinite(END[name]) and END[name] > 0.0
-    except ValueError:
-        ok = False
-    if not ok:
-        parser.error(f"--end {e}: expected SCENE=T, SCENE one of {', '.join(SCENES)}, T > 0")
+END = {}  # --end: scene -> its runs' end time (set by main)
 
 # scene -> the time at which the particles' positions are compared, where not at the end: with
 # --end past it, tidal-v3's stay at t = 2, one orbit after the start and before the debris
@@ -214,7 +197,6 @@ def positions_time(scene, end):
 
 def run(scene, n, end, count_sets, tag, sets):
     d = os.path.join(args.outdir, study_name(scene, n), tag)
-    path = os.path.join(ROOT, "run", "scenes", scene + ".yaml")
     # A snapshot at the start, at the time the positions are compared and at the end. A
     # checkpoint every 10 wall minutes, so a long run that is stopped (the machine taken away)
     # loses at most that much: --reuse goes on from it.
@@ -222,18 +204,16 @@ def run(scene, n, end, count_sets, tag, sets):
     every = at if at < end else 0
     settings = [f"time.end={end}", f"output.dir={d}", f"output.snapshot_every={every:.17g}",
                 "output.checkpoint_wall=600"] + count_sets + sets + args.model  # the model's keys win
-    given = [word for s in settings for word in ("--set", s)]
-    cmd = args.mpirun.split() + [args.tidesph, path, "-q"] + given
-    series = os.path.join(d, "timeseries.csv")
+    cmd = launch.command(scene, settings, ranks=args.ranks, tidesph=args.tidesph)
     pieces_file = os.path.join(d, "wall_pieces.txt")
     wall_file = os.path.join(d, "wall.txt")  # written only once a run has ended well
 
     def reached_end():
-        if not os.path.exists(series):
+        try:
+            ts = io.read_timeseries(d)
+        except (FileNotFoundError, ValueError):
             return None
-        with open(series) as f:
-            rows = list(csv.DictReader(f))
-        return rows if rows and abs(float(rows[-1]["time"]) - end) < 1e-12 * end else None
+        return ts if abs(ts["time"][-1] - end) < 1e-12 * end else None
 
     rows = reached_end() if args.reuse and os.path.exists(wall_file) else None
     if rows is not None:
@@ -247,7 +227,7 @@ def run(scene, n, end, count_sets, tag, sets):
             # scene whose initial conditions differ from the checkpoint's). Its wall time is the
             # sum of the pieces timed here; a piece stopped with this script is not counted, so
             # the figure is marked as resumed and kept off the Pareto front.
-            cmd = args.mpirun.split() + [args.tidesph, "--restart", d, path, "-q"] + given
+            cmd = launch.command(scene, settings, ranks=args.ranks, tidesph=args.tidesph, restart=d)
             print(f"  {tag}: going on from its last checkpoint", flush=True)
             with open(os.path.join(d, "resumed"), "w") as f:
                 f.write("resumed from a checkpoint: wall time is the sum of the timed pieces\n")
@@ -255,14 +235,13 @@ def run(scene, n, end, count_sets, tag, sets):
             for stale in (pieces_file, os.path.join(d, "resumed")):
                 if os.path.exists(stale):
                     os.remove(stale)
-        t0 = time.time()
-        done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        done = launch.run_command(cmd)
         with open(pieces_file, "a") as f:
-            f.write(f"{time.time() - t0!r}\n")
-        if done.returncode != 0:
-            print(f"  {tag}: exit {done.returncode}: {done.stdout.strip().splitlines()[-1:]}", file=sys.stderr)
+            f.write(f"{done.wall!r}\n")
+        if not done.ok:
+            print(f"  {tag}: exit {done.returncode}: {done.message()}", file=sys.stderr)
             return None
-        if "changed keys" in done.stdout:
+        if "changed keys" in done.stdout + done.stderr:
             print(f"  {tag}: its settings differ from the stopped run's; remove {d} to start afresh",
                   file=sys.stderr)
             return None
@@ -273,19 +252,19 @@ def run(scene, n, end, count_sets, tag, sets):
         wall = sum(float(w) for w in open(pieces_file).read().split())
         with open(wall_file, "w") as f:
             f.write(repr(wall))
-    paths = sorted(glob.glob(os.path.join(d, "snapshot_*.h5")))
-    snap = tde.read_snapshot(paths[-1])
+    paths = io.snapshot_files(d)
+    snap = io.read_snapshot(paths[-1])
     # Each particle's specific orbital energy about the point mass, the star's self-gravity
     # left out, as in a disruption's dM/d(eps), whose distribution sets the fallback rate.
-    eps = tde.orbital_energy(snap) if snap["hole_mass"] > 0 else None
+    eps = orbital_energy(snap) if snap["hole_mass"] > 0 else None
     ids, order = snap["ids"], np.argsort(snap["ids"])
     # The positions at `at`: the first snapshot at or after it (written at the first step end
     # there), moved back to `at` along its velocities, an error of a dt^2 / 2 (under 1e-3 R0
     # for tidal-v3's steps of ~1e-3 at the debris's accelerations, ~1e3 only at the pericentre).
     # (read in order up to it, not all: at 10^5 particles each snapshot is megabytes)
     seen = snap if at >= end else next(
-        s for s in map(tde.read_snapshot, paths) if s["time"] >= at * (1 - 1e-12))
-    largest_step = max(float(r["dt"]) for r in rows[1:]) if len(rows) > 1 else 0.0
+        s for s in map(io.read_snapshot, paths) if s["time"] >= at * (1 - 1e-12))
+    largest_step = float(rows["dt"][1:].max()) if len(rows["dt"]) > 1 else 0.0
     if seen["time"] - at > 1.01 * largest_step + 1e-12 * max(at, 1.0):
         # a run written by an older study without snapshots at that time (--reuse): no snapshot
         # within a step of `at`, so its positions there cannot be had
@@ -294,19 +273,18 @@ def run(scene, n, end, count_sets, tag, sets):
         return None
     seen_order = np.argsort(seen["ids"])
     x_at = (seen["x"] - seen["v"] * (seen["time"] - at))[seen_order]
-    col = lambda k: np.array([float(r[k]) for r in rows])
     return dict(tag=tag, wall=wall, resumed=os.path.exists(os.path.join(d, "resumed")),
-                steps=len(rows) - 1, t=col("time"), r80=col("r80"),
-                mass=col("mass_gas"), e=col("e_tot") + col("e_absorbed"), lz=col("lz") + col("lz_absorbed"),
+                steps=len(rows["time"]) - 1, t=rows["time"], r80=rows["r80"],
+                mass=rows["mass_gas"], e=rows["e_tot"] + rows["e_absorbed"], lz=rows["lz"] + rows["lz_absorbed"],
                 # the energy scale: |W(0)|, or |E(0)| without self-gravity
-                e_grav0=abs(float(rows[0]["e_grav"])) or abs(float(rows[0]["e_tot"])) or 1.0,
+                e_grav0=abs(float(rows["e_grav"][0])) or abs(float(rows["e_tot"][0])) or 1.0,
                 ids=ids[order], eps=None if eps is None else eps[order],
                 ids_at=seen["ids"][seen_order], x=x_at)
 
 
 def compare(r, ref):
     """Errors of run r against the reference run."""
-    dx, both = tde.distances_by_id(r["ids_at"], r["x"], ref["ids_at"], ref["x"])
+    dx, both = distances_by_id(r["ids_at"], r["x"], ref["ids_at"], ref["x"])
     if not both:
         dx = np.array([np.nan])
     end = min(r["t"][-1], ref["t"][-1])
@@ -341,246 +319,266 @@ def pareto(points):
     return front
 
 
-os.makedirs(args.outdir, exist_ok=True)
-table = []
-model = " ".join(args.model)
-if not args.report:
-    for scene in args.scenes.split(","):
-        counts, more, _, count_sets = SCENES[scene]
-        end = scene_end(scene)
-        if args.full:
-            counts = counts + more
-        given = [int(c.split("=")[1]) for c in args.count if c.split("=")[0] == scene]
-        if given:
-            counts = given
-        if args.quick:
-            end /= 10
-        at = positions_time(scene, end)
-        for n in counts:
-            print(f"{study_name(scene, n)}: {scene} N = {n} to t = {end:g}, positions at t = {at:g}", flush=True)
-            ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
-            if ref is None:
-                sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
-            results = []
-            scales = {}  # the reference's own settings at other scales of its step: label -> scale
-            if not args.no_finer:
-                finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
-                results.append(("reference", f"finer reference ({reference_label(scene, 0.125)})", finer))
-                scales[results[-1][1]] = 0.125
-            for scale in ([float(s) for s in args.ladder.split(",")] if args.ladder else []):
-                label = f"reference at {reference_label(scene, scale)}"
-                scales[label] = scale
-                results.append(("ladder", label, run(scene, n, end, count_sets(n), f"ladder_x{scale:g}",
-                                                     reference_sets(scene, n, scale))))
-            chosen = args.knobs.split(",") if args.knobs else None
-            for knob, label, sets in knobs(scene, n):
-                if chosen and knob not in chosen and label not in chosen and knob != "default":
-                    continue
-                results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
-            for knob, label, r in results:
-                if r is None:
-                    table.append(dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob=knob, label=label, failed=True))
-                    continue
-                row = dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob=knob, label=label, scale=scales.get(label, ""),
-                           wall=r["wall"], steps=r["steps"],
-                           resumed=r["resumed"], failed=False, **compare(r, ref))
-                table.append(row)
-                print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
-                      f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}  "
-                      f"eps distribution {row['eps_distribution']:.2e}", flush=True)
-            table.append(dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob="reference",
-                              label=f"reference ({reference_label(scene, 0.25)})",
-                              wall=ref["wall"], steps=ref["steps"], resumed=ref["resumed"], failed=False,
-                              **compare(ref, ref)))
+def main(argv=None):
+    global args
+    args = parser.parse_args(argv)
+    if args.ladder and {float(x) for x in args.ladder.split(",")} & {0.25, 0.125}:
+        parser.error("--ladder: 0.25 is the reference and 0.125 its finer twin, run already")
 
-else:
-    # Rows of earlier runs' CSVs, merged: redraws the plots and tables without running.
-    numeric = {"n": int, "end": float, "positions_at": float, "scale": float, "wall": float, "steps": int, "median_dx": float, "p90_dx": float,
-               "r80_error": float, "mass_error": float, "energy_drift": float, "lz_drift": float, "lost": int,
-               "eps_distribution": float}
-    for path in args.report:
-        with open(path) as f:
-            for row in csv.DictReader(f):
-                row["failed"] = row["failed"] == "True"
-                row["resumed"] = row.get("resumed", "") == "True"
-                row.pop("pareto", None)
-                row["model"] = row.get("model") or ""  # CSVs before --model: the scene's own
-                row["positions_at"] = row.get("positions_at") or row["end"]  # older studies: the end
-                for k, conv in numeric.items():
-                    if row.get(k, "") != "":
-                        row[k] = conv(row[k])
-                table.append(row)
+    for e in args.end:
+        name, _, value = e.partition("=")
+        try:
+            END[name] = float(value)
+            ok = name in SCENES and np.isfinite(END[name]) and END[name] > 0.0
+        except ValueError:
+            ok = False
+        if not ok:
+            parser.error(f"--end {e}: expected SCENE=T, SCENE one of {', '.join(SCENES)}, T > 0")
 
-fields = ["scene", "n", "model", "end", "positions_at", "knob", "label", "scale", "wall", "steps", "median_dx", "p90_dx", "r80_error",
-          "mass_error", "eps_distribution", "energy_drift", "lz_drift", "lost", "failed", "resumed", "pareto"]
-groups = {}
-for row in table:
-    groups.setdefault((row["scene"], row["n"], row["model"]), []).append(row)
-for (scene, n, model), rows in groups.items():
-    if len({float(r["positions_at"]) for r in rows}) > 1:
-        print(f"accuracy.py: {scene} at N = {n}: the CSVs compare positions at different times "
-              f"({sorted({float(r['positions_at']) for r in rows})}); one table mixes them", file=sys.stderr)
-for rows in groups.values():
-    # A resumed run's wall time is not a measurement of one run: it stays off the front.
-    live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference", "ladder")]
-    for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
-        live[i]["pareto"] = True
+    os.makedirs(args.outdir, exist_ok=True)
+    table = []
+    model = " ".join(args.model)
+    if not args.report:
+        for scene in args.scenes.split(","):
+            counts, more, _, count_sets = SCENES[scene]
+            end = scene_end(scene)
+            if args.full:
+                counts = counts + more
+            given = [int(c.split("=")[1]) for c in args.count if c.split("=")[0] == scene]
+            if given:
+                counts = given
+            if args.quick:
+                end /= 10
+            at = positions_time(scene, end)
+            for n in counts:
+                print(f"{study_name(scene, n)}: {scene} N = {n} to t = {end:g}, positions at t = {at:g}", flush=True)
+                ref = run(scene, n, end, count_sets(n), "reference", reference_sets(scene, n, 0.25))
+                if ref is None:
+                    sys.exit(f"accuracy.py: the reference run of {scene} at N = {n} failed: no errors to measure")
+                results = []
+                scales = {}  # the reference's own settings at other scales of its step: label -> scale
+                if not args.no_finer:
+                    finer = run(scene, n, end, count_sets(n), "finer", reference_sets(scene, n, 0.125))
+                    results.append(("reference", f"finer reference ({reference_label(scene, 0.125)})", finer))
+                    scales[results[-1][1]] = 0.125
+                for scale in ([float(s) for s in args.ladder.split(",")] if args.ladder else []):
+                    label = f"reference at {reference_label(scene, scale)}"
+                    scales[label] = scale
+                    results.append(("ladder", label, run(scene, n, end, count_sets(n), f"ladder_x{scale:g}",
+                                                         reference_sets(scene, n, scale))))
+                chosen = args.knobs.split(",") if args.knobs else None
+                for knob, label, sets in knobs(scene, n):
+                    if chosen and knob not in chosen and label not in chosen and knob != "default":
+                        continue
+                    results.append((knob, label, run(scene, n, end, count_sets(n), label.replace(" ", "_"), sets)))
+                for knob, label, r in results:
+                    if r is None:
+                        table.append(dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob=knob, label=label, failed=True))
+                        continue
+                    row = dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob=knob, label=label, scale=scales.get(label, ""),
+                               wall=r["wall"], steps=r["steps"],
+                               resumed=r["resumed"], failed=False, **compare(r, ref))
+                    table.append(row)
+                    print(f"  {label:28s} wall {r['wall']:7.2f} s  median dx {row['median_dx']:.2e}  "
+                          f"p90 {row['p90_dx']:.2e}  r80 {row['r80_error']:.2e}  dE {row['energy_drift']:.2e}  "
+                          f"eps distribution {row['eps_distribution']:.2e}", flush=True)
+                table.append(dict(scene=scene, n=n, model=model, end=end, positions_at=at, knob="reference",
+                                  label=f"reference ({reference_label(scene, 0.25)})",
+                                  wall=ref["wall"], steps=ref["steps"], resumed=ref["resumed"], failed=False,
+                                  **compare(ref, ref)))
 
-MEASURES = (("median_dx", "median dx"), ("p90_dx", "p90 dx"), ("r80_error", "max d r80"),
-            ("mass_error", "max dM/M"), ("eps_distribution", "eps distribution"))
+    else:
+        # Rows of earlier runs' CSVs, merged: redraws the plots and tables without running.
+        numeric = {"n": int, "end": float, "positions_at": float, "scale": float, "wall": float, "steps": int, "median_dx": float, "p90_dx": float,
+                   "r80_error": float, "mass_error": float, "energy_drift": float, "lz_drift": float, "lost": int,
+                   "eps_distribution": float}
+        for path in args.report:
+            with open(path) as f:
+                for row in csv.DictReader(f):
+                    row["failed"] = row["failed"] == "True"
+                    row["resumed"] = row.get("resumed", "") == "True"
+                    row.pop("pareto", None)
+                    row["model"] = row.get("model") or ""  # CSVs before --model: the scene's own
+                    row["positions_at"] = row.get("positions_at") or row["end"]  # older studies: the end
+                    for k, conv in numeric.items():
+                        if row.get(k, "") != "":
+                            row[k] = conv(row[k])
+                    table.append(row)
 
-
-def reference_error(rows):
-    """The reference's own error in each measure, from its settings at other scales of the step
-    (--ladder 1,0.5; the finer twin at 0.125 checks it). With d(s) the distance of the level at
-    scale s from the reference (0.25), an error C h^p gives d(0.5) / d(1) = 1 / (2^p + 1): so p,
-    and the reference's own error C h^p = d(0.5) / (2^p - 1), or from the twin d(0.125) /
-    (1 - 2^-p). {key: (p, from the ladder, from the twin, d(0.5) / d(1), the twin and x0.5's own
-    order, the own error at it)}; p is nan where d(0.5) / d(1) >= 1/2, a ladder that does not
-    converge. Empty without the levels."""
-    by_scale = {float(r["scale"]): r for r in rows if r.get("scale", "") != "" and not r["failed"]}
-    out = {}
-    for key, _ in MEASURES:
-        d = {s: float(r[key]) for s, r in by_scale.items() if r.get(key, "") != "" and np.isfinite(float(r[key]))}
-        if 1.0 not in d or 0.5 not in d or d[1.0] <= 0.0:
-            continue
-        ratio = d[0.5] / d[1.0]
-        p = float(np.log2(1.0 / ratio - 1.0)) if 0.0 < ratio < 0.5 else float("nan")
-        converging = np.isfinite(p) and p > 0.0
-        from_ladder = d[0.5] / (2.0 ** p - 1.0) if converging else float("nan")
-        from_twin = d[0.125] / (1.0 - 2.0 ** -p) if converging and 0.125 in d else float("nan")
-        # The twin and the x0.5 level alone: d(0.125) / d(0.5) = 2^-p, an order of their own
-        # (the order need not be one constant), and the own error it gives, d(0.5) / (2^p - 1).
-        p_fine = float(-np.log2(d[0.125] / d[0.5])) if 0.125 in d and 0.0 < d[0.125] < d[0.5] else float("nan")
-        from_fine = d[0.5] / (2.0 ** p_fine - 1.0) if np.isfinite(p_fine) and p_fine > 0.0 else float("nan")
-        out[key] = (p, from_ladder, from_twin, ratio, p_fine, from_fine)
-    return out
-
-
-def convergence_note(rows):
-    """One paragraph on how converged the reference is, or "" without its ladder."""
-    errors = reference_error(rows)
-    if not errors:
-        return ""
-    default = next((r for r in rows if r["knob"] == "default" and not r["failed"]), None)
-    parts = []
-    for key, name in MEASURES:
-        if key not in errors:
-            continue
-        p, ladder, twin, ratio, p_fine, fine = errors[key]
-        if ratio == 0.0:
-            parts.append(f"{name}: the x0.5 level equals the reference (d2 = 0): no order")
-            continue
-        if not np.isfinite(p):
-            parts.append(f"{name}: the ladder does not converge (d2 / d4 = {ratio:.2f} >= 1/2)")
-            continue
-        text = f"{name}: order {p:.2f}, own error {ladder:.1e}"
-        if np.isfinite(twin):
-            text += f" ({twin:.1e} from the finer twin at that order"
-            text += f"; the twin and x0.5 alone: order {p_fine:.2f}, {fine:.1e})" if np.isfinite(fine) else ")"
-        scene_error = default.get(key, "") if default is not None else ""
-        if scene_error != "" and np.isfinite(float(scene_error)) and float(scene_error) > 0.0:
-            times = float(scene_error) / ladder
-            text += (f", {times:.2g} times under the scene's" if times >= 1.0
-                     else f", {1.0 / times:.2g} times over the scene's")
-        parts.append(text)
-    return ("The reference's own error, estimated from its ladder (its settings at 4 and 2 times its step, "
-            "each against it: for an error C h^p the distances d4 and d2 give d2 / d4 = 1 / (2^p + 1), "
-            "and the reference's own error C h^p = d2 / (2^p - 1)): " + "; ".join(parts) + ".")
-
-
-csv_path = os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv")
-with open(csv_path, "w") as f:
-    w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-    w.writeheader()
+    fields = ["scene", "n", "model", "end", "positions_at", "knob", "label", "scale", "wall", "steps", "median_dx", "p90_dx", "r80_error",
+              "mass_error", "eps_distribution", "energy_drift", "lz_drift", "lost", "failed", "resumed", "pareto"]
+    groups = {}
     for row in table:
-        w.writerow({k: row.get(k, "") for k in fields})
+        groups.setdefault((row["scene"], row["n"], row["model"]), []).append(row)
+    for (scene, n, model), rows in groups.items():
+        if len({float(r["positions_at"]) for r in rows}) > 1:
+            print(f"accuracy.py: {scene} at N = {n}: the CSVs compare positions at different times "
+                  f"({sorted({float(r['positions_at']) for r in rows})}); one table mixes them", file=sys.stderr)
+    for rows in groups.values():
+        # A resumed run's wall time is not a measurement of one run: it stays off the front.
+        live = [r for r in rows if not r["failed"] and not r.get("resumed") and r["knob"] not in ("reference", "ladder")]
+        for i in pareto([(r["wall"], r["median_dx"]) for r in live]):
+            live[i]["pareto"] = True
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
-pngs = []
-def title(scene, n, model):
-    return f"{scene}, N = {n}" + (f", {model}" if model else "")
-
-
-def png_name(scene, n, model):
-    return f"accuracy-{scene}-{n}{model_slug(model.split())}.png"
-
-
-for (scene, n, model), rows in groups.items():
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    live = [r for r in rows if not r["failed"] and r["knob"] != "reference"]
-    default = next((r for r in live if r["knob"] == "default"), None)
-    for knob in ("q_max", "gravity", "time step", "step levels", "integrator", "formulation", "ladder"):
-        pts = [r for r in live if r["knob"] == knob]
-        if default is not None and knob not in ("formulation", "ladder"):
-            pts = pts + [default]
-        pts.sort(key=lambda r: r["wall"])
-        if pts:
-            ax.plot([r["wall"] for r in pts], [max(r["median_dx"], 1e-12) for r in pts], "o-", label=knob)
-            for r in pts:
-                if r is not default:
-                    ax.annotate(r["label"], (r["wall"], max(r["median_dx"], 1e-12)), fontsize=7,
-                                xytext=(3, 3), textcoords="offset points")
-    front = sorted([r for r in live if r.get("pareto")], key=lambda r: r["wall"])
-    ax.plot([r["wall"] for r in front], [max(r["median_dx"], 1e-12) for r in front], "k--", lw=1, label="Pareto front")
-    ax.scatter([r["wall"] for r in front], [max(r["median_dx"], 1e-12) for r in front], s=90,
-               facecolors="none", edgecolors="k")
-    if default is not None:
-        ax.scatter([default["wall"]], [max(default["median_dx"], 1e-12)], marker="*", s=200, c="red",
-                   zorder=5, label="scene's settings")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall time of the run [s] (2 ranks)")
-    ax.set_ylabel(f"median particle position error at t = {float(rows[0]['positions_at']):g} [R]")
-    ax.set_title(f"{title(scene, n, model)}, to t = {rows[0]['end']:g}", fontsize=10)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    png = os.path.join(args.outdir, png_name(scene, n, model))
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    pngs.append(png)
-for (scene, n, model), rows in groups.items():
-    note = convergence_note(rows)
-    if note:
-        print(f"{title(scene, n, model)}: {note}")
-print("wrote", csv_path, *pngs)
-
-def eps_cell(r):
-    """The energy distribution's distance: blank without a point mass and in CSVs before it."""
-    value = r.get("eps_distribution", "")
-    return "" if value == "" or not np.isfinite(float(value)) else f"{float(value):.1e}"
+    MEASURES = (("median_dx", "median dx"), ("p90_dx", "p90 dx"), ("r80_error", "max d r80"),
+                ("mass_error", "max dM/M"), ("eps_distribution", "eps distribution"))
 
 
-if args.doc:
-    import shutil
-    docdir = os.path.join(os.path.dirname(args.doc), "accuracy")
-    os.makedirs(docdir, exist_ok=True)
-    for p in pngs:
-        if not (os.path.exists(os.path.join(docdir, os.path.basename(p))) and
-                os.path.samefile(p, os.path.join(docdir, os.path.basename(p)))):
-            shutil.copy(p, docdir)
-    with open(args.doc + ".table", "w") as f:
-        for (scene, n, model), rows in groups.items():
-            at = float(rows[0]["positions_at"])
-            when = f", positions at t = {at:g}" if at != float(rows[0]["end"]) else ""
-            f.write(f"\n### {title(scene, n, model)}, to t = {rows[0]['end']:g}{when}\n\n")
-            f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | eps distribution "
-                    "| dE/\\|W0\\| | dLz/Lz | Pareto |\n")
-            f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
-            for r in rows:
-                if r["failed"]:
-                    f.write(f"| {r['label']} | failed | | | | | | | | | |\n")
-                    continue
-                wall = f"{r['wall']:.2f}" + (" (resumed)" if r.get("resumed") else "")
-                f.write(f"| {r['label']} | {wall} | {r['steps']} | {r['median_dx']:.2e} | {r['p90_dx']:.2e} | "
-                        f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {eps_cell(r)} | {r['energy_drift']:.1e} | "
-                        f"{r['lz_drift']:.1e} | "
-                        f"{'yes' if r.get('pareto') else ''} |\n")
-            note = convergence_note(rows)
-            if note:
-                f.write(f"\n{note}\n")
-            f.write(f"\n![{scene}](accuracy/{png_name(scene, n, model)})\n")
-    print("wrote", args.doc + ".table")
+    def reference_error(rows):
+        """The reference's own error in each measure, from its settings at other scales of the step
+        (--ladder 1,0.5; the finer twin at 0.125 checks it). With d(s) the distance of the level at
+        scale s from the reference (0.25), an error C h^p gives d(0.5) / d(1) = 1 / (2^p + 1): so p,
+        and the reference's own error C h^p = d(0.5) / (2^p - 1), or from the twin d(0.125) /
+        (1 - 2^-p). {key: (p, from the ladder, from the twin, d(0.5) / d(1), the twin and x0.5's own
+        order, the own error at it)}; p is nan where d(0.5) / d(1) >= 1/2, a ladder that does not
+        converge. Empty without the levels."""
+        by_scale = {float(r["scale"]): r for r in rows if r.get("scale", "") != "" and not r["failed"]}
+        out = {}
+        for key, _ in MEASURES:
+            d = {s: float(r[key]) for s, r in by_scale.items() if r.get(key, "") != "" and np.isfinite(float(r[key]))}
+            if 1.0 not in d or 0.5 not in d or d[1.0] <= 0.0:
+                continue
+            ratio = d[0.5] / d[1.0]
+            p = float(np.log2(1.0 / ratio - 1.0)) if 0.0 < ratio < 0.5 else float("nan")
+            converging = np.isfinite(p) and p > 0.0
+            from_ladder = d[0.5] / (2.0 ** p - 1.0) if converging else float("nan")
+            from_twin = d[0.125] / (1.0 - 2.0 ** -p) if converging and 0.125 in d else float("nan")
+            # The twin and the x0.5 level alone: d(0.125) / d(0.5) = 2^-p, an order of their own
+            # (the order need not be one constant), and the own error it gives, d(0.5) / (2^p - 1).
+            p_fine = float(-np.log2(d[0.125] / d[0.5])) if 0.125 in d and 0.0 < d[0.125] < d[0.5] else float("nan")
+            from_fine = d[0.5] / (2.0 ** p_fine - 1.0) if np.isfinite(p_fine) and p_fine > 0.0 else float("nan")
+            out[key] = (p, from_ladder, from_twin, ratio, p_fine, from_fine)
+        return out
+
+
+    def convergence_note(rows):
+        """One paragraph on how converged the reference is, or "" without its ladder."""
+        errors = reference_error(rows)
+        if not errors:
+            return ""
+        default = next((r for r in rows if r["knob"] == "default" and not r["failed"]), None)
+        parts = []
+        for key, name in MEASURES:
+            if key not in errors:
+                continue
+            p, ladder, twin, ratio, p_fine, fine = errors[key]
+            if ratio == 0.0:
+                parts.append(f"{name}: the x0.5 level equals the reference (d2 = 0): no order")
+                continue
+            if not np.isfinite(p):
+                parts.append(f"{name}: the ladder does not converge (d2 / d4 = {ratio:.2f} >= 1/2)")
+                continue
+            text = f"{name}: order {p:.2f}, own error {ladder:.1e}"
+            if np.isfinite(twin):
+                text += f" ({twin:.1e} from the finer twin at that order"
+                text += f"; the twin and x0.5 alone: order {p_fine:.2f}, {fine:.1e})" if np.isfinite(fine) else ")"
+            scene_error = default.get(key, "") if default is not None else ""
+            if scene_error != "" and np.isfinite(float(scene_error)) and float(scene_error) > 0.0:
+                times = float(scene_error) / ladder
+                text += (f", {times:.2g} times under the scene's" if times >= 1.0
+                         else f", {1.0 / times:.2g} times over the scene's")
+            parts.append(text)
+        return ("The reference's own error, estimated from its ladder (its settings at 4 and 2 times its step, "
+                "each against it: for an error C h^p the distances d4 and d2 give d2 / d4 = 1 / (2^p + 1), "
+                "and the reference's own error C h^p = d2 / (2^p - 1)): " + "; ".join(parts) + ".")
+
+
+    csv_path = os.path.join(args.outdir, "accuracy.csv" if not args.report else "accuracy-merged.csv")
+    with open(csv_path, "w") as f:
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        for row in table:
+            w.writerow({k: row.get(k, "") for k in fields})
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pngs = []
+    def title(scene, n, model):
+        return f"{scene}, N = {n}" + (f", {model}" if model else "")
+
+
+    def png_name(scene, n, model):
+        return f"accuracy-{scene}-{n}{model_slug(model.split())}.png"
+
+
+    for (scene, n, model), rows in groups.items():
+        fig, ax = plt.subplots(figsize=(7.5, 5))
+        live = [r for r in rows if not r["failed"] and r["knob"] != "reference"]
+        default = next((r for r in live if r["knob"] == "default"), None)
+        for knob in ("q_max", "gravity", "time step", "step levels", "integrator", "formulation", "ladder"):
+            pts = [r for r in live if r["knob"] == knob]
+            if default is not None and knob not in ("formulation", "ladder"):
+                pts = pts + [default]
+            pts.sort(key=lambda r: r["wall"])
+            if pts:
+                ax.plot([r["wall"] for r in pts], [max(r["median_dx"], 1e-12) for r in pts], "o-", label=knob)
+                for r in pts:
+                    if r is not default:
+                        ax.annotate(r["label"], (r["wall"], max(r["median_dx"], 1e-12)), fontsize=7,
+                                    xytext=(3, 3), textcoords="offset points")
+        front = sorted([r for r in live if r.get("pareto")], key=lambda r: r["wall"])
+        ax.plot([r["wall"] for r in front], [max(r["median_dx"], 1e-12) for r in front], "k--", lw=1, label="Pareto front")
+        ax.scatter([r["wall"] for r in front], [max(r["median_dx"], 1e-12) for r in front], s=90,
+                   facecolors="none", edgecolors="k")
+        if default is not None:
+            ax.scatter([default["wall"]], [max(default["median_dx"], 1e-12)], marker="*", s=200, c="red",
+                       zorder=5, label="scene's settings")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time of the run [s] (2 ranks)")
+        ax.set_ylabel(f"median particle position error at t = {float(rows[0]['positions_at']):g} [R]")
+        ax.set_title(f"{title(scene, n, model)}, to t = {rows[0]['end']:g}", fontsize=10)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        png = os.path.join(args.outdir, png_name(scene, n, model))
+        fig.savefig(png, dpi=110)
+        plt.close(fig)
+        pngs.append(png)
+    for (scene, n, model), rows in groups.items():
+        note = convergence_note(rows)
+        if note:
+            print(f"{title(scene, n, model)}: {note}")
+    print("wrote", csv_path, *pngs)
+
+    def eps_cell(r):
+        """The energy distribution's distance: blank without a point mass and in CSVs before it."""
+        value = r.get("eps_distribution", "")
+        return "" if value == "" or not np.isfinite(float(value)) else f"{float(value):.1e}"
+
+
+    if args.doc:
+        import shutil
+        docdir = os.path.join(os.path.dirname(args.doc), "accuracy")
+        os.makedirs(docdir, exist_ok=True)
+        for p in pngs:
+            if not (os.path.exists(os.path.join(docdir, os.path.basename(p))) and
+                    os.path.samefile(p, os.path.join(docdir, os.path.basename(p)))):
+                shutil.copy(p, docdir)
+        with open(args.doc + ".table", "w") as f:
+            for (scene, n, model), rows in groups.items():
+                at = float(rows[0]["positions_at"])
+                when = f", positions at t = {at:g}" if at != float(rows[0]["end"]) else ""
+                f.write(f"\n### {title(scene, n, model)}, to t = {rows[0]['end']:g}{when}\n\n")
+                f.write("| run | wall s | steps | median dx | p90 dx | max d r80 | max dM/M | eps distribution "
+                        "| dE/\\|W0\\| | dLz/Lz | Pareto |\n")
+                f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
+                for r in rows:
+                    if r["failed"]:
+                        f.write(f"| {r['label']} | failed | | | | | | | | | |\n")
+                        continue
+                    wall = f"{r['wall']:.2f}" + (" (resumed)" if r.get("resumed") else "")
+                    f.write(f"| {r['label']} | {wall} | {r['steps']} | {r['median_dx']:.2e} | {r['p90_dx']:.2e} | "
+                            f"{r['r80_error']:.2e} | {r['mass_error']:.1e} | {eps_cell(r)} | {r['energy_drift']:.1e} | "
+                            f"{r['lz_drift']:.1e} | "
+                            f"{'yes' if r.get('pareto') else ''} |\n")
+                note = convergence_note(rows)
+                if note:
+                    f.write(f"\n{note}\n")
+                f.write(f"\n![{scene}](accuracy/{png_name(scene, n, model)})\n")
+        print("wrote", args.doc + ".table")
+
+
+if __name__ == "__main__":
+    main()

@@ -9,40 +9,38 @@ A scene with direct gravity (or none) must come out bit-identical: both builds d
 arithmetic in the same order. A tree-gravity scene must too unless a change touched the tree's
 arithmetic; where it did, the position difference says how far apart the runs ended.
 
-Usage: behaviour.py BASE_TIDESPH NEW_TIDESPH OUT_DIR MPIRUN [--scenes a,b] [--end T]
-                    [--large-end T]
+Usage: python3 -m tidesph.studies.behaviour BASE_TIDESPH NEW_TIDESPH OUT_DIR [--scenes a,b] [--end T]
+                                            [--large-end T] [--ranks 1,2]
 Exit status: 0 when every comparison is bit-identical, 1 otherwise, 2 on bad arguments.
 """
 import argparse
 import glob
 import os
 import shutil
-import subprocess
 import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import tde  # read_snapshot, distances_by_id: the snapshot reader the other benches share
+from tidesph import io
+from tidesph import run as launch
+from tidesph.analysis import distances_by_id
 
-SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
+SCENES = os.path.join(launch.repository(), "run", "scenes")
 
 
-def run(binary, scene, ranks, out, mpirun, end):
+def run(binary, scene, ranks, out, end):
     shutil.rmtree(out, ignore_errors=True)
-    cmd = mpirun.split() + ["-np", str(ranks), binary, scene, "-q", "--set", "time.end=%r" % end,
-                            "--set", "output.dir=" + out]
-    done = subprocess.run(cmd, capture_output=True, text=True)
-    if done.returncode != 0:
-        return "exit %d: %s" % (done.returncode, (done.stderr.strip().splitlines() or [""])[-1])
+    done = launch.run_scene(scene, out, ["time.end=%r" % end], ranks=ranks, tidesph=binary)
+    if not done.ok:
+        return "exit %s: %s" % (done.returncode, done.message())
     return ""
 
 
 def last_positions(out):
-    snapshots = sorted(glob.glob(os.path.join(out, "snapshot_*.h5")))
+    snapshots = io.snapshot_files(out)
     if not snapshots:
         return None
-    snap = tde.read_snapshot(snapshots[-1])
+    snap = io.read_snapshot(snapshots[-1])
     order = np.argsort(snap["ids"])
     return snap["ids"][order], snap["x"][order]
 
@@ -57,23 +55,22 @@ def compare(base_out, new_out):
     dx = float("nan")
     if pa is not None and pb is not None and np.array_equal(pa[0], pb[0]) and len(pa[0]) > 0:
         spread = max(float(np.ptp(pa[1], axis=0).max()), 1e-300)
-        d, _ = tde.distances_by_id(pa[0], pa[1], pb[0], pb[1])
+        d, _ = distances_by_id(pa[0], pa[1], pb[0], pb[1])
         dx = float(np.abs(d).max()) / spread
     return same, dx
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.behaviour", description=__doc__.splitlines()[0])
     parser.add_argument("base")
     parser.add_argument("new")
     parser.add_argument("out")
-    parser.add_argument("mpirun")
     parser.add_argument("--scenes", help="comma-separated scene names (default: all of run/scenes)")
     parser.add_argument("--end", type=float, default=1.0, help="end time of the N <= 4000 scenes")
     parser.add_argument("--large-end", type=float, default=0.05,
                         help="end time of the scenes of 10^4 particles and more")
     parser.add_argument("--ranks", default="1,2")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     for b in (args.base, args.new):
         if not os.access(b, os.X_OK):
             print("behaviour.py: %s is not an executable" % b, file=sys.stderr)
@@ -91,7 +88,7 @@ def main():
         end = args.large_end if name in large else args.end
         for ranks in [int(r) for r in args.ranks.split(",")]:
             outs = [os.path.join(args.out, "%s-%s-np%d" % (name, tag, ranks)) for tag in ("base", "new")]
-            problems = [run(b, scene, ranks, o, args.mpirun, end) for b, o in zip((args.base, args.new), outs)]
+            problems = [run(b, scene, ranks, o, end) for b, o in zip((args.base, args.new), outs)]
             if any(problems):
                 print("%-18s %-5d %-6g %s" % (name, ranks, end, " / ".join(p or "ok" for p in problems)))
                 failures += 1
@@ -105,4 +102,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -15,7 +15,7 @@ one; at each end the killed run reaches (the last, and any a segment reached bef
 came, after which the killed run starts anew): the last snapshot equals the uninterrupted run's
 bit for bit (h5diff, /Code aside), and so does timeseries.csv. Printed: each kill's moment, whether it was inside a write,
 the step restarted from and the steps lost (those since that checkpoint), and the verdict.
-Usage: faults.py TIDESPH OUT_DIR "MPIRUN" [--kills K] [--in-write M] [--seed S]
+Usage: python3 -m tidesph.studies.faults OUT_DIR [--kills K] [--in-write M] [--seed S] [--tidesph BINARY]
 Exit status: 0 when every check holds, 1 otherwise, 2 on bad arguments.
 """
 import argparse
@@ -29,11 +29,12 @@ import subprocess
 import sys
 import time
 
-SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
-SCENE = os.path.join(SCENES, "collision-sph.yaml")
-SETTINGS = ["--set", "bodies.0.count=1000", "--set", "bodies.1.count=1000", "--set", "time.end=1",
-            "--set", "output.snapshot_every=0.25", "--set", "output.checkpoint_every=0.05",
-            "--set", "output.checkpoint_keep=2"]
+from tidesph import io
+from tidesph import run as launch
+
+SCENE = "collision-sph"
+SETTINGS = ["bodies.0.count=1000", "bodies.1.count=1000", "time.end=1", "output.snapshot_every=0.25",
+            "output.checkpoint_every=0.05", "output.checkpoint_keep=2"]
 
 
 def newest_checkpoint_step(directory):
@@ -46,13 +47,12 @@ def newest_checkpoint_step(directory):
 
 
 def last_step(directory):
-    """The step of the last row of timeseries.csv (-1 without rows)."""
+    """The step of the last row of timeseries.csv (-1 without rows, or while a row is half
+    written)."""
     try:
-        with open(os.path.join(directory, "timeseries.csv")) as f:
-            rows = [line for line in f.read().splitlines()[1:] if line.strip()]
-    except OSError:
+        return int(io.read_timeseries(directory)["step"][-1])
+    except (OSError, ValueError, TypeError):
         return -1
-    return int(rows[-1].split(",")[0]) if rows else -1
 
 
 def descendants(pid):
@@ -92,14 +92,9 @@ def kill_all(process):
     process.wait()
 
 
-def start(cmd, env):
-    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, env=env)
-
-
 def compare_end(full, killed):
     """What differs between the killed run's end and the uninterrupted one's (empty: nothing)."""
-    last = lambda d: sorted(glob.glob(os.path.join(d, "snapshot_[0-9]*.h5")))[-1]
+    last = lambda d: io.snapshot_files(d)[-1]
     problems = []
     same = subprocess.run(["h5diff", "--exclude-path", "/Code", last(full), last(killed)],
                           capture_output=True, text=True)
@@ -112,29 +107,25 @@ def compare_end(full, killed):
     return problems
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("tidesph")
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.faults", description=__doc__.splitlines()[0])
     parser.add_argument("out")
-    parser.add_argument("mpirun")
+    parser.add_argument("--tidesph", help="the binary (default: the build's)")
     parser.add_argument("--kills", type=int, default=20)
     parser.add_argument("--in-write", type=int, default=3)
     parser.add_argument("--seed", type=int, default=1)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     if args.kills < 1 or not 0 <= args.in_write <= args.kills:
         parser.error("--kills must be at least 1 and --in-write between 0 and --kills")
     rng = random.Random(args.seed)
-    mpirun = args.mpirun.split() + ["-np", "2"]
     shutil.rmtree(args.out, ignore_errors=True)
     os.makedirs(args.out)
     full, killed = os.path.join(args.out, "full"), os.path.join(args.out, "killed")
     env = dict(os.environ)
 
-    began = time.monotonic()
-    done = subprocess.run(mpirun + [args.tidesph, SCENE, "-q", *SETTINGS, "--set",
-                                    "output.dir=" + full], capture_output=True, text=True, env=env)
-    wall = time.monotonic() - began
-    if done.returncode != 0:
+    done = launch.run_scene(SCENE, full, SETTINGS, ranks=2, tidesph=args.tidesph, env=env)
+    wall = done.wall
+    if not done.ok:
         sys.exit("faults: the uninterrupted run failed: " + done.stderr.strip())
     stepping = float(re.search(r"wall ([0-9.]+) s", done.stdout).group(1))
     print(f"uninterrupted run: {wall:.1f} s ({stepping:.1f} s stepping), {last_step(full)} steps")
@@ -145,12 +136,11 @@ def main():
     kills = 0
     restarting = False
     while True:
-        cmd = mpirun + [args.tidesph, "-q"]
-        cmd += ["--restart", killed] if restarting else [SCENE, *SETTINGS, "--set",
-                                                         "output.dir=" + killed]
+        cmd = launch.command(restart=killed, ranks=2, tidesph=args.tidesph) if restarting else \
+            launch.command(SCENE, SETTINGS, killed, ranks=2, tidesph=args.tidesph)
         if kills == args.kills:  # the last segment runs to the end
-            done = subprocess.run(cmd, capture_output=True, text=True, env=env)
-            if done.returncode != 0:
+            done = launch.run_command(cmd, env)
+            if not done.ok:
                 failures.append("the last restart failed: " + done.stderr.strip())
             if "skipping" in done.stderr:
                 failures.append("the last restart skipped a damaged checkpoint: " + done.stderr)
@@ -158,7 +148,7 @@ def main():
         inside = kills in in_write
         segment_env = dict(env, TIDESPH_FAULT_CHECKPOINT_PAUSE="0.5") if inside else env
         segment_start, started_at = time.monotonic(), time.time()
-        process = start(cmd, segment_env)
+        process = launch.start(cmd, segment_env)
         # Every kill comes once a checkpoint exists, so that a restart has one to take.
         while newest_checkpoint_step(killed) is None and process.poll() is None:
             time.sleep(0.005)
@@ -220,4 +210,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -8,25 +8,22 @@ counterparts of its figures into docs/reproduction/ and writes docs/reproduction
 so and is not the reproduction).
 """
 import argparse
-import csv
 import datetime
-import glob
-import math
 import os
 import platform
 import shlex
 import subprocess
 import sys
-import time
 
+import h5py
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import plot  # noqa: E402
-import snapshot  # noqa: E402  (the snapshot reader every script shares)
+from tidesph import io, plot
+from tidesph import run as launch
+from tidesph.analysis import (axis_ratio, bound_fraction, circle_noise, ring_coverage, ring_eccentricity,
+                              specific_energy)
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-SCENES = os.path.join(ROOT, "run", "scenes")
+ROOT = launch.repository()
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
 REPORT = os.path.join(ROOT, "docs", "reproduction.md")
 
@@ -47,6 +44,7 @@ EXPERIMENTS = [
 ]
 COLLISIONS = [e[0] for e in EXPERIMENTS if e[0].startswith("collision")]
 SPREAD_SEEDS = [2, 3]
+RANKS = int(os.environ.get("TIDESPH_RANKS", "2"))  # the report says 2
 
 
 def git_describe():
@@ -57,86 +55,29 @@ def git_describe():
         return "unknown"
 
 
-def run(binary, mpirun, out_root, scene, end, seed, reuse):
+def run(binary, out_root, scene, end, seed, reuse):
     name = scene + ("" if seed == 1 else "-seed%d" % seed)
     directory = os.path.join(out_root, name)
-    sets = ["time.end=%g" % end, "output.dir=" + directory, "particles.seed=%d" % seed,
-            "output.checkpoint_wall=0"]
-    command = mpirun + [binary, os.path.join(SCENES, scene + ".yaml"), "-q", "--set"] + sets
+    sets = ["time.end=%g" % end, "particles.seed=%d" % seed, "output.checkpoint_wall=0"]
+    command = launch.command(scene, sets, directory, ranks=RANKS, tidesph=binary)
     stamp = os.path.join(directory, "reproduce-wall.txt")
     if reuse and os.path.exists(stamp):
         return directory, float(open(stamp).read()), command
     print("run/reproduce: " + name + " to t = %g ..." % end, flush=True)
-    start = time.time()
-    done = subprocess.run(command, capture_output=True, text=True)
-    wall = time.time() - start
-    if done.returncode != 0:
-        sys.exit("run/reproduce: %s failed (exit %d):\n%s" % (name, done.returncode, done.stderr))
+    done = launch.run_command(command)
+    if not done.ok:
+        sys.exit("run/reproduce: %s failed (exit %s):\n%s" % (name, done.returncode, done.stderr))
     with open(stamp, "w") as f:
-        f.write("%.1f" % wall)
-    return directory, wall, command
+        f.write("%.1f" % done.wall)
+    return directory, done.wall, command
 
 
 def final_snapshot(directory):
-    return snapshot.read_snapshot(plot.snapshot_files(directory)[-1])
-
-
-def bound_fraction(s):
-    """Gas with negative total specific energy v^2/2 + phi (self-gravity and point mass)."""
-    if len(s["m"]) == 0:
-        return float("nan")
-    e = 0.5 * np.sum(s["v"] ** 2, axis=1) + s["phi"]
-    return float(np.sum(s["m"][e < 0]) / np.sum(s["m"]))
-
-
-def ring_eccentricity(x, bound):
-    """Ellipticity of the debris in the orbital (x-y) plane from its second moments:
-    sqrt(1 - lambda_min / lambda_max) of the covariance of the bound particles' x, y. A circular
-    ring or annulus gives 0; points spread evenly in eccentric anomaly along an ellipse of
-    eccentricity e give e exactly (var x = a^2 / 2, var y = b^2 / 2)."""
-    xy = x[bound][:, :2]
-    if len(xy) < 10:
-        return float("nan")
-    w = np.linalg.eigvalsh(np.cov(xy.T))
-    return float(math.sqrt(max(0.0, 1.0 - w[0] / w[1])))
-
-
-def circle_noise(n):
-    """What a perfectly circular ring of n particles at random azimuths reads as ellipticity,
-    95th percentile (sampling alone: 0.43 for 257 particles, 0.27 for 2000). An ellipticity
-    under it cannot be told from a circle."""
-    rng = np.random.default_rng(12345)
-    values = []
-    for _ in range(400):
-        phi = rng.uniform(0, 2 * math.pi, n)
-        values.append(ring_eccentricity(np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=1), np.ones(n, bool)))
-    return float(np.percentile(values, 95))
-
-
-def ring_coverage(x, bound):
-    """How evenly the debris goes round the point mass: the fraction of 36 sectors of azimuth
-    holding at least a quarter of the mean count (1 for a closed ring, ~0.3 for an arc)."""
-    phi = np.arctan2(x[bound][:, 1], x[bound][:, 0])
-    if len(phi) < 36:
-        return float("nan")
-    counts, _ = np.histogram(phi, bins=36, range=(-math.pi, math.pi))
-    return float(np.mean(counts >= 0.25 * len(phi) / 36))
-
-
-def axis_ratio(x):
-    """Shortest over longest axis of the star's core: the half of the particles nearest their
-    median position (without the halo and tails a passage throws out), from its second
-    moments. The spherical selection reads a flattened core rounder than it is (a 1 : 1 : 0.3
-    ellipsoid reads 0.5), so the claims compare it with itself over time, not with a number."""
-    c = np.median(x, axis=0)
-    d = np.linalg.norm(x - c, axis=1)
-    inner = x[d <= np.percentile(d, 50)] - c
-    w = np.linalg.eigvalsh(inner.T @ inner / len(inner))
-    return float(math.sqrt(max(w[0], 0) / w[-1]))
+    return io.read_snapshot(io.snapshot_files(directory)[-1])
 
 
 def measure(ident, directory):
-    ts = plot.read_timeseries(directory)
+    ts = io.read_timeseries(directory)
     s = final_snapshot(directory)
     m = {"t_end": float(ts["time"][-1]), "r80_0": float(ts["r80"][0]), "r80_end": float(ts["r80"][-1])}
     conserved = ts["e_tot"] + ts["e_absorbed"]
@@ -153,7 +94,7 @@ def measure(ident, directory):
     m["r80_late_min"], m["r80_late_max"] = float(ts["r80"][late].min()), float(ts["r80"][late].max())
     m["bound"] = bound_fraction(s)
     if len(s["x"]):
-        e = 0.5 * np.sum(s["v"] ** 2, axis=1) + s["phi"]
+        e = specific_energy(s)
         m["ring_e"] = ring_eccentricity(s["x"], e < 0)
         m["ring_cover"] = ring_coverage(s["x"], e < 0)
         m["ring_floor"] = circle_noise(int(np.sum(e < 0))) if np.sum(e < 0) >= 10 else float("nan")
@@ -162,7 +103,7 @@ def measure(ident, directory):
         m["axis_ratio"] = axis_ratio(s["x"])
         m["remnant"] = float(np.mean(np.linalg.norm(s["x"] - np.median(s["x"], axis=0), axis=1) < 2.0))
         if ident == "tidal-v10":  # "distorted, then round again": the core's shape over time
-            ratios = [axis_ratio(plot.read_snapshot(f)["x"]) for f in plot.snapshot_files(directory)]
+            ratios = [axis_ratio(io.read_snapshot(f)["x"]) for f in io.snapshot_files(directory)]
             m["axis_ratio_0"], m["axis_ratio_min"] = ratios[0], min(ratios)
         centre = s["x"].mean(axis=0)
         m["distance"] = float(np.linalg.norm(centre))
@@ -301,21 +242,6 @@ def differences(m, spread):
     }
 
 
-def nearest_snapshots(directory, times):
-    import h5py
-    files = plot.snapshot_files(directory)
-    stamps = []
-    for f in files:
-        with h5py.File(f, "r") as h:
-            stamps.append(float(h["Header"].attrs["Time"]))
-    picked = []
-    for t in times:
-        k = int(np.argmin([abs(s - t) for s in stamps]))
-        if files[k] not in picked:
-            picked.append(files[k])
-    return [plot.read_snapshot(f) for f in picked]
-
-
 def line_figure(curves, ylabel, title, out, ylim_bottom=None):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -332,28 +258,28 @@ def line_figure(curves, ylabel, title, out, ylim_bottom=None):
     plt.close(fig)
 
 
-def main():
-    parser = argparse.ArgumentParser(prog="run/reproduce")
-    parser.add_argument("binary")
-    parser.add_argument("--reuse", action="store_true")
-    parser.add_argument("--quick", action="store_true")
-    args = parser.parse_args()
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="run/reproduce", description=__doc__.splitlines()[0])
+    parser.add_argument("--tidesph", help="the binary (default: the build's, tidesph.run.binary())")
+    parser.add_argument("--reuse", action="store_true", help="keep runs already complete in output/reproduce")
+    parser.add_argument("--quick", action="store_true", help="every run to a tenth of its time (not the reproduction)")
+    args = parser.parse_args(argv)
+    binary = args.tidesph or launch.binary()
     import matplotlib.pyplot as plt
     plt.rcParams.update(plot.STYLE)
     version = git_describe()  # before this run rewrites the figures in the work tree
-    mpirun = shlex.split(os.environ.get("TIDESPH_MPIRUN", "mpirun -np 2"))
     out_root = os.path.join(ROOT, "output", "reproduce-quick" if args.quick else "reproduce")
     scale = 0.1 if args.quick else 1.0
     dirs, walls, commands, measured, series = {}, {}, {}, {}, {}
     for ident, _, end, _, _ in EXPERIMENTS:
-        d, w, c = run(args.binary, mpirun, out_root, ident, end * scale, 1, args.reuse)
+        d, w, c = run(binary, out_root, ident, end * scale, 1, args.reuse)
         dirs[ident], walls[ident], commands[ident] = d, w, c
         measured[ident], series[ident] = measure(ident, d)
     spread = {ident: {1: measured[ident]} for ident in COLLISIONS}
     spread_series = {ident: {} for ident in COLLISIONS}
     for ident in COLLISIONS:
         for seed in SPREAD_SEEDS:
-            d, w, c = run(args.binary, mpirun, out_root, ident, 15 * scale, seed, args.reuse)
+            d, w, c = run(binary, out_root, ident, 15 * scale, seed, args.reuse)
             walls[ident + "-seed%d" % seed] = w
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
     # The runs' own wall times (read back with --reuse), so a redraw reports the real cost.
@@ -367,7 +293,7 @@ def main():
         wanted = [t * scale for t in times]
         if measured[ident]["absorbed"] > 0.99:  # all gone by the end: show the half-way moment instead
             wanted = sorted([t for t in wanted if t < measured[ident]["t_half"]] + [measured[ident]["t_half"]])
-        shots = nearest_snapshots(dirs[ident], wanted)
+        shots = io.nearest_snapshots(dirs[ident], wanted)
         path = os.path.join(figures, ident + ".png")
         if ident == "tidal-v10":  # the star recedes to r ~ 70: follow it
             plot.draw_sequence(shots, ident + " (each row centred on the star)", 4.0, path, follow=True)
@@ -432,8 +358,7 @@ def main():
 
 def run_version(directory):
     """The tidesph version that made a run: the Version its first snapshot records."""
-    import h5py
-    with h5py.File(plot.snapshot_files(directory)[0], "r") as f:
+    with h5py.File(io.snapshot_files(directory)[0], "r") as f:
         return f["Code"].attrs["Version"].decode()
 
 
@@ -456,7 +381,7 @@ def write_report(args, results, walls, commands, total, figures, dirs, notes, ve
         "for the collisions, 399 for the tidal runs, as in the thesis, where the heavy star was the 400th body), "
         "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise). The runs took %.0f s "
         "of wall time in all. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
-        "`run/lib/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
+        "`python/tidesph/studies/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
         "figures are coloured by log10 density."
         % (datetime.date.today().isoformat(), version, ", ".join(versions), platform.node(), platform.machine(),
            os.cpu_count() or 0, platform.python_version(), np.__version__, total),

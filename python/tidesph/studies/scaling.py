@@ -6,14 +6,16 @@ bounds and potentials); the first alone is reported beside it.
 Runs the benchmark binary for N = 10^3 .. 10^6 on 1 and 2 ranks (tidal-v3's physics, tree
 gravity at opening angle 0.5), writes scaling.csv, and prints the table with the exponent of a
 least-squares fit t = c N^alpha over the 1-rank points (N log N over 10^3..10^6 gives 1.10), the 2-rank speed-up and the bytes each rank sends and receives per evaluation.
-Usage: scaling.py BENCH_BINARY OUT_DIR MPIRUN [N ...]
+Usage: python3 -m tidesph.studies.scaling OUT_DIR [N ...] [--bench BINARY]
 """
+import argparse
 import csv
 import math
 import os
 import re
-import subprocess
 import sys
+
+from tidesph import run as launch
 
 LINE = re.compile(
     r"N (?P<n>\d+) ranks (?P<ranks>\d+) gravity \S+ angle \S+: (?P<s>[0-9.e+-]+) s/evaluation "
@@ -23,24 +25,29 @@ LINE = re.compile(
     r"first evaluation of a step (?P<first>[0-9.e+-]+) s")
 
 
-def run(binary, mpirun, n, ranks, repeats):
-    cmd = mpirun.split() + ["-np", str(ranks), binary, str(n), str(repeats)]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    m = LINE.search(out)
-    if not m:
-        sys.exit(f"run/bench scaling: unexpected output from {' '.join(cmd)}:\n{out}")
+def run(binary, n, ranks, repeats):
+    cmd = launch.mpirun(ranks) + [binary, str(n), str(repeats)]
+    done = launch.run_command(cmd)
+    m = LINE.search(done.stdout)
+    if not done.ok or not m:
+        sys.exit(f"run/bench scaling: unexpected output from {' '.join(cmd)}:\n{done.stdout}{done.stderr}")
     return {k: float(v) for k, v in m.groupdict().items()}
 
 
-def main():
-    binary, out_dir, mpirun = sys.argv[1:4]
-    sizes = [int(float(a)) for a in sys.argv[4:]] or [1000, 10000, 100000, 1000000]
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.scaling", description=__doc__.splitlines()[0])
+    parser.add_argument("out_dir")
+    parser.add_argument("sizes", nargs="*", type=lambda a: int(float(a)), help="N (default 1e3 1e4 1e5 1e6)")
+    parser.add_argument("--bench", help="the force benchmark binary (default: the build's tidesph_force_bench)")
+    args = parser.parse_args(argv)
+    binary, out_dir = args.bench or launch.binary("tidesph_force_bench"), args.out_dir
+    sizes = args.sizes or [1000, 10000, 100000, 1000000]
     os.makedirs(out_dir, exist_ok=True)
     rows = []
     for n in sizes:
         repeats = 5 if n <= 100000 else 2
         for ranks in (1, 2):
-            rows.append(run(binary, mpirun, n, ranks, repeats))
+            rows.append(run(binary, n, ranks, repeats))
             r = rows[-1]
             print(f"N {n:>8} ranks {ranks}: {r['s']:.4g} s/evaluation, {r['us']:.2f} us/particle "
                   f"per rank, {r['inter']:.0f} interactions/particle, received {r['received']:.3g} B, "

@@ -4,19 +4,20 @@ Every case must end either correct (it reaches time.end with finite output) or w
 diagnosed stop (exit 3, one line naming the cause, the last good state in
 failed_checkpoint_*.h5), never with NaN in its output, a crash or a hang (each case has a
 wall-clock limit). Writes stress.csv in OUT_DIR and the table of docs/stress.md to stdout.
-Usage: stress.py TIDESPH OUT_DIR MPIRUN [--quick] [--cases ID,ID,...]
+Usage: python3 -m tidesph.studies.stress OUT_DIR [--quick] [--cases ID,ID,...] [--tidesph BINARY]
 """
+import argparse
 import csv
 import glob
 import math
 import os
 import shutil
-import signal
-import subprocess
-import sys
-import time
 
-SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
+import h5py
+import numpy as np
+
+from tidesph import io
+from tidesph import run as launch
 
 # A test particle around a point mass with G M = 1 (G = 3 pi / 32, so mass_ratio = 1 / (G m)).
 G = 3 * math.pi / 32
@@ -126,10 +127,9 @@ def guard_ratio(rows):
     state before: the figure that time.energy_guard bounds (diagnostics/energy_guard.hpp),
     worked out again from timeseries.csv."""
     largest, low, low_scale, previous = 0.0, None, 0.0, 0.0
-    for r in rows:
-        energy = float(r["e_tot"]) + float(r["e_absorbed"])
-        scale = (float(r["e_kin"]) + abs(float(r["e_int"])) + abs(float(r["e_grav"]))
-                 + abs(float(r["e_ext"])))
+    energies = rows["e_tot"] + rows["e_absorbed"]
+    scales = rows["e_kin"] + np.abs(rows["e_int"]) + np.abs(rows["e_grav"]) + np.abs(rows["e_ext"])
+    for energy, scale in zip(energies, scales):
         if low is None or energy < low or not low_scale > 0.0:
             low, low_scale = energy, scale
         else:
@@ -138,16 +138,9 @@ def guard_ratio(rows):
     return largest
 
 
-def read_rows(path):
-    with open(path) as f:
-        return list(csv.DictReader(f))
-
-
 def finite_snapshots(directory):
     """True when every floating-point dataset of every snapshot is finite."""
-    import h5py  # Debian's python3-h5py (run/setup.sh installs it): without it, no verdict
-    import numpy as np
-    for name in sorted(glob.glob(os.path.join(directory, "snapshot_*.h5"))):
+    for name in io.snapshot_files(directory):
         with h5py.File(name, "r") as f:
             bad = []
             f.visititems(lambda n, o: bad.append(n) if isinstance(o, h5py.Dataset)
@@ -157,52 +150,42 @@ def finite_snapshots(directory):
     return True
 
 
-def run_case(c, tidesph, out_dir, mpirun):
+def run_case(c, tidesph, out_dir):
     work = os.path.join(out_dir, c["ident"])
     shutil.rmtree(os.path.join(work, "run"), ignore_errors=True)  # nothing of an earlier try
     os.makedirs(work, exist_ok=True)
     if c["scene"]:
-        scene = os.path.join(SCENES, c["scene"] + ".yaml")
+        scene = c["scene"]
     else:
         scene = os.path.join(work, "scene.yaml")
         with open(scene, "w") as f:
             f.write(c["text"])
-    cmd = mpirun.split() + ["-np", str(c["ranks"]), tidesph, scene, "-q",
-                            "--set", "output.dir=" + os.path.join(work, "run")] + sum(
-        (["--set", s] for s in c["sets"]), [])
-    start = time.time()
-    # Its own process group, so a timeout kills the ranks with mpirun.
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         start_new_session=True)
-    try:
-        _, stderr = p.communicate(timeout=c["limit"])
-        status, err = p.returncode, stderr.strip().splitlines()
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        p.communicate()
+    done = launch.run_scene(scene, os.path.join(work, "run"), c["sets"], ranks=c["ranks"], tidesph=tidesph,
+                            timeout=c["limit"])
+    if done.returncode is None:
         status, err = "hang", ["killed after %d s" % c["limit"]]
-    wall = time.time() - start
-    rows = read_rows(os.path.join(work, "run", "timeseries.csv")) if os.path.exists(
-        os.path.join(work, "run", "timeseries.csv")) else []
-    finite_rows = bool(rows) and all(math.isfinite(float(v)) for r in rows for k, v in r.items()
-                                     if k not in ("dt_limiter",))
+    else:
+        status, err = done.returncode, done.stderr.strip().splitlines()
+    try:
+        rows = io.read_timeseries(os.path.join(work, "run"))
+    except (FileNotFoundError, ValueError):
+        rows = None
+    finite_rows = rows is not None and all(np.all(np.isfinite(v)) for k, v in rows.items() if k not in io.TEXT_COLUMNS)
     result = dict(ident=c["ident"], what=c["what"], expect=c["expect"], ranks=c["ranks"],
-                  status=status, wall=round(wall, 1), message=err[-1] if err else "")
-    if rows:
-        first, last = rows[0], rows[-1]
-        w0 = abs(float(first["e_grav"])) or abs(float(first["e_ext"])) or 1.0
-        e0 = float(first["e_tot"]) + float(first["e_absorbed"])
-        e1 = float(last["e_tot"]) + float(last["e_absorbed"])
-        dts = [float(r["dt"]) for r in rows[1:] if r["dt_limiter"] != "end"]
-        result.update(t_end=float(last["time"]), steps=int(last["step"]),
-                      energy_change=(e1 - e0) / w0, rise=guard_ratio(rows),
+                  status=status, wall=round(done.wall, 1), message=err[-1] if err else "")
+    if rows is not None:
+        w0 = abs(rows["e_grav"][0]) or abs(rows["e_ext"][0]) or 1.0
+        energy = rows["e_tot"] + rows["e_absorbed"]
+        dts = [dt for dt, limiter in zip(rows["dt"][1:], rows["dt_limiter"][1:]) if limiter != "end"]
+        result.update(t_end=float(rows["time"][-1]), steps=int(rows["step"][-1]),
+                      energy_change=float((energy[-1] - energy[0]) / w0), rise=guard_ratio(rows),
                       smallest_dt=min(dts) if dts else float("nan"),
-                      limiter=last["dt_limiter"], n_gas=int(last["n_gas"]))
+                      limiter=rows["dt_limiter"][-1], n_gas=int(rows["n_gas"][-1]))
     result["finite"] = finite_rows and finite_snapshots(os.path.join(work, "run"))
     result["failed_checkpoint"] = bool(glob.glob(os.path.join(work, "run", "failed_checkpoint_*.h5")))
     # Correct: the end time reached (or every particle absorbed), everything finite.
     end = next((float(s.split("=", 1)[1]) for s in c["sets"] if s.startswith("time.end=")), None)
-    reached = rows and (result.get("n_gas") == 0 or end is None or
+    reached = rows is not None and (result.get("n_gas") == 0 or end is None or
                         abs(result["t_end"] - end) <= 1e-9 * max(1.0, end))
     correct = status == 0 and result["finite"] and reached
     clean_stop = status == 3 and result["finite"] and result["failed_checkpoint"] and len(err) == 1
@@ -215,20 +198,24 @@ def run_case(c, tidesph, out_dir, mpirun):
     return result
 
 
-def main():
-    tidesph, out_dir, mpirun = sys.argv[1:4]
-    args = sys.argv[4:]
-    quick = "--quick" in args
-    only = args[args.index("--cases") + 1].split(",") if "--cases" in args else None
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.stress", description=__doc__.splitlines()[0])
+    parser.add_argument("out_dir")
+    parser.add_argument("--quick", action="store_true", help="leave out the long cases")
+    parser.add_argument("--cases", help="only these cases (comma-separated ids)")
+    parser.add_argument("--tidesph", help="the binary (default: the build's)")
+    args = parser.parse_args(argv)
+    out_dir = args.out_dir
+    only = args.cases.split(",") if args.cases else None
     unknown = [i for i in (only or []) if i not in {c["ident"] for c in CASES}]
     if unknown:
-        sys.exit("stress.py: unknown case " + ", ".join(unknown))
+        parser.error("unknown case " + ", ".join(unknown))
     os.makedirs(out_dir, exist_ok=True)
     results = []
     for c in CASES:
-        if (quick and not c["quick"]) or (only and c["ident"] not in only):
+        if (args.quick and not c["quick"]) or (only and c["ident"] not in only):
             continue
-        r = run_case(c, tidesph, out_dir, mpirun)
+        r = run_case(c, args.tidesph, out_dir)
         results.append(r)
         print("%-16s %-12s exit %-5s t %-8s %s" % (r["ident"], r["verdict"], r["status"],
                                                   "%.4g" % r.get("t_end", float("nan")), r["message"][:120]),
@@ -256,4 +243,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -1,0 +1,205 @@
+"""Measures of a snapshot: the sizes, energies and shapes the studies test claims with.
+
+Every function takes numpy arrays or a tidesph.io.Snapshot and knows nothing of files.
+
+- r80: the radius about the centre of mass holding 80 % of the particles, as timeseries.csv's
+  r80 column (the C++ diagnostics compute the same number).
+- specific_energy, bound_fraction: v^2 / 2 + phi of each particle (phi: self-gravity and point
+  mass, the snapshot's Potential), and the mass with a negative one.
+- self_bound: the self-bound remnant, by the iterative energy criterion. Start from the 10 %
+  densest particles; the remnant's centre of mass and velocity are those of its members; a
+  particle belongs if 1/2 |v - v_c|^2 + phi_c < 0, phi_c the members' own gravity (internal
+  energy left out, as in Guillochon & Ramirez-Ruiz 2013); repeat until the membership no longer
+  changes. phi_c is Plummer-softened with each member's h (the code's erf softening has the
+  same reach; only the sign of the energy is used).
+- orbital_energy, return_period, dmde, fallback_rate, disruption: the debris of a tidal
+  disruption. Specific orbital energy about the point mass eps = v^2 / 2 - G M / r (r - a for a
+  Paczynski-Wiita point mass); dM/deps in units of the frozen-in spread G M R / r_t^2; the
+  fall-back rate, each bound particle returning one Kepler period 2 pi G M / (-2 eps)^(3/2)
+  after the star's pericentre.
+- ring_eccentricity, circle_noise, ring_coverage, axis_ratio: the shape of debris rings and of
+  a distorted star.
+"""
+import math
+
+import numpy as np
+
+
+def r80(x, m, fraction=0.8):
+    """The smallest distance from the centre of mass (weighted by m) within which `fraction` of
+    the particles lie: the ceil(fraction N)-th smallest distance (a count, not a mass)."""
+    if len(x) == 0:
+        return 0.0
+    centre = (m[:, None] * x).sum(0) / m.sum()
+    d = np.sort(np.linalg.norm(x - centre, axis=1))
+    return float(d[math.ceil(fraction * len(d)) - 1])
+
+
+def specific_energy(snap):
+    """v^2 / 2 + phi of each gas particle (phi: the snapshot's potential, self-gravity and
+    point mass)."""
+    return 0.5 * np.sum(snap["v"] ** 2, axis=1) + snap["phi"]
+
+
+def bound_fraction(snap):
+    """The fraction of the gas mass with negative specific energy (nan without gas)."""
+    if len(snap["m"]) == 0:
+        return float("nan")
+    return float(np.sum(snap["m"][specific_energy(snap) < 0]) / np.sum(snap["m"]))
+
+
+def distances_by_id(ids_a, x_a, ids_b, x_b):
+    """The distance between two runs' positions of each particle both still have (each run's ids
+    sorted ascending), and how many those are: how runs whose point mass absorbed different
+    particles are compared."""
+    common = np.intersect1d(ids_a, ids_b)
+    d = np.linalg.norm(x_a[np.searchsorted(ids_a, common)] - x_b[np.searchsorted(ids_b, common)], axis=1)
+    return d, len(common)
+
+
+def member_potential(x, members, m, h, G):
+    """phi_i = -G sum_{j in members, j != i} m_j / sqrt(r_ij^2 + h_j^2), for every particle i."""
+    xs, ms, hs = x[members], m[members], h[members]
+    phi = np.zeros(len(x))
+    chunk = max(1, 2_000_000 // max(1, len(members)))  # ~50 MB of separations at a time
+    for start in range(0, len(x), chunk):
+        d = x[start:start + chunk, None, :] - xs[None, :, :]
+        r2 = np.einsum("ijk,ijk->ij", d, d)
+        phi[start:start + chunk] = -G * np.sum(ms[None, :] / np.sqrt(r2 + hs[None, :] ** 2), axis=1)
+    # each member's own term, -G m_i / h_i, is not a pull on itself
+    phi[members] += G * ms / hs
+    return phi
+
+
+def self_bound(snap, max_iterations=100):
+    """(mask of the remnant's members, its centre of mass, its velocity); an empty mask where
+    nothing holds together."""
+    x, v, m, h, G = snap["x"], snap["v"], snap["m"], snap["h"], snap["G"]
+    members = np.argsort(-snap["rho"])[: max(1, len(m) // 10)]
+    for _ in range(max_iterations):
+        mass = m[members].sum()
+        centre = (m[members, None] * x[members]).sum(0) / mass
+        velocity = (m[members, None] * v[members]).sum(0) / mass
+        energy = 0.5 * ((v - velocity) ** 2).sum(1) + member_potential(x, members, m, h, G)
+        new = np.flatnonzero(energy < 0.0)
+        if len(new) < 2:  # nothing holds together: a full disruption
+            return np.zeros(len(m), bool), centre, velocity
+        if np.array_equal(new, members):
+            break
+        members = new
+    mask = np.zeros(len(m), bool)
+    mask[members] = True
+    return mask, centre, velocity
+
+
+def orbital_energy(snap):
+    """Each particle's specific orbital energy about the point mass, the star's self-gravity
+    left out."""
+    r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1) - snap["hole_pw_radius"]
+    w = snap["v"] - snap["hole_v"]
+    return 0.5 * (w ** 2).sum(1) - snap["G"] * snap["hole_mass"] / r
+
+
+def return_period(gm, eps):
+    """The Kepler period of specific orbital energy eps < 0 about G M = gm: a bound debris
+    particle, at pericentre with the star, is back one period later."""
+    return 2 * math.pi * gm / (-2 * np.asarray(eps)) ** 1.5
+
+
+def dmde(eps, m, spread, bins=60, extent=3.0):
+    """dM/deps per unit of total mass over eps / spread in [-extent, extent]: (bin edges in
+    units of the spread, values)."""
+    counts, edges = np.histogram(np.asarray(eps) / spread, bins=bins, range=(-extent, extent), weights=m)
+    return edges, counts / (edges[1] - edges[0])
+
+
+def fallback_rate(t_return, m, bins=40, span=300.0):
+    """The rate at which mass returns to pericentre: (log-spaced bin edges from the first return
+    to `span` times later, mass per unit time in each bin)."""
+    first = float(np.min(t_return))
+    edges = np.logspace(np.log10(first * 0.99), np.log10(first * span), bins)
+    counts, _ = np.histogram(t_return, bins=edges, weights=m)
+    return edges, counts / np.diff(edges)
+
+
+def disruption(snap, star_mass=1.0, star_radius=1.0, pericentre_time=None, bins=60):
+    """A tidal disruption's outcome in one snapshot, as fractions of the gas mass: remnant
+    (self-bound), stripped (1 - remnant), and of the debris bound to the point mass and unbound;
+    peak_density and core_mass (the mass within one stellar radius of the densest particle,
+    which tells a compact surviving core from a diffuse self-bound piece of the stream); with a
+    point mass, tidal_radius, spread, dM/deps (dmde_edges, dmde) and, given the pericentre time,
+    the fall-back rate (fallback_edges, fallback)."""
+    remnant, _, _ = self_bound(snap)
+    eps = orbital_energy(snap)
+    m = snap["m"]
+    debris = ~remnant
+    total = m.sum()
+    out = dict(time=snap["time"], n=int(len(m)), remnant=float(m[remnant].sum() / total),
+               bound=float(m[debris & (eps < 0)].sum() / total),
+               unbound=float(m[debris & (eps >= 0)].sum() / total))
+    out["stripped"] = 1.0 - out["remnant"]
+    peak = int(np.argmax(snap["rho"]))
+    out["peak_density"] = float(snap["rho"][peak])
+    near = np.linalg.norm(snap["x"] - snap["x"][peak], axis=1) < star_radius
+    out["core_mass"] = float(m[near].sum() / total)
+    hole = snap["hole_mass"]
+    if hole > 0:
+        tidal = star_radius * (hole / star_mass) ** (1.0 / 3.0)
+        spread = snap["G"] * hole * star_radius / tidal ** 2
+        if debris.any():
+            edges, values = dmde(eps[debris], m[debris] / total, spread, bins)
+            out["dmde_edges"], out["dmde"] = edges.tolist(), values.tolist()
+        bound = debris & (eps < 0)
+        if bound.any() and pericentre_time is not None:
+            t = pericentre_time + return_period(snap["G"] * hole, eps[bound])
+            edges, values = fallback_rate(t, m[bound])
+            out["fallback_edges"], out["fallback"] = edges.tolist(), values.tolist()
+        out["spread"] = spread
+        out["tidal_radius"] = tidal
+    return out
+
+
+def ring_eccentricity(x, bound):
+    """Ellipticity of the debris in the orbital (x-y) plane from its second moments:
+    sqrt(1 - lambda_min / lambda_max) of the covariance of the bound particles' x, y. A circular
+    ring or annulus gives 0; points spread evenly in eccentric anomaly along an ellipse of
+    eccentricity e give e exactly (var x = a^2 / 2, var y = b^2 / 2)."""
+    xy = x[bound][:, :2]
+    if len(xy) < 10:
+        return float("nan")
+    w = np.linalg.eigvalsh(np.cov(xy.T))
+    return float(math.sqrt(max(0.0, 1.0 - w[0] / w[1])))
+
+
+def circle_noise(n):
+    """What a perfectly circular ring of n particles at random azimuths reads as ellipticity,
+    95th percentile (sampling alone: 0.43 for 257 particles, 0.27 for 2000). An ellipticity
+    under it cannot be told from a circle."""
+    rng = np.random.default_rng(12345)
+    values = []
+    for _ in range(400):
+        phi = rng.uniform(0, 2 * math.pi, n)
+        values.append(ring_eccentricity(np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=1), np.ones(n, bool)))
+    return float(np.percentile(values, 95))
+
+
+def ring_coverage(x, bound):
+    """How evenly the debris goes round the point mass: the fraction of 36 sectors of azimuth
+    holding at least a quarter of the mean count (1 for a closed ring, ~0.3 for an arc)."""
+    phi = np.arctan2(x[bound][:, 1], x[bound][:, 0])
+    if len(phi) < 36:
+        return float("nan")
+    counts, _ = np.histogram(phi, bins=36, range=(-math.pi, math.pi))
+    return float(np.mean(counts >= 0.25 * len(phi) / 36))
+
+
+def axis_ratio(x):
+    """Shortest over longest axis of a star's core: the half of the particles nearest their
+    median position (without the halo and tails a passage throws out), from its second
+    moments. The spherical selection reads a flattened core rounder than it is (a 1 : 1 : 0.3
+    ellipsoid reads 0.5), so compare it with itself over time, not with a number."""
+    c = np.median(x, axis=0)
+    d = np.linalg.norm(x - c, axis=1)
+    inner = x[d <= np.percentile(d, 50)] - c
+    w = np.linalg.eigvalsh(inner.T @ inner / len(inner))
+    return float(math.sqrt(max(w[0], 0) / w[-1]))

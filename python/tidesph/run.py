@@ -1,0 +1,132 @@
+"""Launching tidesph: the one place that builds a command line and runs a scene.
+
+    >>> import tidesph.run
+    >>> r = tidesph.run.run_scene("collision-sph", "output/try", ["time.end=1"], ranks=2)
+    >>> r.returncode, r.wall, r.done
+
+Where things are found:
+- the repository: TIDESPH_ROOT, else the folder above this package's python/ folder;
+- the binaries: TIDESPH_BUILD (run/setup.sh's build folder), else ROOT/build;
+- the MPI launcher: the words of TIDESPH_MPIRUN (default "mpirun"); `ranks` adds -np R, with
+  --oversubscribe where the machine has fewer cores than ranks;
+- a scene: a path to a YAML file, or the name of one in run/scenes.
+"""
+import os
+import shlex
+import signal
+import subprocess
+import time
+
+
+def repository():
+    """The tidesph checkout: TIDESPH_ROOT, or the folder that holds python/tidesph."""
+    if os.environ.get("TIDESPH_ROOT"):
+        return os.environ["TIDESPH_ROOT"]
+    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def scene_path(scene):
+    """A scene file: `scene` itself where it is a file, else run/scenes/SCENE.yaml."""
+    if os.path.isfile(scene):
+        return scene
+    path = os.path.join(repository(), "run", "scenes", scene + ".yaml")
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{scene}: neither a file nor a scene of run/scenes")
+    return path
+
+
+def binary(name="tidesph"):
+    """A built program (tidesph, tidesph_force_bench, ...) in TIDESPH_BUILD or ROOT/build."""
+    folder = os.environ.get("TIDESPH_BUILD") or os.path.join(repository(), "build")
+    path = os.path.join(folder, name)
+    if not os.access(path, os.X_OK):
+        raise FileNotFoundError(f"{path}: not built (run/sim or run/tests builds it)")
+    return path
+
+
+def mpirun(ranks=None, launcher=None):
+    """The launcher's words (`launcher`, else TIDESPH_MPIRUN, else "mpirun"), with -np `ranks`
+    when given."""
+    words = shlex.split(launcher if launcher is not None else os.environ.get("TIDESPH_MPIRUN", "mpirun"))
+    if ranks is None:
+        return words
+    if (os.cpu_count() or 1) < ranks and "--oversubscribe" not in words:
+        words.append("--oversubscribe")
+    return words + ["-np", str(ranks)]
+
+
+def command(scene=None, sets=(), out_dir=None, ranks=None, launcher=None, tidesph=None, restart=None,
+            quiet=True):
+    """tidesph's command line: the launcher, the binary, --restart DIR, the scene, -q, and one
+    --set per setting (output.dir=OUT_DIR last, so that it wins)."""
+    cmd = mpirun(ranks, launcher) + [tidesph or binary()]
+    if restart:
+        cmd += ["--restart", restart]
+    if scene:
+        cmd.append(scene_path(scene))
+    if quiet:
+        cmd.append("-q")
+    settings = list(sets) + ([f"output.dir={out_dir}"] if out_dir else [])
+    for s in settings:
+        cmd += ["--set", s]
+    return cmd
+
+
+class Result:
+    """How a run ended: returncode (None where it was killed at its time limit), stdout,
+    stderr, wall (seconds), the command, and `done`: the program's closing line
+    ("tidesph: done ...") or None."""
+
+    def __init__(self, cmd, returncode, stdout, stderr, wall):
+        self.command, self.returncode, self.stdout, self.stderr, self.wall = cmd, returncode, stdout, stderr, wall
+        self.done = next((line for line in stdout.splitlines() if line.startswith("tidesph: done")), None)
+
+    @property
+    def ok(self):
+        return self.returncode == 0
+
+    def message(self):
+        """The last line the run wrote to stderr (its one-line error), or ''."""
+        lines = self.stderr.strip().splitlines()
+        return lines[-1] if lines else ""
+
+
+def environment(env=None):
+    """`env` (default: this process's), with Open MPI's consent to run as root where this is
+    root (as run/setup.sh gives it: containers and CI machines run as root)."""
+    env = dict(os.environ if env is None else env)
+    if os.geteuid() == 0:
+        env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    return env
+
+
+def start(cmd, env=None, stdout=subprocess.DEVNULL):
+    """The command started in a process group of its own (so that every rank can be signalled
+    with mpirun), stderr piped."""
+    env = environment(env)
+    return subprocess.Popen(cmd, stdout=stdout, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env=env)
+
+
+def run_command(cmd, env=None, timeout=None):
+    """Run a command to its end (or kill its whole process group after `timeout` seconds) and
+    return its Result."""
+    began = time.monotonic()
+    process = start(cmd, env, stdout=subprocess.PIPE)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout)
+        code = process.returncode
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        stdout, stderr = process.communicate()
+        code = None
+    return Result(cmd, code, stdout, stderr, time.monotonic() - began)
+
+
+def run_scene(scene, out_dir=None, sets=(), ranks=None, launcher=None, tidesph=None, restart=None, env=None,
+              timeout=None, quiet=True):
+    """Run a scene (or go on from a checkpoint with restart=DIR or FILE) and return its
+    Result."""
+    cmd = command(scene, sets, out_dir, ranks, launcher, tidesph, restart, quiet)
+    return run_command(cmd, env, timeout)
