@@ -12,8 +12,10 @@ from tidesph import run as launch
 STAR = os.path.join(launch.repository(), "run", "stars", "polytrope-g5_3-n10000.h5")
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def rng():
+    """A generator of its own for each test, so that a test's draws do not depend on which
+    tests ran before it."""
     return np.random.default_rng(7)
 
 
@@ -125,20 +127,21 @@ def test_orbital_energy_and_return_period(star):
 
 def test_dmde_integrates_to_the_mass_inside_its_range(rng):
     # 10^5 particles of equal mass 1e-5 with eps uniform over [-2, 2] spreads: dM/deps is 0.25 per
-    # unit spread where the particles are and 0 beyond; its integral is the total mass, 1.
+    # unit spread where the particles are and 0 beyond; its integral is the total mass, 1. A
+    # histogram not divided by its bin width, or eps not divided by the spread, fails.
     eps = rng.uniform(-2.0, 2.0, 100000) * 0.3
     edges, values = analysis.dmde(eps, np.full(len(eps), 1e-5), spread=0.3, bins=60)
     width = edges[1] - edges[0]
     assert abs(values.sum() * width - 1.0) < 1e-12
     inside = (edges[:-1] >= -2.0) & (edges[1:] <= 2.0)
-    assert np.all(np.abs(values[inside] - 0.25) < 0.25 * 0.1)  # ~1700 particles a bin: 2.5 % noise
+    assert np.all(np.abs(values[inside] - 0.25) < 0.25 * 0.1)  # ~2500 particles a bin: 2 % noise, 5 sigma
     assert np.all(values[(edges[1:] <= -2.0) | (edges[:-1] >= 2.0)] == 0.0)
 
 
 def test_fallback_of_a_flat_energy_distribution_falls_as_t_to_the_minus_five_thirds(rng):
     # With dM/deps constant, dM/dt = dM/deps |deps/dt|, and t = 2 pi G M (-2 eps)^(-3/2) gives
     # |deps/dt| proportional to t^(-5/3): the rate's log-log slope is -5/3 (Rees 1988, Phinney
-    # 1989). A rate computed per linear instead of per logarithmic bin width would read -2/3.
+    # 1989). The mass in each log-spaced bin, not divided by the bin's width, would read -2/3.
     eps = -rng.uniform(1e-3, 1.0, 400000)
     t = analysis.return_period(1.0, eps)
     edges, rate = analysis.fallback_rate(t, np.full(len(t), 1.0 / len(t)), bins=30, span=100.0)
@@ -146,9 +149,35 @@ def test_fallback_of_a_flat_energy_distribution_falls_as_t_to_the_minus_five_thi
     keep = rate > 0
     slope = np.polyfit(np.log(centres[keep][2:]), np.log(rate[keep][2:]), 1)[0]
     assert abs(slope + 5.0 / 3.0) < 0.05
-    # and the mass returned over the bins is the mass with t inside them
-    inside = (t >= edges[0]) & (t < edges[-1])
-    assert abs((rate * np.diff(edges)).sum() - inside.mean()) < 1e-12
+    assert len(edges) == 31  # 30 bins
+
+
+def test_disruption_splits_the_debris_into_bound_and_unbound(star):
+    # The relaxed star (G M = 1, R = 1) at rest 10^5 from a point mass of 10^6 (G M_bh / r = 10):
+    # its outer 30 % (by radius) flung out at 3 escape speeds on the +x side (v^2 / 2 = 9: eps =
+    # -1 about the hole, bound to it) and at 5 on the -x side (v^2 / 2 = 25: eps = +15, unbound).
+    # The remnant is the inner 70 %; the debris splits exactly by side; dM/deps integrates to
+    # the stripped mass and the fall-back rate to the bound mass.
+    s = copy.deepcopy(star)
+    _, centre, _ = analysis.self_bound(star)
+    d = s["x"] - centre
+    r = np.linalg.norm(d, axis=1)
+    outer = r > np.quantile(r, 0.7)
+    plus = outer & (d[:, 0] > 0)
+    minus = outer & ~plus
+    escape = math.sqrt(2.0)
+    s["v"][plus] += 3 * escape * d[plus] / r[plus, None]
+    s["v"][minus] += 5 * escape * d[minus] / r[minus, None]
+    s["hole_mass"], s["hole_x"] = 1e6, np.array([-1e5, 0.0, 0.0])
+    total = s["m"].sum()
+    result = analysis.disruption(s, star_mass=float(total), pericentre_time=0.0)
+    assert abs(result["remnant"] - s["m"][~outer].sum() / total) < 1e-12
+    assert abs(result["bound"] - s["m"][plus].sum() / total) < 1e-12
+    assert abs(result["unbound"] - s["m"][minus].sum() / total) < 1e-12
+    width = result["dmde_edges"][1] - result["dmde_edges"][0]
+    assert abs(sum(result["dmde"]) * width - result["stripped"]) < 1e-12
+    returned = np.array(result["fallback"]) * np.diff(result["fallback_edges"])
+    assert abs(returned.sum() - s["m"][plus].sum()) < 1e-12
 
 
 def test_disruption_of_an_untouched_star_strips_nothing(star):

@@ -51,7 +51,6 @@ def test_the_snapshot_reader_reads_every_dataset_the_code_writes(tidal_run):
             assert s.time == float(f["Header"].attrs["Time"])
             assert s.hole_mass == float(f["PartType5/Masses"][0]) and s.hole_radius > 0
         assert s.number == int(re.search(r"snapshot_(\d+)", path).group(1))
-        assert s.x is s["x"]  # attribute and key are the same array
 
 
 def test_the_time_series_agrees_with_the_snapshots(tidal_run):
@@ -87,9 +86,12 @@ def test_units_are_none_in_dimensionless_runs_and_grams_in_physical_ones(tidal_r
     done = launch.run_scene("tde", out, ["time.end=1e-3"], ranks=1)
     assert done.ok, done.stderr
     s = io.read_snapshot(io.snapshot_files(out)[0])
-    # The tde scene's star is the Sun: 1 code mass, 1.989e33 g.
-    assert abs(s.m.sum() * s.units["UnitMass_in_g"] / 1.989e33 - 1) < 1e-3
-    assert s.units["UnitLength_in_cm"] > 0 and s.units["UnitVelocity_in_cm_per_s"] > 0
+    # The tde scene's star is the Sun: 1 code mass of 1.989e33 g (its particles' masses sum to 1
+    # to round-off), 1 code length of R_sun = 6.957e10 cm; with G = 1 the velocity unit is
+    # sqrt(G_cgs M / L).
+    assert abs(s.m.sum() * s.units["UnitMass_in_g"] / 1.989e33 - 1) < 1e-12
+    assert s.units["UnitLength_in_cm"] == 6.957e10
+    assert abs(s.units["UnitVelocity_in_cm_per_s"] / math.sqrt(6.6743e-8 * 1.989e33 / 6.957e10) - 1) < 1e-12
 
 
 def test_bad_input_comes_back_as_one_line_and_exit_2(tmp_path, monkeypatch):

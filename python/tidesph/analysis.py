@@ -42,7 +42,8 @@ def specific_energy(snap):
 
 
 def bound_fraction(snap):
-    """The fraction of the gas mass with negative specific energy (nan without gas)."""
+    """The fraction of the gas mass with negative specific energy (nan without gas; needs the
+    potential, which a snapshot has and a star file of run/stars does not)."""
     if len(snap["m"]) == 0:
         return float("nan")
     return float(np.sum(snap["m"][specific_energy(snap) < 0]) / np.sum(snap["m"]))
@@ -113,11 +114,11 @@ def dmde(eps, m, spread, bins=60, extent=3.0):
     return edges, counts / (edges[1] - edges[0])
 
 
-def fallback_rate(t_return, m, bins=40, span=300.0):
-    """The rate at which mass returns to pericentre: (log-spaced bin edges from the first return
-    to `span` times later, mass per unit time in each bin)."""
+def fallback_rate(t_return, m, bins=39, span=300.0):
+    """The rate at which mass returns to pericentre: (the edges of `bins` log-spaced bins from
+    just before the first return to `span` times later, mass per unit time in each bin)."""
     first = float(np.min(t_return))
-    edges = np.logspace(np.log10(first * 0.99), np.log10(first * span), bins)
+    edges = np.logspace(np.log10(first * 0.99), np.log10(first * span), bins + 1)
     counts, _ = np.histogram(t_return, bins=edges, weights=m)
     return edges, counts / np.diff(edges)
 

@@ -80,6 +80,7 @@ def read_snapshot(path):
     """The Snapshot at `path` (a snapshot_NNNN.h5, or a star file of run/stars, which holds
     fewer gas fields and no smoothing length: then h = (m / rho)^(1/3), eta = 1 of
     docs/physics.md §2)."""
+    path = os.fspath(path)
     with h5py.File(path, "r") as f:
         gas = f["PartType0"]
         header = dict(f["Header"].attrs)
@@ -131,14 +132,19 @@ def nearest_snapshots(directory, times):
     return [read_snapshot(f) for f in picked]
 
 
+class NoRows(ValueError):
+    """A CSV file with its header row and nothing else (a run that has written no row yet)."""
+
+
 def read_csv_columns(path):
     """A tidesph CSV file (timeseries.csv, accretion.csv) as columns named by its header row:
-    numpy arrays of floats, and lists of strings for TEXT_COLUMNS. Raises FileNotFoundError, or
-    ValueError for a file without rows."""
+    numpy arrays of floats, and lists of strings for TEXT_COLUMNS. Raises FileNotFoundError,
+    NoRows for a file without rows, ValueError for a value that is not a number."""
+    path = os.fspath(path)
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
-        raise ValueError(path + ": no rows")
+        raise NoRows(path + ": no rows")
     return {k: [r[k] for r in rows] if k in TEXT_COLUMNS else np.array([float(r[k]) for r in rows])
             for k in rows[0]}
 
@@ -146,18 +152,18 @@ def read_csv_columns(path):
 def read_timeseries(directory):
     """A run's timeseries.csv (one row per step: step, time, dt and its limiter, the totals;
     docs/output.md lists the columns)."""
-    return read_csv_columns(os.path.join(directory, "timeseries.csv"))
+    return read_csv_columns(os.path.join(os.fspath(directory), "timeseries.csv"))
 
 
 def read_accretions(directory):
     """A run's accretion.csv (one row per particle the point mass absorbed), or None where the
     run absorbed none."""
-    path = os.path.join(directory, "accretion.csv")
+    path = os.path.join(os.fspath(directory), "accretion.csv")
     if not os.path.exists(path):
         return None
     try:
         return read_csv_columns(path)
-    except ValueError:
+    except NoRows:
         return None
 
 
@@ -180,7 +186,7 @@ class Checkpoint:
     512-byte seal that tidesph writes first, so h5py opens a checkpoint as any HDF5 file."""
 
     def __init__(self, path):
-        self.path = path
+        self.path = path = os.fspath(path)
         with h5py.File(path, "r") as f:
             self.attrs = {k: (_text(v) if isinstance(v, (bytes, str)) else v) for k, v in f.attrs.items()}
             self.scene = _text(f["Code/Scene"][()])

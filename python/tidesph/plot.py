@@ -259,7 +259,7 @@ def animate(snapshots, name, box, out):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="run/plot", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="run/plot", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("directory", help="a run's output directory")
     parser.add_argument("--snapshots", default="", help="'all', or numbers '0,4,9' (default: 4 spread over the run)")
     parser.add_argument("--animate", action="store_true", help="also write animation.gif")

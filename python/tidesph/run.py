@@ -19,10 +19,19 @@ import time
 
 
 def repository():
-    """The tidesph checkout: TIDESPH_ROOT, or the folder that holds python/tidesph."""
+    """The tidesph checkout: TIDESPH_ROOT, or the folder that holds python/tidesph. An installed
+    copy of the package (pip install ./python) lies outside any checkout: it needs TIDESPH_ROOT
+    to find the scenes, the stars and the build."""
     if os.environ.get("TIDESPH_ROOT"):
-        return os.environ["TIDESPH_ROOT"]
-    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        root = os.environ["TIDESPH_ROOT"]
+        if not os.path.isdir(os.path.join(root, "run", "scenes")):
+            raise FileNotFoundError(f"TIDESPH_ROOT={root}: not a tidesph checkout (no run/scenes)")
+        return root
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    if not os.path.isdir(os.path.join(root, "run", "scenes")):
+        raise FileNotFoundError("this tidesph package is installed outside a checkout: set TIDESPH_ROOT "
+                                "to the checkout whose scenes and build it should use")
+    return root
 
 
 def scene_path(scene):
@@ -85,9 +94,14 @@ class Result:
     def ok(self):
         return self.returncode == 0
 
+    def tidesph_lines(self):
+        """What tidesph itself wrote to stderr (its lines begin "tidesph"), without what the
+        launcher added (Open MPI's banner when a rank exits with an error)."""
+        return [line for line in self.stderr.splitlines() if line.startswith("tidesph")]
+
     def message(self):
-        """The last line the run wrote to stderr (its one-line error), or ''."""
-        lines = self.stderr.strip().splitlines()
+        """tidesph's last line on stderr (its one-line error), else stderr's last line, or ''."""
+        lines = self.tidesph_lines() or self.stderr.strip().splitlines()
         return lines[-1] if lines else ""
 
 

@@ -32,7 +32,7 @@ from tidesph import io
 from tidesph import run as launch
 from tidesph.analysis import distances_by_id, orbital_energy
 
-parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.accuracy", description=__doc__.splitlines()[0])
+parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.accuracy", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 parser.add_argument("outdir")
 parser.add_argument("--tidesph", help="the binary (default: the build's)")
 parser.add_argument("--ranks", type=int, default=2)
@@ -527,7 +527,7 @@ def main(argv=None):
                        zorder=5, label="scene's settings")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("wall time of the run [s] (2 ranks)")
+        ax.set_xlabel(f"wall time of the run [s] ({args.ranks} ranks)")
         ax.set_ylabel(f"median particle position error at t = {float(rows[0]['positions_at']):g} [R]")
         ax.set_title(f"{title(scene, n, model)}, to t = {rows[0]['end']:g}", fontsize=10)
         ax.legend(fontsize=8)

@@ -61,7 +61,7 @@ def compare(base_out, new_out):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.behaviour", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.behaviour", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("base")
     parser.add_argument("new")
     parser.add_argument("out")

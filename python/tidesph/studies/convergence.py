@@ -37,7 +37,7 @@ def constants(scale, floor=1.0, softening=0.1):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.convergence", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.convergence", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("outdir")
     parser.add_argument("end", nargs="?", type=float, default=5.0)
     args = parser.parse_args(argv)

@@ -26,7 +26,7 @@ def read(path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.divergence", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.divergence", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_a")
     parser.add_argument("run_b")
     args = parser.parse_args(argv)

@@ -108,7 +108,7 @@ def compare_end(full, killed):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.faults", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.faults", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out")
     parser.add_argument("--tidesph", help="the binary (default: the build's)")
     parser.add_argument("--kills", type=int, default=20)

@@ -1,6 +1,6 @@
 """The whole thesis in one command: run/reproduce [--reuse] [--quick].
 
-Runs the twelve experiments of docs/physics.md §8 on 2 ranks (and the collisions again with two
+Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change; and the collisions again with two
 more random seeds, for the spread), measures what each of the thesis's claims says, draws the
 counterparts of its figures into docs/reproduction/ and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
@@ -259,7 +259,7 @@ def line_figure(curves, ylabel, title, out, ylim_bottom=None):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="run/reproduce", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="run/reproduce", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tidesph", help="the binary (default: the build's, tidesph.run.binary())")
     parser.add_argument("--reuse", action="store_true", help="keep runs already complete in output/reproduce")
     parser.add_argument("--quick", action="store_true", help="every run to a tenth of its time (not the reproduction)")
@@ -377,14 +377,14 @@ def write_report(args, results, walls, commands, total, figures, dirs, notes, ve
         "Written by `run/reproduce` (after `run/sim` or `run/tests` has built `build/tidesph`, Release) on %s: the "
         "report drawn at version `%s`, the runs made by tidesph `%s` (the `Version` attribute their snapshots record; "
         "a `-dirty` there came from uncommitted Python files, the C++ was as committed), on %s, %s, %d cores, "
-        "Python %s, numpy %s. Every experiment runs on 2 ranks with its shipped scene (`run/scenes/ID.yaml`: N = 400 "
+        "Python %s, numpy %s. Every experiment runs on %d ranks with its shipped scene (`run/scenes/ID.yaml`: N = 400 "
         "for the collisions, 399 for the tidal runs, as in the thesis, where the heavy star was the 400th body), "
         "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise). The runs took %.0f s "
         "of wall time in all. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
         "`python/tidesph/studies/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
         "figures are coloured by log10 density."
         % (datetime.date.today().isoformat(), version, ", ".join(versions), platform.node(), platform.machine(),
-           os.cpu_count() or 0, platform.python_version(), np.__version__, total),
+           os.cpu_count() or 0, platform.python_version(), np.__version__, RANKS, total),
         "",
         "| experiment | thesis | claim | measured | holds | wall |",
         "|---|---|---|---|---|---|",

@@ -165,10 +165,10 @@ def run_case(c, tidesph, out_dir):
     if done.returncode is None:
         status, err = "hang", ["killed after %d s" % c["limit"]]
     else:
-        status, err = done.returncode, done.stderr.strip().splitlines()
+        status, err = done.returncode, done.tidesph_lines()
     try:
         rows = io.read_timeseries(os.path.join(work, "run"))
-    except (FileNotFoundError, ValueError):
+    except (FileNotFoundError, ValueError, TypeError):  # TypeError: a half-written last row
         rows = None
     finite_rows = rows is not None and all(np.all(np.isfinite(v)) for k, v in rows.items() if k not in io.TEXT_COLUMNS)
     result = dict(ident=c["ident"], what=c["what"], expect=c["expect"], ranks=c["ranks"],
@@ -199,7 +199,7 @@ def run_case(c, tidesph, out_dir):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.stress", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.stress", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out_dir")
     parser.add_argument("--quick", action="store_true", help="leave out the long cases")
     parser.add_argument("--cases", help="only these cases (comma-separated ids)")
