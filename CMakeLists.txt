@@ -15,6 +15,7 @@ option(TIDESPH_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 option(TIDESPH_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(TIDESPH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TIDESPH_FUZZ "Build the libFuzzer targets over an instrumented library (Clang)" OFF)
+option(TIDESPH_OPENMP "Threads inside a rank (OpenMP, OMP_NUM_THREADS)" ON)
 
 find_package(MPI REQUIRED COMPONENTS C CXX)
 set(HDF5_PREFER_PARALLEL TRUE)
@@ -26,6 +27,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GSL REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+if(TIDESPH_OPENMP)
+  # GCC's own libgomp; a compiler without it (Clang without libomp-dev) builds one thread a rank.
+  find_package(OpenMP COMPONENTS CXX)
+endif()
 
 add_library(tidesph_warnings INTERFACE)
 target_compile_options(tidesph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

@@ -4,7 +4,8 @@
 // bounds and potentials, three without). Prints, for the slowest rank: seconds per evaluation,
 // the mean over a step's four (the fastest of K steps: this machine's timings vary by up to
 // 30 % between processes; the median beside), the first evaluation of a step alone,
-// microseconds per particle per evaluation per rank (the work one core does), the interactions
+// microseconds per particle per evaluation per core (ranks x OMP_NUM_THREADS threads: the work
+// one core does), the interactions
 // per particle (SPH pairs and gravity pairs and cells, the load-balance weight), bytes sent and
 // received per rank per evaluation, and the peak resident memory per particle. Usage: mpirun -np P
 // tidesph_force_bench N [K] [gravity: tree|direct] [opening angle]
@@ -19,6 +20,7 @@
 
 #include "tidesph/app/physics.hpp"
 #include "tidesph/core/allocator.hpp"
+#include "tidesph/core/threads.hpp"
 #include "tidesph/domain/decomposition.hpp"
 #include "tidesph/domain/exchange.hpp"
 #include "tidesph/integrate/forces.hpp"
@@ -148,13 +150,14 @@ int main(int argc, char** argv) {
     const double per_eval = *std::min_element(wall.begin(), wall.end());
     if (comm.is_root())
       std::printf(
-          "N %.0f ranks %d gravity %s angle %s: %.4f s/evaluation (median %.4f), %.2f "
+          "N %.0f ranks %d threads %d gravity %s angle %s: %.4f s/evaluation (median %.4f), %.2f "
           "us/particle/evaluation "
-          "per rank, %.0f interactions/particle, sent %.3g B received %.3g B per rank per "
+          "per core, %.0f interactions/particle, sent %.3g B received %.3g B per rank per "
           "evaluation, peak %.0f B/particle; first evaluation of a step %.4f s\n",
-          n, comm.size(), gravity.c_str(), angle.c_str(), per_eval, median(wall),
-          per_eval * 1e6 * comm.size() / n, interactions, median(sent), median(received),
-          peak_bytes, *std::min_element(first_wall.begin(), first_wall.end()));
+          n, comm.size(), core::thread_count(), gravity.c_str(), angle.c_str(), per_eval,
+          median(wall), per_eval * 1e6 * comm.size() * core::thread_count() / n, interactions,
+          median(sent), median(received), peak_bytes,
+          *std::min_element(first_wall.begin(), first_wall.end()));
   }
   return 0;
 }

@@ -9,7 +9,9 @@
 # The header, line by line (edit for your site; `sbatch --time=...` on the command line holds
 # for the first link only, TIDESPH_SBATCH_OPTIONS below for every link):
 #SBATCH --job-name=tidesph
-#   One node, one MPI rank per core. More nodes: raise --nodes and --ntasks together.
+#   One node, one MPI rank per core. More nodes: raise --nodes and --ntasks together. Threads
+#   inside each rank: raise --cpus-per-task to T and lower --ntasks-per-node to match (8 x 4 on
+#   32 cores); OMP_NUM_THREADS follows --cpus-per-task (below), and srun gives each rank its T cores.
 #SBATCH --nodes=1
 #SBATCH --ntasks-per-node=32
 #SBATCH --cpus-per-task=1
@@ -50,6 +52,7 @@ else
 fi
 echo "tidesph job ${SLURM_JOB_ID:-?} on $(hostname), $(date -Is): $launcher $binary ${arguments[*]}"
 
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-${SLURM_CPUS_PER_TASK:-1}}
 log=$(mktemp)
 "$launcher" "$binary" "${arguments[@]}" -q >"$log" 2>&1 &
 pid=$!

@@ -3,6 +3,7 @@ add_library(tidesph_lib
   core/allocator.cpp
   core/code_path.cpp
   core/particles.cpp
+  core/threads.cpp
   core/version.cpp
   tree/octree.cpp
   tree/neighbours.cpp
@@ -41,6 +42,9 @@ target_link_libraries(tidesph_lib
   PUBLIC MPI::MPI_CXX Eigen3::Eigen GSL::gsl yaml-cpp hdf5::hdf5
   PRIVATE tidesph_warnings)
 target_compile_features(tidesph_lib PUBLIC cxx_std_20)
+if(TARGET OpenMP::OpenMP_CXX)
+  target_link_libraries(tidesph_lib PUBLIC OpenMP::OpenMP_CXX)
+endif()
 
 # Vectorised hot loops (include/tidesph/core/vector_math.hpp, src/core/clones.hpp): a clone per
 # instruction set, and glibc's libmvec for exp and erf in them. Neither errno nor the

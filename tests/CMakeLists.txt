@@ -26,6 +26,7 @@ add_executable(tidesph_unit_tests
   external/test_point_mass.cpp
   external/test_orbit.cpp
   io/test_hdf5.cpp
+  core/test_threads.cpp
 )
 target_link_libraries(tidesph_unit_tests PRIVATE tidesph_lib GTest::gtest GTest::gtest_main GSL::gsl tidesph_warnings)
 add_test(NAME unit COMMAND tidesph_unit_tests)
@@ -122,6 +123,14 @@ add_test(NAME stress_short
 set_tests_properties(stress_short PROPERTIES PROCESSORS 2
                      ENVIRONMENT "${TIDESPH_TEST_ENV};TIDESPH_MPIRUN=${TIDESPH_MPIEXEC} -q")
 
+# Threads inside a rank: 1, 2 and 3 threads give the same runs bit for bit, on 1 and 2 ranks.
+foreach(ranks 1 2)
+  add_test(NAME threads_np${ranks}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/threads.sh $<TARGET_FILE:tidesph>
+                   "${TIDESPH_MPIEXEC} -q ${MPIEXEC_NUMPROC_FLAG} ${ranks}" ${PROJECT_SOURCE_DIR}/run/scenes)
+  set_tests_properties(threads_np${ranks} PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
+endforeach()
+
 # One rank failing inside an exchange ends every rank promptly, with one line.
 add_test(NAME injected_fault
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/domain/injected_fault.sh $<TARGET_FILE:tidesph>
@@ -156,7 +165,8 @@ tidesph_label(unit 120 unit format)
 tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 diagnostics_tests_np2
               io_tests_np1 io_tests_np2 snapshot_python yt_client paraview_client
               injected_fault python_package)
-tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot)
+tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot
+              threads_np1 threads_np2)
 tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
               command_line_np2 faults_short)
 

@@ -53,14 +53,18 @@ def binary(name="tidesph"):
     return path
 
 
-def mpirun(ranks=None, launcher=None):
+def mpirun(ranks=None, launcher=None, threads=1):
     """The launcher's words (`launcher`, else TIDESPH_MPIRUN, else "mpirun"), with -np `ranks`
-    when given."""
+    when given. With threads > 1, each rank gets that many cores (Open MPI binds a rank to one
+    core by default, where its threads would share it) and OMP_NUM_THREADS is passed on (set it
+    in the environment the command runs with)."""
     words = shlex.split(launcher if launcher is not None else os.environ.get("TIDESPH_MPIRUN", "mpirun"))
     if ranks is None:
         return words
-    if (os.cpu_count() or 1) < ranks and "--oversubscribe" not in words:
+    if (os.cpu_count() or 1) < ranks * threads and "--oversubscribe" not in words:
         words.append("--oversubscribe")
+    if threads > 1:
+        words += ["--map-by", f"slot:PE={threads}", "-x", "OMP_NUM_THREADS"]
     return words + ["-np", str(ranks)]
 
 

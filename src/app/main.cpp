@@ -258,10 +258,10 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
           r.checkpoint.c_str(), r.scene.time.end);
     if (comm.is_root())
       std::printf(
-          "tidesph: %s, restarting from %s at t = %.17g (step %llu) on %d rank%s, to t = %g; "
+          "tidesph: %s, restarting from %s at t = %.17g (step %llu) on %s, to t = %g; "
           "output in %s\n",
           r.scene.name.c_str(), r.checkpoint.c_str(), state.time,
-          static_cast<unsigned long long>(state.step), comm.size(), comm.size() == 1 ? "" : "s",
+          static_cast<unsigned long long>(state.step), tidesph::app::run_layout(comm).c_str(),
           r.scene.time.end, r.scene.output.dir.c_str());
     std::fflush(stdout);
     const auto result = tidesph::app::resume_simulation(r.scene, std::move(state), comm, options);
@@ -276,9 +276,9 @@ int run(const tidesph::domain::Communicator& comm, const CommandLine& cl) {
     return tidesph::exit_ok;
   }
   if (comm.is_root())
-    std::printf("tidesph: %s, %lld particles on %d rank%s, to t = %g; output in %s\n",
-                scene.name.c_str(), static_cast<long long>(scene.particle_count()), comm.size(),
-                comm.size() == 1 ? "" : "s", scene.time.end, scene.output.dir.c_str());
+    std::printf("tidesph: %s, %lld particles on %s, to t = %g; output in %s\n", scene.name.c_str(),
+                static_cast<long long>(scene.particle_count()),
+                tidesph::app::run_layout(comm).c_str(), scene.time.end, scene.output.dir.c_str());
   for (std::size_t k = 0; comm.is_root() && k < scene.bodies.size(); ++k)
     if (const auto& o = scene.bodies[k].orbit)
       std::printf(

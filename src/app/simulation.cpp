@@ -17,6 +17,7 @@
 #include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/code_path.hpp"
 #include "tidesph/core/errors.hpp"
+#include "tidesph/core/threads.hpp"
 #include "tidesph/core/version.hpp"
 #include "tidesph/diagnostics/energy_guard.hpp"
 #include "tidesph/diagnostics/totals.hpp"
@@ -424,9 +425,12 @@ class RunLoop {
     if (options_.write_output)
       files_ = prepare_output(comm_, scene_, physics_.absorb, resumed ? &state_ : nullptr);
     log(std::string(resumed ? "restart" : "start") + " at " + when(state_) + " on " +
-        std::to_string(comm_.size()) + (comm_.size() == 1 ? " rank" : " ranks") + ": tidesph " +
-        version() + ", " +
+        run_layout(comm_) + ": tidesph " + version() + ", " +
         latest_path(state_.code_paths));  // as fresh_state or note_code_path set it
+    if (const std::string binding = core::thread_binding_note(); !binding.empty()) {
+      if (comm_.is_root()) std::fprintf(stderr, "tidesph: note: %s\n", binding.c_str());
+      log("note: " + binding);
+    }
     if (!path_note.empty()) {
       if (comm_.is_root()) std::fprintf(stderr, "tidesph: note: %s\n", path_note.c_str());
       log("note: " + path_note);
@@ -567,6 +571,12 @@ RunResult advance(const scene::Scene& scene, RunState state, const domain::Commu
 }
 
 }  // namespace
+
+std::string run_layout(const domain::Communicator& comm) {
+  const int threads = core::thread_count();
+  return std::to_string(comm.size()) + (comm.size() == 1 ? " rank x " : " ranks x ") +
+         std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+}
 
 RunResult run_simulation(const scene::Scene& scene, const domain::Communicator& comm,
                          const RunOptions& options) {

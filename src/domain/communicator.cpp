@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "tidesph/core/threads.hpp"
+
 namespace tidesph::domain {
 
 namespace {
@@ -55,7 +57,10 @@ RecordType::RecordType(std::size_t bytes) {
 RecordType::~RecordType() { MPI_Type_free(&type_); }
 
 MpiSession::MpiSession(int& argc, char**& argv) {
-  MPI_Init(&argc, &argv);
+  // Threads inside a rank (core/threads.hpp) never call MPI: only the main thread does.
+  int provided = MPI_THREAD_SINGLE;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  core::use_default_thread_count();
   // Errors come back as codes, for check_mpi to report (the default aborts without a word).
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
   MPI_Comm_set_errhandler(MPI_COMM_SELF, MPI_ERRORS_RETURN);

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "tidesph/core/threads.hpp"
 #include "tidesph/core/vector_math.hpp"
 #include "tidesph/tree/octree.hpp"
 
@@ -154,24 +155,31 @@ void add_direct_gravity(const GravitySources& sources, std::span<const ParticleI
   (void)portable_kernels;
   const bool hand_vectorised = false;
 #endif
-  Terms terms;
-  for (std::size_t i = 0; i < target_id.size(); ++i) {
-    const Vec3 xi = target_position[i];
-    const double position[3] = {xi[0], xi[1], xi[2]};
-    if (hand_vectorised) {
+  // Blocks of targets shared among the threads (core/threads.hpp), each with its own terms; a
+  // target's sum does not depend on which thread took it.
+  constexpr std::size_t block = 16;
+  const std::size_t n_targets = target_id.size();
+  core::parallel_for(
+      (n_targets + block - 1) / block, [] { return Terms{}; },
+      [&](Terms& terms, std::size_t k) {
+        for (std::size_t i = k * block; i < std::min(n_targets, (k + 1) * block); ++i) {
+          const Vec3 xi = target_position[i];
+          const double position[3] = {xi[0], xi[1], xi[2]};
+          if (hand_vectorised) {
 #ifdef TIDESPH_AVX512_PAIRS
-      const avx512::Totals t =
-          target_terms_avx512(s, position, target_id[i], symmetric ? target_h[i] : 0.0);
-      acceleration[i] += gravitational_constant * t.acceleration;
-      if (want_potential) potential[i] = gravitational_constant * t.potential;
+            const avx512::Totals t =
+                target_terms_avx512(s, position, target_id[i], symmetric ? target_h[i] : 0.0);
+            acceleration[i] += gravitational_constant * t.acceleration;
+            if (want_potential) potential[i] = gravitational_constant * t.potential;
 #endif
-      continue;
-    }
-    const TargetTotals t = TIDESPH_CLONE_OF(target_terms)(
-        s, position, target_id[i], symmetric ? target_h[i] : 0.0, want_potential, terms);
-    acceleration[i] += gravitational_constant * t.acceleration;
-    if (want_potential) potential[i] = gravitational_constant * t.potential;
-  }
+            continue;
+          }
+          const TargetTotals t = TIDESPH_CLONE_OF(target_terms)(
+              s, position, target_id[i], symmetric ? target_h[i] : 0.0, want_potential, terms);
+          acceleration[i] += gravitational_constant * t.acceleration;
+          if (want_potential) potential[i] = gravitational_constant * t.potential;
+        }
+      });
 }
 
 }  // namespace tidesph::gravity

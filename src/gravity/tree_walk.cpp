@@ -1,3 +1,5 @@
+#include "tidesph/core/threads.hpp"
+
 #include "tree_kernels.hpp"
 
 namespace tidesph::gravity {
@@ -29,78 +31,87 @@ void GravityTree::add_forces(double gravitational_constant, std::span<Vec3> acce
 #else
   const bool hand_vectorised = false;
 #endif
-  Lists l;
+  // Each thread walks for its own buckets with its own lists (core/threads.hpp); a target's
+  // pull does not depend on which thread computed it.
+  struct Worker {
+    Lists l;
 #ifdef TIDESPH_AVX512_PAIRS
-  SingleFar far_single;
+    SingleFar far_single;
 #endif
-  std::vector<std::int32_t> stack;
+    std::vector<std::int32_t> stack;
+  };
   // Targets that share one walk and one set of lists. Larger buckets walk less and pay more
   // per target (their lists are longer): at 10^5 (force bench, one core, AMD EPYC with
   // AVX-512) 16 / 32 / 48 / 64 / 80 / 96 / 128 gave 6.9 / 6.1 / 5.5 / 5.45 / 5.3 / 5.4 / 5.4 us,
   // flat from 64 on, where the interactions grow (2529 a particle at 64, 2309 at 32).
   constexpr std::uint32_t bucket_size = 64;
-  for (const tree::SlotRange& bucket : tree::target_groups(octree_, bucket_size)) {
-    tree::Box targets;
-    double h_targets = 0.0;
-    for (std::uint32_t s = bucket.begin; s < bucket.end; ++s)
-      if (is_target(order[s])) {
-        targets.add(octree_.x[s], octree_.y[s], octree_.z[s]);
-        h_targets = std::max(h_targets, octree_.h[s]);
-      }
-    if (targets.empty()) continue;
-    const double clear_targets = settings_.softening_clearance * h_targets;
-    const double target_clear2 = clear_targets * clear_targets;
+  const std::vector<tree::SlotRange> buckets = tree::target_groups(octree_, bucket_size);
+  core::parallel_for(
+      buckets.size(), [] { return Worker{}; },
+      [&](Worker& w, std::size_t k) {
+        const tree::SlotRange& bucket = buckets[k];
+        Lists& l = w.l;
+        tree::Box targets;
+        double h_targets = 0.0;
+        for (std::uint32_t s = bucket.begin; s < bucket.end; ++s)
+          if (is_target(order[s])) {
+            targets.add(octree_.x[s], octree_.y[s], octree_.z[s]);
+            h_targets = std::max(h_targets, octree_.h[s]);
+          }
+        if (targets.empty()) return;
+        const double clear_targets = settings_.softening_clearance * h_targets;
+        const double target_clear2 = clear_targets * clear_targets;
 
-    l.clear();
-    if (hand_vectorised)
-      walk_avx512(targets, target_clear2, l, stack);
-    else
-      walk(targets, target_clear2, l, stack);
-    const std::size_t real_points = l.n_points + l.n_far, real_cells = l.n_cells;
+        l.clear();
+        if (hand_vectorised)
+          walk_avx512(targets, target_clear2, l, w.stack);
+        else
+          walk(targets, target_clear2, l, w.stack);
+        const std::size_t real_points = l.n_points + l.n_far, real_cells = l.n_cells;
 #ifdef TIDESPH_AVX512_PAIRS
-    const bool single_far = hand_vectorised && settings_.single_precision_far_field &&
-                            prepare_single_far(l, l.n_cells, l.n_far, targets, far_single);
+        const bool single_far = hand_vectorised && settings_.single_precision_far_field &&
+                                prepare_single_far(l, l.n_cells, l.n_far, targets, w.far_single);
 #endif
-    l.fit_results();
+        l.fit_results();
 
-    for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
-      const std::uint32_t i = order[s];
-      if (!is_target(i)) continue;
-      const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
-      const double h2 = octree_.h[s] * octree_.h[s];
-      const double clear = settings_.softening_clearance * octree_.h[s];
-      const bool symmetric = settings_.symmetric_softening;
-      const Clearance clearance(symmetric, clear * clear);
-      Pull near, beyond, far, cells;
-      if (hand_vectorised) {
+        for (std::uint32_t s = bucket.begin; s < bucket.end; ++s) {
+          const std::uint32_t i = order[s];
+          if (!is_target(i)) continue;
+          const double x = octree_.x[s], y = octree_.y[s], z = octree_.z[s];
+          const double h2 = octree_.h[s] * octree_.h[s];
+          const double clear = settings_.softening_clearance * octree_.h[s];
+          const bool symmetric = settings_.symmetric_softening;
+          const Clearance clearance(symmetric, clear * clear);
+          Pull near, beyond, far, cells;
+          if (hand_vectorised) {
 #ifdef TIDESPH_AVX512_PAIRS
-        beyond = split_and_beyond_avx512(l, x, y, z, clearance, want_potential);
-        TIDESPH_CLONE_OF(near_softening)(l, symmetric, h2);
-        near = near_terms_avx512(l, x, y, z, s, want_potential);
-        if (single_far) {
-          far = single_far_terms_avx512(far_single, x, y, z, want_potential);
-          cells = {Vec3::Zero(), 0.0};
-        } else {
-          far = far_terms_avx512(l, x, y, z, want_potential);
-          cells = cell_terms_avx512(l, x, y, z, want_potential);
+            beyond = split_and_beyond_avx512(l, x, y, z, clearance, want_potential);
+            TIDESPH_CLONE_OF(near_softening)(l, symmetric, h2);
+            near = near_terms_avx512(l, x, y, z, s, want_potential);
+            if (single_far) {
+              far = single_far_terms_avx512(w.far_single, x, y, z, want_potential);
+              cells = {Vec3::Zero(), 0.0};
+            } else {
+              far = far_terms_avx512(l, x, y, z, want_potential);
+              cells = cell_terms_avx512(l, x, y, z, want_potential);
+            }
+#endif
+          } else {
+            split_points(l, x, y, z, clearance);
+            TIDESPH_CLONE_OF(near_softening)(l, symmetric, h2);
+            near = TIDESPH_CLONE_OF(near_terms)(l, x, y, z, s, want_potential);
+            beyond = TIDESPH_CLONE_OF(beyond_terms)(l, x, y, z, want_potential);
+            far = TIDESPH_CLONE_OF(far_terms)(l, x, y, z, want_potential);
+            cells = TIDESPH_CLONE_OF(cell_terms)(l, x, y, z, want_potential);
+          }
+          acceleration[i] += gravitational_constant * (near.acceleration + beyond.acceleration +
+                                                       far.acceleration + cells.acceleration);
+          if (want_potential)
+            potential[i] = gravitational_constant *
+                           (near.potential + beyond.potential + far.potential + cells.potential);
+          interactions[i] += static_cast<double>(real_points + real_cells);
         }
-#endif
-      } else {
-        split_points(l, x, y, z, clearance);
-        TIDESPH_CLONE_OF(near_softening)(l, symmetric, h2);
-        near = TIDESPH_CLONE_OF(near_terms)(l, x, y, z, s, want_potential);
-        beyond = TIDESPH_CLONE_OF(beyond_terms)(l, x, y, z, want_potential);
-        far = TIDESPH_CLONE_OF(far_terms)(l, x, y, z, want_potential);
-        cells = TIDESPH_CLONE_OF(cell_terms)(l, x, y, z, want_potential);
-      }
-      acceleration[i] += gravitational_constant * (near.acceleration + beyond.acceleration +
-                                                   far.acceleration + cells.acceleration);
-      if (want_potential)
-        potential[i] = gravitational_constant *
-                       (near.potential + beyond.potential + far.potential + cells.potential);
-      interactions[i] += static_cast<double>(real_points + real_cells);
-    }
-  }
+      });
 }
 
 void GravityTree::walk(const tree::Box& targets, double target_clear2, Lists& l,

@@ -1,5 +1,7 @@
 #include "tidesph/sph/sums.hpp"
 
+#include "tidesph/core/threads.hpp"
+
 #include "sums_avx512.hpp"
 #include "sums_kernels.hpp"
 
@@ -43,43 +45,55 @@ Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocit
   return s;
 }
 
-// Calls visit(slot, index, found, n) for every local target (with `active` not empty, every
-// local target with active[index] != 0), in slot order, once its
-// neighbours (found of them, ascending slot order) fill b.slot[0, found) and the far dummy pads
-// them to n, a multiple of 16 (the loops run 16 wide on 32-bit slot indices: no remainder).
+// Calls visit(b, slot, index, found, n) for every local target (with `active` not empty, every
+// local target with active[index] != 0) once its neighbours (found of them, ascending slot
+// order) fill b.slot[0, found) and the far dummy pads them to n, a multiple of 16 (the loops run
+// 16 wide on 32-bit slot indices: no remainder). The buckets of targets are shared among the
+// threads (core/threads.hpp), each with its own finder and scratch b; a target's neighbours and
+// sums do not depend on which thread, or which bucket's candidates, found them.
 template <class Visit>
 void for_each_target(const tree::Octree& octree, const Slots& s, std::size_t n_local,
-                     std::span<const std::uint8_t> active, double q_max, Scratch& b, Visit visit) {
+                     std::span<const std::uint8_t> active, double q_max, Visit visit) {
   const auto& order = octree.order();
   const auto is_target = [&](std::uint32_t i) {
     return i < n_local && (active.empty() || active[i]);
   };
   const auto dummy = static_cast<std::uint32_t>(octree.size());
-  tree::NeighbourFinder finder(octree, q_max);
   // Targets that share one candidate gather (the neighbour lists themselves do not depend on
   // it): 16 / 32 / 64 / 96 / 128 gave 2.9 / 2.8 / 2.65 / 2.8 / 2.75 us for the SPH sums alone
   // at 10^5 (force bench, one core).
   constexpr std::uint32_t bucket_size = 64;
-  for (const tree::SlotRange& bucket : tree::target_groups(octree, bucket_size)) {
-    tree::Box targets;
-    double h_targets = 0.0;
-    for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
-      if (!is_target(order[t])) continue;
-      targets.add(s.x[t], s.y[t], s.z[t]);
-      h_targets = std::max(h_targets, s.h[t]);
-    }
-    if (targets.empty()) continue;  // only ghosts (or inactive targets) here
-    b.fit(finder.gather_candidates(targets, h_targets) + tree::NeighbourFinder::out_spare);
-    for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
-      const std::uint32_t i = order[ts];
-      if (!is_target(i)) continue;
-      const std::size_t found = finder.find(ts, b.slot.data());
-      const std::size_t n = (found + 15) / 16 * 16;
-      std::fill(b.slot.begin() + static_cast<std::ptrdiff_t>(found),
-                b.slot.begin() + static_cast<std::ptrdiff_t>(n), dummy);
-      visit(ts, i, found, n);
-    }
-  }
+  const std::vector<tree::SlotRange> buckets = tree::target_groups(octree, bucket_size);
+  struct Worker {
+    tree::NeighbourFinder finder;
+    Scratch b;
+  };
+  core::parallel_for(
+      buckets.size(),
+      [&] {
+        return Worker{tree::NeighbourFinder(octree, q_max), Scratch{}};
+      },
+      [&](Worker& w, std::size_t k) {
+        const tree::SlotRange& bucket = buckets[k];
+        tree::Box targets;
+        double h_targets = 0.0;
+        for (std::uint32_t t = bucket.begin; t < bucket.end; ++t) {
+          if (!is_target(order[t])) continue;
+          targets.add(s.x[t], s.y[t], s.z[t]);
+          h_targets = std::max(h_targets, s.h[t]);
+        }
+        if (targets.empty()) return;  // only ghosts (or inactive targets) here
+        w.b.fit(w.finder.gather_candidates(targets, h_targets) + tree::NeighbourFinder::out_spare);
+        for (std::uint32_t ts = bucket.begin; ts < bucket.end; ++ts) {
+          const std::uint32_t i = order[ts];
+          if (!is_target(i)) continue;
+          const std::size_t found = w.finder.find(ts, w.b.slot.data());
+          const std::size_t n = (found + 15) / 16 * 16;
+          std::fill(w.b.slot.begin() + static_cast<std::ptrdiff_t>(found),
+                    w.b.slot.begin() + static_cast<std::ptrdiff_t>(n), dummy);
+          visit(w.b, ts, i, found, n);
+        }
+      });
 }
 
 }  // namespace pass_kernels
@@ -115,10 +129,9 @@ void sum_neighbours(const SourceView& src, const tree::Octree& octree,
                     !settings.portable_kernels && avx512::available();
   const Records records = hand_vectorised ? make_records(s) : Records{};
 #endif
-  Scratch b;
   for_each_target(
-      octree, s, src.n_local, settings.active, settings.q_max, b,
-      [&](std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
+      octree, s, src.n_local, settings.active, settings.q_max,
+      [&](Scratch& b, std::uint32_t ts, std::uint32_t i, std::size_t found, std::size_t n) {
         Target t{s.x[ts], s.y[ts], s.z[ts], 0, 0, 0, s.h[ts]};
         if (velocities) {
           t.vx = s.vx[ts];
@@ -202,9 +215,8 @@ void sum_pair_forces(const SourceView& src, const PairFields& fields, const tree
   hand_vectorised = !settings.portable_kernels && avx512::available();
   const Records records = hand_vectorised ? make_pair_records(s, p, settings.viscosity) : Records{};
 #endif
-  Scratch b;
-  for_each_target(octree, s, src.n_local, settings.active, settings.q_max, b,
-                  [&](std::uint32_t ts, std::uint32_t i, std::size_t, std::size_t n) {
+  for_each_target(octree, s, src.n_local, settings.active, settings.q_max,
+                  [&](Scratch& b, std::uint32_t ts, std::uint32_t i, std::size_t, std::size_t n) {
                     const PairTarget t{s.x[ts], s.y[ts],   s.z[ts], s.vx[ts], s.vy[ts], s.vz[ts],
                                        s.h[ts], p.rho[ts], p.a[ts], p.c[ts],  p.f[ts]};
                     PairResult r;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tidesph/core/threads.hpp"
+
 namespace tidesph::tree {
 
 namespace {
@@ -110,23 +112,32 @@ std::uint64_t morton_key(const Vec3& x, const Cube& cube) {
 Octree::Octree(std::span<const Vec3> position, std::span<const double> smoothing_length,
                std::span<const ParticleId> id, const Cube& cube, std::uint32_t leaf_size) {
   const std::size_t n = position.size();
+  // The keys and the slot-ordered copies element by element, in blocks over the threads (each
+  // element written once, whatever the thread: the same tree on any thread count).
+  constexpr std::size_t block = 4096;
+  const std::size_t blocks = (n + block - 1) / block;
+  const auto no_state = [] { return 0; };
   std::vector<SortEntry> entries(n);
-  for (std::size_t i = 0; i < n; ++i)
-    entries[i] = {morton_key(position[i], cube), id[i], static_cast<std::uint32_t>(i)};
+  core::parallel_for(blocks, no_state, [&](int, std::size_t b) {
+    for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i)
+      entries[i] = {morton_key(position[i], cube), id[i], static_cast<std::uint32_t>(i)};
+  });
   sort_entries(entries);
   order_.resize(n);
   x.resize(n);
   y.resize(n);
   z.resize(n);
   h.resize(n);
-  for (std::size_t s = 0; s < n; ++s) {
-    const std::uint32_t i = entries[s].index;
-    order_[s] = i;
-    x[s] = position[i][0];
-    y[s] = position[i][1];
-    z[s] = position[i][2];
-    h[s] = smoothing_length[i];
-  }
+  core::parallel_for(blocks, no_state, [&](int, std::size_t b) {
+    for (std::size_t s = b * block; s < std::min(n, (b + 1) * block); ++s) {
+      const std::uint32_t i = entries[s].index;
+      order_[s] = i;
+      x[s] = position[i][0];
+      y[s] = position[i][1];
+      z[s] = position[i][2];
+      h[s] = smoothing_length[i];
+    }
+  });
   if (n == 0) return;
 
   nodes_.reserve(n / std::max<std::uint32_t>(leaf_size, 1) * 2 + 16);

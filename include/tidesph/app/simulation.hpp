@@ -73,6 +73,10 @@ struct RunResult {
   std::vector<io::TimeseriesRow> history;  // with keep_history (identical on every rank)
 };
 
+// How the run is laid out, as its first line and run.log say it: "2 ranks x 1 thread" (the
+// threads are rank 0's, core::thread_count()).
+std::string run_layout(const domain::Communicator& comm);
+
 // Throws InputError when the output directory cannot be made, NumericalError on a numerical
 // failure and IoError when output cannot be written, on every rank alike.
 RunResult run_simulation(const scene::Scene& scene, const domain::Communicator& comm,
