@@ -120,6 +120,7 @@ int main(int argc, char** argv) {
                                ev);
     d = domain::build_decomposition(comm, {p.position.data(), p.n_local}, p.work);
     domain::migrate_particles(comm, d, p);
+    release_freed_memory();
     reset_peak_memory();
 
     // One repetition is one RK4 step's four evaluations: the first with the step bounds and

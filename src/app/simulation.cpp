@@ -15,6 +15,7 @@
 #include "tidesph/app/physics.hpp"
 #include "tidesph/app/progress.hpp"
 #include "tidesph/app/stop_request.hpp"
+#include "tidesph/core/allocator.hpp"
 #include "tidesph/core/code_path.hpp"
 #include "tidesph/core/errors.hpp"
 #include "tidesph/core/threads.hpp"
@@ -580,10 +581,16 @@ std::string run_layout(const domain::Communicator& comm) {
 
 RunResult run_simulation(const scene::Scene& scene, const domain::Communicator& comm,
                          const RunOptions& options) {
-  std::uint64_t draws = 0;
-  const auto initial = scene::initial_particles(scene, &draws);
-  RunState state = fresh_state(scene, initial, comm);
-  state.random_draws = draws;
+  // Every rank draws the whole initial set (the generator's draws are sequential) and keeps its
+  // block: the set is freed, and its memory given back, before the run, not held through it.
+  RunState state = [&] {
+    std::uint64_t draws = 0;
+    const auto initial = scene::initial_particles(scene, &draws);
+    RunState fresh = fresh_state(scene, initial, comm);
+    fresh.random_draws = draws;
+    return fresh;
+  }();
+  release_freed_memory();
   return advance(scene, std::move(state), comm, options, false);
 }
 

@@ -10,4 +10,6 @@ void keep_freed_memory() {
   if (mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1) mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 
+void release_freed_memory() { malloc_trim(0); }
+
 }  // namespace tidesph

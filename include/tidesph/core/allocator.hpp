@@ -10,4 +10,8 @@
 // docs/scaling.md); only the return of memory to the system is deferred.
 namespace tidesph {
 void keep_freed_memory();
-}
+
+// Hands what is freed and kept back to the system once (the set-up's initial conditions, which
+// every rank draws whole, before the run's own memory is counted or needed).
+void release_freed_memory();
+}  // namespace tidesph
