@@ -7,7 +7,7 @@ export TIDESPH_ROOT
 TIDESPH_BUILD=${TIDESPH_BUILD:-$TIDESPH_ROOT/build}
 TIDESPH_PACKAGES=(g++ make cmake pkg-config openmpi-bin libopenmpi-dev libhdf5-openmpi-dev hdf5-tools
   libeigen3-dev libgsl-dev libgtest-dev libyaml-cpp-dev libcli11-dev clang-format-14
-  python3 python3-numpy python3-h5py python3-matplotlib python3-pytest python3-yt)
+  python3 python3-numpy python3-h5py python3-matplotlib python3-pytest python3-yaml python3-yt)
 
 tidesph_install_packages() {
   local missing=()

@@ -189,3 +189,16 @@ def test_disruption_of_an_untouched_star_strips_nothing(star):
     assert result["remnant"] == 1.0 and result["stripped"] == 0.0
     assert result["bound"] == 0.0 and result["unbound"] == 0.0
     assert abs(result["tidal_radius"] - 100.0) < 1e-9  # R (M_bh / M)^(1/3) = 1 x 10^2
+
+
+@pytest.mark.parametrize("gamma, expected", [(1.0, 0.35124), (4.0 / 3.0, 0.45525), (5.0 / 3.0, 0.57131), (2.0, 0.70248)])
+def test_virial_sound_speed_by_hand(gamma, expected):
+    # A collision star: M = 2.0944 (density 1/2, R = 1), G = 3 pi / 32. By hand: c_s0^2 =
+    # gamma G M / (5 R rho^(gamma - 1)); G M / 5 = 0.123370, rho^(gamma - 1) = 1, 0.79370,
+    # 0.62996, 0.5 for gamma = 1, 4/3, 5/3, 2. A formula without the density term would give
+    # 0.4056 at gamma 4/3, one with 3/5 in place of 1/5 three times these values squared.
+    G = 3 * math.pi / 32
+    mass = 4.0 / 3.0 * math.pi * 0.5
+    assert abs(analysis.virial_sound_speed(gamma, G, mass, 1.0) - expected) < 1e-5
+    # The tidal scenes' star, density 1 (M = 4 pi / 3), gamma 4/3: 0.57358.
+    assert abs(analysis.virial_sound_speed(4.0 / 3.0, G, 2 * mass, 1.0) - 0.57358) < 1e-5

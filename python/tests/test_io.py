@@ -113,3 +113,24 @@ def test_the_package_version_is_the_projects():
     with open(os.path.join(launch.repository(), "CMakeLists.txt")) as f:
         version = re.search(r"project\(tidesph VERSION (\S+)", f.read()).group(1)
     assert tidesph.__version__ == version
+
+
+def test_the_seed_scenes_carry_their_virial_sound_speed():
+    # Each scene of the thesis with gas has hydro.sound_speed = the virial c_s0 of its first
+    # star (tidesph.analysis.virial_sound_speed), to the 4 decimals the scene gives: a scene
+    # edited by hand, or a formula changed without the scenes, fails here.
+    import yaml
+
+    from tidesph.studies.reproduce import EXPERIMENTS
+
+    for ident, *_ in EXPERIMENTS:
+        done = launch.run_command([launch.binary(), launch.scene_path(ident), "--print-scene"])
+        scene = yaml.safe_load(done.stdout)
+        if scene["hydro"]["model"] != "sph":
+            continue
+        body = scene["bodies"][0]
+        gamma = scene["hydro"]["gamma"]
+        gamma = float(gamma) if not isinstance(gamma, str) else float(gamma.split("/")[0]) / float(gamma.split("/")[1])
+        mass = body["count"] * scene["particles"]["mass"]
+        want = analysis.virial_sound_speed(gamma, scene["units"]["G"], mass, body["radius"])
+        assert abs(scene["hydro"]["sound_speed"] - want) < 5e-5, ident

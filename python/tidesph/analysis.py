@@ -35,6 +35,16 @@ def r80(x, m, fraction=0.8):
     return float(d[math.ceil(fraction * len(d)) - 1])
 
 
+def virial_sound_speed(gamma, G, mass, radius):
+    """The c_s0 (at rho0 = 1) that puts a uniform sphere of `mass` and `radius` of a polytropic
+    gas, c_s^2 = c_s0^2 rho^(gamma - 1), in virial equilibrium: 3 M P / rho = 3 M c_s^2 / gamma
+    (the thermal term, 2 U for gamma = 5/3) equal to |W| = 3/5 G M^2 / R at its own density
+    rho = 3 M / (4 pi R^3): c_s0^2 = gamma G M / (5 R rho^(gamma - 1)). The principle by which the
+    seed scenes' hydro.sound_speed is chosen (docs/reproduction.md)."""
+    rho = 3.0 * mass / (4.0 * math.pi * radius**3)
+    return math.sqrt(gamma * G * mass / (5.0 * radius * rho ** (gamma - 1.0)))
+
+
 def specific_energy(snap):
     """v^2 / 2 + phi of each gas particle (phi: the snapshot's potential, self-gravity and
     point mass)."""

@@ -15,7 +15,14 @@ kernel:
 hydro:
   model: sph
   gamma: 1
-  sound_speed: 0.45
+  sound_speed: 0.3512  # virial equilibrium for this gamma at the star's own density (docs/physics.md, choices)
   viscosity: seed
 time:
   end: 15
+  # Half the default step constants: the clump's pairs at h = h_min close faster than the
+  # default steps resolve (seed 2 stopped at t = 2.2 on time.energy_guard with 0.3; with 0.15
+  # seeds 1 to 3 run to t = 15). The physics is unchanged, only resolved in time.
+  fffl: 0.15
+  fhcc: 0.15
+  frcv: 0.15
+  fhcv: 0.15

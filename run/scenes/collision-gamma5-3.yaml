@@ -8,7 +8,7 @@ bodies:
 hydro:
   model: sph
   gamma: 5/3
-  sound_speed: 0.45
+  sound_speed: 0.5713  # virial equilibrium for this gamma at the star's own density (docs/physics.md, choices)
   viscosity: seed
 time:
   end: 15

@@ -10,7 +10,7 @@ bodies:
 hydro:
   model: sph
   gamma: 4/3
-  sound_speed: 0.45
+  sound_speed: 0.4552  # virial equilibrium for this gamma at the star's own density (docs/physics.md, choices)
   viscosity: seed
 time:
   end: 15

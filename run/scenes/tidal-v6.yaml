@@ -9,7 +9,7 @@ bodies:
 hydro:
   model: sph
   gamma: 4/3
-  sound_speed: 0.45
+  sound_speed: 0.5736  # virial equilibrium for this gamma at the star's own density (docs/physics.md, choices)
   viscosity: seed
 black_hole:
   potential: newtonian
