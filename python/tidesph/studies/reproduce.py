@@ -1,11 +1,12 @@
-"""The whole thesis in one command: run/reproduce [--reuse] [--quick].
+"""The whole thesis in one command: run/reproduce [--reuse] [--quick] [--scan [--jobs J]].
 
 Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change; and the collisions again with two
 more random seeds, for the spread), measures what each of the thesis's claims says, draws the
 counterparts of its figures into docs/reproduction/ and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
 --quick runs every experiment to a tenth of its time, for trying the pipeline (its report says
-so and is not the reproduction).
+so and is not the reproduction). --scan runs the verdicts over a grid of the open parameters
+instead (scan.py), which the next report shows.
 """
 import argparse
 import datetime
@@ -21,7 +22,7 @@ import numpy as np
 from tidesph import io, plot
 from tidesph import run as launch
 from tidesph.analysis import (axis_ratio, bound_fraction, circle_noise, ring_coverage, ring_eccentricity,
-                              specific_energy)
+                              self_bound, specific_energy)
 
 ROOT = launch.repository()
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
@@ -80,6 +81,8 @@ def measure(ident, directory):
     ts = io.read_timeseries(directory)
     s = final_snapshot(directory)
     m = {"t_end": float(ts["time"][-1]), "r80_0": float(ts["r80"][0]), "r80_end": float(ts["r80"][-1])}
+    m["energy_0"] = float(ts["e_tot"][0])
+    m["largest_momentum"] = float(np.sqrt(ts["px"] ** 2 + ts["py"] ** 2 + ts["pz"] ** 2).max())
     conserved = ts["e_tot"] + ts["e_absorbed"]
     m["energy_change"] = float((conserved[-1] - conserved[0]) / abs(ts["e_grav"][0]))
     # How bound the gas is at the end: e_kin + e_int + e_grav per unit mass (no point mass here).
@@ -105,6 +108,10 @@ def measure(ident, directory):
         if ident == "tidal-v10":  # "distorted, then round again": the core's shape over time
             ratios = [axis_ratio(io.read_snapshot(f)["x"]) for f in io.snapshot_files(directory)]
             m["axis_ratio_0"], m["axis_ratio_min"] = ratios[0], min(ratios)
+            # and whether it still holds together: its self-bound part, and how far it spreads
+            m["self_bound"] = float(np.mean(self_bound(s)[0]))
+            m["r80_median"] = float(np.percentile(np.linalg.norm(s["x"] - np.median(s["x"], axis=0), axis=1), 80))
+        m["median_x"] = float(np.median(s["x"][:, 0]))
         centre = s["x"].mean(axis=0)
         m["distance"] = float(np.linalg.norm(centre))
         m["radial_velocity"] = float(np.dot(s["v"].mean(axis=0), centre) / max(np.linalg.norm(centre), 1e-300))
@@ -193,46 +200,50 @@ def differences(m, spread):
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
         "size: it falls into a dense core (r80 %.2f at t = %.1f) and re-expands for the rest of the run, still growing at "
-        "t = 15 (fig. r80-gamma). With c_s0 = 0.45, chosen to put each star in virial equilibrium (docs/physics.md; the thesis does "
-        "not give c_s0), the merged star's pressure does not stop the infall at once, and the seed's viscosity with the "
-        "barotropic EOS removes energy without heating the gas. The merged star also drifts (to x ~ -4.5 by t = 15, so the "
-        "figure follows it): the seed's force forms do not conserve momentum (|P| reaches ~1.1; `hydro.formulation: "
-        "conservative` conserves it)." % (sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"]),
+        "t = 15 (fig. r80-gamma). Its stars start in virial equilibrium (c_s0 by docs/physics.md's principle), but a "
+        "barotropic gas is not heated by the collision's compression, so the merged star's pressure does not stop the "
+        "infall at once (the seed's viscosity also takes %.2f |W(0)| by t = 15). The merged star also drifts (its "
+        "median to x = %.1f by t = 15, so the figure follows it): the seed's force forms do not conserve momentum (|P| "
+        "reaches %.2f; `hydro.formulation: conservative` conserves it)." % (
+            sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"], -sph["energy_change"],
+            sph["median_x"], sph["largest_momentum"]),
         "collision-nbody": "r80 grows (to %.2f, and %s over seeds 1-3) with the energy kept to %.3f |W(0)|, but %.0f %% of the "
         "particles are bound at t = 15: what docs/physics.md §8's note expects of an exact integration, a bound, virialising merger "
         "that loses some particles. r80 keeps growing over the run because the bound halo is still moving out and the "
         "unbound %.0f %% leave; it cannot grow without bound. (With `kernel.h_min` = 0.05: without it the cold collapse is "
         "singular, docs/physics.md §8.)" % (nb["r80_end"], seeds["collision-nbody"], nb["energy_change"], 100 * nb["bound"],
                                  100 * (1 - nb["bound"])),
-        "collision-gamma1": "Its scene differs from the other gammas besides gamma: the stars approach at vx = -+0.5 and "
-        "`kernel.h_min` = 0.05 (without a floor the isothermal clump's dT1 falls to 1e-6 by t = 3). An isothermal gas's "
-        "pressure does not stiffen as it is compressed, so the merger collapses; with c_s0 = 0.45 (the thesis gives none) "
-        "the collision throws out much of the gas first (r80 %s over seeds 1-3) and the floor keeps the core finite: "
-        "%.0f %% of the particles lie within 0.5 R0 of the densest one at t = 15." % (seeds["collision-gamma1"], 100 * g1["core"]),
+        "collision-gamma1": "Its scene differs from the other gammas besides gamma: the stars approach at vx = -+0.5, "
+        "`kernel.h_min` = 0.05 (without a floor the isothermal clump's dT1 falls to 1e-6 by t = 3) and half the default "
+        "step constants (with the defaults, seeds 2 and 3 stop on the energy guard at t = 2.1-2.2 as the clump's pairs "
+        "meet at the floor). An isothermal gas's pressure does not stiffen as it is compressed, so the merger collapses "
+        "(r80 %s over seeds 1-3) and the floor keeps the core finite: %.0f %% of the particles lie within 0.5 R0 of the "
+        "densest one at t = 15." % (seeds["collision-gamma1"], 100 * g1["core"]),
         "collision-gamma5-3": "The merger is bound, but more tightly than at gamma = 4/3 (energy per unit mass %.3f against "
-        "%.3f; r80 %s against %s over seeds 1-3). The stiffer gas falls less deep at first (smallest r80 %.2f against "
-        "%.2f) and so does not rebound: the gamma = 4/3 merger re-expands after its deeper collapse while this one "
-        "settles; and its run loses %.2f |W(0)| of energy to the seed's viscosity, which with a barotropic EOS heats "
-        "nothing (gamma 4/3: %+.2f). With one c_s0 for every gamma (0.45 at rho0 = 1), c_s^2 = c_s0^2 rho^(gamma-1) is lower below rho0 for "
-        "a stiffer gas, so at the stars' density 1/2 the stiffer stars start with less pressure support; a c_s0 chosen "
-        "per gamma for the same initial support would be the fair comparison, and the thesis leaves c_s0 open. The three "
-        "seeds agree, so the order is not chance." % (g53["binding"], sph["binding"], seeds["collision-gamma5-3"],
-                                                       seeds["collision-sph"], g53["r80_min"], sph["r80_min"],
-                                                       -g53["energy_change"], sph["energy_change"]),
+        "%.3f; r80 %s against %s over seeds 1-3). Both start in virial equilibrium for their own gamma, so the stiffer "
+        "stars hold less internal energy (3 M c_s^2 / gamma, the same pressure support) and the merger falls less deep "
+        "(smallest r80 %.2f against %.2f) and does not rebound: the gamma = 4/3 merger re-expands after its deeper "
+        "collapse while this one settles. Its run loses %.2f |W(0)| of energy to the seed's viscosity, which with a "
+        "barotropic EOS heats nothing (gamma 4/3: %.2f). The three seeds agree, so the order is not chance."
+        % (g53["binding"], sph["binding"], seeds["collision-gamma5-3"], seeds["collision-sph"], g53["r80_min"],
+           sph["r80_min"], -g53["energy_change"], -sph["energy_change"]),
         "collision-gamma2": "As for gamma = 5/3: energy per unit mass %.3f (gamma 4/3: %.3f), r80 %s over seeds 1-3, "
-        "smallest r80 %.2f, %.2f |W(0)| of energy lost, and %.0f %% unbound: the merger is compact and nothing escapes."
+        "smallest r80 %.2f, %.2f |W(0)| of energy lost to the seed's viscosity, and %.0f %% unbound: the merger is "
+        "compact and nothing escapes. The claim's \"many escape\" needs energy the stars do not have: a star at rest "
+        "in virial equilibrium has E = (3 gamma - 4) W / (3 (gamma - 1)), 2 W / 3 at gamma = 2, and the two, also "
+        "bound to each other, start with E = %.2f, before the viscosity takes any."
         % (g2["binding"], sph["binding"], seeds["collision-gamma2"], g2["r80_min"], -g2["energy_change"],
-           100 * (1 - g2["bound"])),
+           100 * (1 - g2["bound"]), g2["energy_0"]),
         "tidal-v3": "The star is disrupted and %.0f %% of what the point mass does not take stays bound to it, but at "
         "t = 25 the debris is a long eccentric stream (ellipticity %.2f) over %.0f %% of the azimuths, not yet a closed "
-        "ring: its orbits reach r ~ 30, with periods longer than the run. The thesis's ring at 20 t_ff needs the debris "
-        "on shorter orbits than ours; the unspecified a and c_s0 change how much orbital energy the passage gives it, and "
-        "we have not found which makes the difference." % (100 * t3["bound"], t3["ring_e"], 100 * t3["ring_cover"]),
-        "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes intact (%.0f %% within 2 R0 "
-        "of its centre), but its core is still flattened at t = 10 (%.2f): it has not become round again by then. A tidal "
-        "passage spins a star up and a rotating star settles flattened; whether that or a slow relaxation is what we see, "
-        "a longer run or a measurement of the remnant's spin would tell."
-        % (t10["axis_ratio_0"], t10["axis_ratio_min"], 100 * t10["remnant"], t10["axis_ratio"]),
+        "ring: its orbits reach r ~ 30, with periods longer than the run. A ring at 20 t_ff needs the debris on shorter "
+        "orbits than these." % (100 * t3["bound"], t3["ring_e"], 100 * t3["ring_cover"]),
+        "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes (moving out at %.2f) "
+        "with its core round again by t = 10 (%.2f), but the verdict's measure of \"not disrupted\", the particles "
+        "within 2 R0 of the star's median, reads %.2f: the star holds together (%.0f %% of it self-bound by the energy "
+        "criterion of tidesph.analysis) but has swollen, r80 about its median %.1f R0 (0.9 at the start)."
+        % (t10["axis_ratio_0"], t10["axis_ratio_min"], t10["radial_velocity"], t10["axis_ratio"], t10["remnant"],
+           100 * t10["self_bound"], t10["r80_median"]),
         "pw-v6": "The debris fills all azimuths round the point mass (%.0f %%) with an ellipticity of %.2f, under what a "
         "circle of as many random particles reads (%.2f): a ring, round within the noise. But the Newtonian tidal-v6 "
         "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (docs/physics.md §7): with 400 "
@@ -259,6 +270,10 @@ def line_figure(curves, ylabel, title, out, ylim_bottom=None):
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if "--scan" in argv:  # the verdicts over a grid of the open parameters (scan.py)
+        from tidesph.studies import scan
+        return scan.main([a for a in argv if a != "--scan"])
     parser = argparse.ArgumentParser(prog="run/reproduce", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tidesph", help="the binary (default: the build's, tidesph.run.binary())")
     parser.add_argument("--reuse", action="store_true", help="keep runs already complete in output/reproduce")
@@ -367,6 +382,31 @@ def shown(command):
     return " ".join(shlex.quote(part.replace(ROOT + os.sep, "")) for part in command)
 
 
+def scan_section(rel):
+    """The verdicts over the grid of open parameters (run/reproduce --scan), from the CSV it
+    wrote into docs/reproduction/; nothing where it has not been run."""
+    from tidesph.studies import scan
+    if not os.path.exists(scan.CSV):
+        return []
+    rows = scan.read_rows()
+    wall = open(os.path.join(FIGURES, "scan-wall.txt")).read().strip() if os.path.exists(
+        os.path.join(FIGURES, "scan-wall.txt")) else "wall time not recorded"
+    lines = ["", "## The verdicts over the open parameters", "",
+             "`run/reproduce --scan` runs every experiment with c_s0 at 0.7 to 1.4 times its scene's "
+             "(the virial value, docs/physics.md, choices) and the point-mass scenes also with a = 0.24 and "
+             "0.36 R0 (the scenes' 0.3 in the middle), on seeds 1 to 3, N = 400, and judges each grid point "
+             "by the rules above (%s). A claim that holds across a row is robust to that parameter; one that "
+             "holds only in a window depends on it; \"stop\" is a run ended by a numerical failure." % wall, "",
+             "| experiment | holds (of its grid points) | partly | no | stopped |",
+             "|---|---|---|---|---|"]
+    for ident, *_ in EXPERIMENTS:
+        mine = [r["verdict"] for r in rows if r["experiment"] == ident and (r["parameter"] == "c_s0" or ident in scan.POINT_MASS)]
+        lines.append("| %s | %d of %d | %d | %d | %d |" % (ident, mine.count("yes"), len(mine), mine.count("partly"),
+                                                       mine.count("no"), mine.count("stopped")))
+    lines += [""] + ["![%s](%s/scan-%s.png)" % (ident, rel, ident) for ident, *_ in EXPERIMENTS] + [""]
+    return lines
+
+
 def write_report(args, results, walls, commands, total, figures, dirs, notes, version):
     rel = os.path.relpath(figures, os.path.dirname(REPORT))
     versions = sorted({run_version(d) for d in dirs.values()})
@@ -400,6 +440,7 @@ def write_report(args, results, walls, commands, total, figures, dirs, notes, ve
     for ident, _, _, _, _ in EXPERIMENTS:
         if ident in notes and results[ident][1] != "yes":
             lines += ["- **%s**: %s" % (ident, notes[ident])]
+    lines += scan_section(rel)
     lines += ["", "## Figures", ""]
     lines += ["![r80 SPH vs N-body](%s/r80-sph-vs-nbody.png) ![r80 gamma sweep](%s/r80-gamma.png)" % (rel, rel), "",
               "![M(t) Newtonian vs PW](%s/mass-newton-vs-pw.png) ![r80 of the rings](%s/r80-rings.png)" % (rel, rel), ""]

@@ -1,0 +1,164 @@
+"""The reproduction's verdicts over a grid of the parameters the thesis leaves open
+(run/reproduce --scan).
+
+Every experiment of docs/physics.md §8 at N = 400 is run with its scene's c_s0 (the virial
+principle, docs/reproduction.md) times 0.7, 0.85, 1, 1.2 and 1.4, and the point-mass scenes
+also with the Schwarzschild radius a at 0.24 and 0.36 (the scenes' 0.3 is the middle of that
+row), each on seeds 1 to 3; the report's own verdict rules (reproduce.verdicts) judge every
+grid point from the runs at that point (a claim that compares two experiments compares them at
+the same point). Writes docs/reproduction/scan.csv and one verdict map per experiment,
+docs/reproduction/scan-ID.png, which run/reproduce's report shows. The runs go two at a time on
+one rank each (the direct sums at N = 400 give the same bits on any rank count), in
+output/reproduce-scan; --reuse keeps those already complete.
+"""
+import argparse
+import concurrent.futures
+import csv
+import os
+import re
+import subprocess
+import time
+
+from tidesph import run as launch
+from tidesph.studies import reproduce
+
+FACTORS = (0.7, 0.85, 1.0, 1.2, 1.4)
+RADII = (0.24, 0.3, 0.36)
+SEEDS = (1, 2, 3)
+POINT_MASS = [e[0] for e in reproduce.EXPERIMENTS if e[0].startswith(("tidal", "pw"))]
+STATUS = {"yes": 2, "partly": 1, "no": 0, "stopped": -1}
+CSV = os.path.join(reproduce.FIGURES, "scan.csv")
+
+
+def scene_number(binary, ident, section, key):
+    """A key's value in the resolved scene (tidesph --print-scene), or None."""
+    text = subprocess.run([binary, launch.scene_path(ident), "--print-scene"], capture_output=True, text=True,
+                          check=True).stdout
+    block = re.search(r"^%s:\n((?:  .*\n)+)" % section, text, re.M)
+    value = re.search(r"^  %s: (\S+)" % key, block.group(1), re.M) if block else None
+    return float(value.group(1)) if value else None
+
+
+def run_one(binary, out_root, ident, end, seed, tag, sets, reuse):
+    """One run of the grid: (its directory, whether it ended well, wall seconds, its message)."""
+    directory = os.path.join(out_root, f"{ident}-{tag}-seed{seed}")
+    stamp = os.path.join(directory, "scan-wall.txt")
+    if reuse and os.path.exists(stamp):
+        ok, wall, message = open(stamp).read().split("\t", 2)
+        return directory, ok == "ok", float(wall), message
+    settings = [f"time.end={end:g}", f"particles.seed={seed}", "output.checkpoint_wall=0"] + sets
+    done = launch.run_scene(ident, directory, settings, ranks=1, tidesph=binary)
+    with open(stamp, "w") as f:
+        f.write("%s\t%.1f\t%s" % ("ok" if done.ok else "stopped", done.wall, done.message()))
+    return directory, done.ok, done.wall, done.message()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="run/reproduce --scan", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--tidesph", help="the binary (default: the build's)")
+    parser.add_argument("--reuse", action="store_true", help="keep runs already complete in output/reproduce-scan")
+    parser.add_argument("--jobs", type=int, default=2, help="runs at a time, one rank each (default 2)")
+    parser.add_argument("--quick", action="store_true",
+                        help="every run to a twentieth of its time, into output/ only: for trying the pipeline")
+    args = parser.parse_args(argv)
+    binary = args.tidesph or launch.binary()
+    out_root = os.path.join(reproduce.ROOT, "output", "reproduce-scan-quick" if args.quick else "reproduce-scan")
+    figures = os.path.join(out_root, "figures") if args.quick else reproduce.FIGURES
+    ends = {e[0]: e[2] * (0.05 if args.quick else 1.0) for e in reproduce.EXPERIMENTS}
+    sound = {i: scene_number(binary, i, "hydro", "sound_speed") for i in ends}
+    radius = {i: scene_number(binary, i, "black_hole", "schwarzschild_radius") for i in POINT_MASS}
+    gas = {i for i in ends if scene_number(binary, i, "hydro", "gamma") is not None and i != "collision-nbody"}
+
+    # (parameter, value, seed) -> {ident: (tag, sets)}; the middle of each row is the scenes' own.
+    grid = {}
+    for seed in SEEDS:
+        for f in FACTORS:
+            grid[("c_s0", f, seed)] = {i: (f"c{f:g}", [f"hydro.sound_speed={f * sound[i]:.6g}"]
+                                           if i in gas and f != 1.0 else []) for i in ends}
+        for a in RADII:
+            grid[("a", a, seed)] = {i: ("c1", []) if i not in POINT_MASS or a == radius[i] else
+                                    (f"a{a:g}", [f"black_hole.schwarzschild_radius={a:g}"]) for i in ends}
+    tasks = sorted({(i, seed, tag, tuple(sets)) for (_, _, seed), runs in grid.items() for i, (tag, sets) in runs.items()
+                    if not (i not in gas and tag.startswith("c") and tag != "c1")})
+    # a run without gas does not depend on c_s0: its c1 run stands for every factor
+    for key, runs in grid.items():
+        for i in runs:
+            if i not in gas:
+                runs[i] = ("c1", [])
+    started = time.time()
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {pool.submit(run_one, binary, out_root, i, ends[i], seed, tag, list(sets), args.reuse): (i, seed, tag)
+                   for i, seed, tag, sets in tasks}
+        for k, future in enumerate(concurrent.futures.as_completed(futures), 1):
+            results[futures[future]] = future.result()
+            i, seed, tag = futures[future]
+            print(f"run/reproduce --scan: {k}/{len(tasks)} {i} {tag} seed {seed}: "
+                  f"{'ok' if results[futures[future]][1] else 'STOPPED: ' + results[futures[future]][3]}", flush=True)
+    wall = time.time() - started
+
+    rows = []
+    for (parameter, value, seed), runs in sorted(grid.items()):
+        measured, stopped = {}, set()
+        for i, (tag, _) in runs.items():
+            directory, ok, _, _ = results[(i, seed, tag)]
+            if not ok:
+                stopped.add(i)
+            measured[i], _ = reproduce.measure(i, directory)
+        spread = {i: {seed: measured[i]} for i in reproduce.COLLISIONS}
+        verdict = reproduce.verdicts(measured, spread)
+        for i in ends:
+            rows.append({"parameter": parameter, "value": value, "seed": seed, "experiment": i,
+                         "verdict": "stopped" if i in stopped else verdict[i][1]})
+    os.makedirs(figures, exist_ok=True)
+    with open(os.path.join(figures, "scan.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["parameter", "value", "seed", "experiment", "verdict"])
+        w.writeheader()
+        w.writerows(rows)
+    draw(rows, figures)
+    runs_wall = sum(r[2] for r in results.values())
+    print(f"run/reproduce --scan: {len(tasks)} runs, {wall:.0f} s wall ({runs_wall:.0f} s of runs, {args.jobs} at a time); "
+          f"scan.csv and the verdict maps in {figures}")
+    with open(os.path.join(figures, "scan-wall.txt"), "w") as f:
+        f.write(f"{len(tasks)} runs, {wall:.0f} s wall, {args.jobs} at a time on one rank each\n")
+
+
+def read_rows(path=CSV):
+    with open(path, newline="") as f:
+        return [dict(r, value=float(r["value"]), seed=int(r["seed"])) for r in csv.DictReader(f)]
+
+
+def draw(rows, figures):
+    """One verdict map per experiment: c_s0 / the scene's (and a, for the point-mass scenes)
+    against the seed, each cell coloured by its verdict."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    colours = ListedColormap(["#bbbbbb", "#d62728", "#ff9f1c", "#2ca02c"])  # stopped, no, partly, yes
+    for ident, _, _, _, claim in reproduce.EXPERIMENTS:
+        panels = [("c_s0", FACTORS, "c_s0 / the scene's (virial)")]
+        if ident in POINT_MASS:
+            panels.append(("a", RADII, "Schwarzschild radius a [R0]"))
+        fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels) + 0.4, 2.6), squeeze=False)
+        for ax, (parameter, values, label) in zip(axes[0], panels):
+            cells = [[STATUS[next(r["verdict"] for r in rows if r["experiment"] == ident and r["parameter"] == parameter
+                                  and abs(r["value"] - v) < 1e-9 and r["seed"] == s)] for v in values] for s in SEEDS]
+            ax.imshow(cells, cmap=colours, vmin=-1.5, vmax=2.5, aspect="auto", origin="lower")
+            for y, s in enumerate(SEEDS):
+                for x, v in enumerate(values):
+                    word = {2: "yes", 1: "partly", 0: "no", -1: "stop"}[cells[y][x]]
+                    ax.text(x, y, word, ha="center", va="center", fontsize=8)
+            ax.set_xticks(range(len(values)), [f"{v:g}" for v in values])
+            ax.set_yticks(range(len(SEEDS)), [f"seed {s}" for s in SEEDS])
+            ax.set_xlabel(label, fontsize=8)
+            ax.grid(False)
+        fig.suptitle(f"{ident}: {claim}", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(figures, f"scan-{ident}.png"), dpi=90)
+        plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
