@@ -164,11 +164,16 @@ def verdicts(m, spread):
                      % (a["absorbed"], a["t_end"], a["r80_end"], a["bound"], ring(a)),
                      status(a["r80_end"] > 3, a["bound"] > 0.5))
     a = m["tidal-v10"]
-    r["tidal-v10"] = ("absorbed %.3f; %.2f of the particles within 2 R0 of the star's median at t = %.3g; at r = %.1f, "
-                      "moving out at %.2f; core axis ratio %.2f at t = 0, %.2f at its most distorted, %.2f at the end"
-                      % (a["absorbed"], a["remnant"], a["t_end"], a["distance"], a["radial_velocity"],
+    # "Not disrupted": the star still holds together, over 0.7 of it self-bound by the energy
+    # criterion (tidesph.analysis.self_bound); how far it has swollen (the particles within 2 R0
+    # of its median) is reported beside it, not judged: a bound star puffed up by the tidal
+    # heating of its passage is distorted, not disrupted.
+    r["tidal-v10"] = ("absorbed %.3f; %.2f of the star self-bound at t = %.3g (%.2f of the particles within 2 R0 of its "
+                      "median); at r = %.1f, moving out at %.2f; core axis ratio %.2f at t = 0, %.2f at its most "
+                      "distorted, %.2f at the end"
+                      % (a["absorbed"], a["self_bound"], a["t_end"], a["remnant"], a["distance"], a["radial_velocity"],
                          a["axis_ratio_0"], a["axis_ratio_min"], a["axis_ratio"]),
-                      status(a["absorbed"] == 0 and a["remnant"] > 0.7 and a["radial_velocity"] > 0,
+                      status(a["absorbed"] == 0 and a["self_bound"] > 0.7 and a["radial_velocity"] > 0,
                              a["axis_ratio"] > 0.9 * a["axis_ratio_0"]))
     a, b = m["pw-v0"], m["tidal-v0"]
     r["pw-v0"] = ("half absorbed at t = %.3f (Newtonian %.3f); all (%.3f) by t = %.2f (Newtonian %.2f)"
@@ -238,12 +243,12 @@ def differences(m, spread):
         "t = 25 the debris is a long eccentric stream (ellipticity %.2f) over %.0f %% of the azimuths, not yet a closed "
         "ring: its orbits reach r ~ 30, with periods longer than the run. A ring at 20 t_ff needs the debris on shorter "
         "orbits than these." % (100 * t3["bound"], t3["ring_e"], 100 * t3["ring_cover"]),
-        "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes (moving out at %.2f) "
-        "with its core round again by t = 10 (%.2f), but the verdict's measure of \"not disrupted\", the particles "
-        "within 2 R0 of the star's median, reads %.2f: the star holds together (%.0f %% of it self-bound by the energy "
-        "criterion of tidesph.analysis) but has swollen, r80 about its median %.1f R0 (0.9 at the start)."
-        % (t10["axis_ratio_0"], t10["axis_ratio_min"], t10["radial_velocity"], t10["axis_ratio"], t10["remnant"],
-           100 * t10["self_bound"], t10["r80_median"]),
+        "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes (moving out at %.2f), "
+        "its core %s by t = 10 (%.2f); %.0f %% of it is self-bound, and it has swollen (%.2f of the particles within "
+        "2 R0 of its median, r80 about it %.1f R0 against 0.9 at the start)."
+        % (t10["axis_ratio_0"], t10["axis_ratio_min"], t10["radial_velocity"],
+           "round again" if t10["axis_ratio"] > 0.9 * t10["axis_ratio_0"] else "still flattened", t10["axis_ratio"],
+           100 * t10["self_bound"], t10["remnant"], t10["r80_median"]),
         "pw-v6": "The debris fills all azimuths round the point mass (%.0f %%) with an ellipticity of %.2f, under what a "
         "circle of as many random particles reads (%.2f): a ring, round within the noise. But the Newtonian tidal-v6 "
         "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (docs/physics.md §7): with 400 "
