@@ -318,13 +318,17 @@ void add_self_gravity(const domain::Communicator& comm, const Physics& physics,
       }
     }
   } else if (physics.self_gravity == SelfGravity::tree) {
-    const gravity::GravityTree local_tree(local_id, local_position, local_mass, local_h, {}, {},
-                                          cube, physics.tree);
+    const auto local_tree = [&] {
+      return gravity::GravityTree(local_id, local_position, local_mass, local_h, {}, {}, cube,
+                                  physics.tree);
+    };
     if (comm.size() == 1) {
-      local_tree.add_forces(physics.gravitational_constant, out.acceleration, potential,
-                            interactions, active);
+      local_tree().add_forces(physics.gravitational_constant, out.acceleration, potential,
+                              interactions, active);
     } else {
-      const GravityEssentials essentials = exchange_gravity_essentials(comm, map, local_tree);
+      // The local tree only exports the essentials, and is gone before the full tree is built:
+      // the two side by side were most of what a rank's peak memory held beyond one rank's.
+      const GravityEssentials essentials = exchange_gravity_essentials(comm, map, local_tree());
       const gravity::GravityTree full_tree(local_id, local_position, local_mass, local_h,
                                            essentials.points, essentials.multipoles, cube,
                                            physics.tree);
@@ -395,11 +399,13 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
       domain::exchange_ghosts(comm, physics.q_max, map, particles, second_pass ? &plan : nullptr);
 
   std::vector<double> interactions(n, 0.0);
-  const DensityPass first_pass =
+  DensityPass first_pass =
       density_pass(physics, particles, cube, want_extras, active, out, interactions);
   apply_pressure(physics, particles, first_pass.density, out);
   if (second_pass)  // exchange 1b, the ghosts' fields, then pass 2
     pair_pass(comm, physics, particles, plan, first_pass, active, out, interactions);
+  // The neighbour octree is done with: freed before gravity builds its trees, not held beside them.
+  first_pass.neighbours = tree::Octree();
 
   if (want_potential && physics.self_gravity != SelfGravity::none)
     out.potential.assign(n, 0.0);
