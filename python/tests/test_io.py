@@ -119,13 +119,10 @@ def test_the_seed_scenes_carry_their_virial_sound_speed():
     # Each scene of the thesis with gas has hydro.sound_speed = the virial c_s0 of its first
     # star (tidesph.analysis.virial_sound_speed), to the 4 decimals the scene gives: a scene
     # edited by hand, or a formula changed without the scenes, fails here.
-    import yaml
-
     from tidesph.studies.reproduce import EXPERIMENTS
 
     for ident, *_ in EXPERIMENTS:
-        done = launch.run_command([launch.binary(), launch.scene_path(ident), "--print-scene"])
-        scene = yaml.safe_load(done.stdout)
+        scene = launch.resolved_scene(ident)
         if scene["hydro"]["model"] != "sph":
             continue
         body = scene["bodies"][0]

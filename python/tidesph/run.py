@@ -44,6 +44,17 @@ def scene_path(scene):
     return path
 
 
+def resolved_scene(scene, tidesph=None):
+    """A scene as tidesph resolves it (`tidesph --print-scene`: every key, defaults filled in),
+    as a dictionary (needs python3-yaml)."""
+    import yaml
+
+    done = run_command([tidesph or binary(), scene_path(scene), "--print-scene"])
+    if not done.ok:
+        raise ValueError(f"{scene}: {done.message()}")
+    return yaml.safe_load(done.stdout)
+
+
 def binary(name="tidesph"):
     """A built program (tidesph, tidesph_force_bench, ...) in TIDESPH_BUILD or ROOT/build."""
     folder = os.environ.get("TIDESPH_BUILD") or os.path.join(repository(), "build")

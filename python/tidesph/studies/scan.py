@@ -15,8 +15,6 @@ import argparse
 import concurrent.futures
 import csv
 import os
-import re
-import subprocess
 import time
 
 from tidesph import run as launch
@@ -28,15 +26,6 @@ SEEDS = (1, 2, 3)
 POINT_MASS = [e[0] for e in reproduce.EXPERIMENTS if e[0].startswith(("tidal", "pw"))]
 STATUS = {"yes": 2, "partly": 1, "no": 0, "stopped": -1}
 CSV = os.path.join(reproduce.FIGURES, "scan.csv")
-
-
-def scene_number(binary, ident, section, key):
-    """A key's value in the resolved scene (tidesph --print-scene), or None."""
-    text = subprocess.run([binary, launch.scene_path(ident), "--print-scene"], capture_output=True, text=True,
-                          check=True).stdout
-    block = re.search(r"^%s:\n((?:  .*\n)+)" % section, text, re.M)
-    value = re.search(r"^  %s: (\S+)" % key, block.group(1), re.M) if block else None
-    return float(value.group(1)) if value else None
 
 
 def run_one(binary, out_root, ident, end, seed, tag, sets, reuse):
@@ -66,26 +55,22 @@ def main(argv=None):
     out_root = os.path.join(reproduce.ROOT, "output", "reproduce-scan-quick" if args.quick else "reproduce-scan")
     figures = os.path.join(out_root, "figures") if args.quick else reproduce.FIGURES
     ends = {e[0]: e[2] * (0.05 if args.quick else 1.0) for e in reproduce.EXPERIMENTS}
-    sound = {i: scene_number(binary, i, "hydro", "sound_speed") for i in ends}
-    radius = {i: scene_number(binary, i, "black_hole", "schwarzschild_radius") for i in POINT_MASS}
-    gas = {i for i in ends if scene_number(binary, i, "hydro", "gamma") is not None and i != "collision-nbody"}
+    scenes = {i: launch.resolved_scene(i, binary) for i in ends}
 
-    # (parameter, value, seed) -> {ident: (tag, sets)}; the middle of each row is the scenes' own.
-    grid = {}
-    for seed in SEEDS:
-        for f in FACTORS:
-            grid[("c_s0", f, seed)] = {i: (f"c{f:g}", [f"hydro.sound_speed={f * sound[i]:.6g}"]
-                                           if i in gas and f != 1.0 else []) for i in ends}
-        for a in RADII:
-            grid[("a", a, seed)] = {i: ("c1", []) if i not in POINT_MASS or a == radius[i] else
-                                    (f"a{a:g}", [f"black_hole.schwarzschild_radius={a:g}"]) for i in ends}
-    tasks = sorted({(i, seed, tag, tuple(sets)) for (_, _, seed), runs in grid.items() for i, (tag, sets) in runs.items()
-                    if not (i not in gas and tag.startswith("c") and tag != "c1")})
-    # a run without gas does not depend on c_s0: its c1 run stands for every factor
-    for key, runs in grid.items():
-        for i in runs:
-            if i not in gas:
-                runs[i] = ("c1", [])
+    def point(i, parameter, value):
+        """(tag, settings) of experiment i's run at one grid point: its scene's own run ("c1")
+        where the point is the scene's value or the parameter does not apply to it (c_s0
+        without gas, a without a point mass)."""
+        if parameter == "c_s0" and value != 1.0 and scenes[i]["hydro"]["model"] == "sph":
+            return f"c{value:g}", [f"hydro.sound_speed={value * scenes[i]['hydro']['sound_speed']:.6g}"]
+        if parameter == "a" and i in POINT_MASS and value != scenes[i]["black_hole"]["schwarzschild_radius"]:
+            return f"a{value:g}", [f"black_hole.schwarzschild_radius={value:g}"]
+        return "c1", []
+
+    # (parameter, value, seed) -> {ident: (tag, sets)}
+    grid = {(parameter, value, seed): {i: point(i, parameter, value) for i in ends}
+            for seed in SEEDS for parameter, values in (("c_s0", FACTORS), ("a", RADII)) for value in values}
+    tasks = sorted({(i, seed, tag, tuple(sets)) for (_, _, seed), runs in grid.items() for i, (tag, sets) in runs.items()})
     started = time.time()
     results = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
