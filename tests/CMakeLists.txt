@@ -17,6 +17,7 @@ add_executable(tidesph_unit_tests
   tree/test_neighbours.cpp
   gravity/test_softened_pair.cpp
   gravity/test_direct.cpp
+  gravity/test_pair_lanes.cpp
   gravity/test_tree.cpp
   timestep/test_criteria.cpp
   diagnostics/test_energy_guard.cpp
@@ -29,6 +30,10 @@ add_executable(tidesph_unit_tests
   core/test_threads.cpp
 )
 target_link_libraries(tidesph_unit_tests PRIVATE tidesph_lib GTest::gtest GTest::gtest_main GSL::gsl tidesph_warnings)
+# The lanes of src/gravity's pair formulas exist in AVX-512 form only with libmvec's exp and erf.
+if(TIDESPH_HAVE_LIBMVEC)
+  set_source_files_properties(gravity/test_pair_lanes.cpp PROPERTIES COMPILE_DEFINITIONS TIDESPH_LIBMVEC)
+endif()
 add_test(NAME unit COMMAND tidesph_unit_tests)
 
 add_library(tidesph_mpi_main STATIC mpi_main.cpp)

@@ -28,10 +28,13 @@ constexpr std::size_t chunk = 256;
 // (the same order on every rank, which all hold every source), so a chunk of consecutive
 // sources is compact in space; padded to a whole number of chunks with massless entries far
 // away (their terms are exactly zero) under an id no particle has, so no loop has a scalar
-// remainder. Per chunk: the box of its sources and their largest h.
+// remainder. Per chunk: the box of its sources and their largest h. The AVX-512 loops stop at
+// `lanes_end`, the sources rounded up to a whole vector: the padding beyond it would only add
+// zeros (at N = 400, a fifth of the pairs of the two chunks).
 struct Sources {
   std::vector<double> x, y, z, m, inv_h, h2;
   std::vector<ParticleId> id;
+  std::size_t lanes_end = 0;
   std::vector<tree::Box> box;
   std::vector<double> h_max;
 };
@@ -55,6 +58,7 @@ Sources sorted_sources(const GravitySources& in) {
   s.id.assign(n, std::numeric_limits<ParticleId>::max());
   s.box.resize(n / chunk);
   s.h_max.assign(n / chunk, 0.0);
+  s.lanes_end = (n_in + 7) / 8 * 8;
   for (std::size_t k = 0; k < n_in; ++k) {
     const std::size_t j = key[k].second;
     const double h = in.smoothing_length[j];
@@ -98,8 +102,9 @@ struct TargetTotals {
 // ulp from the portable loops), adding into running sums in lane_sum's order instead of storing the
 // terms.
 __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, std::size_t begin,
-                                                              double x, double y, double z,
-                                                              ParticleId self, double target_h2,
+                                                              std::size_t end, double x, double y,
+                                                              double z, ParticleId self,
+                                                              double target_h2,
                                                               avx512::Sums& sums) {
   static_assert(sizeof(ParticleId) == 8);
   using lanes::F64x8;
@@ -107,13 +112,20 @@ __attribute__((target("avx512f"))) void softened_chunk_avx512(const Sources& s, 
   const __m512i own_id = _mm512_set1_epi64(static_cast<long long>(self));
   const bool symmetric = target_h2 > 0.0;
   const ArgumentBounds bounds;
-  for (std::size_t k = begin; k < begin + chunk; k += 8) {
+  const F64x8 erf_at_ceiling = lanes::erf_of(F64x8(bounds.erf_ceiling));
+  const F64x8 far_u2(newtonian_beyond_u * newtonian_beyond_u);
+  for (std::size_t k = begin; k < end; k += 8) {
     const auto [dx, dy, dz, r2] =
         avx512::offsets(s.x.data(), s.y.data(), s.z.data(), k, tx, ty, tz);
     const F64x8 inv_h = symmetric ? avx512::symmetric_inverse_h(th2, F64x8::load(s.h2.data() + k))
                                   : F64x8::load(s.inv_h.data() + k);
-    const avx512::PairTerms<F64x8> t =
-        avx512::softened_cloud_terms(r2, inv_h, F64x8::load(s.m.data() + k), bounds);
+    const F64x8 m = F64x8::load(s.m.data() + k);
+    // Where all 8 pairs are beyond u = newtonian_beyond_u (the chunk may not be), the same
+    // terms without erf and exp: in a disrupted star's debris most of them are.
+    const F64x8 u2 = r2 * inv_h * inv_h;
+    const avx512::PairTerms<F64x8> t = (far_u2 <= u2).bits == 0xff
+                                           ? avx512::far_cloud_terms(u2, inv_h, m, erf_at_ceiling)
+                                           : avx512::softened_cloud_terms(r2, inv_h, m, bounds);
     const __mmask8 own = _mm512_cmpeq_epi64_mask(_mm512_loadu_si512(s.id.data() + k), own_id);
     avx512::add(sums, static_cast<__mmask8>(~own), t.force, dx, dy, dz, t.depth);
   }
@@ -127,12 +139,13 @@ __attribute__((target("avx512f"))) avx512::Totals target_terms_avx512(const Sour
   avx512::Sums sums;
   const double target_h2 = target_h * target_h;
   for (std::size_t c = 0; c < s.box.size(); ++c) {
+    const std::size_t end = std::min((c + 1) * chunk, s.lanes_end);
     if (all_newtonian(s, c, position, target_h))
-      avx512::add_point_masses(sums, s.x.data(), s.y.data(), s.z.data(), s.m.data(), c * chunk,
-                               (c + 1) * chunk, position);
+      avx512::add_point_masses(sums, s.x.data(), s.y.data(), s.z.data(), s.m.data(), c * chunk, end,
+                               position);
     else
-      softened_chunk_avx512(s, c * chunk, position[0], position[1], position[2], self, target_h2,
-                            sums);
+      softened_chunk_avx512(s, c * chunk, end, position[0], position[1], position[2], self,
+                            target_h2, sums);
   }
   return avx512::totals(sums);
 }

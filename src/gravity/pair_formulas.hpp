@@ -20,22 +20,17 @@ TIDESPH_LANE_INLINE PairTerms<Lane> point_mass_terms(Lane r2, Lane m) {
 
 // A Gaussian cloud of mass m and 1/h (docs/physics.md §3, thesis 3.3.19-21), u = r / h:
 //   force = m [erf(u) - (2/sqrt(pi)) u e^{-u^2}] / (u^3 h^3),
-//   depth = m erf(u) / r, and m 2 / (sqrt(pi) h) at r = 0.
-// Branch-free: erf and exp run on every lane (libmvec has no masked forms) with their arguments
-// clamped by `bounds` (made before the loop) into the range where libmvec stays vectorised:
-// erf(6) is 1 in double precision, and e^-700 u is far below erf's ulp. Below u = series_below_u
-// the bracket loses digits to cancellation and its series (to u^8, error < 1e-13) is taken;
-// below u = 1e-8, erf(u) / u is 2 / sqrt(pi) to rounding and the limit is taken (1/u is infinite
-// or NaN there). At r = 0 the pull is zero (d = 0). 1/r = (1/h) / u and the bracket over u^3
-// both follow from 1/u: one division a pair on double, none on the AVX-512 lanes.
+//   depth = m erf(u) / r, and m 2 / (sqrt(pi) h) at r = 0,
+// from u^2 and the two transcendental values `ef` = erf(min(u, bounds.erf_ceiling)) and
+// `e` = e^{-u^2}. Below u = series_below_u the bracket loses digits to cancellation and its series
+// (to u^8, error < 1e-13) is taken; below u = 1e-8, erf(u) / u is 2 / sqrt(pi) to rounding and the
+// limit is taken (1/u is infinite or NaN there). At r = 0 the pull is zero (d = 0). 1/r =
+// (1/h) / u and the bracket over u^3 both follow from 1/u: one division a pair on double, none on
+// the AVX-512 lanes.
 template <class Lane>
-TIDESPH_LANE_INLINE PairTerms<Lane> softened_cloud_terms(Lane r2, Lane inv_h, Lane m,
-                                                         const ArgumentBounds& bounds) {
+TIDESPH_LANE_INLINE PairTerms<Lane> cloud_terms(Lane u2, Lane inv_h, Lane m, Lane ef, Lane e,
+                                                const Root<Lane>& u) {
   const Lane two_over_sqrt_pi(2.0 / sqrt_pi);
-  const Lane u2 = r2 * inv_h * inv_h;
-  const Root<Lane> u = sqrt_and_inverse(u2);
-  const Lane ef = erf_of(min_of(u.root, Lane(bounds.erf_ceiling)));
-  const Lane e = gaussian(u2, bounds);
   // (2/sqrt(pi)) (2/3 + u2 (-2/5 + u2 (1/7 + u2 (-1/27 + u2 / 132))))
   const Lane series =
       two_over_sqrt_pi *
@@ -51,6 +46,30 @@ TIDESPH_LANE_INLINE PairTerms<Lane> softened_cloud_terms(Lane r2, Lane inv_h, La
   const Lane inv_h3 = inv_h * inv_h * inv_h;
   const Lane potential = select(u2 < Lane(1e-16), two_over_sqrt_pi * inv_h, ef * inv_h * u.inverse);
   return {m * inv_h3 * bracket, m * potential};
+}
+
+// The cloud's terms at r^2 = |d|^2. Branch-free: erf and exp run on every lane (libmvec has no
+// masked forms) with their arguments clamped by `bounds` (made before the loop) into the range
+// where libmvec stays vectorised: erf(6) is 1 in double precision, and e^-700 u is far below
+// erf's ulp.
+template <class Lane>
+TIDESPH_LANE_INLINE PairTerms<Lane> softened_cloud_terms(Lane r2, Lane inv_h, Lane m,
+                                                         const ArgumentBounds& bounds) {
+  const Lane u2 = r2 * inv_h * inv_h;
+  const Root<Lane> u = sqrt_and_inverse(u2);
+  return cloud_terms(u2, inv_h, m, erf_of(min_of(u.root, Lane(bounds.erf_ceiling))),
+                     gaussian(u2, bounds), u);
+}
+
+// The same terms, bit for bit, where the caller knows that every lane's u^2 = r^2 / h^2 is at
+// least newtonian_beyond_u^2, without calling erf or exp: erf's argument is clamped to the
+// ceiling there, whose value `erf_at_ceiling` the caller computed once, and (2/sqrt(pi)) u e^{-u^2}
+// is below 3.3e-18 (at u = 6.5, less beyond), under half an ulp of erf's value (2.8e-17 for any
+// value in [0.5, 1]), so the fused erf - (2/sqrt(pi)) u e is erf's value exactly, as with e = 0.
+template <class Lane>
+TIDESPH_LANE_INLINE PairTerms<Lane> far_cloud_terms(Lane u2, Lane inv_h, Lane m,
+                                                    Lane erf_at_ceiling) {
+  return cloud_terms(u2, inv_h, m, erf_at_ceiling, Lane(0.0), sqrt_and_inverse(u2));
 }
 
 // A cell's quadrupole moment Q (traceless, about its centre of mass).
