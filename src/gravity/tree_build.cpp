@@ -136,31 +136,45 @@ void GravityTree::sum_moments() {
   }
 }
 
-// What the walk tests of each node (its opening distance, box and clearance), as structures
-// and as lanes, and the per-slot softening figures.
+// What the walk tests of node k, read back from its lanes.
+GravityTree::Opening GravityTree::opening(std::size_t k) const {
+  const OpeningLanes& w = lanes_;
+  Opening o;
+  o.com[0] = w.cx[k];
+  o.com[1] = w.cy[k];
+  o.com[2] = w.cz[k];
+  o.open2 = w.open2[k];
+  o.box.lo[0] = w.lox[k];
+  o.box.lo[1] = w.loy[k];
+  o.box.lo[2] = w.loz[k];
+  o.box.hi[0] = w.hix[k];
+  o.box.hi[1] = w.hiy[k];
+  o.box.hi[2] = w.hiz[k];
+  o.clear2 = w.clear2[k];
+  return o;
+}
+
+// What the walk tests of each node (its opening distance, box and clearance) and the moments it
+// packs, as lanes, and the per-slot softening figures.
 void GravityTree::fill_opening_tables() {
   const TreeSettings& settings = settings_;
   const auto& order = octree_.order();
   const auto& tree_nodes = octree_.nodes();
   const std::size_t n_items = slot_mass_.size();
-  opening_.resize(nodes_.size());
-  for (std::size_t k = 0; k < nodes_.size(); ++k) {
-    const Moments& m = nodes_[k];
-    Opening& o = opening_[k];
-    std::copy(m.com, m.com + 3, o.com);
-    const double open_within = opening_distance(m.box, m.com, settings.opening_angle);
-    o.open2 = open_within * open_within;
-    o.box = m.box;
-    const double clear = settings.softening_clearance * m.h_max;
-    o.clear2 = clear * clear;
-  }
   OpeningLanes& w = lanes_;
   for (auto* v : {&w.cx, &w.cy, &w.cz, &w.open2, &w.lox, &w.loy, &w.loz, &w.hix, &w.hiy, &w.hiz,
                   &w.clear2, &w.mass, &w.qxx, &w.qyy, &w.qzz, &w.qxy, &w.qxz, &w.qyz})
     v->resize(nodes_.size());
   points_only_.assign(nodes_.size(), 1);
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
-    const Opening& o = opening_[k];
+    const Moments& m = nodes_[k];
+    Opening o;
+    std::copy(m.com, m.com + 3, o.com);
+    const double open_within = opening_distance(m.box, m.com, settings.opening_angle);
+    o.open2 = open_within * open_within;
+    o.box = m.box;
+    const double clear = settings.softening_clearance * m.h_max;
+    o.clear2 = clear * clear;
     w.cx[k] = o.com[0];
     w.cy[k] = o.com[1];
     w.cz[k] = o.com[2];
@@ -172,7 +186,6 @@ void GravityTree::fill_opening_tables() {
     w.hiy[k] = o.box.hi[1];
     w.hiz[k] = o.box.hi[2];
     w.clear2[k] = o.clear2;
-    const Moments& m = nodes_[k];
     w.mass[k] = m.mass;
     w.qxx[k] = m.quadrupole[0];
     w.qyy[k] = m.quadrupole[1];
@@ -225,7 +238,7 @@ void GravityTree::export_essentials(const TargetRegion& region, std::vector<Poin
     stack.pop_back();
     const Moments& cell = nodes_[k];
     const tree::Node& node = tree_nodes[k];
-    if (node.count() > 1 && acceptable(opening_[k])) {
+    if (node.count() > 1 && acceptable(opening(k))) {
       MultipoleRecord r{};
       std::copy(cell.com, cell.com + 3, r.com);
       r.mass = cell.mass;

@@ -122,7 +122,7 @@ void GravityTree::walk(const tree::Box& targets, double target_clear2, Lists& l,
     const auto k = static_cast<std::size_t>(stack.back());
     stack.pop_back();
     const tree::Node& node = tree_nodes[k];
-    if (accepts(opening_[k], targets, target_clear2)) {
+    if (accepts(opening(k), targets, target_clear2)) {
       const Moments& cell = nodes_[k];
       l.add_cell(cell.com, cell.mass, cell.quadrupole);
     } else if (node.leaf()) {
@@ -161,7 +161,7 @@ __attribute__((target("avx512f"))) void GravityTree::walk_avx512(
     const tree::Box& targets, double target_clear2, Lists& l,
     std::vector<std::int32_t>& stack) const {
   const auto& tree_nodes = octree_.nodes();
-  if (tree_nodes[0].leaf() || accepts(opening_[0], targets, target_clear2)) {
+  if (tree_nodes[0].leaf() || accepts(opening(0), targets, target_clear2)) {
     walk(targets, target_clear2, l, stack);  // a tree of one leaf, or a far bucket
     return;
   }

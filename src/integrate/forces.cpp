@@ -152,7 +152,8 @@ namespace {
 // What the first SPH pass leaves for the rest of the evaluation.
 struct DensityPass {
   std::vector<double> density;
-  std::vector<double> vorticity;  // |curl v|, with Monaghan's viscosity and the Balsara switch
+  std::vector<Vec3> density_gradient;  // grad rho, for the seed's pressure force
+  std::vector<double> vorticity;       // |curl v|, with Monaghan's viscosity and the Balsara switch
   bool vorticity_wanted = false;
   tree::Octree neighbours;  // of the local particles and ghosts, walked by both passes
 };
@@ -183,10 +184,9 @@ DensityPass density_pass(const Physics& physics, const Particles& particles, con
   pass.vorticity_wanted = settings.vorticity;
   pass.vorticity.resize(settings.vorticity ? n : 0);
   if (physics.has_pressure()) {
-    out.density_gradient.resize(n);
+    pass.density_gradient.resize(n);
     out.density_rate.resize(n);
   } else {
-    out.density_gradient.clear();
     out.density_rate.clear();
   }
   if (want_extras) {
@@ -195,14 +195,15 @@ DensityPass density_pass(const Physics& physics, const Particles& particles, con
   }
   pass.neighbours = sph::neighbour_octree(source_view(particles), cube);
   sph::sum_neighbours(source_view(particles), pass.neighbours, settings,
-                      {pass.density, out.density_gradient, out.density_rate, out.acceleration,
+                      {pass.density, pass.density_gradient, out.density_rate, out.acceleration,
                        out.approach_time, out.separation, interactions, pass.vorticity});
   return pass;
 }
 
 // Pressure and sound speed from the EOS; the seed's pressure force -(c_s^2 / rho) grad rho.
-void apply_pressure(const Physics& physics, const Particles& particles,
-                    const std::vector<double>& density, Evaluation& out) {
+void apply_pressure(const Physics& physics, const Particles& particles, const DensityPass& pass,
+                    Evaluation& out) {
+  const std::vector<double>& density = pass.density;
   const std::size_t n = particles.n_local;
   if (physics.has_pressure()) {
     out.pressure.resize(n);
@@ -218,7 +219,7 @@ void apply_pressure(const Physics& physics, const Particles& particles,
       out.sound_speed[i] = std::sqrt(cs2);
       // -(1/rho) grad P = -(c_s^2 / rho) grad rho (docs/physics.md §2, thesis 3.3.14)
       if (!physics.is_conservative())
-        out.acceleration[i] += -(cs2 / density[i]) * out.density_gradient[i];
+        out.acceleration[i] += -(cs2 / density[i]) * pass.density_gradient[i];
     }
   } else {
     out.pressure.clear();
@@ -401,11 +402,13 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
   std::vector<double> interactions(n, 0.0);
   DensityPass first_pass =
       density_pass(physics, particles, cube, want_extras, active, out, interactions);
-  apply_pressure(physics, particles, first_pass.density, out);
+  apply_pressure(physics, particles, first_pass, out);
   if (second_pass)  // exchange 1b, the ghosts' fields, then pass 2
     pair_pass(comm, physics, particles, plan, first_pass, active, out, interactions);
-  // The neighbour octree is done with: freed before gravity builds its trees, not held beside them.
+  // The neighbour octree and the density gradient are done with: freed before gravity builds its
+  // trees, not held beside them.
   first_pass.neighbours = tree::Octree();
+  first_pass.density_gradient = std::vector<Vec3>();
 
   if (want_potential && physics.self_gravity != SelfGravity::none)
     out.potential.assign(n, 0.0);

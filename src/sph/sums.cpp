@@ -8,20 +8,16 @@
 namespace tidesph::sph {
 namespace pass_kernels {
 
-// Slot-ordered copies of what the passes read, with the far massless dummy at index n_slots.
+// What the passes read in slot order, with the far massless dummy at index n_slots: the octree's
+// positions and h, and copies of the rest.
 Slots make_slots(const tree::Octree& octree, const SourceView& src, bool velocities, bool masses) {
   const std::size_t n_slots = octree.size();
   const auto& order = octree.order();
-  const double far = 1e150;  // r^2 ~ 3e300 stays finite; the dummy's mass is 0
-  Slots s;
-  s.x.assign(n_slots + 1, far);
-  s.y.assign(n_slots + 1, far);
-  s.z.assign(n_slots + 1, far);
-  s.h.assign(n_slots + 1, 1.0);
-  std::copy(octree.x.begin(), octree.x.end(), s.x.begin());
-  std::copy(octree.y.begin(), octree.y.end(), s.y.begin());
-  std::copy(octree.z.begin(), octree.z.end(), s.z.begin());
-  std::copy(octree.h.begin(), octree.h.end(), s.h.begin());
+  Slots s;  // the dummy's mass is 0
+  s.x = octree.x;
+  s.y = octree.y;
+  s.z = octree.z;
+  s.h = octree.h;
   s.inv_h2.assign(n_slots + 1, 1.0);
   s.norm.assign(n_slots + 1, 0.0);
   if (masses) s.m.assign(n_slots + 1, 0.0);

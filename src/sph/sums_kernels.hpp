@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "tidesph/core/constants.hpp"
@@ -34,7 +35,7 @@ using namespace portable_lanes;
 // that pads every neighbour list to a multiple of the vector width, so no loop has a scalar
 // remainder. Its terms are exactly zero and the bounds it gives infinite, so sums are unchanged.
 struct Slots {
-  std::vector<double> x, y, z, h;
+  std::span<const double> x, y, z, h;  // the octree's own (its far dummy last)
   std::vector<double> vx, vy, vz;
   std::vector<double> inv_h2;  // 1 / h_j^2
   std::vector<double> norm;    // m_j / (pi^(3/2) h_j^3): W's prefactor times the mass

@@ -124,10 +124,11 @@ Octree::Octree(std::span<const Vec3> position, std::span<const double> smoothing
   });
   sort_entries(entries);
   order_.resize(n);
-  x.resize(n);
-  y.resize(n);
-  z.resize(n);
-  h.resize(n);
+  // One slot past the last: the far dummy (see octree.hpp).
+  x.assign(n + 1, far_dummy_coordinate);
+  y.assign(n + 1, far_dummy_coordinate);
+  z.assign(n + 1, far_dummy_coordinate);
+  h.assign(n + 1, 1.0);
   core::parallel_for(blocks, no_state, [&](int, std::size_t b) {
     for (std::size_t s = b * block; s < std::min(n, (b + 1) * block); ++s) {
       const std::uint32_t i = entries[s].index;

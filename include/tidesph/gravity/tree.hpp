@@ -107,7 +107,7 @@ class GravityTree {
     tree::Box box;  // around every item's extent
     double h_max;
   };
-  // What the walk tests, packed per node.
+  // What the walk tests of a node (opening(k) reads it from the node's lanes).
   struct Opening {
     double com[3];
     double open2;  // (l / opening_angle + delta)^2
@@ -118,6 +118,7 @@ class GravityTree {
   // children's, then what the walk tests of each node and slot.
   void sum_moments();
   void fill_opening_tables();
+  Opening opening(std::size_t node) const;
   // The squared distance beyond which a source of squared clearance `source_clear2` acts as a
   // point on every target (with symmetric softening, h_ij^2 averages the two h^2).
   double clearance2(double source_clear2, double target_clear2) const;
@@ -139,11 +140,10 @@ class GravityTree {
   std::size_t n_local_ = 0;
   std::size_t n_points_ = 0;  // local and remote points; items beyond are multipoles
   tree::Octree octree_;
-  std::vector<Moments> nodes_;    // per octree node
-  std::vector<Opening> opening_;  // per octree node
-  // The same per node as structures of arrays (children are consecutive nodes: their tests
-  // load as one vector, and the accepted ones' moments are packed into the lists from it), and
-  // per leaf whether it holds points only (no remote multipole).
+  std::vector<Moments> nodes_;  // per octree node
+  // Per node, what the walk tests and the moments it packs, as structures of arrays (children are
+  // consecutive nodes: their tests load as one vector, and the accepted ones' moments are packed
+  // into the lists from it), and per leaf whether it holds points only (no remote multipole).
   struct OpeningLanes {
     std::vector<double> cx, cy, cz, open2, lox, loy, loz, hix, hiy, hiz, clear2;
     std::vector<double> mass, qxx, qyy, qzz, qxy, qxz, qyz;

@@ -65,7 +65,6 @@ struct Physics {
 struct Evaluation {
   std::vector<Vec3> acceleration;
   std::vector<double> sound_speed;
-  std::vector<Vec3> density_gradient;
   std::vector<double> density_rate;
   std::vector<double> pressure;
   std::vector<double> energy_rate;  // du/dt, with the adiabatic EOS
