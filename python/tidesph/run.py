@@ -130,6 +130,13 @@ def environment(env=None):
     return env
 
 
+def side_by_side(env=None):
+    """`env` (default: this process's) for runs started side by side on one machine: Open MPI
+    binds the first rank of every mpirun to the first core, so two one-rank runs would share one
+    core while the other idles. Unbound, the kernel spreads them (other launchers ignore it)."""
+    return dict(os.environ if env is None else env, OMPI_MCA_hwloc_base_binding_policy="none")
+
+
 def start(cmd, env=None, stdout=subprocess.DEVNULL):
     """The command started in a process group of its own (so that every rank can be signalled
     with mpirun), stderr piped."""

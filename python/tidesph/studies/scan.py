@@ -8,8 +8,9 @@ row), each on seeds 1 to 3; the report's own verdict rules (reproduce.verdicts) 
 grid point from the runs at that point (a claim that compares two experiments compares them at
 the same point). Writes docs/reproduction/scan.csv and one verdict map per experiment,
 docs/reproduction/scan-ID.png, which run/reproduce's report shows. The runs go two at a time on
-one rank each (the direct sums at N = 400 give the same bits on any rank count), in
-output/reproduce-scan; --reuse keeps those already complete.
+one rank each, left unbound to cores so that each gets one (tidesph.run.side_by_side; the
+direct sums at N = 400 give the same bits on any rank count), in output/reproduce-scan;
+--reuse keeps those already complete.
 """
 import argparse
 import concurrent.futures
@@ -36,7 +37,7 @@ def run_one(binary, out_root, ident, end, seed, tag, sets, reuse):
         ok, wall, message = open(stamp).read().split("\t", 2)
         return directory, ok == "ok", float(wall), message
     settings = [f"time.end={end:g}", f"particles.seed={seed}", "output.checkpoint_wall=0"] + sets
-    done = launch.run_scene(ident, directory, settings, ranks=1, tidesph=binary)
+    done = launch.run_scene(ident, directory, settings, ranks=1, tidesph=binary, env=launch.side_by_side())
     with open(stamp, "w") as f:
         f.write("%s\t%.1f\t%s" % ("ok" if done.ok else "stopped", done.wall, done.message()))
     return directory, done.ok, done.wall, done.message()
