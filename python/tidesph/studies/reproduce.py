@@ -402,12 +402,18 @@ def scan_section(rel):
              "0.36 R0 (the scenes' 0.3 in the middle), on seeds 1 to 3, N = 400, and judges each grid point "
              "by the rules above (%s). A claim that holds across a row is robust to that parameter; one that "
              "holds only in a window depends on it; \"stop\" is a run ended by a numerical failure." % wall, "",
-             "| experiment | holds (of its grid points) | partly | no | stopped |",
-             "|---|---|---|---|---|"]
+             "| experiment | the scenes' values, seeds %s | holds (of its grid points) | partly | no | stopped |"
+             % ", ".join(str(s) for s in scan.SEEDS),
+             "|---|---|---|---|---|---|"]
+    robust = 0
     for ident, *_ in EXPERIMENTS:
         mine = [r["verdict"] for r in rows if r["experiment"] == ident and (r["parameter"] == "c_s0" or ident in scan.POINT_MASS)]
-        lines.append("| %s | %d of %d | %d | %d | %d |" % (ident, mine.count("yes"), len(mine), mine.count("partly"),
-                                                       mine.count("no"), mine.count("stopped")))
+        principled = [next(r["verdict"] for r in rows if r["experiment"] == ident and r["parameter"] == "c_s0"
+                           and r["value"] == 1.0 and r["seed"] == seed) for seed in scan.SEEDS]
+        robust += all(v == "yes" for v in principled)
+        lines.append("| %s | %s | %d of %d | %d | %d | %d |" % (ident, ", ".join(principled), mine.count("yes"), len(mine),
+                                                            mine.count("partly"), mine.count("no"), mine.count("stopped")))
+    lines += ["", "At the scenes' own values %d of the %d claims hold on every seed." % (robust, len(EXPERIMENTS))]
     lines += [""] + ["![%s](%s/scan-%s.png)" % (ident, rel, ident) for ident, *_ in EXPERIMENTS] + [""]
     return lines
 
