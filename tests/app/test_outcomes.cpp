@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
@@ -65,6 +66,39 @@ TEST(CollisionNbody, DispersesWithItsEnergyKept) {
         worst, final_change, first.r80, last.r80);
   EXPECT_LT(std::abs(final_change), 0.03);
   EXPECT_GT(last.r80, 2 * first.r80);
+}
+
+TEST(CollisionGamma1, CollapsesIntoAPointLikeClump) {
+  // Thesis 4.3.1: the isothermal stars collapse into a tiny, point-like clump. The report's rule
+  // (docs/reproduction.md): over half of the particles within 0.5 R0 of the densest one at
+  // t = 15. At the scene's virial c_s0 (run/reproduce --scan, one rank, the same bits as two)
+  // seeds 1, 2, 3 give 0.70, 0.66, 0.70; with c_s0 1.2 times the virial value, too much
+  // pressure for the clump to form, 0.47, 0.45, 0.51. So 0.5 lies eight seed-spreads (0.02)
+  // below the principled runs and fails a gas 20 % too warm.
+  const domain::Communicator comm = domain::Communicator::world();
+  const RunResult r = run_simulation(shipped_scene("collision-gamma1", {}), comm, in_memory);
+  struct Point {
+    double x, y, z, density;
+  };
+  std::vector<Point> mine;
+  for (std::size_t i = 0; i < r.particles.n_local; ++i) {
+    const Vec3& x = r.particles.position[i];
+    mine.push_back({x[0], x[1], x[2], r.particles.density[i]});
+  }
+  const std::vector<Point> all = comm.allgather(mine);
+  ASSERT_EQ(all.size(), 400u);
+  const Point densest = *std::max_element(
+      all.begin(), all.end(), [](const Point& a, const Point& b) { return a.density < b.density; });
+  double within = 0;
+  for (const Point& p : all)
+    if (Vec3(p.x - densest.x, p.y - densest.y, p.z - densest.z).norm() < 0.5) within += 1;
+  within /= static_cast<double>(all.size());
+  if (comm.is_root())
+    std::printf(
+        "collision-gamma1 at t = %.3g: %.3f of the particles within 0.5 R0 of the densest\n",
+        r.time, within);
+  EXPECT_EQ(r.time, 15.0);
+  EXPECT_GT(within, 0.5);
 }
 
 // Time at which the point mass has taken `fraction` of the star's mass (infinity if never).
