@@ -45,6 +45,7 @@ EXPERIMENTS = [
 ]
 COLLISIONS = [e[0] for e in EXPERIMENTS if e[0].startswith("collision")]
 SPREAD_SEEDS = [2, 3]
+LONG_END = 40  # tidal-v10's longer run (the differences section)
 RANKS = int(os.environ.get("TIDESPH_RANKS", "2"))  # the report says 2
 
 
@@ -56,8 +57,8 @@ def git_describe():
         return "unknown"
 
 
-def run(binary, out_root, scene, end, seed, reuse):
-    name = scene + ("" if seed == 1 else "-seed%d" % seed)
+def run(binary, out_root, scene, end, seed, reuse, variant=""):
+    name = scene + variant + ("" if seed == 1 else "-seed%d" % seed)
     directory = os.path.join(out_root, name)
     sets = ["time.end=%g" % end, "particles.seed=%d" % seed, "output.checkpoint_wall=0"]
     command = launch.command(scene, sets, directory, ranks=RANKS, tidesph=binary)
@@ -197,8 +198,10 @@ def verdicts(m, spread):
 
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
-def differences(m, spread):
+def differences(m, spread, long_shapes, long_end, long_from):
     """Why each result that differs from the thesis does, built from the measurements."""
+    shapes = "; ".join("seed %d: %.2f at t = 0, %.2f to %.2f after t = %g" % (seed, first, min(late), max(late), long_from)
+                       for seed, (late, first) in sorted(long_shapes.items()))
     seeds = {i: ", ".join("%.2f" % spread[i][k]["r80_end"] for k in sorted(spread[i])) for i in COLLISIONS}
     sph, nb, g1, g53, g2 = (m[i] for i in COLLISIONS)
     t3, t6, t10, p6 = m["tidal-v3"], m["tidal-v6"], m["tidal-v10"], m["pw-v6"]
@@ -248,7 +251,13 @@ def differences(m, spread):
         "2 R0 of its median, r80 about it %.1f R0 against 0.9 at the start)."
         % (t10["axis_ratio_0"], t10["axis_ratio_min"], t10["radial_velocity"],
            "round again" if t10["axis_ratio"] > 0.9 * t10["axis_ratio_0"] else "still flattened", t10["axis_ratio"],
-           100 * t10["self_bound"], t10["remnant"], t10["r80_median"]),
+           100 * t10["self_bound"], t10["remnant"], t10["r80_median"]) +
+        " Run on to t = %g (the axis ratio of all its particles; %s), it climbs back to its starting ratio on %s. "
+        "The random spheres themselves start between %.2f and %.2f, so at N = 400 the rule's 0.9 of the starting "
+        "ratio is decided by the seed's starting shape as much as by the star."
+        % (long_end, shapes, ", ".join("seed %d" % k for k, (late, first) in sorted(long_shapes.items())
+                                       if max(late) >= first) or "no seed",
+           min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())),
         "pw-v6": "The debris fills all azimuths round the point mass (%.0f %%) with an ellipticity of %.2f, under what a "
         "circle of as many random particles reads (%.2f): a ring, round within the noise. But the Newtonian tidal-v6 "
         "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (docs/physics.md §7): with 400 "
@@ -302,6 +311,14 @@ def main(argv=None):
             d, w, c = run(binary, out_root, ident, 15 * scale, seed, args.reuse)
             walls[ident + "-seed%d" % seed] = w
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
+    # tidal-v10's "round again" judged over a longer run than its verdict's: its shape from t = 10
+    # to LONG_END on every seed, whether the passage's distortion relaxes at all.
+    long_shapes = {}
+    for seed in [1] + SPREAD_SEEDS:
+        d, w, c = run(binary, out_root, "tidal-v10", LONG_END * scale, seed, args.reuse, variant="-long")
+        walls["tidal-v10-long" + ("" if seed == 1 else "-seed%d" % seed)] = w
+        shots = [io.read_snapshot(f) for f in io.snapshot_files(d)]
+        long_shapes[seed] = ([axis_ratio(x["x"]) for x in shots if x["time"] >= 10 * scale], axis_ratio(shots[0]["x"]))
     # The runs' own wall times (read back with --reuse), so a redraw reports the real cost.
     total = sum(walls.values())
     results = verdicts(measured, spread)
@@ -370,7 +387,7 @@ def main(argv=None):
     line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
                 os.path.join(figures, "r80-rings.png"))
 
-    write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread), version)
+    write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale), version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
     print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (%.0f s)" % (
         len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total))
