@@ -117,6 +117,19 @@ double absorbed_fraction(const RunResult& r) {
          r.history.front().totals.mass_gas;
 }
 
+// The gas mass left on orbits bound to the point mass at the end (the hole at rest at the
+// origin, Newtonian energy per unit mass v^2 / 2 - G M / r < 0), summed over the ranks.
+double bound_to_hole(const domain::Communicator& comm, const RunResult& r) {
+  const double gm = seed_gravitational_constant * r.history.back().accretion.mass_bh;
+  double bound = 0;
+  for (std::size_t i = 0; i < r.particles.n_local; ++i) {
+    const double specific =
+        0.5 * r.particles.velocity[i].squaredNorm() - gm / r.particles.position[i].norm();
+    if (specific < 0) bound += r.particles.mass[i];
+  }
+  return comm.sum(bound);
+}
+
 TEST(Tidal, PlungesAreSwallowedWholePaczynskiWiitaSooner) {
   // Thesis 5.1 and 6.2 (fig. 6.2.5): from rest at x = 4 the whole star is swallowed, and the
   // PW potential, deeper near the hole, swallows it sooner.
@@ -147,20 +160,34 @@ TEST(Tidal, AtVy3PaczynskiWiitaSwallowsTheStarNewtonianLeavesItOrbiting) {
   EXPECT_GT(absorbed_fraction(pw), 0.99);
   const RunResult newton =
       run_simulation(shipped_scene("tidal-v3", {"time.end=3"}), comm, in_memory);
-  const double gm = seed_gravitational_constant * newton.history.back().accretion.mass_bh;
-  double bound = 0;
-  for (std::size_t i = 0; i < newton.particles.n_local; ++i) {
-    const double specific =
-        0.5 * newton.particles.velocity[i].squaredNorm() - gm / newton.particles.position[i].norm();
-    if (specific < 0) bound += newton.particles.mass[i];
-  }
-  bound = comm.sum(bound) / newton.history.front().totals.mass_gas;
+  const double bound = bound_to_hole(comm, newton) / newton.history.front().totals.mass_gas;
   if (comm.is_root())
     std::printf(
         "pw-v3: %.3f absorbed by t = %.3f; tidal-v3 at t = 3: %.3f absorbed, %.3f of the star "
         "bound and orbiting\n",
         absorbed_fraction(pw), pw.time, absorbed_fraction(newton), bound);
   EXPECT_LT(absorbed_fraction(newton), 0.5);
+  EXPECT_GT(bound, 0.5);
+}
+
+TEST(Tidal, AtVy6TheStarIsDisruptedAndItsDebrisOrbits) {
+  // Thesis 5.2: at vy = 6 (bound, e = 0.17, pericentre 4) the star is disrupted on its wider orbit
+  // and the debris orbits the hole. The report's rule at t = 25: r80 over 3 (the star's own is
+  // 0.92) and over half of what is left bound. The scan (docs/reproduction.md) gives r80 7.85,
+  // 8.01, 8.32 and all of it bound on seeds 1 to 3, and 7.8 to 8.6 over every c_s0 and a of its
+  // grid: 3 is nine seed-spreads (0.5) below, and a star that holds together stays near 1.
+  // Bound here is to the hole alone, without the debris' own gravity (which binds it more): a
+  // stricter count than the report's.
+  const domain::Communicator comm = domain::Communicator::world();
+  const RunResult r = run_simulation(shipped_scene("tidal-v6", {}), comm, in_memory);
+  const double left = r.history.back().totals.mass_gas;
+  const double bound = left > 0 ? bound_to_hole(comm, r) / left : 0.0;
+  if (comm.is_root())
+    std::printf(
+        "tidal-v6 at t = %.3g: r80 %.3f, %.3f of the gas absorbed, %.3f of the rest bound\n",
+        r.time, r.history.back().totals.r80, absorbed_fraction(r), bound);
+  EXPECT_EQ(r.time, 25.0);
+  EXPECT_GT(r.history.back().totals.r80, 3.0);
   EXPECT_GT(bound, 0.5);
 }
 
