@@ -46,6 +46,8 @@ EXPERIMENTS = [
 COLLISIONS = [e[0] for e in EXPERIMENTS if e[0].startswith("collision")]
 SPREAD_SEEDS = [2, 3]
 LONG_END = 40  # tidal-v10's longer run (the differences section)
+ADIABATIC = ["collision-sph", "collision-gamma5-3", "collision-gamma2"]
+ADIABATIC_GAS = ["hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan"]
 RANKS = int(os.environ.get("TIDESPH_RANKS", "2"))  # the report says 2
 
 
@@ -57,10 +59,10 @@ def git_describe():
         return "unknown"
 
 
-def run(binary, out_root, scene, end, seed, reuse, variant=""):
+def run(binary, out_root, scene, end, seed, reuse, variant="", extra=()):
     name = scene + variant + ("" if seed == 1 else "-seed%d" % seed)
     directory = os.path.join(out_root, name)
-    sets = ["time.end=%g" % end, "particles.seed=%d" % seed, "output.checkpoint_wall=0"]
+    sets = ["time.end=%g" % end, "particles.seed=%d" % seed, "output.checkpoint_wall=0"] + list(extra)
     command = launch.command(scene, sets, directory, ranks=RANKS, tidesph=binary)
     stamp = os.path.join(directory, "reproduce-wall.txt")
     if reuse and os.path.exists(stamp):
@@ -198,12 +200,22 @@ def verdicts(m, spread):
 
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
-def differences(m, spread, long_shapes, long_end, long_from):
+def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
     """Why each result that differs from the thesis does, built from the measurements."""
     shapes = "; ".join("seed %d: %.2f at t = 0, %.2f to %.2f after t = %g" % (seed, first, min(late), max(late), long_from)
                        for seed, (late, first) in sorted(long_shapes.items()))
     seeds = {i: ", ".join("%.2f" % spread[i][k]["r80_end"] for k in sorted(spread[i])) for i in COLLISIONS}
     sph, nb, g1, g53, g2 = (m[i] for i in COLLISIONS)
+    gammas = {"collision-sph": "4/3", "collision-gamma5-3": "5/3", "collision-gamma2": "2"}
+    heated = (" With an adiabatic gas instead (`--set %s`, seed 1), which the collision's shocks heat, the energy per "
+              "unit mass is %s, with %s of the particles unbound: %s." % (
+                  " ".join(ADIABATIC_GAS), ", ".join("%.3f at gamma %s" % (adiabatic[i]["binding"], gammas[i]) for i in ADIABATIC),
+                  ", ".join("%.2f" % (1 - adiabatic[i]["bound"]) for i in ADIABATIC),
+                  "the stiffer gases stay more tightly bound than gamma = 4/3, so it is the stars' starting energy, "
+                  "not the barotropic EOS, that orders them"
+                  if max(adiabatic["collision-gamma5-3"]["binding"], adiabatic["collision-gamma2"]["binding"])
+                  < adiabatic["collision-sph"]["binding"] else
+                  "heated, the stiffer gases are the less tightly bound, as the thesis has them"))
     t3, t6, t10, p6 = m["tidal-v3"], m["tidal-v6"], m["tidal-v10"], m["pw-v6"]
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
@@ -234,14 +246,14 @@ def differences(m, spread, long_shapes, long_end, long_from):
         "collapse while this one settles. Its run loses %.2f |W(0)| of energy to the seed's viscosity, which with a "
         "barotropic EOS heats nothing (gamma 4/3: %.2f). The three seeds agree, so the order is not chance."
         % (g53["binding"], sph["binding"], seeds["collision-gamma5-3"], seeds["collision-sph"], g53["r80_min"],
-           sph["r80_min"], -g53["energy_change"], -sph["energy_change"]),
+           sph["r80_min"], -g53["energy_change"], -sph["energy_change"]) + heated,
         "collision-gamma2": "As for gamma = 5/3: energy per unit mass %.3f (gamma 4/3: %.3f), r80 %s over seeds 1-3, "
         "smallest r80 %.2f, %.2f |W(0)| of energy lost to the seed's viscosity, and %.0f %% unbound: the merger is "
         "compact and nothing escapes. The claim's \"many escape\" needs energy the stars do not have: a star at rest "
         "in virial equilibrium has E = (3 gamma - 4) W / (3 (gamma - 1)), 2 W / 3 at gamma = 2, and the two, also "
         "bound to each other, start with E = %.2f, before the viscosity takes any."
         % (g2["binding"], sph["binding"], seeds["collision-gamma2"], g2["r80_min"], -g2["energy_change"],
-           100 * (1 - g2["bound"]), g2["energy_0"]),
+           100 * (1 - g2["bound"]), g2["energy_0"]) + heated,
         "tidal-v3": "The star is disrupted and %.0f %% of what the point mass does not take stays bound to it, but at "
         "t = 25 the debris is a long eccentric stream (ellipticity %.2f) over %.0f %% of the azimuths, not yet a closed "
         "ring: its orbits reach r ~ 30, with periods longer than the run. A ring at 20 t_ff needs the debris on shorter "
@@ -319,6 +331,13 @@ def main(argv=None):
         walls["tidal-v10-long" + ("" if seed == 1 else "-seed%d" % seed)] = w
         shots = [io.read_snapshot(f) for f in io.snapshot_files(d)]
         long_shapes[seed] = ([axis_ratio(x["x"]) for x in shots if x["time"] >= 10 * scale], axis_ratio(shots[0]["x"]))
+    # The gas collisions again with an adiabatic gas (which the collision heats; the seed's is
+    # barotropic): whether heating, not the starting energy, decides how bound the mergers are.
+    adiabatic = {}
+    for ident in ADIABATIC:
+        d, w, c = run(binary, out_root, ident, 15 * scale, 1, args.reuse, variant="-adiabatic", extra=ADIABATIC_GAS)
+        walls[ident + "-adiabatic"] = w
+        adiabatic[ident], _ = measure(ident, d)
     # The runs' own wall times (read back with --reuse), so a redraw reports the real cost.
     total = sum(walls.values())
     results = verdicts(measured, spread)
@@ -387,7 +406,7 @@ def main(argv=None):
     line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
                 os.path.join(figures, "r80-rings.png"))
 
-    write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale), version)
+    write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic), version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
     print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (%.0f s)" % (
         len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total))
