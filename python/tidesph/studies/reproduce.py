@@ -1,20 +1,24 @@
 """The whole thesis in one command: run/reproduce [--reuse] [--quick] [--scan [--jobs J]].
 
-Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change; and the collisions again with two
-more random seeds, for the spread), measures what each of the thesis's claims says, draws the
-counterparts of its figures into docs/reproduction/ and writes docs/reproduction.md.
+Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change), then the
+supplementary runs two at a time on one rank each (the collisions with two more random seeds,
+for the spread; tidal-v10 for longer; the gas collisions with an adiabatic gas), measures what
+each of the thesis's claims says, draws the counterparts of its figures into docs/reproduction/
+and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
 --quick runs every experiment to a tenth of its time, for trying the pipeline (its report says
 so and is not the reproduction). --scan runs the verdicts over a grid of the open parameters
 instead (scan.py), which the next report shows.
 """
 import argparse
+import concurrent.futures
 import datetime
 import os
 import platform
 import shlex
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -59,16 +63,17 @@ def git_describe():
         return "unknown"
 
 
-def run(binary, out_root, scene, end, seed, reuse, variant="", extra=()):
+def run(binary, out_root, scene, end, seed, reuse, variant="", extra=(), ranks=RANKS):
+    """One run (`ranks` 1: one of the supplementary runs, two of which go side by side)."""
     name = scene + variant + ("" if seed == 1 else "-seed%d" % seed)
     directory = os.path.join(out_root, name)
     sets = ["time.end=%g" % end, "particles.seed=%d" % seed, "output.checkpoint_wall=0"] + list(extra)
-    command = launch.command(scene, sets, directory, ranks=RANKS, tidesph=binary)
+    command = launch.command(scene, sets, directory, ranks=ranks, tidesph=binary)
     stamp = os.path.join(directory, "reproduce-wall.txt")
     if reuse and os.path.exists(stamp):
         return directory, float(open(stamp).read()), command
     print("run/reproduce: " + name + " to t = %g ..." % end, flush=True)
-    done = launch.run_command(command)
+    done = launch.run_command(command, env=launch.side_by_side() if ranks == 1 else None)
     if not done.ok:
         sys.exit("run/reproduce: %s failed (exit %s):\n%s" % (name, done.returncode, done.stderr))
     with open(stamp, "w") as f:
@@ -316,30 +321,41 @@ def main(argv=None):
         d, w, c = run(binary, out_root, ident, end * scale, 1, args.reuse)
         dirs[ident], walls[ident], commands[ident] = d, w, c
         measured[ident], series[ident] = measure(ident, d)
+    # The supplementary runs, two at a time on one rank each (the same bits as on 2 ranks: the
+    # direct sums at N = 400): the collisions on seeds 2 and 3, for the spread; tidal-v10 on to
+    # LONG_END on seeds 1 to 3, its "round again" over a longer run than its verdict's (its
+    # shape after t = 10: whether the passage's distortion relaxes at all); and the gas
+    # collisions with an adiabatic gas, which the collision heats where the seed's barotropic
+    # gas is not: whether heating, not the starting energy, decides how bound the mergers are.
+    supplementary = ([(ident, 15, seed, "", ()) for ident in COLLISIONS for seed in SPREAD_SEEDS]
+                     + [("tidal-v10", LONG_END, seed, "-long", ()) for seed in [1] + SPREAD_SEEDS]
+                     + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC])
+    began = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        done = {key: pool.submit(run, binary, out_root, key[0], key[1] * scale, key[2], args.reuse, key[3], key[4], 1)
+                for key in supplementary}
+        done = {key: future.result() for key, future in done.items()}
+    supplementary_wall = time.monotonic() - began
+    stamp = os.path.join(out_root, "supplementary-wall.txt")  # a redraw reports the real cost
+    if args.reuse and os.path.exists(stamp):
+        supplementary_wall = float(open(stamp).read())
+    else:
+        with open(stamp, "w") as f:
+            f.write("%.1f" % supplementary_wall)
     spread = {ident: {1: measured[ident]} for ident in COLLISIONS}
     spread_series = {ident: {} for ident in COLLISIONS}
-    for ident in COLLISIONS:
-        for seed in SPREAD_SEEDS:
-            d, w, c = run(binary, out_root, ident, 15 * scale, seed, args.reuse)
-            walls[ident + "-seed%d" % seed] = w
+    long_shapes, adiabatic = {}, {}
+    for (ident, _, seed, variant, _), (d, w, c) in done.items():
+        walls[ident + variant + ("" if seed == 1 else "-seed%d" % seed)] = w
+        if variant == "":
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
-    # tidal-v10's "round again" judged over a longer run than its verdict's: its shape from t = 10
-    # to LONG_END on every seed, whether the passage's distortion relaxes at all.
-    long_shapes = {}
-    for seed in [1] + SPREAD_SEEDS:
-        d, w, c = run(binary, out_root, "tidal-v10", LONG_END * scale, seed, args.reuse, variant="-long")
-        walls["tidal-v10-long" + ("" if seed == 1 else "-seed%d" % seed)] = w
-        shots = [io.read_snapshot(f) for f in io.snapshot_files(d)]
-        long_shapes[seed] = ([axis_ratio(x["x"]) for x in shots if x["time"] >= 10 * scale], axis_ratio(shots[0]["x"]))
-    # The gas collisions again with an adiabatic gas (which the collision heats; the seed's is
-    # barotropic): whether heating, not the starting energy, decides how bound the mergers are.
-    adiabatic = {}
-    for ident in ADIABATIC:
-        d, w, c = run(binary, out_root, ident, 15 * scale, 1, args.reuse, variant="-adiabatic", extra=ADIABATIC_GAS)
-        walls[ident + "-adiabatic"] = w
-        adiabatic[ident], _ = measure(ident, d)
+        elif variant == "-long":
+            shots = [io.read_snapshot(f) for f in io.snapshot_files(d)]
+            long_shapes[seed] = ([axis_ratio(x["x"]) for x in shots if x["time"] >= 10 * scale], axis_ratio(shots[0]["x"]))
+        else:
+            adiabatic[ident], _ = measure(ident, d)
     # The runs' own wall times (read back with --reuse), so a redraw reports the real cost.
-    total = sum(walls.values())
+    total = sum(walls[ident] for ident, *_ in EXPERIMENTS)
     results = verdicts(measured, spread)
 
     figures = FIGURES if not args.quick else os.path.join(out_root, "figures")
@@ -406,10 +422,11 @@ def main(argv=None):
     line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
                 os.path.join(figures, "r80-rings.png"))
 
-    write_report(args, results, walls, commands, total, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic), version)
+    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic), version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
-    print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (%.0f s)" % (
-        len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total))
+    print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (runs %.0f s + %.0f s)" % (
+        len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total,
+        supplementary_wall))
 
 
 def run_version(directory):
@@ -454,7 +471,7 @@ def scan_section(rel):
     return lines
 
 
-def write_report(args, results, walls, commands, total, figures, dirs, notes, version):
+def write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, notes, version):
     rel = os.path.relpath(figures, os.path.dirname(REPORT))
     versions = sorted({run_version(d) for d in dirs.values()})
     lines = ["# Reproduction of the thesis (docs/physics.md §8)", ""]
@@ -466,12 +483,13 @@ def write_report(args, results, walls, commands, total, figures, dirs, notes, ve
         "a `-dirty` there came from uncommitted Python files, the C++ was as committed), on %s, %s, %d cores, "
         "Python %s, numpy %s. Every experiment runs on %d ranks with its shipped scene (`run/scenes/ID.yaml`: N = 400 "
         "for the collisions, 399 for the tidal runs, as in the thesis, where the heavy star was the 400th body), "
-        "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise). The runs took %.0f s "
-        "of wall time in all. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
+        "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise, on one rank each, "
+        "two at a time, as are the comparison runs below: the same bits as on 2 ranks). The twelve took %.0f s of "
+        "wall time, the supplementary runs %.0f s. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
         "`python/tidesph/studies/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
         "figures are coloured by log10 density."
         % (datetime.date.today().isoformat(), version, ", ".join(versions), platform.node(), platform.machine(),
-           os.cpu_count() or 0, platform.python_version(), np.__version__, RANKS, total),
+           os.cpu_count() or 0, platform.python_version(), np.__version__, RANKS, total, supplementary_wall),
         "",
         "| experiment | thesis | claim | measured | holds | wall |",
         "|---|---|---|---|---|---|",
@@ -482,7 +500,8 @@ def write_report(args, results, walls, commands, total, figures, dirs, notes, ve
         text = text.replace("|", "\\|")  # a table cell: |W(0)| must not end it
         lines.append("| [%s](#%s) | %s | %s | %s | %s | %.0f s |" % (ident, ident, section, claim, text,
                                                                  ok if ok == "yes" else "**%s**" % ok, wall))
-    lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k) + ".", ""]
+    lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k
+                                                   and "-long" not in k) + " (one rank each).", ""]
     lines += ["## Where the result differs, and why", ""]
     for ident, _, _, _, _ in EXPERIMENTS:
         if ident in notes and results[ident][1] != "yes":
