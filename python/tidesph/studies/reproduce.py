@@ -503,9 +503,17 @@ def write_report(args, results, walls, commands, total, supplementary_wall, figu
     lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k
                                                    and "-long" not in k) + " (one rank each).", ""]
     lines += ["## Where the result differs, and why", ""]
+    # Also the claims that hold on seed 1 but not on every seed at the scenes' values (the scan).
+    from tidesph.studies import scan
+    seed_dependent = set()
+    if os.path.exists(scan.CSV):
+        seed_dependent = {r["experiment"] for r in scan.read_rows()
+                          if r["parameter"] == "c_s0" and r["value"] == 1.0 and r["verdict"] != "yes"}
     for ident, _, _, _, _ in EXPERIMENTS:
         if ident in notes and results[ident][1] != "yes":
             lines += ["- **%s**: %s" % (ident, notes[ident])]
+        elif ident in notes and ident in seed_dependent:
+            lines += ["- **%s** (holds on seed 1, not on every seed: the scan below): %s" % (ident, notes[ident])]
     lines += scan_section(rel)
     lines += ["", "## Figures", ""]
     lines += ["![r80 SPH vs N-body](%s/r80-sph-vs-nbody.png) ![r80 gamma sweep](%s/r80-gamma.png)" % (rel, rel), "",
