@@ -64,7 +64,7 @@ TIDESPH_LANE_INLINE PairTerms<Lane> softened_cloud_terms(Lane r2, Lane inv_h, La
 // The same terms, bit for bit, where the caller knows that every lane's u^2 = r^2 / h^2 is at
 // least newtonian_beyond_u^2, without calling erf or exp: erf's argument is clamped to the
 // ceiling there, whose value `erf_at_ceiling` the caller computed once, and (2/sqrt(pi)) u e^{-u^2}
-// is below 3.3e-18 (at u = 6.5, less beyond), under half an ulp of erf's value (2.8e-17 for any
+// is below 3.3e-18 (at u = 6.5, less beyond), under a quarter ulp of erf's value (2.8e-17 for any
 // value in [0.5, 1]), so the fused erf - (2/sqrt(pi)) u e is erf's value exactly, as with e = 0.
 template <class Lane>
 TIDESPH_LANE_INLINE PairTerms<Lane> far_cloud_terms(Lane u2, Lane inv_h, Lane m,

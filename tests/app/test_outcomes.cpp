@@ -73,8 +73,9 @@ TEST(CollisionGamma1, CollapsesIntoAPointLikeClump) {
   // (docs/reproduction.md): over half of the particles within 0.5 R0 of the densest one at
   // t = 15. At the scene's virial c_s0 (run/reproduce --scan, one rank, the same bits as two)
   // seeds 1, 2, 3 give 0.70, 0.66, 0.70; with c_s0 1.2 times the virial value, too much
-  // pressure for the clump to form, 0.47, 0.45, 0.51. So 0.5 lies eight seed-spreads (0.02)
-  // below the principled runs and fails a gas 20 % too warm.
+  // pressure for the clump to form fully, 0.47, 0.45, 0.51. So 0.5 lies eight seed-spreads
+  // (0.02) below the principled runs, at the edge of a gas 20 % too warm, and far above a
+  // merger that does not collapse (at 1.4 times: 0.18, 0.23, 0.20).
   const domain::Communicator comm = domain::Communicator::world();
   const RunResult r = run_simulation(shipped_scene("collision-gamma1", {}), comm, in_memory);
   struct Point {

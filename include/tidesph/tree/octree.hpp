@@ -95,7 +95,7 @@ class Octree {
   std::size_t size() const { return order_.size(); }
 
   // Slot-ordered copies of the positions and smoothing lengths (structure of arrays, for the
-  // vectorised loops), size() + 1 long: past the last slot a dummy far from every point
+  // vectorised loops), size() + 1 long once built: past the last slot a dummy far from every point
   // (coordinates far_dummy_coordinate, h 1), which the SPH passes pad their neighbour lists
   // with.
   static constexpr double far_dummy_coordinate = 1e150;  // r^2 ~ 3e300 stays finite

@@ -212,15 +212,17 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
     seeds = {i: ", ".join("%.2f" % spread[i][k]["r80_end"] for k in sorted(spread[i])) for i in COLLISIONS}
     sph, nb, g1, g53, g2 = (m[i] for i in COLLISIONS)
     gammas = {"collision-sph": "4/3", "collision-gamma5-3": "5/3", "collision-gamma2": "2"}
-    heated = (" With an adiabatic gas instead (`--set %s`, seed 1), which the collision's shocks heat, the energy per "
-              "unit mass is %s, with %s of the particles unbound: %s." % (
+    stiff = [adiabatic[i]["binding"] for i in ("collision-gamma5-3", "collision-gamma2")]
+    order = ("the stiffer gases stay more tightly bound than gamma = 4/3: heating alone does not give the thesis's order"
+             if max(stiff) < adiabatic["collision-sph"]["binding"] else
+             "heated, the stiffer gases are the less tightly bound, as the thesis has them"
+             if min(stiff) > adiabatic["collision-sph"]["binding"] else
+             "one stiffer gas is more tightly bound than gamma = 4/3 and one less")
+    heated = (" With an adiabatic gas instead (`--set %s`, seed 1: the EOS, which the collision's shocks heat, with "
+              "the formulation and viscosity it needs, changed together), the energy per unit mass is %s, with %s of "
+              "the particles unbound: %s." % (
                   " ".join(ADIABATIC_GAS), ", ".join("%.3f at gamma %s" % (adiabatic[i]["binding"], gammas[i]) for i in ADIABATIC),
-                  ", ".join("%.2f" % (1 - adiabatic[i]["bound"]) for i in ADIABATIC),
-                  "the stiffer gases stay more tightly bound than gamma = 4/3, so it is the stars' starting energy, "
-                  "not the barotropic EOS, that orders them"
-                  if max(adiabatic["collision-gamma5-3"]["binding"], adiabatic["collision-gamma2"]["binding"])
-                  < adiabatic["collision-sph"]["binding"] else
-                  "heated, the stiffer gases are the less tightly bound, as the thesis has them"))
+                  ", ".join("%.2f" % (1 - adiabatic[i]["bound"]) for i in ADIABATIC), order))
     t3, t6, t10, p6 = m["tidal-v3"], m["tidal-v6"], m["tidal-v10"], m["pw-v6"]
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
@@ -269,7 +271,7 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
         % (t10["axis_ratio_0"], t10["axis_ratio_min"], t10["radial_velocity"],
            "round again" if t10["axis_ratio"] > 0.9 * t10["axis_ratio_0"] else "still flattened", t10["axis_ratio"],
            100 * t10["self_bound"], t10["remnant"], t10["r80_median"]) +
-        " Run on to t = %g (the axis ratio of all its particles; %s), it climbs back to its starting ratio on %s. "
+        " Run on to t = %g (the core axis ratio, as above; %s), it climbs back to its starting ratio on %s. "
         "The random spheres themselves start between %.2f and %.2f, so at N = 400 the rule's 0.9 of the starting "
         "ratio is decided by the seed's starting shape as much as by the star."
         % (long_end, shapes, ", ".join("seed %d" % k for k, (late, first) in sorted(long_shapes.items())
@@ -321,7 +323,7 @@ def main(argv=None):
         d, w, c = run(binary, out_root, ident, end * scale, 1, args.reuse)
         dirs[ident], walls[ident], commands[ident] = d, w, c
         measured[ident], series[ident] = measure(ident, d)
-    # The supplementary runs, two at a time on one rank each (the same bits as on 2 ranks: the
+    # The supplementary runs, two at a time on one rank each (the same bits as on RANKS: the
     # direct sums at N = 400): the collisions on seeds 2 and 3, for the spread; tidal-v10 on to
     # LONG_END on seeds 1 to 3, its "round again" over a longer run than its verdict's (its
     # shape after t = 10: whether the passage's distortion relaxes at all); and the gas
@@ -330,16 +332,23 @@ def main(argv=None):
     supplementary = ([(ident, 15, seed, "", ()) for ident in COLLISIONS for seed in SPREAD_SEEDS]
                      + [("tidal-v10", LONG_END, seed, "-long", ()) for seed in [1] + SPREAD_SEEDS]
                      + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC])
+    stamp = os.path.join(out_root, "supplementary-wall.txt")  # a redraw reports the real cost
+    all_reused = args.reuse and os.path.exists(stamp) and all(
+        os.path.exists(os.path.join(out_root, i + v + ("" if k == 1 else "-seed%d" % k), "reproduce-wall.txt"))
+        for i, _, k, v, _ in supplementary)
     began = time.monotonic()
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         done = {key: pool.submit(run, binary, out_root, key[0], key[1] * scale, key[2], args.reuse, key[3], key[4], 1)
                 for key in supplementary}
-        done = {key: future.result() for key, future in done.items()}
+        try:
+            done = {key: future.result() for key, future in done.items()}
+        except SystemExit:  # a run failed: the queued ones are not started
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
     supplementary_wall = time.monotonic() - began
-    stamp = os.path.join(out_root, "supplementary-wall.txt")  # a redraw reports the real cost
-    if args.reuse and os.path.exists(stamp):
+    if all_reused:
         supplementary_wall = float(open(stamp).read())
-    else:
+    else:  # (with some runs reused, the time of those made)
         with open(stamp, "w") as f:
             f.write("%.1f" % supplementary_wall)
     spread = {ident: {1: measured[ident]} for ident in COLLISIONS}
@@ -461,8 +470,8 @@ def scan_section(rel):
     robust = 0
     for ident, *_ in EXPERIMENTS:
         mine = [r["verdict"] for r in rows if r["experiment"] == ident and (r["parameter"] == "c_s0" or ident in scan.POINT_MASS)]
-        principled = [next(r["verdict"] for r in rows if r["experiment"] == ident and r["parameter"] == "c_s0"
-                           and r["value"] == 1.0 and r["seed"] == seed) for seed in scan.SEEDS]
+        principled = [next((r["verdict"] for r in rows if r["experiment"] == ident and r["parameter"] == "c_s0"
+                            and r["value"] == 1.0 and r["seed"] == seed), "not run") for seed in scan.SEEDS]
         robust += all(v == "yes" for v in principled)
         lines.append("| %s | %s | %d of %d | %d | %d | %d |" % (ident, ", ".join(principled), mine.count("yes"), len(mine),
                                                             mine.count("partly"), mine.count("no"), mine.count("stopped")))
@@ -484,12 +493,12 @@ def write_report(args, results, walls, commands, total, supplementary_wall, figu
         "Python %s, numpy %s. Every experiment runs on %d ranks with its shipped scene (`run/scenes/ID.yaml`: N = 400 "
         "for the collisions, 399 for the tidal runs, as in the thesis, where the heavy star was the 400th body), "
         "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise, on one rank each, "
-        "two at a time, as are the comparison runs below: the same bits as on 2 ranks). The twelve took %.0f s of "
+        "two at a time, as are the comparison runs below: the same bits as on %d ranks). The twelve took %.0f s of "
         "wall time, the supplementary runs %.0f s. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
         "`python/tidesph/studies/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
         "figures are coloured by log10 density."
         % (datetime.date.today().isoformat(), version, ", ".join(versions), platform.node(), platform.machine(),
-           os.cpu_count() or 0, platform.python_version(), np.__version__, RANKS, total, supplementary_wall),
+           os.cpu_count() or 0, platform.python_version(), np.__version__, RANKS, RANKS, total, supplementary_wall),
         "",
         "| experiment | thesis | claim | measured | holds | wall |",
         "|---|---|---|---|---|---|",
@@ -512,8 +521,10 @@ def write_report(args, results, walls, commands, total, supplementary_wall, figu
     for ident, _, _, _, _ in EXPERIMENTS:
         if ident in notes and results[ident][1] != "yes":
             lines += ["- **%s**: %s" % (ident, notes[ident])]
-        elif ident in notes and ident in seed_dependent:
-            lines += ["- **%s** (holds on seed 1, not on every seed: the scan below): %s" % (ident, notes[ident])]
+        elif ident in seed_dependent:
+            lines += ["- **%s** (holds on seed 1, not on every seed: the scan below)%s" % (
+                ident, ": " + notes[ident] if ident in notes else "; its verdict map there shows the seeds and the "
+                "parameters where it holds.")]
     lines += scan_section(rel)
     lines += ["", "## Figures", ""]
     lines += ["![r80 SPH vs N-body](%s/r80-sph-vs-nbody.png) ![r80 gamma sweep](%s/r80-gamma.png)" % (rel, rel), "",
