@@ -160,6 +160,31 @@ def run_command(cmd, env=None, timeout=None):
     return Result(cmd, code, stdout, stderr, time.monotonic() - began)
 
 
+RECORD = "run-record.txt"  # in a run's directory: how it ended, its wall seconds, its message
+
+
+def recorded(directory, stops=False):
+    """A run's record in `directory` as (ok, wall seconds, message), or None where there is none
+    (with stops=False also where the run did not end well: it is to be made again)."""
+    path = os.path.join(directory, RECORD)
+    if not os.path.exists(path):
+        return None
+    ok, wall, message = open(path).read().split("\t", 2)
+    return (ok == "ok", float(wall), message) if ok == "ok" or stops else None
+
+
+def run_recorded(cmd, directory, reuse=False, stops=False, env=None):
+    """Run a command whose output is `directory`, and record how it ended there (RECORD); with
+    `reuse`, a run already recorded (see `recorded`) is not made again. (ok, wall, message)."""
+    if reuse and (done := recorded(directory, stops)) is not None:
+        return done
+    done = run_command(cmd, env)
+    os.makedirs(directory, exist_ok=True)
+    with open(os.path.join(directory, RECORD), "w") as f:
+        f.write("%s\t%.1f\t%s" % ("ok" if done.ok else "stopped", done.wall, done.message()))
+    return done.ok, done.wall, done.message()
+
+
 def run_scene(scene, out_dir=None, sets=(), ranks=None, launcher=None, tidesph=None, restart=None, env=None,
               timeout=None, quiet=True):
     """Run a scene (or go on from a checkpoint with restart=DIR or FILE) and return its

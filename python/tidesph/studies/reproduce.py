@@ -63,22 +63,31 @@ def git_describe():
         return "unknown"
 
 
+def run_name(scene, seed, variant=""):
+    """A run's directory in output/reproduce and its key in the wall times: the scene, the
+    variant ("-long", "-adiabatic"), and the seed where it is not 1."""
+    return scene + variant + ("" if seed == 1 else "-seed%d" % seed)
+
+
+def core_shapes(directory):
+    """(time, core axis ratio) of every snapshot of a run (tidesph.analysis.axis_ratio)."""
+    shots = [io.read_snapshot(f) for f in io.snapshot_files(directory)]
+    return [(x["time"], axis_ratio(x["x"])) for x in shots]
+
+
 def run(binary, out_root, scene, end, seed, reuse, variant="", extra=(), ranks=RANKS):
     """One run (`ranks` 1: one of the supplementary runs, two of which go side by side)."""
-    name = scene + variant + ("" if seed == 1 else "-seed%d" % seed)
+    name = run_name(scene, seed, variant)
     directory = os.path.join(out_root, name)
     sets = ["time.end=%g" % end, "particles.seed=%d" % seed, "output.checkpoint_wall=0"] + list(extra)
     command = launch.command(scene, sets, directory, ranks=ranks, tidesph=binary)
-    stamp = os.path.join(directory, "reproduce-wall.txt")
-    if reuse and os.path.exists(stamp):
-        return directory, float(open(stamp).read()), command
-    print("run/reproduce: " + name + " to t = %g ..." % end, flush=True)
-    done = launch.run_command(command, env=launch.side_by_side() if ranks == 1 else None)
-    if not done.ok:
-        sys.exit("run/reproduce: %s failed (exit %s):\n%s" % (name, done.returncode, done.stderr))
-    with open(stamp, "w") as f:
-        f.write("%.1f" % done.wall)
-    return directory, done.wall, command
+    if not (reuse and launch.recorded(directory)):
+        print("run/reproduce: " + name + " to t = %g ..." % end, flush=True)
+    ok, wall, message = launch.run_recorded(command, directory, reuse,
+                                            env=launch.side_by_side() if ranks == 1 else None)
+    if not ok:
+        sys.exit("run/reproduce: %s failed: %s" % (name, message))
+    return directory, wall, command
 
 
 def final_snapshot(directory):
@@ -114,7 +123,7 @@ def measure(ident, directory):
         m["axis_ratio"] = axis_ratio(s["x"])
         m["remnant"] = float(np.mean(np.linalg.norm(s["x"] - np.median(s["x"], axis=0), axis=1) < 2.0))
         if ident == "tidal-v10":  # "distorted, then round again": the core's shape over time
-            ratios = [axis_ratio(io.read_snapshot(f)["x"]) for f in io.snapshot_files(directory)]
+            ratios = [ratio for _, ratio in core_shapes(directory)]
             m["axis_ratio_0"], m["axis_ratio_min"] = ratios[0], min(ratios)
             # and whether it still holds together: its self-bound part, and how far it spreads
             m["self_bound"] = float(np.mean(self_bound(s)[0]))
@@ -334,8 +343,7 @@ def main(argv=None):
                      + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC])
     stamp = os.path.join(out_root, "supplementary-wall.txt")  # a redraw reports the real cost
     all_reused = args.reuse and os.path.exists(stamp) and all(
-        os.path.exists(os.path.join(out_root, i + v + ("" if k == 1 else "-seed%d" % k), "reproduce-wall.txt"))
-        for i, _, k, v, _ in supplementary)
+        launch.recorded(os.path.join(out_root, run_name(i, k, v))) for i, _, k, v, _ in supplementary)
     began = time.monotonic()
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         done = {key: pool.submit(run, binary, out_root, key[0], key[1] * scale, key[2], args.reuse, key[3], key[4], 1)
@@ -355,12 +363,12 @@ def main(argv=None):
     spread_series = {ident: {} for ident in COLLISIONS}
     long_shapes, adiabatic = {}, {}
     for (ident, _, seed, variant, _), (d, w, c) in done.items():
-        walls[ident + variant + ("" if seed == 1 else "-seed%d" % seed)] = w
+        walls[run_name(ident, seed, variant)] = w
         if variant == "":
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
         elif variant == "-long":
-            shots = [io.read_snapshot(f) for f in io.snapshot_files(d)]
-            long_shapes[seed] = ([axis_ratio(x["x"]) for x in shots if x["time"] >= 10 * scale], axis_ratio(shots[0]["x"]))
+            shapes = core_shapes(d)
+            long_shapes[seed] = ([ratio for t, ratio in shapes if t >= 10 * scale], shapes[0][1])
         else:
             adiabatic[ident], _ = measure(ident, d)
     # The runs' own wall times (read back with --reuse), so a redraw reports the real cost.

@@ -29,18 +29,17 @@ STATUS = {"yes": 2, "partly": 1, "no": 0, "stopped": -1}
 CSV = os.path.join(reproduce.FIGURES, "scan.csv")
 
 
+def run_directory(out_root, ident, tag, seed):
+    return os.path.join(out_root, f"{ident}-{tag}-seed{seed}")
+
+
 def run_one(binary, out_root, ident, end, seed, tag, sets, reuse):
     """One run of the grid: (its directory, whether it ended well, wall seconds, its message)."""
-    directory = os.path.join(out_root, f"{ident}-{tag}-seed{seed}")
-    stamp = os.path.join(directory, "scan-wall.txt")
-    if reuse and os.path.exists(stamp):
-        ok, wall, message = open(stamp).read().split("\t", 2)
-        return directory, ok == "ok", float(wall), message
+    directory = run_directory(out_root, ident, tag, seed)
     settings = [f"time.end={end:g}", f"particles.seed={seed}", "output.checkpoint_wall=0"] + sets
-    done = launch.run_scene(ident, directory, settings, ranks=1, tidesph=binary, env=launch.side_by_side())
-    with open(stamp, "w") as f:
-        f.write("%s\t%.1f\t%s" % ("ok" if done.ok else "stopped", done.wall, done.message()))
-    return directory, done.ok, done.wall, done.message()
+    command = launch.command(ident, settings, directory, ranks=1, tidesph=binary)
+    # A run stopped by a numerical failure is a result of the grid: kept with --reuse.
+    return (directory,) + launch.run_recorded(command, directory, reuse, stops=True, env=launch.side_by_side())
 
 
 def main(argv=None):
@@ -72,6 +71,9 @@ def main(argv=None):
     grid = {(parameter, value, seed): {i: point(i, parameter, value) for i in ends}
             for seed in SEEDS for parameter, values in (("c_s0", FACTORS), ("a", RADII)) for value in values}
     tasks = sorted({(i, seed, tag, tuple(sets)) for (_, _, seed), runs in grid.items() for i, (tag, sets) in runs.items()})
+    # The scan's wall time is recorded only where it made every run (not a redraw's).
+    made_all = not args.reuse or not any(launch.recorded(run_directory(out_root, i, tag, seed), stops=True)
+                                         for i, seed, tag, _ in tasks)
     started = time.time()
     results = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
@@ -106,8 +108,9 @@ def main(argv=None):
     runs_wall = sum(r[2] for r in results.values())
     print(f"run/reproduce --scan: {len(tasks)} runs, {wall:.0f} s wall ({runs_wall:.0f} s of runs, {args.jobs} at a time); "
           f"scan.csv and the verdict maps in {figures}")
-    with open(os.path.join(figures, "scan-wall.txt"), "w") as f:
-        f.write(f"{len(tasks)} runs, {wall:.0f} s wall, {args.jobs} at a time on one rank each\n")
+    if made_all:
+        with open(os.path.join(figures, "scan-wall.txt"), "w") as f:
+            f.write(f"{len(tasks)} runs, {wall:.0f} s wall, {args.jobs} at a time on one rank each\n")
 
 
 def read_rows(path=CSV):
