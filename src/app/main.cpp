@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "tidesph/app/checkpoint.hpp"
+#include "tidesph/app/physics.hpp"
 #include "tidesph/app/simulation.hpp"
 #include "tidesph/app/stop_request.hpp"
 #include "tidesph/core/allocator.hpp"
@@ -162,6 +163,14 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
     throw tidesph::InputError(
         "--set " + join(refused) +
         ": these keys only set the initial conditions, which a restart does not draw again");
+  // A checkpoint between a leapfrog's kicks holds velocities that did or did not take the point
+  // mass's pull on substeps: its closing kick must be made the same way.
+  if (tidesph::app::physics_of(original).substeps_external() !=
+      tidesph::app::physics_of(r.scene).substeps_external())
+    throw tidesph::InputError(
+        "--set " + join(changed) +
+        ": a restart cannot switch the point mass's substeps on or off (time.external_substep "
+        "0 or not, with time.integrator = leapfrog)");
   for (const auto& k : changed)
     if (k.rfind("time.", 0) != 0 && k.rfind("output.", 0) != 0) r.keeps_energy_accounting = false;
   if (comm.is_root() && !changed.empty())

@@ -40,6 +40,10 @@ integrate::Physics physics_of(const scene::Scene& s) {
   p.black_hole.absorbing = p.absorb;
   p.damping_time = s.relaxation.damping_time;
   p.live_hole = p.black_hole.active() && s.black_hole.live;
+  // Substeps of the pull: the leapfrogs' (RK4 takes it in its stages), a fixed point mass's (a
+  // live one feels the gas's pull back at the evaluations, and is kicked with it).
+  if (p.black_hole.active() && !p.live_hole && s.time.integrator == scene::Integrator::leapfrog)
+    p.external_substep = s.time.external_substep;
   p.portable_kernels = !code_path().hand_written;
   p.tree.portable_kernels = p.portable_kernels;
   return p;

@@ -36,8 +36,8 @@ double radius_enclosing(const domain::Communicator& comm, std::span<const Vec3> 
 
 Totals measure_totals(const domain::Communicator& comm, const Particles& p,
                       std::span<const double> specific_internal_energy,
-                      std::span<const double> potential,
-                      std::span<const double> external_potential) {
+                      std::span<const double> potential, std::span<const double> external_potential,
+                      std::span<const double> angular_momentum_factor) {
   // mass, m x (3), e_kin, e_int, e_grav, p (3), e_ext, lz
   std::vector<double> sums(12, 0.0);
   for (std::size_t i = 0; i < p.n_local; ++i) {
@@ -49,7 +49,9 @@ Totals measure_totals(const domain::Communicator& comm, const Particles& p,
     if (!potential.empty()) sums[6] += 0.5 * m * potential[i];
     for (int d = 0; d < 3; ++d) sums[7 + d] += m * p.velocity[i][d];
     if (!external_potential.empty()) sums[10] += m * external_potential[i];
-    sums[11] += m * (p.position[i].x() * p.velocity[i].y() - p.position[i].y() * p.velocity[i].x());
+    const double k = angular_momentum_factor.empty() ? 1.0 : angular_momentum_factor[i];
+    sums[11] +=
+        m * k * (p.position[i].x() * p.velocity[i].y() - p.position[i].y() * p.velocity[i].x());
   }
   comm.sum(sums);
   Totals t;

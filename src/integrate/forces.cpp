@@ -339,8 +339,9 @@ void add_self_gravity(const domain::Communicator& comm, const Physics& physics,
   }
 }
 
-// The point mass's pull, its potential and step bound where asked, and a live one's reaction,
-// -sum m_i a_i / M (an allreduce over the ranks).
+// The point mass's pull (into the acceleration unless the leapfrogs integrate it on substeps of
+// their own, physics.substeps_external), its energy and step bound where asked, and a live one's
+// reaction, -sum m_i a_i / M (an allreduce over the ranks).
 void add_point_mass(const domain::Communicator& comm, const Physics& physics,
                     const Particles& particles, const external::PointMassState& state,
                     bool want_extras, Evaluation& out) {
@@ -349,23 +350,22 @@ void add_point_mass(const domain::Communicator& comm, const Physics& physics,
   if (!hole.active()) {
     out.external_potential.clear();
     out.external_step.clear();
+    out.angular_momentum_factor.clear();
     return;
   }
   if (want_extras) {
-    out.external_potential.resize(n);
+    external_energies(physics, particles, state, out);
     out.external_step.resize(n);
   }
+  const bool into_acceleration = !physics.substeps_external();
   double reaction[3] = {0.0, 0.0, 0.0};
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = particles.position[i];
-    const Vec3 pull = hole.acceleration(x);
-    out.acceleration[i] += pull;
+    const Vec3 pull = hole.acceleration(x, particles.velocity[i]);
+    if (into_acceleration) out.acceleration[i] += pull;
     if (physics.live_hole)
       for (int d = 0; d < 3; ++d) reaction[d] -= particles.mass[i] * pull[d];
-    if (want_extras) {
-      out.external_potential[i] = hole.potential_at(hole.distance(x));
-      out.external_step[i] = hole.step_bound(x);
-    }
+    if (want_extras) out.external_step[i] = hole.step_bound(x, particles.velocity[i]);
   }
   if (physics.live_hole) {
     comm.sum(std::span<double>(reaction, 3));
@@ -426,6 +426,23 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
   std::copy(first_pass.density.begin(), first_pass.density.end(), particles.density.begin());
   for (std::size_t i = 0; i < n; ++i) particles.work[i] = 1.0 + interactions[i];
   check_finite(comm, particles, out);
+}
+
+void external_energies(const Physics& physics, const Particles& particles,
+                       const external::PointMassState& state, Evaluation& out) {
+  const std::size_t n = particles.n_local;
+  const external::PointMass hole{physics.black_hole, state};
+  out.external_potential.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    out.external_potential[i] =
+        hole.energy_beyond_kinetic(particles.position[i], particles.velocity[i]);
+  if (!physics.black_hole.velocity_dependent()) {
+    out.angular_momentum_factor.clear();
+    return;
+  }
+  out.angular_momentum_factor.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    out.angular_momentum_factor[i] = hole.angular_momentum_factor(particles.position[i]);
 }
 
 timestep::LocalFields step_fields(const Particles& particles, const Evaluation& evaluation) {

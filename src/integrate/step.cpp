@@ -97,7 +97,8 @@ std::uint64_t absorb_particles(const domain::Communicator& comm, const Physics& 
     e.energy = 0.5 * m * particles.velocity[i].squaredNorm() + (u.empty() ? 0.0 : m * u[i]) +
                (first.potential.empty() ? 0.0 : m * first.potential[i]) +
                m * first.external_potential[i];
-    e.lz = m * (x.x() * particles.velocity[i].y() - x.y() * particles.velocity[i].x());
+    e.lz = m * (first.angular_momentum_factor.empty() ? 1.0 : first.angular_momentum_factor[i]) *
+           (x.x() * particles.velocity[i].y() - x.y() * particles.velocity[i].x());
     for (int d = 0; d < 3; ++d) e.position[d] = x[d];
     e.rank = comm.rank();
     mine.push_back(e);
@@ -106,7 +107,8 @@ std::uint64_t absorb_particles(const domain::Communicator& comm, const Physics& 
   if (count == 0) return 0;
 
   const diagnostics::Totals before = with_hole(
-      diagnostics::measure_totals(comm, particles, u, first.potential, first.external_potential),
+      diagnostics::measure_totals(comm, particles, u, first.potential, first.external_potential,
+                                  first.angular_momentum_factor),
       physics, state.hole);
   std::vector<io::AccretionEvent> events = comm.allgather(mine);
   std::sort(events.begin(), events.end(),
@@ -129,10 +131,11 @@ std::uint64_t absorb_particles(const domain::Communicator& comm, const Physics& 
   moving.mass += absorbed_mass;
   evaluate_forces(comm, physics, particles, state.hole, Extras::step_bounds_and_potential, first,
                   SmoothingLengths::keep);
-  const diagnostics::Totals after = with_hole(
-      diagnostics::measure_totals(comm, particles, specific_internal_energies(physics, particles),
-                                  first.potential, first.external_potential),
-      physics, state.hole);
+  const diagnostics::Totals after =
+      with_hole(diagnostics::measure_totals(
+                    comm, particles, specific_internal_energies(physics, particles),
+                    first.potential, first.external_potential, first.angular_momentum_factor),
+                physics, state.hole);
   state.accretion.mass_bh = moving.mass;
   state.accretion.n_accreted += count;
   state.accretion.e_absorbed += before.e_tot() - after.e_tot();
@@ -173,6 +176,9 @@ Observation observe(const domain::Communicator& comm, const Physics& physics, St
   if (state.half_kick_pending) {  // leapfrog: the last step's closing kick, at these forces
     close_leapfrog_step(particles, state.hole, physics, state.last_step.dt, first);
     state.half_kick_pending = false;
+    // A velocity-dependent pull's energy terms, at the kicked velocities.
+    if (physics.black_hole.velocity_dependent())
+      external_energies(physics, particles, state.hole, first);
   }
   Observation seen;
   const std::size_t events_before = state.absorbed.size();
@@ -184,9 +190,10 @@ Observation observe(const domain::Communicator& comm, const Physics& physics, St
   row.step = state.step;
   row.time = state.time;
   row.step_choice = state.last_step;
-  row.totals = with_hole(diagnostics::measure_totals(comm, particles, seen.specific_energy,
-                                                     first.potential, first.external_potential),
-                         physics, state.hole);
+  row.totals = with_hole(
+      diagnostics::measure_totals(comm, particles, seen.specific_energy, first.potential,
+                                  first.external_potential, first.angular_momentum_factor),
+      physics, state.hole);
   seen.particles = row.totals.n_gas;  // every rank's particles, as the totals count them
   row.h_capped = comm.sum(static_cast<std::uint64_t>(first.h_capped));
   row.accretion = state.accretion;

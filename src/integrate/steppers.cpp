@@ -81,6 +81,37 @@ void rk4_step(const domain::Communicator& comm, const Physics& physics, Particle
   }
 }
 
+void follow_orbit(const external::PointMass& hole, double substep_factor, double duration, Vec3& x,
+                  Vec3& v) {
+  const double a = hole.model.schwarzschild_radius;
+  const bool absorbing = hole.model.absorbing;
+  if (absorbing && hole.distance(x) < a) return;  // taken at the step's end
+  const double most = substep_factor * hole.orbit_time(x, v);
+  // The count from the starting point (as a step's bound is): capped so that a particle at the
+  // singularity without absorption cannot hang the run (its step bound stops it first).
+  const double count = most > 0.0 ? std::ceil(duration / most) : max_orbit_substeps;
+  const auto substeps =
+      static_cast<std::int64_t>(std::clamp(count, 1.0, static_cast<double>(max_orbit_substeps)));
+  const double h = duration / static_cast<double>(substeps);
+  const bool implicit = hole.model.velocity_dependent();
+  Vec3 pull = hole.acceleration(x, v);
+  for (std::int64_t k = 0; k < substeps; ++k) {
+    const Vec3 v_half = v + (0.5 * h) * pull;
+    x += h * v_half;
+    v = v_half + (0.5 * h) * hole.acceleration(x, v_half);
+    // A velocity-dependent pull closes the kick implicitly, v = v_half + h/2 a(x, v): fixed-point
+    // iterations, each shrinking the error by about h |da/dv| (under 1e-2 on these substeps).
+    for (int it = 0; implicit && it < 8; ++it) {
+      const Vec3 next = v_half + (0.5 * h) * hole.acceleration(x, v);
+      const double change = (next - v).squaredNorm();
+      v = next;
+      if (!(change > 1e-30 * v.squaredNorm())) break;
+    }
+    pull = hole.acceleration(x, v);
+    if (absorbing && hole.distance(x) < a) return;
+  }
+}
+
 void open_leapfrog_step(Particles& particles, external::PointMassState& hole,
                         const Physics& physics, double dt, const Evaluation& first) {
   const std::size_t n = particles.n_local;
@@ -95,10 +126,15 @@ void open_leapfrog_step(Particles& particles, external::PointMassState& hole,
   particles.step_length.clear();
   particles.half_step_velocity.resize(n);
   particles.half_step_internal_energy.assign(n, 0.0);
+  const external::PointMass pull{physics.black_hole, hole};
+  const bool substeps = physics.substeps_external();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 kick = (0.5 * dt) * first.acceleration[i];
-    const Vec3 v_half = particles.velocity[i] + kick;
-    particles.position[i] += dt * v_half;
+    Vec3 v_half = particles.velocity[i] + kick;
+    if (substeps)  // the drift, in the point mass's pull
+      follow_orbit(pull, physics.external_substep, dt, particles.position[i], v_half);
+    else
+      particles.position[i] += dt * v_half;
     particles.half_step_velocity[i] = v_half;
     particles.velocity[i] = v_half + kick;  // predicted v_(n+1)
   }
@@ -228,6 +264,8 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
     open(i, checked_level(timestep::level_for(base, bound[i]), base, dt_min, particles.id[i],
                           bound[i], problem));
 
+  const external::PointMass pull{physics.black_hole, hole};
+  const bool substeps = physics.substeps_external();
   std::vector<std::uint8_t> active(n, 0);
   std::int64_t now = 0;
   while (true) {
@@ -242,7 +280,11 @@ BlockStep block_leapfrog_step(const domain::Communicator& comm, const Physics& p
         base * std::ldexp(static_cast<double>(next - now), -timestep::deepest_level);
     now = next;
     for (std::size_t i = 0; i < n; ++i) {
-      particles.position[i] += drift * particles.half_step_velocity[i];
+      if (substeps)  // the drift, in the point mass's pull
+        follow_orbit(pull, physics.external_substep, drift, particles.position[i],
+                     particles.half_step_velocity[i]);
+      else
+        particles.position[i] += drift * particles.half_step_velocity[i];
       // Predicted to now: v_half + (t - t_mid) a, which at the step's end is v_half + dt/2 a.
       const double length = particles.step_length[i];
       const double since_mid =

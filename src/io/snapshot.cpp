@@ -21,6 +21,7 @@ const char* potential_name(external::Potential p) {
     case external::Potential::none: return "none";
     case external::Potential::newtonian: return "newtonian";
     case external::Potential::paczynski_wiita: return "paczynski_wiita";
+    case external::Potential::generalized_newtonian: return "generalized_newtonian";
   }
   return "?";
 }

@@ -338,8 +338,9 @@ std::vector<KeySpec> time_keys() {
       integer(
           "time", "step_levels", [](auto& s) -> auto& { return s.time.step_levels; },
           between(0.0, 20.0), "an integer from 0 (one global step) to 20", "0",
-          "> 0: individual time steps (leapfrog only; not with `time.dt_fixed`, nor with a live or "
-          "absorbing point mass): each particle steps by base / 2^k, k its level, the shallowest "
+          "> 0: individual time steps (leapfrog only; not with `time.dt_fixed`, nor with a live "
+          "point mass; an absorbing one takes its particles at the base's end): each particle "
+          "steps by base / 2^k, k its level, the shallowest "
           "its own dT1..dT4 and ext bounds allow, at most twice its last step; the base is the "
           "largest particle bound, but at most 2^step_levels times the step rank 0 chose (the "
           "smallest bound, with the growth cap); only the particles whose step ends are evaluated "
@@ -396,6 +397,14 @@ std::vector<KeySpec> time_keys() {
           "1.2 a, all plunging, do not bound it); named `ext` in dt_limiter; 0 turns it off, the "
           "seed's choice. Acts only with a point mass"),
       number(
+          "time", "external_substep", [](auto& s) -> auto& { return s.time.external_substep; },
+          at_least(0.0), "a number >= 0 (0: no substeps)", "0.002",
+          "with leapfrog (and individual steps) and a fixed point mass: the point mass's pull is "
+          "integrated on substeps of its own inside each step, each particle's at most "
+          "external_substep * sqrt(d / |a_ext|) (d as for fext), kick-drift-kick (docs/physics.md "
+          "§7); 0 puts the pull in the step's kicks. RK4 and a live point mass take the pull in "
+          "the step's stages and kicks"),
+      number(
           "time", "dt_min", [](auto& s) -> auto& { return s.time.dt_min; }, positive(),
           "a positive number", "1e-9",
           "a step below this is a numerical failure: exit 3, naming the criterion and the "
@@ -427,12 +436,14 @@ std::vector<KeySpec> black_hole_and_output_keys() {
           "black_hole", "potential", [](auto& s) -> auto& { return s.black_hole.potential; },
           {{"none", external::Potential::none},
            {"newtonian", external::Potential::newtonian},
-           {"paczynski_wiita", external::Potential::paczynski_wiita}},
+           {"paczynski_wiita", external::Potential::paczynski_wiita},
+           {"generalized_newtonian", external::Potential::generalized_newtonian}},
           "none",
           "the point mass, at the origin (docs/physics.md §7; see `live`): `none`, `newtonian` "
-          "(psi = -G M / "
-          "r) "
-          "or `paczynski_wiita` (psi = -G M / (r - a))"),
+          "(psi = -G M / r), `paczynski_wiita` (psi = -G M / (r - a)) or `generalized_newtonian` "
+          "(Tejeda & "
+          "Rosswog 2013: a velocity-dependent pull whose orbits precess as Schwarzschild's, a = "
+          "2 G M / c^2)"),
       number(
           "black_hole", "mass_ratio", [](auto& s) -> auto& { return s.black_hole.mass_ratio; },
           positive(), "a positive number", "100",

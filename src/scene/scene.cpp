@@ -353,17 +353,15 @@ void read_time(Section& top, Scene& scene, const std::string& source) {
       s.fail("time.dt_fixed", "0 or a number of at least time.dt_min", s.child("dt_fixed"));
     if (t.step_levels > 0) {
       // The block scheme kicks each particle on its own step: that is the leapfrog's kick, and
-      // a fixed step, a moving point mass (stepped with the gas) and absorption (at the ends
-      // of base steps only) are not part of it yet.
+      // a fixed step and a moving point mass (stepped with the gas) are not part of it.
+      // Absorption comes at the ends of base steps, where every particle is synchronised.
       if (t.integrator != Integrator::leapfrog)
         s.conflict("time.step_levels", "individual steps need time.integrator = leapfrog");
       if (t.dt_fixed > 0.0)
         s.conflict("time.step_levels", "individual steps and time.dt_fixed exclude each other");
-      if (scene.black_hole.potential != external::Potential::none &&
-          (scene.black_hole.live || scene.black_hole.absorb))
+      if (scene.black_hole.potential != external::Potential::none && scene.black_hole.live)
         s.conflict("time.step_levels",
-                   "individual steps need a fixed point mass that does not "
-                   "absorb (black_hole.live = false, black_hole.absorb = false)");
+                   "individual steps need a fixed point mass (black_hole.live = false)");
     }
     if (t.dt_min >= t.dt_initial)
       s.fail("time.dt_min", "a number below time.dt_initial", s.child("dt_min"));
@@ -461,9 +459,16 @@ Scene parse_scene_text(const std::string& yaml_text, const std::string& source,
     Section s(top.child("black_hole"), "black_hole", source);
     auto& b = scene.black_hole;
     read_table_keys(s, scene, "black_hole");
-    if (b.potential == external::Potential::paczynski_wiita && !(b.schwarzschild_radius > 0.0))
-      s.fail("black_hole.schwarzschild_radius", "a positive number with paczynski_wiita",
+    const bool horizon = b.potential == external::Potential::paczynski_wiita ||
+                         b.potential == external::Potential::generalized_newtonian;
+    if (horizon && !(b.schwarzschild_radius > 0.0))
+      s.fail("black_hole.schwarzschild_radius",
+             "a positive number with paczynski_wiita or generalized_newtonian",
              s.child("schwarzschild_radius"));
+    // The generalized Newtonian pull is that of a hole at rest: its velocities are the
+    // particles' own.
+    if (b.potential == external::Potential::generalized_newtonian && b.live)
+      s.conflict("black_hole.live", "the generalized_newtonian potential needs a fixed point mass");
     s.finish();
   }
   resolve_orbits(scene, stars, top);

@@ -138,21 +138,24 @@ TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
            "bodies.0.internal_energy=1", "bodies.0.blast_energy=1"},
           "bodies.0.blast_particles: 32 (the default) is more than the body's count 10");
   refused({"bodies.0.profile=cubic"}, "bodies.0.profile: expected one of");
-  // Individual time steps are leapfrog's, and not with a fixed step or a live or absorbing hole.
+  // Individual time steps are leapfrog's, and not with a fixed step or a live hole.
   refused({"time.step_levels=3"},
           "time.step_levels: individual steps need time.integrator = leapfrog");
   refused({"time.step_levels=3", "time.integrator=leapfrog", "time.dt_fixed=0.01"},
           "time.step_levels: individual steps and time.dt_fixed exclude each other");
-  refused({"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian"},
-          "time.step_levels: individual steps need a fixed point mass that does not absorb");
   refused({"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian",
-           "black_hole.absorb=false", "black_hole.live=true"},
-          "time.step_levels: individual steps need a fixed point mass");
+           "black_hole.live=true"},
+          "time.step_levels: individual steps need a fixed point mass (black_hole.live = false)");
+  refused({"black_hole.potential=generalized_newtonian", "black_hole.live=true"},
+          "black_hole.live: the generalized_newtonian potential needs a fixed point mass");
+  refused({"black_hole.potential=generalized_newtonian", "black_hole.schwarzschild_radius=0"},
+          "black_hole.schwarzschild_radius: expected a positive number with paczynski_wiita or "
+          "generalized_newtonian");
   refused({"time.step_levels=21"},
           "time.step_levels: expected an integer from 0 (one global step) to 20");
   EXPECT_EQ(parse_scene(minimal, "s.yaml",
                         {"time.step_levels=3", "time.integrator=leapfrog",
-                         "black_hole.potential=newtonian", "black_hole.absorb=false"})
+                         "black_hole.potential=newtonian"})
                 .time.step_levels,
             3);
   // The same keys in a meaningful combination parse, with the body's own mass.

@@ -51,11 +51,16 @@ struct Physics {
   // The point mass moves (black_hole.live): the steppers step its state with
   // Evaluation::hole_acceleration.
   bool live_hole = false;
+  // > 0: the leapfrogs integrate the point mass's pull on substeps of their own, each at most
+  // external_substep * PointMass::step_bound at the particle (time.external_substep; resolved to
+  // 0 for RK4 and a live point mass): the evaluations leave it out of `acceleration`.
+  double external_substep = 0.0;
   // The compiled loops even where the CPU has AVX-512 (TIDESPH_KERNELS=portable, CodePath).
   bool portable_kernels = false;
   // > 0: a relaxation run, every particle damped by -v / damping_time.
   double damping_time = 0.0;
 
+  bool substeps_external() const { return external_substep > 0.0; }
   bool has_pressure() const { return hydro == HydroModel::sph; }
   bool is_conservative() const { return formulation == Formulation::conservative; }
   bool evolves_internal_energy() const { return equation_of_state == EquationOfState::adiabatic; }
@@ -73,10 +78,13 @@ struct Evaluation {
   std::vector<double> potential;
   std::vector<double> approach_time;
   std::vector<double> separation;
-  std::vector<double> external_potential;  // psi(x_i), only with a point mass
-  std::vector<double> external_step;       // PointMass::step_bound(x_i), only with a point mass
-  Vec3 hole_acceleration = Vec3::Zero();   // a live point mass's: -sum m_i a_i(ext) / M, all ranks
-  std::size_t h_capped = 0;                // local particles whose h was capped at h_max
+  // Only with a point mass: PointMass::energy_beyond_kinetic (psi(x_i) unless the pull depends
+  // on v), and the factor of the conserved angular momentum (only then; empty otherwise).
+  std::vector<double> external_potential;
+  std::vector<double> angular_momentum_factor;
+  std::vector<double> external_step;      // PointMass::step_bound(x_i), only with a point mass
+  Vec3 hole_acceleration = Vec3::Zero();  // a live point mass's: -sum m_i a_i(ext) / M, all ranks
+  std::size_t h_capped = 0;               // local particles whose h was capped at h_max
   std::size_t ghosts = 0;
 };
 
@@ -103,6 +111,12 @@ void evaluate_forces(const domain::Communicator& comm, const Physics& physics, P
                      const external::PointMassState& hole, Extras extras, Evaluation& out,
                      SmoothingLengths smoothing = SmoothingLengths::update,
                      std::span<const std::uint8_t> active = {});
+
+// The point mass's energy terms of `out` (external_potential, angular_momentum_factor) at the
+// particles' positions and velocities: the evaluation's own, or, where the pull depends on v,
+// those after a leapfrog's closing kick.
+void external_energies(const Physics& physics, const Particles& particles,
+                       const external::PointMassState& state, Evaluation& out);
 
 // docs/physics.md §2 at t = 0: `passes` rounds of h -> rho -> h from the starting density.
 void settle_smoothing_lengths(const domain::Communicator& comm, const Physics& physics,

@@ -24,11 +24,26 @@ void rk4_step(const domain::Communicator& comm, const Physics& physics, Particle
 // order in dt (a Sedov blast gained 12 % of its energy). The half-step values are kept
 // (Particles::half_step_velocity) and the closing kick starts from them, so with a fixed dt
 // and position-only forces the scheme is the symplectic leapfrog, bit for bit.
+// With physics.substeps_external (time.external_substep), the drift x += dt v_half becomes the
+// particle's orbit in the point mass's pull alone over dt (follow_orbit), and the kicks carry the
+// other forces only (the evaluations leave the pull out): the multiple-time-step split of
+// r-RESPA (Tuckerman, Berne & Martyna 1992) and of Phantom's external forces (Price et al. 2018),
+// symplectic with a position-only pull. half_step_velocity is then the velocity
+// at the orbit's end, before the closing kick.
 void open_leapfrog_step(Particles& particles, external::PointMassState& hole,
                         const Physics& physics, double dt, const Evaluation& first);
 // With particles.carries_step_length (individual steps), each particle closes its own step.
 void close_leapfrog_step(Particles& particles, external::PointMassState& hole,
                          const Physics& physics, double dt, const Evaluation& first);
+
+// A particle's orbit in the point mass's pull alone over `duration`: kick-drift-kick substeps,
+// as many as make each at most substep_factor * PointMass::orbit_time at the start (at most
+// max_orbit_substeps). A velocity-dependent pull's closing kicks are solved implicitly (as
+// Phantom's), so that each substep is time-symmetric. An absorbing hole's particle that is inside
+// r < a, or gets there, stops there, to be absorbed at the step's end.
+inline constexpr std::int64_t max_orbit_substeps = std::int64_t{1} << 20;
+void follow_orbit(const external::PointMass& hole, double substep_factor, double duration, Vec3& x,
+                  Vec3& v);
 
 // Individual time steps (time.step_levels > 0), the block scheme of GADGET-2 (Springel 2005,
 // section 3) and Phantom (Price et al. 2018, section 2.3.4) on the leapfrog above. From a state
@@ -40,8 +55,8 @@ void close_leapfrog_step(Particles& particles, external::PointMassState& hole,
 // 2^levels times the step rank 0 chose (`choice`: the smallest bound, with the growth cap), or
 // what is left to end_time; no particle's step exceeds its own bound.
 // Each particle is kicked, drifted and kicked as by the leapfrog above on its own step. Every
-// particle drifts at every substep (x += dt v_half) and carries its predicted v and u
-// (v_half + (t - t_mid) a) and density (rho_0 exp((rho-dot / rho) (t - t_0)), from its last
+// particle drifts at every substep (x += dt v_half, or follow_orbit) and carries its predicted v
+// and u (v_half + (t - t_mid) a) and density (rho_0 exp((rho-dot / rho) (t - t_0)), from its last
 // evaluation; Springel 2005, section 3), which the active particles' forces read, and from which
 // every evaluation takes h: where docs/physics.md §2 takes h from the density of the evaluation
 // before, a particle's h here follows its density predicted to the evaluation's time (as

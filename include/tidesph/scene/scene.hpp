@@ -159,6 +159,9 @@ struct TimeSection {
   double energy_guard = 0.5;
   // External-force criterion dt_ext = fext * sqrt(d / |a_ext|) (our addition; 0 = off, the seed).
   double fext = 0.05;
+  // The leapfrogs' substeps of the point mass's pull: each at most external_substep * sqrt(d /
+  // |a_ext|) (0 = the pull in the step's kicks).
+  double external_substep = 0.002;
 };
 
 // The code's units. G sets the physics; the physical scale (what one code length and one code
