@@ -202,3 +202,27 @@ def test_virial_sound_speed_by_hand(gamma, expected):
     assert abs(analysis.virial_sound_speed(gamma, G, mass, 1.0) - expected) < 1e-5
     # The tidal scenes' star, density 1 (M = 4 pi / 3), gamma 4/3: 0.57358.
     assert abs(analysis.virial_sound_speed(4.0 / 3.0, G, 2 * mass, 1.0) - 0.57358) < 1e-5
+
+
+def test_apsidal_advance_near_parabolic_is_the_parabolic_shift():
+    # A barely bound orbit of pericentre 10 a advances as the parabolic one: 30.729 degrees
+    # under the generalized Newtonian potential (Schwarzschild's geodesic integral), 20.622
+    # under Paczynski-Wiita, none under Newtonian gravity; a wrong radial term (a factor f
+    # missing) is off by degrees. E = -1e-5 G M / a shifts it by ~1e-4 degrees.
+    gm, a = 1.0, 0.3
+    rp = 10 * a
+    h_pw = math.sqrt(2 * gm * rp * rp / (rp - a))
+    for potential, h, expected in (("generalized_newtonian", h_pw, 30.729), ("paczynski_wiita", h_pw, 20.622),
+                                   ("newtonian", math.sqrt(2 * gm * rp), 0.0)):
+        r_p, r_a = analysis.apsides(potential, gm, a, -1e-5, h)
+        assert abs(r_p - rp) < 1e-3 * rp  # E = -1e-5 moves it by ~1e-4
+        advance = math.degrees(analysis.apsidal_advance(potential, gm, a, -1e-5, h))
+        assert abs(advance - expected) < 0.005, (potential, advance)
+
+
+def test_self_intersection_of_a_precessed_ellipse():
+    # Two ellipses of r_p = 1, r_a = 9 (e = 0.8) rotated by 60 degrees cross at true anomaly
+    # pi + 30 degrees: r = 1.8 / (1 - 0.8 cos 30 deg) = 5.85; with no advance they coincide
+    # and the formula gives the apocentre.
+    assert abs(analysis.self_intersection_radius(1.0, 9.0, math.radians(60)) - 1.8 / (1 - 0.8 * math.cos(math.radians(30)))) < 1e-12
+    assert abs(analysis.self_intersection_radius(1.0, 9.0, 0.0) - 9.0) < 1e-12

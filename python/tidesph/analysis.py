@@ -103,12 +103,92 @@ def self_bound(snap, max_iterations=100):
     return mask, centre, velocity
 
 
+def orbit_constants(snap):
+    """Each particle's specific orbital energy and angular momentum (magnitude) about the point
+    mass, the star's self-gravity left out: the constants of motion of a test particle in the
+    snapshot's potential (docs/physics.md §7; for generalized_newtonian E = (1/2) f^2 r-dot^2 +
+    (1/2) f v_t^2 - G M / r and h = f |x x v|, f = r / (r - a))."""
+    x = snap["x"] - snap["hole_x"]
+    w = snap["v"] - snap["hole_v"]
+    r = np.linalg.norm(x, axis=1)
+    gm = snap["G"] * snap["hole_mass"]
+    h = np.linalg.norm(np.cross(x, w), axis=1)
+    if snap.get("hole_potential") == "generalized_newtonian":
+        f = r / (r - snap["hole_radius"])
+        r_dot = (x * w).sum(1) / r
+        tangential2 = (w ** 2).sum(1) - r_dot ** 2
+        return 0.5 * f * f * r_dot ** 2 + 0.5 * f * tangential2 - gm / r, f * h
+    return 0.5 * (w ** 2).sum(1) - gm / (r - snap["hole_pw_radius"]), h
+
+
 def orbital_energy(snap):
     """Each particle's specific orbital energy about the point mass, the star's self-gravity
-    left out."""
-    r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1) - snap["hole_pw_radius"]
-    w = snap["v"] - snap["hole_v"]
-    return 0.5 * (w ** 2).sum(1) - snap["G"] * snap["hole_mass"] / r
+    left out (orbit_constants)."""
+    return orbit_constants(snap)[0]
+
+
+def _radial_term(potential, gm, a, energy, h, r):
+    """A quantity of the sign of r-dot^2 on the orbit (energy, h) at r: zero at the apsides."""
+    if potential == "generalized_newtonian":
+        f = r / (r - a)
+        return energy + gm / r - h * h / (2.0 * f * r * r)
+    well = gm / (r - a) if potential == "paczynski_wiita" else gm / r
+    return energy + well - h * h / (2.0 * r * r)
+
+
+def apsides(potential, gm, a, energy, h):
+    """(pericentre, apocentre) of a bound orbit (energy < 0, h) in the point mass's potential
+    (`newtonian`, `paczynski_wiita` or `generalized_newtonian`, a the Schwarzschild radius): the
+    outermost pair of radii where r-dot vanishes, found by bisection. None for a plunging
+    orbit."""
+    radii = np.geomspace(1.001 * max(a, 1e-12), 4.0 * gm / -energy, 20000)
+    term = _radial_term(potential, gm, a, energy, h, radii)
+    allowed = np.nonzero(term > 0)[0]
+    if len(allowed) == 0:
+        return None
+    hi = allowed[-1]
+    forbidden = np.nonzero(term[:hi] <= 0)[0]
+    if len(forbidden) == 0:
+        return None  # no barrier between the orbit and the horizon
+    lo = forbidden[-1] + 1
+
+    def root(inside, outside):
+        for _ in range(200):
+            mid = 0.5 * (inside + outside)
+            if _radial_term(potential, gm, a, energy, h, mid) > 0:
+                inside = mid
+            else:
+                outside = mid
+        return 0.5 * (inside + outside)
+
+    return root(radii[lo], radii[lo - 1]), root(radii[hi], radii[hi + 1])
+
+
+def apsidal_advance(potential, gm, a, energy, h, samples=20000):
+    """The angle (radians) by which a bound orbit's pericentre advances per radial period:
+    2 integral of d phi / dr from pericentre to apocentre, less 2 pi; r = mean - half cos(chi)
+    takes the inverse square roots at the apsides away (midpoint rule in chi)."""
+    r_p, r_a = apsides(potential, gm, a, energy, h)
+    chi = (np.arange(samples) + 0.5) * math.pi / samples
+    r = 0.5 * (r_a + r_p) - 0.5 * (r_a - r_p) * np.cos(chi)
+    dr = 0.5 * (r_a - r_p) * np.sin(chi) * (math.pi / samples)
+    term = np.maximum(_radial_term(potential, gm, a, energy, h, r), 0.0)
+    if potential == "generalized_newtonian":
+        f = r / (r - a)
+        dphi = (h / (f * r * r)) / np.sqrt(2.0 * term / (f * f))
+    else:
+        dphi = (h / (r * r)) / np.sqrt(2.0 * term)
+    return 2.0 * float(np.sum(dphi * dr)) - 2.0 * math.pi
+
+
+def self_intersection_radius(r_p, r_a, advance):
+    """Where a returning stream on an orbit of apsides r_p, r_a meets its outgoing part when its
+    pericentre has advanced by `advance` (radians): the two ellipses of the same shape rotated by
+    the advance cross at true anomaly pi + advance / 2, r = (1 + e) r_p / (1 - e cos(advance / 2)),
+    e = (r_a - r_p) / (r_a + r_p) (infinite without an advance)."""
+    e = (r_a - r_p) / (r_a + r_p)
+    denominator = 1.0 - e * math.cos(0.5 * advance)
+    return (1.0 + e) * r_p / denominator if denominator > 0 else math.inf
 
 
 def return_period(gm, eps):

@@ -98,6 +98,7 @@ def read_snapshot(path):
             out["h"] = np.cbrt(out["m"] / out["rho"])
         out["hole_mass"], out["hole_x"], out["hole_v"] = 0.0, np.zeros(3), np.zeros(3)
         out["hole_radius"], out["hole_pw_radius"] = None, 0.0
+        out["hole_potential"] = _text(header.get("ExternalPotential", "none"))
         if "PartType5" in f:
             hole = f["PartType5"]
             out["hole_mass"] = float(hole["Masses"][0])

@@ -31,6 +31,9 @@ black_hole:
   schwarzschild_radius: 4.24
 time:
   integrator: leapfrog
+  # Individual steps: the star's cold outskirts and the debris take longer steps than its core
+  # (docs/tde.md: the same outcome as one global step, in less time).
+  step_levels: 6
   end: 10
 output:
   snapshot_every: 0.5

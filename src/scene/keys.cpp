@@ -156,7 +156,9 @@ std::vector<KeySpec> top_level_keys() {
           "mass, "
           "which one stray particle can inflate) or `pericentre` (one of them), `eccentricity` (1: "
           "parabolic), `start` (3: the starting distance in tidal radii). The orbit is in G M_bh "
-          "about a fixed point mass, and the two-body one in G (M_bh + M) about a live one (then "
+          "about a fixed point mass (a parabolic one about a `paczynski_wiita` or "
+          "`generalized_newtonian` hole is parabolic in that potential, of the same pericentre), "
+          "and the two-body one in G (M_bh + M) about a live one (then "
           "the hole and the orbiting bodies start with their centre of mass at rest at the "
           "origin). "
           "The run's first line gives r_t, r_p and the time of pericentre"),
@@ -398,7 +400,7 @@ std::vector<KeySpec> time_keys() {
           "seed's choice. Acts only with a point mass"),
       number(
           "time", "external_substep", [](auto& s) -> auto& { return s.time.external_substep; },
-          at_least(0.0), "a number >= 0 (0: no substeps)", "0.002",
+          at_least(0.0), "a number >= 0 (0: no substeps)", "0.0005",
           "with leapfrog (and individual steps) and a fixed point mass: the point mass's pull is "
           "integrated on substeps of its own inside each step, each particle's at most "
           "external_substep * sqrt(d / |a_ext|) (d as for fext), kick-drift-kick (docs/physics.md "

@@ -173,9 +173,18 @@ void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>
     try {
       // A fixed point mass: the star's centre moves in G M_bh alone; a live one: the relative
       // orbit is the two-body one, in G (M_bh + m).
+      // A parabolic orbit about a fixed hole with a horizon is parabolic in its own potential.
+      const external::Potential potential = scene.black_hole.potential;
+      const bool relativistic = !live && o.eccentricity == 1.0 &&
+                                (potential == external::Potential::paczynski_wiita ||
+                                 potential == external::Potential::generalized_newtonian);
       const external::OrbitState state =
-          external::incoming_orbit_state(scene.units.G * (hole_mass + (live ? mass : 0.0)),
-                                         o.pericentre, o.eccentricity, o.start * o.tidal_radius);
+          relativistic ? external::incoming_parabolic_state(potential, scene.units.G * hole_mass,
+                                                            scene.black_hole.schwarzschild_radius,
+                                                            o.pericentre, o.start * o.tidal_radius)
+                       : external::incoming_orbit_state(
+                             scene.units.G * (hole_mass + (live ? mass : 0.0)), o.pericentre,
+                             o.eccentricity, o.start * o.tidal_radius);
       o.pericentre_time = state.time_to_pericentre;
       for (int d = 0; d < 3; ++d) {
         b.center[static_cast<std::size_t>(d)] = state.position[d];

@@ -161,7 +161,7 @@ struct TimeSection {
   double fext = 0.05;
   // The leapfrogs' substeps of the point mass's pull: each at most external_substep * sqrt(d /
   // |a_ext|) (0 = the pull in the step's kicks).
-  double external_substep = 0.002;
+  double external_substep = 0.0005;
 };
 
 // The code's units. G sets the physics; the physical scale (what one code length and one code

@@ -9,10 +9,17 @@
       points), tde-dmde.png and tde-fallback.png
   python3 -m tidesph.studies.tde plot OUT
       redraws them from a sweep's analysis.json files
+  python3 -m tidesph.studies.tde intersection RUN_DIR...
+      for each run's last snapshot, the debris bound to the point mass (not the self-bound
+      remnant): the orbit of its most bound tenth by mass (median energy and angular momentum)
+      and of its median particle, their pericentre, apocentre and apsidal advance per orbit in
+      the run's potential, and where the returning stream meets its outgoing part
+      (tidesph.analysis.self_intersection_radius)
 """
 import argparse
 import csv
 import json
+import math
 import os
 import re
 
@@ -20,6 +27,7 @@ import numpy as np
 
 from tidesph import io
 from tidesph import run as launch
+from tidesph import analysis
 from tidesph.analysis import disruption
 
 # The penetration factors of full disruption that Guillochon & Ramirez-Ruiz 2013 (ApJ 767, 25;
@@ -153,6 +161,40 @@ def plot(out, rows):
         plt.close(fig)
 
 
+def intersection(run_dirs):
+    print("%-22s %6s %-12s %10s %9s %11s %9s %9s" % ("potential", "bound", "debris", "energy", "r_p",
+                                                     "r_a", "advance", "r_SI"))
+    for d in run_dirs:
+        snap = io.read_snapshot(io.snapshot_files(d)[-1])
+        remnant, _, _ = analysis.self_bound(snap)
+        energy, h = analysis.orbit_constants(snap)
+        bound = ~remnant & (energy < 0)
+        m = snap["m"]
+        order = np.argsort(energy[bound])
+        e_sorted, h_sorted, m_sorted = energy[bound][order], h[bound][order], m[bound][order]
+        cumulative = np.cumsum(m_sorted) / m_sorted.sum()
+        tenth = cumulative <= 0.1
+        gm = snap["G"] * snap["hole_mass"]
+        potential = snap["hole_potential"]
+        a = snap["hole_radius"] or 0.0
+        for label, pick in (("most bound 10%", tenth), ("median", None)):
+            if pick is None:
+                k = int(np.searchsorted(cumulative, 0.5))
+                e, l = e_sorted[k], h_sorted[k]
+            else:
+                e, l = float(np.median(e_sorted[pick])), float(np.median(h_sorted[pick]))
+            apsides = analysis.apsides(potential, gm, a, e, l)
+            if apsides is None:
+                print("%-22s %6.4f %-12s %10.2f plunges" % (potential, m[bound].sum() / m.sum(), label, e))
+                continue
+            advance = analysis.apsidal_advance(potential, gm, a, e, l)
+            # Without an advance (Newtonian) the returning stream retraces the outgoing one.
+            r_si = analysis.self_intersection_radius(*apsides, advance) if abs(advance) > 1e-6 else math.nan
+            print("%-22s %6.4f %-12s %10.2f %9.2f %11.1f %8.2fd %9.1f"
+                  % (potential, m[bound].sum() / m.sum(), label, e, apsides[0], apsides[1],
+                     math.degrees(advance), r_si), flush=True)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python3 -m tidesph.studies.tde", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -173,6 +215,8 @@ def main(argv=None):
     s.add_argument("--gas-gamma", default="5/3", help="the adiabatic gas's gamma (default 5/3 for both stars)")
     p = sub.add_parser("plot", help="redraw the figures from a sweep's analysis.json files")
     p.add_argument("out")
+    i = sub.add_parser("intersection", help="the bound debris' apsidal advance and self-intersection radius")
+    i.add_argument("run_dirs", nargs="+")
     args = parser.parse_args(argv)
     if args.command == "analyse":
         r = disruption(io.read_snapshot(args.snapshot), pericentre_time=args.pericentre_time)
@@ -183,6 +227,8 @@ def main(argv=None):
                   % (r["time"], r["remnant"], r["stripped"], r["bound"], r["unbound"], r["n"]))
     elif args.command == "sweep":
         sweep(args)
+    elif args.command == "intersection":
+        intersection(args.run_dirs)
     else:
         rows = []
         for d in sorted(os.listdir(args.out)):
