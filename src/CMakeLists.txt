@@ -23,6 +23,7 @@ add_library(tidesph_lib
   scene/scene.cpp
   scene/initial_conditions.cpp
   scene/polytrope.cpp
+  scene/profile.cpp
   integrate/forces.cpp
   integrate/integrator.cpp
   integrate/step.cpp

@@ -24,6 +24,7 @@ add_executable(tidesph_unit_tests
   scene/test_scene.cpp
   scene/test_keys.cpp
   scene/test_polytrope.cpp
+  scene/test_profile.cpp
   external/test_point_mass.cpp
   external/test_orbit.cpp
   io/test_hdf5.cpp

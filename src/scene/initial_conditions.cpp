@@ -8,6 +8,7 @@
 
 #include "tidesph/io/star_file.hpp"
 #include "tidesph/scene/polytrope.hpp"
+#include "tidesph/scene/profile.hpp"
 
 namespace tidesph::scene {
 
@@ -34,6 +35,16 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
           polytrope_of_mass_and_radius(solution, scene.units.G, body_mass, body.radius);
       for (const Vec3& x : polytrope_positions(solution, star, body.count))
         out.push_back({next++, center + x, velocity, mass, star.density(solution, x.norm()), u0});
+    } else if (body.layout == Layout::profile) {
+      const StellarProfile star = read_profile(
+          body.file, {scene.units.length_in_cm, scene.units.mass_in_g, scene.units.time_in_s()});
+      const auto positions =
+          stretched_lattice(body.count, [&](double f) { return star.radius_at_mass_fraction(f); });
+      for (const Vec3& x : positions) {
+        const double r = x.norm(), rho = star.density_at(r);
+        const double u = star.pressure_at(r) / ((scene.hydro.gamma - 1.0) * rho);
+        out.push_back({next++, center + x, velocity, mass, rho, u});
+      }
     } else if (body.layout == Layout::file) {
       // The file's star about its centre of mass, at rest in its own frame, moved to the body's
       // centre and velocity.
@@ -95,10 +106,16 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
 
 std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope& star,
                                       std::int64_t count) {
+  return stretched_lattice(
+      count, [&](double f) { return star.length_scale * solution.xi_at_mass_fraction(f); });
+}
+
+std::vector<Vec3> stretched_lattice(std::int64_t count,
+                                    const std::function<double(double)>& radius_at_mass_fraction) {
   // Face-centred cubic points (the close packing, which SPH keeps stable) in the unit ball,
   // spaced for about 10 % more than needed, the `count` nearest the centre kept (ties in the
   // order generated). The k-th of them by radius goes to the radius holding the mass fraction
-  // (k + 1/2) / count along its own direction: the enclosed mass follows Lane-Emden exactly
+  // (k + 1/2) / count along its own direction: the enclosed mass follows the star's exactly
   // and the directions keep the lattice's even spread.
   const auto n = static_cast<std::size_t>(count);
   std::vector<Vec3> points;
@@ -126,8 +143,7 @@ std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope
     const Vec3& x = points[order[k]];
     const double s = x.norm();
     const double r =
-        star.length_scale *
-        solution.xi_at_mass_fraction((static_cast<double>(k) + 0.5) / static_cast<double>(n));
+        radius_at_mass_fraction((static_cast<double>(k) + 0.5) / static_cast<double>(n));
     out[k] = s > 0.0 ? Vec3((r / s) * x) : Vec3::Zero();
   }
   return out;

@@ -128,7 +128,10 @@ std::vector<KeySpec> top_level_keys() {
           "face-centred cubic lattice stretched so that the k-th particle by radius holds (k + "
           "1/2) "
           "/ count of the mass (low noise, no draws; needs gamma > 6/5); `file`: the gas of one of "
-          "our snapshots, a relaxed star (run/stars/README.md)"),
+          "our snapshots, a relaxed star (run/stars/README.md); `profile`: a star from a "
+          "tabulated profile (a MESA profile, or r, rho, P; see `file`) on the same stretched "
+          "lattice, each particle with the profile's density and u = P / ((gamma - 1) rho) "
+          "(needs hydro.eos = adiabatic): relax it as a polytrope (run/stars/README.md)"),
       custom(
           "bodies.K", "file", "",
           "`layout: file` only: the snapshot, relative to the scene file's folder. Its star is "
@@ -137,7 +140,12 @@ std::vector<KeySpec> top_level_keys() {
           "one is, its u are used; its units.G must be this scene's, and its gamma too unless the "
           "gas is adiabatic (then each particle starts with the file's pressure, u = P / ((gamma - "
           "1) rho): an n = 3 star of gamma = 5/3 gas); its K = c_s0^2 / gamma sets this scene's "
-          "(below). `count` (if given) must be the file's, `radius` and `profile` are refused"),
+          "(below). `count` (if given) must be the file's, `radius` and `profile` are refused. "
+          "`layout: profile`: the profile, a text file: MESA's profile format (the last line of "
+          "names before the numeric rows names the columns: `radius` in R_sun, or `logR` or "
+          "`radius_cm`, and/or `mass` in M_sun or `mass_grams`; `rho` or `logRho` in g/cm^3; "
+          "`pressure` or `logP` in dyn/cm^2; converted through `units`), or three unnamed "
+          "columns r, rho, P in code units; the body's mass and radius are the profile's"),
       custom("bodies.K", "count", "(required)",
              "number of particles, a positive integer (`layout: file`: the file's)"),
       custom("bodies.K", "radius", "1",

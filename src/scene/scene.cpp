@@ -19,6 +19,7 @@
 #include "tidesph/io/star_file.hpp"
 #include "tidesph/scene/keys.hpp"
 #include "tidesph/scene/polytrope.hpp"
+#include "tidesph/scene/profile.hpp"
 
 namespace tidesph::scene {
 
@@ -74,6 +75,16 @@ void resolve_stars(Scene& scene, const YAML::Node& root,
   for (std::size_t k = 0; k < scene.bodies.size(); ++k) {
     Body& b = scene.bodies[k];
     const std::string key = "bodies." + std::to_string(k);
+    if (b.layout == Layout::profile) {
+      // Each particle's u is the profile's P / ((gamma - 1) rho): the gas must carry it.
+      if (!hydro || scene.hydro.eos != EquationOfState::adiabatic)
+        top.conflict(key + ".layout",
+                     "profile needs hydro.model = sph and hydro.eos = adiabatic (each particle "
+                     "starts with the profile's pressure, u = P / ((gamma - 1) rho))");
+      if (b.internal_energy)
+        top.conflict(key + ".internal_energy", "does not apply to layout: profile (the profile's)");
+      continue;
+    }
     if (b.layout == Layout::random) continue;
     double c0 = 0.0;
     if (b.layout == Layout::polytrope) {
@@ -229,9 +240,11 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     Body b;
     stars.emplace_back();
     const YAML::Node given = bodies[k];
-    b.layout = s.choice(
-        "layout", b.layout,
-        {{"random", Layout::random}, {"polytrope", Layout::polytrope}, {"file", Layout::file}});
+    b.layout = s.choice("layout", b.layout,
+                        {{"random", Layout::random},
+                         {"polytrope", Layout::polytrope},
+                         {"file", Layout::file},
+                         {"profile", Layout::profile}});
     // 2^40 particles is far beyond any machine; the bound keeps N's sum and its memory finite.
     b.count = s.integer(
         "count", 0, [](std::int64_t v) { return v > 0 && v <= (std::int64_t{1} << 40); },
@@ -250,10 +263,15 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     if (has_value(given["mass"]))
       b.mass = s.number("mass", 1.0, positive, "a positive number (the body's total mass)");
     b.file = s.text("file", "");
-    if ((b.layout == Layout::file) != !b.file.empty())
-      s.conflict(s.key_path("file"), b.file.empty() ? "layout: file needs file: PATH (a snapshot)"
-                                                    : "applies only with layout: file");
-    if (b.layout == Layout::file) {
+    const bool from_file = b.layout == Layout::file || b.layout == Layout::profile;
+    if (from_file != !b.file.empty())
+      s.conflict(s.key_path("file"),
+                 b.file.empty()
+                     ? std::string("layout: ") + (b.layout == Layout::file ? "file" : "profile") +
+                           " needs file: PATH (" +
+                           (b.layout == Layout::file ? "a snapshot" : "a profile") + ")"
+                     : std::string("applies only with layout: file or profile"));
+    if (from_file) {
       // Relative to the scene file's folder, so that a scene finds its stars wherever it runs.
       std::filesystem::path path(b.file);
       const std::filesystem::path scene_path(source);
@@ -261,6 +279,19 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
         path = scene_path.parent_path() / path;
       // Absolute, so that the resolved scene (scene.yaml, checkpoints) finds it from anywhere.
       b.file = std::filesystem::absolute(path).lexically_normal().string();
+    }
+    if (b.layout == Layout::profile) {
+      // The star's mass and radius are the profile's; its gas carries the profile's entropy.
+      const StellarProfile star = read_profile(
+          b.file, {scene.units.length_in_cm, scene.units.mass_in_g, scene.units.time_in_s()});
+      if (b.mass && !close_to(*b.mass, star.total_mass()))
+        s.conflict(s.key_path("mass"), "is not the profile's total mass (leave it out)");
+      if (has_value(given["radius"]))
+        s.conflict(s.key_path("radius"), "does not apply to layout: profile (the profile's)");
+      b.mass = star.total_mass();
+      b.radius = star.surface_radius();
+    }
+    if (b.layout == Layout::file) {
       const io::StarFile& star = stars.back().emplace(io::read_star_file(b.file, false));
       const auto n = static_cast<std::int64_t>(star.mass.size());
       if (has_value(given["count"]) && b.count != n)
@@ -540,11 +571,12 @@ void write_bodies(YAML::Emitter& out, const Scene& s) {
   out << YAML::BeginSeq;
   for (const Body& b : s.bodies) {
     out << YAML::BeginMap;
-    const char* layout_names[] = {"random", "polytrope", "file"};
+    const char* layout_names[] = {"random", "polytrope", "file", "profile"};
     out << YAML::Key << "layout" << YAML::Value << layout_names[static_cast<int>(b.layout)];
-    if (b.layout == Layout::file) out << YAML::Key << "file" << YAML::Value << b.file;
+    const bool from_file = b.layout == Layout::file || b.layout == Layout::profile;
+    if (from_file) out << YAML::Key << "file" << YAML::Value << b.file;
     out << YAML::Key << "count" << YAML::Value << b.count;
-    if (b.layout != Layout::file) out << YAML::Key << "radius" << YAML::Value << b.radius;
+    if (!from_file) out << YAML::Key << "radius" << YAML::Value << b.radius;
     if (b.orbit) {  // the centre and velocity follow from it
       out << YAML::Key << "orbit" << YAML::Value << YAML::BeginMap;
       if (b.orbit->beta > 0.0)

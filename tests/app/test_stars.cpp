@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "../scene/mesa_profile.hpp"
 #include "shipped_scene.hpp"
 #include "tidesph/app/simulation.hpp"
 #include "tidesph/scene/polytrope.hpp"
@@ -101,6 +102,81 @@ TEST(RelaxedStar, PolytropeN1p5KeepsItsProfileAndSize) {
 }
 TEST(RelaxedStar, PolytropeN1KeepsItsProfileAndSize) {
   check_star("2", "polytrope-g2-n10000.h5", 0.05);
+}
+
+// A star from a MESA-format profile (the n = 3 polytrope of M_sun and R_sun, gamma = 5/3 gas,
+// N = 10^4), relaxed as run/stars/make relaxes one (damped by -v / 0.1 for 5 dynamical times),
+// then left alone for 10: its shells stay on the profile's density within 3 % between 5 % and
+// 85 % of the mass, and r80 within 2 %. Measured (2 ranks): 2.7 % at t = 0 and at t = 10, all
+// of it in the outermost shell (the kernel's smoothing bias there, as for the polytropes above;
+// the inner shells within 1.4 %), r80 moving by 0.96 %. A gas that did not carry the profile's
+// entropy (u from a wrong pressure unit, or the polytropic relation) would be out of
+// equilibrium by the unit's error and collapse or expand by tens of per cent in a dynamical time.
+TEST(RelaxedStar, FromAMesaProfileKeepsItsProfileAndSize) {
+  const domain::Communicator comm = domain::Communicator::world();
+  const std::string units =
+      "units: {G: 1, length_in_cm: " + std::to_string(scene::mesa_solar_radius_cm) +
+      ", mass_in_g: " + std::to_string(scene::mesa_solar_mass_g) + "}\n";
+  const std::string physics =
+      "hydro: {gamma: 5/3, eos: adiabatic, formulation: conservative, viscosity: monaghan}\n"
+      "kernel: {q_max: 3}\ngravity: {self: tree}\n";
+  const double time_in_s =
+      scene::parse_scene(units + "hydro: {model: none}\nbodies:\n  - {count: 1}\n", "u.yaml")
+          .units.time_in_s();
+  // One file per rank: the ranks write at once.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("n3-profile-rank" + std::to_string(comm.rank()) + ".data");
+  testing::write_n3_mesa_profile(path, 4000, time_in_s);
+  const scene::Scene relax = scene::parse_scene(
+      units + physics + "bodies:\n  - {layout: profile, file: " + path.string() +
+          ", count: 10000}\ntime: {integrator: leapfrog, end: 5}\nrelaxation: {damping_time: "
+          "0.1}\n",
+      "relax-profile.yaml");
+  const RunResult relaxed = run_simulation(relax, comm, RunOptions::in_memory());
+  std::filesystem::remove(path);
+  // The relaxed star, every rank's particles, as the free run's start.
+  const Particles& p = relaxed.particles;
+  std::vector<double> fields;
+  for (std::size_t i = 0; i < p.n_local; ++i) {
+    for (int d = 0; d < 3; ++d) fields.push_back(p.position[i][d]);
+    for (int d = 0; d < 3; ++d) fields.push_back(p.velocity[i][d]);
+    fields.push_back(p.mass[i]);
+    fields.push_back(p.density[i]);
+    fields.push_back(p.internal_energy[i]);
+  }
+  fields = comm.allgather(fields);
+  std::vector<scene::InitialParticle> start;
+  for (std::size_t k = 0; k + 9 <= fields.size(); k += 9)
+    start.push_back({start.size(), Vec3(fields[k], fields[k + 1], fields[k + 2]),
+                     Vec3(fields[k + 3], fields[k + 4], fields[k + 5]), fields[k + 6],
+                     fields[k + 7], fields[k + 8]});
+  const scene::Scene alone = scene::parse_scene(
+      units + physics + "bodies:\n  - {count: 10000}\ntime: {integrator: leapfrog, end: 10}\n",
+      "profile-star.yaml");
+  const scene::LaneEmden solution(3.0);
+  const scene::Polytrope star = polytrope_of_mass_and_radius(solution, 1.0, 1.0, 1.0);
+  double initial_error = -1.0;
+  RunOptions options = RunOptions::in_memory();
+  options.on_row = [&](double time, const Particles& q) {
+    if (time == 0.0) {
+      if (comm.is_root()) std::printf(" profile star at t = 0:\n");
+      initial_error = profile_error(comm, q, solution, star);
+    }
+  };
+  const RunResult r = run_simulation(alone, start, comm, options);
+  if (comm.is_root()) std::printf(" profile star at t = 10:\n");
+  const double final_error = profile_error(comm, r.particles, solution, star);
+  const double r80 = r.history.front().totals.r80;
+  double worst = 0.0;
+  for (const auto& row : r.history) worst = std::max(worst, std::abs(row.totals.r80 / r80 - 1.0));
+  if (comm.is_root())
+    std::printf(
+        "profile star: profile error %.3f at t = 0, %.3f at t = 10; r80 %.4f, largest "
+        "change %.2e\n",
+        initial_error, final_error, r80, worst);
+  EXPECT_LT(initial_error, 0.03);
+  EXPECT_LT(final_error, 0.03);
+  EXPECT_LT(worst, 0.02);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // are uniform in the ball; an inverse_r body's are the same draws stretched radially, r = R s^(3/2)
 // for a uniform point at R s, so that the enclosed mass grows as r^2.
 
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -34,6 +35,10 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
 // close-packed lattice: low noise, no random draws).
 std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope& star,
                                       std::int64_t count);
+// The same lattice for any star: radius_at_mass_fraction(f) is the radius inside which the
+// fraction f of its mass lies.
+std::vector<Vec3> stretched_lattice(std::int64_t count,
+                                    const std::function<double(double)>& radius_at_mass_fraction);
 
 // The block of ids [first, last) that rank `rank` of `ranks` starts with.
 std::pair<std::size_t, std::size_t> initial_block(std::size_t count, int rank, int ranks);

@@ -27,7 +27,7 @@ enum class Profile { uniform, inverse_r };
 // polytrope of index n = 1 / (gamma - 1) from the Lane-Emden equation, a close-packed lattice
 // stretched radially to its enclosed-mass profile (scene/polytrope.hpp); or the gas of one of
 // our snapshots (a relaxed star).
-enum class Layout { random, polytrope, file };
+enum class Layout { random, polytrope, file, profile };
 
 struct ParticlesSection {
   std::uint64_t seed = 1;
@@ -48,7 +48,9 @@ struct Orbit {
 
 struct Body {
   Layout layout = Layout::random;
-  std::string file;        // layout file: the snapshot, resolved against the scene file's folder
+  // layout file: the snapshot; layout profile: the profile (scene/profile.hpp); resolved against
+  // the scene file's folder
+  std::string file;
   std::int64_t count = 0;  // layout file: the file's
   double radius = 1.0;
   std::array<double, 3> center{0.0, 0.0, 0.0};
