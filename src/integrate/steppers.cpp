@@ -100,7 +100,7 @@ void follow_orbit(const external::PointMass& hole, double substep_factor, double
     x += h * v_half;
     v = v_half + (0.5 * h) * hole.acceleration(x, v_half);
     // A velocity-dependent pull closes the kick implicitly, v = v_half + h/2 a(x, v): fixed-point
-    // iterations, each shrinking the error by about h |da/dv| (under 1e-2 on these substeps).
+    // iterations, each shrinking the error by about h |da/dv|, some a / r of h / (orbital time).
     for (int it = 0; implicit && it < 8; ++it) {
       const Vec3 next = v_half + (0.5 * h) * hole.acceleration(x, v);
       const double change = (next - v).squaredNorm();
