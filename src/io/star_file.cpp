@@ -16,8 +16,9 @@ double StarFile::total_mass() const { return std::accumulate(mass.begin(), mass.
 
 namespace {
 
-// The radius of the one polytrope body of the scene that made the file, 0 if it was not that.
-double polytrope_radius_of(hid_t file) {
+// The radius of the one polytrope or profile body of the scene that made the file, 0 if it was
+// not that.
+double model_radius_of(hid_t file) {
   if (!h5::has_link(file, "Code")) return 0.0;
   h5::Handle code = h5::open_group(file, "Code");
   if (!h5::has_link(code.get(), "SceneYAML")) return 0.0;
@@ -25,7 +26,9 @@ double polytrope_radius_of(hid_t file) {
     const YAML::Node scene = YAML::Load(h5::read_text(code.get(), "SceneYAML"));
     const YAML::Node bodies = scene["bodies"];
     if (!bodies.IsSequence() || bodies.size() != 1) return 0.0;
-    if (!bodies[0]["layout"] || bodies[0]["layout"].as<std::string>() != "polytrope") return 0.0;
+    if (!bodies[0]["layout"] || !bodies[0]["radius"]) return 0.0;
+    const std::string layout = bodies[0]["layout"].as<std::string>();
+    if (layout != "polytrope" && layout != "profile") return 0.0;
     return bodies[0]["radius"].as<double>();
   } catch (const YAML::Exception&) {
     return 0.0;
@@ -65,7 +68,7 @@ StarFile read_star_file(const std::string& path, bool particles) {
       return out;
     };
     star.position = vectors("Coordinates");
-    star.radius = polytrope_radius_of(file.get());
+    star.radius = model_radius_of(file.get());
     if (!(star.radius > 0.0)) {
       Vec3 com = Vec3::Zero();
       const double total = star.total_mass();

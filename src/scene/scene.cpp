@@ -286,8 +286,8 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
           b.file, {scene.units.length_in_cm, scene.units.mass_in_g, scene.units.time_in_s()});
       if (b.mass && !close_to(*b.mass, star.total_mass()))
         s.conflict(s.key_path("mass"), "is not the profile's total mass (leave it out)");
-      if (has_value(given["radius"]))
-        s.conflict(s.key_path("radius"), "does not apply to layout: profile (the profile's)");
+      if (has_value(given["radius"]) && !close_to(b.radius, star.surface_radius()))
+        s.conflict(s.key_path("radius"), "is not the profile's radius (leave it out)");
       b.mass = star.total_mass();
       b.radius = star.surface_radius();
     }
@@ -576,7 +576,8 @@ void write_bodies(YAML::Emitter& out, const Scene& s) {
     const bool from_file = b.layout == Layout::file || b.layout == Layout::profile;
     if (from_file) out << YAML::Key << "file" << YAML::Value << b.file;
     out << YAML::Key << "count" << YAML::Value << b.count;
-    if (!from_file) out << YAML::Key << "radius" << YAML::Value << b.radius;
+    // A profile's radius is written as derived (a star file made from it knows its size).
+    if (b.layout != Layout::file) out << YAML::Key << "radius" << YAML::Value << b.radius;
     if (b.orbit) {  // the centre and velocity follow from it
       out << YAML::Key << "orbit" << YAML::Value << YAML::BeginMap;
       if (b.orbit->beta > 0.0)

@@ -21,8 +21,9 @@ struct StarFile {
   double sound_speed0 = 0.0;  // c_s0: K = c_s0^2 / gamma (rho0 = 1)
   double gravitational_constant = 0.0;
   double time = 0.0;
-  // The star's radius: the polytrope's R when the file's scene made one body, a polytrope;
-  // otherwise the largest distance of a particle from the centre of mass.
+  // The star's radius: the polytrope's or profile's R when the file's scene made one body, a
+  // polytrope or a profile star; otherwise the largest distance of a particle from its centre of
+  // mass.
   double radius = 0.0;
 
   double total_mass() const;
