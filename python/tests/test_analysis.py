@@ -226,3 +226,22 @@ def test_self_intersection_of_a_precessed_ellipse():
     # and the formula gives the apocentre.
     assert abs(analysis.self_intersection_radius(1.0, 9.0, math.radians(60)) - 1.8 / (1 - 0.8 * math.cos(math.radians(30)))) < 1e-12
     assert abs(analysis.self_intersection_radius(1.0, 9.0, 0.0) - 9.0) < 1e-12
+
+
+def test_fallback_summary_finds_the_peak_and_the_late_slope():
+    # A rate rising to its peak at t = 10 and falling as t^(-5/3) after, in 39 log bins from 1 to
+    # 300: the fit beyond 3 t_peak recovers -5/3 to round-off and its error is ~0; with every
+    # second bin's rate scattered by +-10 % the slope stays within 0.1 of it and the error grows
+    # to a few hundredths. A fit that took in the rise (from 0.3 t_peak) would give -1.0.
+    edges = np.logspace(0, np.log10(300), 40)
+    t = np.sqrt(edges[1:] * edges[:-1])
+    rate = np.where(t < 10, (t / 10) ** 2, (t / 10) ** (-5.0 / 3.0))
+    s = analysis.fallback_summary(edges, rate, particle_mass=1e-9)
+    assert abs(s["peak_time"] - t[np.argmax(rate)]) < 1e-12 and s["peak_rate"] == rate.max()
+    assert abs(s["slope"] + 5.0 / 3.0) < 1e-9 and s["slope_error"] < 1e-9
+    noisy = rate * np.where(np.arange(len(rate)) % 2 == 0, 1.1, 0.9)
+    s = analysis.fallback_summary(edges, noisy, particle_mass=1e-9)
+    assert abs(s["slope"] + 5.0 / 3.0) < 0.1 and 0.005 < s["slope_error"] < 0.1
+    # Bins of fewer than 10 particles are left out: with particles of 0.01 only the early tail
+    # counts, and with too few bins there is no slope.
+    assert math.isnan(analysis.fallback_summary(edges, rate, particle_mass=10.0)["slope"])

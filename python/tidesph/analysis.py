@@ -213,6 +213,31 @@ def fallback_rate(t_return, m, bins=39, span=300.0):
     return edges, counts / np.diff(edges)
 
 
+def fallback_summary(edges, rate, particle_mass, late=3.0, least=10):
+    """The fall-back rate's peak (rate and time, at the bin centres' geometric means) and the
+    power-law slope of its late decline: a least-squares line through log rate against log t over
+    the bins from `late` times the peak's time on that hold at least `least` particles (fewer
+    make the rate's noise, sqrt(count), larger than a tenth of it), with the slope's standard
+    error from the scatter about the line. Returns a dict (slope and error NaN with fewer than
+    four such bins). A full disruption's debris gives -5/3 (a flat dM/de); a surviving core's
+    pull steepens it towards -9/4 (Coughlin & Nixon 2019)."""
+    edges = np.asarray(edges, float)
+    rate = np.asarray(rate, float)
+    centres = np.sqrt(edges[1:] * edges[:-1])
+    peak = int(np.argmax(rate))
+    out = dict(peak_rate=float(rate[peak]), peak_time=float(centres[peak]), slope=math.nan,
+               slope_error=math.nan, fitted_bins=0)
+    counts = rate * np.diff(edges) / particle_mass
+    use = (centres >= late * centres[peak]) & (counts >= least)
+    if use.sum() >= 4:
+        x, y = np.log10(centres[use]), np.log10(rate[use])
+        slope, intercept = np.polyfit(x, y, 1)
+        residual = y - (slope * x + intercept)
+        error = math.sqrt(float(np.sum(residual ** 2)) / (len(x) - 2) / float(np.sum((x - x.mean()) ** 2)))
+        out.update(slope=float(slope), slope_error=error, fitted_bins=int(use.sum()))
+    return out
+
+
 def disruption(snap, star_mass=1.0, star_radius=1.0, pericentre_time=None, bins=60):
     """A tidal disruption's outcome in one snapshot, as fractions of the gas mass: remnant
     (self-bound), stripped (1 - remnant), and of the debris bound to the point mass and unbound;
@@ -245,6 +270,7 @@ def disruption(snap, star_mass=1.0, star_radius=1.0, pericentre_time=None, bins=
             t = pericentre_time + return_period(snap["G"] * hole, eps[bound])
             edges, values = fallback_rate(t, m[bound])
             out["fallback_edges"], out["fallback"] = edges.tolist(), values.tolist()
+            out.update(fallback_summary(edges, values / total, float(np.min(m)) / total))
         out["spread"] = spread
         out["tidal_radius"] = tidal
     return out

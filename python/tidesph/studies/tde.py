@@ -33,6 +33,22 @@ from tidesph.analysis import disruption
 # The penetration factors of full disruption that Guillochon & Ramirez-Ruiz 2013 (ApJ 767, 25;
 # grid hydrodynamics, FLASH) and Mainetti et al. 2017 (A&A 600, A124; SPH and others) give.
 FULL_DISRUPTION = {"5/3": {"GRR13": 0.90, "M17": 0.92}, "4/3": {"GRR13": 1.85, "M17": 2.01}}
+# The mass bound to the hole after a disruption (of the star's; Guillochon & Ramirez-Ruiz 2013,
+# their fits' table for partial disruptions), by the star's gamma and beta.
+GRR13_BOUND = {"5/3": {0.6: 0.025, 0.7: 0.123, 0.8: 0.279, 0.9: 0.460},
+               "4/3": {1.0: 0.037, 1.2: 0.106, 1.4: 0.202, 1.6: 0.305, 1.8: 0.428}}
+# The tde scene's units (the Sun) and the time and rate units they give: one dynamical time
+# sqrt(R^3 / G M) in years, and one star mass per dynamical time in solar masses a year.
+G_CGS, R_SUN_CM, M_SUN_G, YEAR_S = 6.674e-8, 6.957e10, 1.989e33, 3.15576e7
+DYNAMICAL_TIME_YR = (R_SUN_CM ** 3 / (G_CGS * M_SUN_G)) ** 0.5 / YEAR_S
+
+
+def grr13_bound(gamma, beta):
+    """GRR13's bound mass at this (gamma, beta), or None where their table has no row."""
+    for b, value in GRR13_BOUND.get(gamma, {}).items():
+        if abs(b - beta) < 1e-9:
+            return value
+    return None
 
 
 def scene_sets(gamma, beta, star, end, gas_gamma):
@@ -67,9 +83,14 @@ def sweep(args):
             with open(os.path.join(run_dir, "analysis.json"), "w") as f:
                 json.dump(result, f)
             rows.append(result)
-            print("star gamma %s (gas %s) beta %5.3f: stripped %.4f (bound %.4f, unbound %.4f), remnant %.4f, t = %.2f, wall %.0f s"
-                  % (gamma, args.gas_gamma, beta, result["stripped"], result["bound"], result["unbound"], result["remnant"],
-                     result["time"], wall), flush=True)
+            reference = grr13_bound(gamma, beta)
+            print("star gamma %s (gas %s) beta %5.3f: stripped %.4f (bound %.4f%s, unbound %.4f), remnant %.4f, "
+                  "peak fall-back %.3g M/t_dyn at t = %.0f, late slope %.2f +- %.2f, t = %.2f, wall %.0f s"
+                  % (gamma, args.gas_gamma, beta, result["stripped"], result["bound"],
+                     "" if reference is None else " against GRR13's %.3f" % reference, result["unbound"],
+                     result["remnant"], result.get("peak_rate", math.nan), result.get("peak_time", math.nan),
+                     result.get("slope", math.nan), result.get("slope_error", math.nan), result["time"], wall),
+                  flush=True)
             write_csv(csv_path, rows)
     plot(args.out, rows)
 
@@ -77,17 +98,26 @@ def sweep(args):
 def write_csv(path, rows):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["gamma", "gas_gamma", "beta", "stripped", "bound", "unbound", "remnant", "peak_density_ratio",
-                    "core_mass", "time", "wall_s", "n"])
+        w.writerow(["gamma", "gas_gamma", "beta", "stripped", "bound", "grr13_bound", "unbound", "remnant",
+                    "peak_density_ratio", "core_mass", "peak_rate", "peak_time", "late_slope", "late_slope_error",
+                    "time", "wall_s", "n"])
         for r in sorted(rows, key=lambda r: (r["gamma"], r["beta"])):
+            reference = grr13_bound(r["gamma"], r["beta"])
             w.writerow([r["gamma"], r.get("gas_gamma", r["gamma"]), r["beta"], round(r["stripped"], 4),
-                        round(r["bound"], 4), round(r["unbound"], 4), round(r["remnant"], 4),
+                        round(r["bound"], 4), "" if reference is None else reference, round(r["unbound"], 4),
+                        round(r["remnant"], 4),
                         "%.3g" % (r["peak_density"] / r["initial_peak_density"]) if "initial_peak_density" in r else "",
-                        round(r["core_mass"], 4) if "core_mass" in r else "", r["time"],
-                        round(r["wall"], 1), r["n"]])
+                        round(r["core_mass"], 4) if "core_mass" in r else "",
+                        "%.4g" % r["peak_rate"] if "peak_rate" in r else "",
+                        "%.4g" % r["peak_time"] if "peak_time" in r else "",
+                        "%.3f" % r["slope"] if r.get("slope") == r.get("slope") and "slope" in r else "",
+                        "%.3f" % r["slope_error"] if r.get("slope_error") == r.get("slope_error") and "slope_error" in r
+                        else "",
+                        r["time"], round(r["wall"], 1), r["n"]])
 
 
 def plot(out, rows):
+    plot_physical_fallback(out, rows)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -159,6 +189,41 @@ def plot(out, rows):
         fig.tight_layout()
         fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
+
+
+def plot_physical_fallback(out, rows):
+    """dM/dt against t of a few encounters of each star, for the Sun and a 10^6 solar-mass hole:
+    years and solar masses a year, with t^(-5/3) and t^(-9/4) beside them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    shown = {"5/3": (0.6, 0.7, 0.8, 0.9, 1.0), "4/3": (1.2, 1.6, 2.0)}
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    ends = []
+    for r in sorted(rows, key=lambda r: (r["gamma"], r["beta"])):
+        if "fallback" not in r or not any(abs(r["beta"] - b) < 1e-9 for b in shown.get(r["gamma"], ())):
+            continue
+        edges = np.array(r["fallback_edges"]) * DYNAMICAL_TIME_YR
+        centres = np.sqrt(edges[1:] * edges[:-1])
+        rate = np.array(r["fallback"]) / DYNAMICAL_TIME_YR  # M_sun per year
+        keep = rate > 1e-3 * rate.max()
+        ax.plot(centres[keep], rate[keep], "-" if r["gamma"] == "5/3" else "--", lw=1.2,
+                label="gamma %s star, beta %.2f" % (r["gamma"], r["beta"]))
+        ends.append((centres[keep][np.argmax(rate[keep])], rate[keep].max()))
+    if ends:
+        t0, top = max(ends, key=lambda e: e[1])
+        t = np.logspace(np.log10(t0 * 1.5), np.log10(t0 * 60), 10)
+        ax.plot(t, top * (t / t[0]) ** (-5.0 / 3.0), "k:", lw=1, label="t^(-5/3)")
+        ax.plot(t, top * (t / t[0]) ** (-9.0 / 4.0), "k-.", lw=1, label="t^(-9/4)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("time (years), the Sun and a 10^6 M_sun hole")
+    ax.set_ylabel("fall-back rate (M_sun / year)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "tde-fallback-physical.png"), dpi=110)
+    plt.close(fig)
 
 
 def intersection(run_dirs):
@@ -234,7 +299,10 @@ def main(argv=None):
         for d in sorted(os.listdir(args.out)):
             f = os.path.join(args.out, d, "analysis.json")
             if os.path.exists(f):
-                rows.append(json.load(open(f)))
+                row = json.load(open(f))
+                if "fallback" in row and "peak_rate" not in row:  # written before the summary
+                    row.update(analysis.fallback_summary(row["fallback_edges"], row["fallback"], 1.0 / row["n"]))
+                rows.append(row)
         write_csv(os.path.join(args.out, "tde.csv"), rows)
         plot(args.out, rows)
 
