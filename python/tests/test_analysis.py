@@ -242,6 +242,6 @@ def test_fallback_summary_finds_the_peak_and_the_late_slope():
     noisy = rate * np.where(np.arange(len(rate)) % 2 == 0, 1.1, 0.9)
     s = analysis.fallback_summary(edges, noisy, particle_mass=1e-9)
     assert abs(s["slope"] + 5.0 / 3.0) < 0.1 and 0.005 < s["slope_error"] < 0.1
-    # Bins of fewer than 10 particles are left out: with particles of 0.01 only the early tail
-    # counts, and with too few bins there is no slope.
+    # Bins of fewer than 10 particles are left out: with particles of mass 10 (rates under 1 in
+    # bins of width under 10) no bin counts, and with too few bins there is no slope.
     assert math.isnan(analysis.fallback_summary(edges, rate, particle_mass=10.0)["slope"])

@@ -185,7 +185,8 @@ def self_intersection_radius(r_p, r_a, advance):
     """Where a returning stream on an orbit of apsides r_p, r_a meets its outgoing part when its
     pericentre has advanced by `advance` (radians): the two ellipses of the same shape rotated by
     the advance cross at true anomaly pi + advance / 2, r = (1 + e) r_p / (1 - e cos(advance / 2)),
-    e = (r_a - r_p) / (r_a + r_p) (infinite without an advance)."""
+    e = (r_a - r_p) / (r_a + r_p). Without an advance the ellipses coincide, and this is the
+    apocentre (the callers report no crossing there)."""
     e = (r_a - r_p) / (r_a + r_p)
     denominator = 1.0 - e * math.cos(0.5 * advance)
     return (1.0 + e) * r_p / denominator if denominator > 0 else math.inf
@@ -217,7 +218,7 @@ def fallback_summary(edges, rate, particle_mass, late=3.0, least=10):
     """The fall-back rate's peak (rate and time, at the bin centres' geometric means) and the
     power-law slope of its late decline: a least-squares line through log rate against log t over
     the bins from `late` times the peak's time on that hold at least `least` particles (fewer
-    make the rate's noise, sqrt(count), larger than a tenth of it), with the slope's standard
+    make the rate's noise, sqrt(count) / count, larger than a third of it), with the slope's standard
     error from the scatter about the line. Returns a dict (slope and error NaN with fewer than
     four such bins). A full disruption's debris gives -5/3 (a flat dM/de); a surviving core's
     pull steepens it towards -9/4 (Coughlin & Nixon 2019)."""

@@ -7,7 +7,7 @@ logP in cgs), for run/scenes/relax-profile.yaml and as an example of the format 
 
 Lane-Emden's theta'' + (2 / xi) theta' + theta^3 = 0 by classic RK4 (20 steps a zone), the
 enclosed mass by the trapezoid rule between its nodes, the star rho = rho_c theta^3,
-P = K rho^(4/3) with G = 6.674e-8 (cgs); the last zone sits just inside the surface
+P = K rho^(4/3) with G = 6.67430e-8 (cgs); the last zone sits just inside the surface
 (xi_1 (1 - 1e-6)), where a MESA model's photosphere would be.
 """
 import math
@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-G_CGS = 6.674e-8
+G_CGS = 6.67430e-8  # CODATA 2018
 M_SUN, R_SUN = 1.9884e33, 6.957e10  # MESA's
 
 

@@ -129,8 +129,16 @@ Restart prepare_restart(const tidesph::domain::Communicator& comm, const Command
   path = comm.broadcast(path);
   stored = comm.broadcast(stored);
 
-  const tidesph::scene::Scene original = agreed_scene(comm, stored, path + " (its scene)", {});
+  tidesph::scene::Scene original = agreed_scene(comm, stored, path + " (its scene)", {});
   Restart r{path, agreed_scene(comm, stored, path + " (its scene)", cl.overrides)};
+  // A checkpoint whose scene has no time.external_substep was written by a build that kicked the
+  // point mass's pull with the other forces: its run goes on that way unless --set says else.
+  if (stored.find("external_substep") == std::string::npos) {
+    original.time.external_substep = 0.0;
+    bool set = false;
+    for (const auto& o : cl.overrides) set = set || o.rfind("time.external_substep=", 0) == 0;
+    if (!set) r.scene.time.external_substep = 0.0;
+  }
   bool dir_set = false;
   for (const auto& o : cl.overrides) dir_set = dir_set || o.rfind("output.dir=", 0) == 0;
   if (!dir_set) r.scene.output.dir = fs::path(path).parent_path().string();

@@ -55,16 +55,20 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
         com += (star.mass[k] / total) * star.position[k];
         com_velocity += (star.mass[k] / total) * star.velocity[k];
       }
-      // u: the body's, else the file's evolved one (same gamma), else from the file's pressure
-      // K rho^gamma(file) with this gamma (the run's polytropic relation when they agree).
+      // u: the body's, else the file's evolved one (same gamma), else the file's pressure with
+      // this gamma: (gamma(file) - 1) rho u(file) where the file has u (a star of any entropy
+      // profile), else K rho^gamma(file) (the run's polytropic relation when they agree).
       const bool same_gamma = std::abs(star.gamma - scene.hydro.gamma) <= 1e-12 * star.gamma;
       const double file_k = star.sound_speed0 * star.sound_speed0 / star.gamma;
       for (std::size_t k = 0; k < star.mass.size(); ++k) {
-        const double u = body.internal_energy                          ? *body.internal_energy
-                         : !star.internal_energy.empty() && same_gamma ? star.internal_energy[k]
-                         : same_gamma                                  ? std::nan("")
-                                      : file_k * std::pow(star.density[k], star.gamma - 1.0) /
-                                            (scene.hydro.gamma - 1.0);
+        const bool has_u = !star.internal_energy.empty();
+        const double u =
+            body.internal_energy  ? *body.internal_energy
+            : has_u && same_gamma ? star.internal_energy[k]
+            : has_u ? (star.gamma - 1.0) * star.internal_energy[k] / (scene.hydro.gamma - 1.0)
+            : same_gamma
+                ? std::nan("")
+                : file_k * std::pow(star.density[k], star.gamma - 1.0) / (scene.hydro.gamma - 1.0);
         out.push_back({next++, center + (star.position[k] - com),
                        velocity + (star.velocity[k] - com_velocity), star.mass[k], star.density[k],
                        u});

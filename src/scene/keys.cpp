@@ -402,11 +402,10 @@ std::vector<KeySpec> time_keys() {
           "time", "fext", [](auto& s) -> auto& { return s.time.fext; }, at_least(0.0),
           "a number >= 0 (0: no external-force criterion)", "0.05",
           "the external-force criterion, ours (docs/physics.md §7: the seed has none): dt_ext = "
-          "fext * sqrt(d "
-          "/ "
-          "|a_ext|), d = r (Newtonian) or r - a (Paczynski-Wiita; when absorbing, particles inside "
-          "1.2 a, all plunging, do not bound it); named `ext` in dt_limiter; 0 turns it off, the "
-          "seed's choice. Acts only with a point mass"),
+          "fext * sqrt(d / |a_ext|), d = r (Newtonian) or r - a (Paczynski-Wiita and "
+          "generalized_newtonian; when absorbing, particles inside 1.2 a, all plunging, do not "
+          "bound it, nor does any particle inside r < a); named `ext` in dt_limiter; 0 turns it "
+          "off, the seed's choice. Acts only with a point mass"),
       number(
           "time", "external_substep", [](auto& s) -> auto& { return s.time.external_substep; },
           at_least(0.0), "a number >= 0 (0: no substeps)", "0.0005",

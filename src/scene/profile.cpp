@@ -80,8 +80,8 @@ StellarProfile read_profile(const std::string& path, const ProfileUnits& units) 
   if (first_row > 0) {
     names = lines[first_row - 1];
     if (std::any_of(names.begin(), names.end(), [](const std::string& t) { return number(t); }))
-      throw InputError(path + ": a row of the table is not numbers (" + std::to_string(first_row) +
-                       "th line of data or header)");
+      throw InputError(path + ": a row of the table is not numbers (the " +
+                       std::to_string(first_row) + "-th line that is neither blank nor a comment)");
   }
   std::vector<std::vector<double>> rows;
   for (std::size_t k = first_row; k < lines.size(); ++k) {

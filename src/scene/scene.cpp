@@ -186,9 +186,7 @@ void resolve_orbits(Scene& scene, const std::vector<std::optional<io::StarFile>>
       // orbit is the two-body one, in G (M_bh + m).
       // A parabolic orbit about a fixed hole with a horizon is parabolic in its own potential.
       const external::Potential potential = scene.black_hole.potential;
-      const bool relativistic = !live && o.eccentricity == 1.0 &&
-                                (potential == external::Potential::paczynski_wiita ||
-                                 potential == external::Potential::generalized_newtonian);
+      const bool relativistic = !live && o.eccentricity == 1.0 && external::has_horizon(potential);
       const external::OrbitState state =
           relativistic ? external::incoming_parabolic_state(potential, scene.units.G * hole_mass,
                                                             scene.black_hole.schwarzschild_radius,
@@ -402,6 +400,13 @@ void read_time(Section& top, Scene& scene, const std::string& source) {
       if (scene.black_hole.potential != external::Potential::none && scene.black_hole.live)
         s.conflict("time.step_levels",
                    "individual steps need a fixed point mass (black_hole.live = false)");
+      // A particle inside r < a waits for the base's end to be absorbed: on substeps it stops
+      // there; kicked with the other forces it would be flung back out by the unfloored pull.
+      if (scene.black_hole.potential != external::Potential::none && scene.black_hole.absorb &&
+          !(t.external_substep > 0.0))
+        s.conflict("time.step_levels",
+                   "individual steps with an absorbing point mass need its substeps "
+                   "(time.external_substep > 0)");
     }
     if (t.dt_min >= t.dt_initial)
       s.fail("time.dt_min", "a number below time.dt_initial", s.child("dt_min"));
@@ -499,9 +504,7 @@ Scene parse_scene_text(const std::string& yaml_text, const std::string& source,
     Section s(top.child("black_hole"), "black_hole", source);
     auto& b = scene.black_hole;
     read_table_keys(s, scene, "black_hole");
-    const bool horizon = b.potential == external::Potential::paczynski_wiita ||
-                         b.potential == external::Potential::generalized_newtonian;
-    if (horizon && !(b.schwarzschild_radius > 0.0))
+    if (external::has_horizon(b.potential) && !(b.schwarzschild_radius > 0.0))
       s.fail("black_hole.schwarzschild_radius",
              "a positive number with paczynski_wiita or generalized_newtonian",
              s.child("schwarzschild_radius"));

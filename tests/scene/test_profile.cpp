@@ -44,11 +44,12 @@ std::filesystem::path write_mesa_profile(int rows, double time_in_s) {
 }
 
 TEST(Profile, AMesaFileOfTheLaneEmdenStarLoadsAsThePolytrope) {
-  // 4000 zones: interpolation errs by less than a zone's width, 2.5e-4 of R, in the radius of a
-  // particle (and by the m^(1/3) interpolation's ~1e-6 relative at the centre): 1e-3 of each
-  // radius bounds both, while a profile read in the wrong units (R in cm taken as R_sun) or
-  // with its log columns read as values misplaces every particle by orders of magnitude, and
-  // one off by a zone's mass by ~1e-3 at the surface only.
+  // 4000 zones: linear interpolation in m^(1/3) between zones of 2.5e-4 R errs by the square
+  // of the spacing times the curvature of r(m^(1/3)), measured 2.2e-7 of a particle's radius at
+  // the worst; 1e-5 bounds it, while a profile read in the wrong units (R in cm taken as R_sun)
+  // or with its log columns read as values misplaces every particle by orders of magnitude,
+  // and one off by a zone (its rows shifted against the masses) by 2.5e-4 of R, 1e-3 of the
+  // outer particles' radii.
   const double time_in_s = time_unit();
   const auto path = write_mesa_profile(4000, time_in_s);
   const Scene from_profile =
@@ -77,8 +78,8 @@ TEST(Profile, AMesaFileOfTheLaneEmdenStarLoadsAsThePolytrope) {
   }
   std::printf("profile against polytrope: largest |dx| / r %.2e, largest |du| / u %.2e\n", worst,
               worst_u);
-  EXPECT_LT(worst, 1e-3);
-  EXPECT_LT(worst_u, 1e-3);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LT(worst_u, 1e-5);
   std::filesystem::remove(path);
 }
 

@@ -146,6 +146,9 @@ TEST(Scene, CombinationsWithoutAMeaningAreRefused) {
   refused({"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian",
            "black_hole.live=true"},
           "time.step_levels: individual steps need a fixed point mass (black_hole.live = false)");
+  refused({"time.step_levels=3", "time.integrator=leapfrog", "black_hole.potential=newtonian",
+           "time.external_substep=0"},
+          "time.step_levels: individual steps with an absorbing point mass need its substeps");
   refused({"black_hole.potential=generalized_newtonian", "black_hole.live=true"},
           "black_hole.live: the generalized_newtonian potential needs a fixed point mass");
   refused({"black_hole.potential=generalized_newtonian", "black_hole.schwarzschild_radius=0"},

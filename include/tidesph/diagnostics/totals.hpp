@@ -17,7 +17,9 @@ struct Totals {
   double e_kin = 0.0;   // sum m v^2 / 2
   double e_int = 0.0;   // sum m u(rho) (docs/physics.md §2)
   double e_grav = 0.0;  // (1/2) sum_i m_i phi_i, no self-energy (docs/physics.md §3)
-  double e_ext = 0.0;   // sum m psi(x_i) in the point mass's potential (docs/physics.md §7)
+  // sum m psi(x_i) in the point mass's potential, or what makes e_kin + e_ext its constant
+  // where the pull depends on v (PointMass::energy_beyond_kinetic; docs/physics.md §7)
+  double e_ext = 0.0;
   Vec3 momentum = Vec3::Zero();
   double lz = 0.0;  // sum m k (x v_y - y v_x), about the point mass at the origin (k: below)
   Vec3 center_of_mass = Vec3::Zero();

@@ -52,7 +52,7 @@ struct Physics {
   // Evaluation::hole_acceleration.
   bool live_hole = false;
   // > 0: the leapfrogs integrate the point mass's pull on substeps of their own, each at most
-  // external_substep * PointMass::step_bound at the particle (time.external_substep; resolved to
+  // external_substep * PointMass::orbit_time at the particle (time.external_substep; resolved to
   // 0 for RK4 and a live point mass): the evaluations leave it out of `acceleration`.
   double external_substep = 0.0;
   // The compiled loops even where the CPU has AVX-512 (TIDESPH_KERNELS=portable, CodePath).

@@ -107,10 +107,12 @@ def knobs(scene, n):
         out.append(("gravity", f"tree {angle:g}", ["gravity.self=tree", f"gravity.opening_angle={angle}"]))
     for s in (4, 2, 0.5, 0.25):
         out.append(("time step", f"steps x{s:g}", step_scale(s, scene)))
-    if scene == "evrard":  # individual time steps are leapfrog's, without an absorbing hole
+    if scene == "evrard":  # the step-level knob is the evrard study's
         for levels in (0, 3, 5, 8):
             out.append(("step levels", f"levels {levels}", [f"time.step_levels={levels}"]))
-    out.append(("integrator", "leapfrog", ["time.integrator=leapfrog"]))
+    # With a point mass, the pull in the kicks, as docs/accuracy.md measured it (its substeps,
+    # time.external_substep, are run/bench orbit's study).
+    out.append(("integrator", "leapfrog", ["time.integrator=leapfrog", "time.external_substep=0"]))
     out.append(("integrator", "rk4", ["time.integrator=rk4", "time.step_levels=0"]))
     if scene != "evrard":  # the adiabatic Evrard gas has no seed formulation (scene.cpp)
         out.append(("formulation", "conservative + monaghan",

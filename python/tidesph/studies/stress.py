@@ -42,11 +42,15 @@ def case(ident, what, expect, scene=None, text=None, sets=(), ranks=2, limit=600
                 ranks=ranks, limit=limit, quick=quick)
 
 
+# The leapfrog cases with a point mass kick its pull with the other forces, as docs/stress.md
+# measured them (time.external_substep: the orbit's own substeps are run/bench orbit's study).
+NO_SUBSTEPS = "time.external_substep=0"
+
 CASES = [
     case("tidal-v3-100", "tidal-v3 to t = 100 (4x the seed's run)", "completes",
          scene="tidal-v3", sets=["time.end=100"], quick=False, limit=1800),
     case("kepler-leapfrog", "test particle, 1000 Kepler orbits, leapfrog, dt = T/64", "completes",
-         text=KEPLER, sets=["time.integrator=leapfrog", "time.fext=0", "time.dt_fixed=%r" % (PERIOD / 64),
+         text=KEPLER, sets=["time.integrator=leapfrog", NO_SUBSTEPS, "time.fext=0", "time.dt_fixed=%r" % (PERIOD / 64),
                             "time.end=%r" % (1000 * PERIOD), "output.snapshot_every=0"], ranks=1),
     case("kepler-rk4", "test particle, 1000 Kepler orbits, rk4, dt = T/64", "completes",
          text=KEPLER, sets=["time.fext=0", "time.dt_fixed=%r" % (PERIOD / 64),
@@ -104,19 +108,19 @@ CASES = [
          scene="evrard", sets=["bodies.0.count=2000", "time.end=3"]),
     # Runaways that stay finite: the energy guard (time.energy_guard) must stop them.
     case("radial-fixed-step", "test particle falling radially through the point mass, leapfrog, dt = 0.01",
-         "stops", text=RADIAL, sets=["time.integrator=leapfrog", "time.fext=0", "time.dt_fixed=0.01",
+         "stops", text=RADIAL, sets=["time.integrator=leapfrog", NO_SUBSTEPS, "time.fext=0", "time.dt_fixed=0.01",
                                      "time.end=2"], ranks=1),
     case("plunge-rk4", "test particle, e = 0.9975 (r_p = 1.25e-3), rk4, adaptive step, two pericentres",
          "completes", text=PLUNGE, sets=["time.end=5"], ranks=1),
     case("plunge-leapfrog", "the same with leapfrog (its adaptive step is not time-symmetric)", "completes or stops",
-         text=PLUNGE, sets=["time.integrator=leapfrog", "time.end=5"], ranks=1),
+         text=PLUNGE, sets=["time.integrator=leapfrog", NO_SUBSTEPS, "time.end=5"], ranks=1),
     case("tidal-3990-leapfrog", "tidal-v3 at 3990 with leapfrog to t = 1 (the seed viscosity's runaway)",
-         "stops", scene="tidal-v3", sets=["bodies.0.count=3990", "time.integrator=leapfrog", "time.end=1"]),
+         "stops", scene="tidal-v3", sets=["bodies.0.count=3990", "time.integrator=leapfrog", NO_SUBSTEPS, "time.end=1"]),
     case("tidal-3990-steps-x4", "tidal-v3 at 3990, rk4, the four step constants and fext x4, to t = 1",
          "stops", scene="tidal-v3", sets=["bodies.0.count=3990", "time.fffl=1.2", "time.fhcc=1.2",
                                           "time.frcv=1.2", "time.fhcv=1.2", "time.fext=0.2", "time.end=1"]),
     case("tidal-3990-monaghan", "the same with hydro.viscosity = monaghan", "completes",
-         scene="tidal-v3", sets=["bodies.0.count=3990", "time.integrator=leapfrog",
+         scene="tidal-v3", sets=["bodies.0.count=3990", "time.integrator=leapfrog", NO_SUBSTEPS,
                                  "hydro.viscosity=monaghan", "time.end=1"]),
 ]
 

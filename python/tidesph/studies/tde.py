@@ -39,7 +39,7 @@ GRR13_BOUND = {"5/3": {0.6: 0.025, 0.7: 0.123, 0.8: 0.279, 0.9: 0.460},
                "4/3": {1.0: 0.037, 1.2: 0.106, 1.4: 0.202, 1.6: 0.305, 1.8: 0.428}}
 # The tde scene's units (the Sun) and the time and rate units they give: one dynamical time
 # sqrt(R^3 / G M) in years, and one star mass per dynamical time in solar masses a year.
-G_CGS, R_SUN_CM, M_SUN_G, YEAR_S = 6.674e-8, 6.957e10, 1.989e33, 3.15576e7
+G_CGS, R_SUN_CM, M_SUN_G, YEAR_S = 6.67430e-8, 6.957e10, 1.989e33, 3.15576e7
 DYNAMICAL_TIME_YR = (R_SUN_CM ** 3 / (G_CGS * M_SUN_G)) ** 0.5 / YEAR_S
 
 
@@ -300,7 +300,7 @@ def main(argv=None):
             f = os.path.join(args.out, d, "analysis.json")
             if os.path.exists(f):
                 row = json.load(open(f))
-                if "fallback" in row and "peak_rate" not in row:  # written before the summary
+                if "fallback" in row and "peak_rate" not in row:  # a file without the summary
                     row.update(analysis.fallback_summary(row["fallback_edges"], row["fallback"], 1.0 / row["n"]))
                 rows.append(row)
         write_csv(os.path.join(args.out, "tde.csv"), rows)
