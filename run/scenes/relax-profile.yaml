@@ -2,7 +2,8 @@
 # code units; run/stars/README.md) to hydrostatic equilibrium: the gas (gamma = 5/3, adiabatic)
 # starts on the profile's own entropy, u = P / ((gamma - 1) rho), and every particle is damped by
 # -v / 0.1 for 5 dynamical times. With these units (the Sun, G = 1) a 1 M_sun, 1 R_sun model's
-# dynamical time is 1. run/stars/make profile FILE makes a star file of its last snapshot; the
+# dynamical time is 1. run/stars/make profile FILE makes a star file of its last snapshot, with
+# the end and the damping time scaled to the model's own sqrt(R^3 / G M); the
 # default file is written by run/stars/lane_emden_profile.py.
 units:
   G: 1

@@ -39,5 +39,26 @@ TEST(Totals, SumsOverRanks) {
   EXPECT_DOUBLE_EQ(t.momentum.x(), 2.0 * mass);
 }
 
+TEST(Totals, AngularMomentumCarriesThePotentialsFactor) {
+  // Rank r owns a particle of mass 1 at (r + 1, 0, 0) moving at (0, 3, 0): m (x v_y - y v_x) =
+  // 3 (r + 1). With the generalized Newtonian factor k_i (here 1 + 0.1 (r + 1)) lz is
+  // sum m k (x v_y - y v_x); the external energy is summed as given.
+  const domain::Communicator world = domain::Communicator::world();
+  Particles p;
+  const double x = world.rank() + 1.0;
+  p.add_local(static_cast<ParticleId>(world.rank()), Vec3(x, 0, 0), Vec3(0, 3, 0), 1.0, 1.0, 1.0);
+  const std::vector<double> none, external{-2.0}, factor{1.0 + 0.1 * x};
+  const Totals plain = measure_totals(world, p, none, none, external);
+  const Totals weighted = measure_totals(world, p, none, none, external, factor);
+  double lz = 0.0, lz_weighted = 0.0;
+  for (int r = 1; r <= world.size(); ++r) {
+    lz += 3.0 * r;
+    lz_weighted += 3.0 * r * (1.0 + 0.1 * r);
+  }
+  EXPECT_DOUBLE_EQ(plain.lz, lz);
+  EXPECT_DOUBLE_EQ(weighted.lz, lz_weighted);
+  EXPECT_DOUBLE_EQ(weighted.e_ext, -2.0 * world.size());
+}
+
 }  // namespace
 }  // namespace tidesph::diagnostics
