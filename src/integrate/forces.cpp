@@ -357,15 +357,17 @@ void add_point_mass(const domain::Communicator& comm, const Physics& physics,
     external_energies(physics, particles, state, out);
     out.external_step.resize(n);
   }
-  const bool into_acceleration = !physics.substeps_external();
+  // On substeps (never with a live hole) the steppers apply the pull: only the bounds are due.
+  const bool pull_here = !physics.substeps_external();
   double reaction[3] = {0.0, 0.0, 0.0};
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = particles.position[i];
+    if (want_extras) out.external_step[i] = hole.step_bound(x, particles.velocity[i]);
+    if (!pull_here) continue;
     const Vec3 pull = hole.acceleration(x, particles.velocity[i]);
-    if (into_acceleration) out.acceleration[i] += pull;
+    out.acceleration[i] += pull;
     if (physics.live_hole)
       for (int d = 0; d < 3; ++d) reaction[d] -= particles.mass[i] * pull[d];
-    if (want_extras) out.external_step[i] = hole.step_bound(x, particles.velocity[i]);
   }
   if (physics.live_hole) {
     comm.sum(std::span<double>(reaction, 3));

@@ -98,16 +98,19 @@ void follow_orbit(const external::PointMass& hole, double substep_factor, double
   for (std::int64_t k = 0; k < substeps; ++k) {
     const Vec3 v_half = v + (0.5 * h) * pull;
     x += h * v_half;
-    v = v_half + (0.5 * h) * hole.acceleration(x, v_half);
+    pull = hole.acceleration(x, v_half);  // the closing kick's, and the next substep's opening one
+    v = v_half + (0.5 * h) * pull;
     // A velocity-dependent pull closes the kick implicitly, v = v_half + h/2 a(x, v): fixed-point
     // iterations, each shrinking the error by about h |da/dv|, some a / r of h / (orbital time).
-    for (int it = 0; implicit && it < 8; ++it) {
-      const Vec3 next = v_half + (0.5 * h) * hole.acceleration(x, v);
-      const double change = (next - v).squaredNorm();
-      v = next;
-      if (!(change > 1e-30 * v.squaredNorm())) break;
+    if (implicit) {
+      for (int it = 0; it < 8; ++it) {
+        const Vec3 next = v_half + (0.5 * h) * hole.acceleration(x, v);
+        const double change = (next - v).squaredNorm();
+        v = next;
+        if (!(change > 1e-30 * v.squaredNorm())) break;
+      }
+      pull = hole.acceleration(x, v);
     }
-    pull = hole.acceleration(x, v);
     if (absorbing && hole.distance(x) < a) return;
   }
 }

@@ -36,8 +36,7 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
       for (const Vec3& x : polytrope_positions(solution, star, body.count))
         out.push_back({next++, center + x, velocity, mass, star.density(solution, x.norm()), u0});
     } else if (body.layout == Layout::profile) {
-      const StellarProfile star = read_profile(
-          body.file, {scene.units.length_in_cm, scene.units.mass_in_g, scene.units.time_in_s()});
+      const StellarProfile star = read_body_profile(scene, body);
       const auto positions =
           stretched_lattice(body.count, [&](double f) { return star.radius_at_mass_fraction(f); });
       for (const Vec3& x : positions) {
@@ -106,6 +105,11 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
   }
   if (draws) *draws = drawn;
   return out;
+}
+
+StellarProfile read_body_profile(const Scene& scene, const Body& body) {
+  return read_profile(body.file,
+                      {scene.units.length_in_cm, scene.units.mass_in_g, scene.units.time_in_s()});
 }
 
 std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope& star,

@@ -17,6 +17,7 @@
 #include "tidesph/core/errors.hpp"
 #include "tidesph/external/orbit.hpp"
 #include "tidesph/io/star_file.hpp"
+#include "tidesph/scene/initial_conditions.hpp"
 #include "tidesph/scene/keys.hpp"
 #include "tidesph/scene/polytrope.hpp"
 #include "tidesph/scene/profile.hpp"
@@ -280,8 +281,7 @@ std::vector<std::optional<io::StarFile>> read_bodies(Section& top, Scene& scene,
     }
     if (b.layout == Layout::profile) {
       // The star's mass and radius are the profile's; its gas carries the profile's entropy.
-      const StellarProfile star = read_profile(
-          b.file, {scene.units.length_in_cm, scene.units.mass_in_g, scene.units.time_in_s()});
+      const StellarProfile star = read_body_profile(scene, b);
       if (b.mass && !close_to(*b.mass, star.total_mass()))
         s.conflict(s.key_path("mass"), "is not the profile's total mass (leave it out)");
       if (has_value(given["radius"]) && !close_to(b.radius, star.surface_radius()))

@@ -11,6 +11,7 @@
 
 #include "tidesph/core/particles.hpp"
 #include "tidesph/scene/polytrope.hpp"
+#include "tidesph/scene/profile.hpp"
 #include "tidesph/scene/scene.hpp"
 
 namespace tidesph::scene {
@@ -35,6 +36,9 @@ std::vector<InitialParticle> initial_particles(const Scene& scene, std::uint64_t
 // close-packed lattice: low noise, no random draws).
 std::vector<Vec3> polytrope_positions(const LaneEmden& solution, const Polytrope& star,
                                       std::int64_t count);
+// A `layout: profile` body's profile, in the scene's units.
+StellarProfile read_body_profile(const Scene& scene, const Body& body);
+
 // The same lattice for any star: radius_at_mass_fraction(f) is the radius inside which the
 // fraction f of its mass lies.
 std::vector<Vec3> stretched_lattice(std::int64_t count,
