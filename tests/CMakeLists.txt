@@ -91,8 +91,13 @@ set_tests_properties(plot PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_EN
 # The Python package (python/tidesph): its measures on shapes with known answers, its readers
 # against real runs of this build (pytest; python3-pytest).
 add_test(NAME python_package COMMAND ${TIDESPH_PYTHON} -m pytest -q -p no:cacheprovider
+                                     --ignore=${PROJECT_SOURCE_DIR}/python/tests/test_rings.py
                                      ${PROJECT_SOURCE_DIR}/python/tests)
 set_tests_properties(python_package PROPERTIES ENVIRONMENT "${TIDESPH_TEST_ENV}")
+# The thesis's debris rings from three shipped scenes run in full, two at a time (~50 s).
+add_test(NAME python_rings COMMAND ${TIDESPH_PYTHON} -m pytest -q -p no:cacheprovider
+                                   ${PROJECT_SOURCE_DIR}/python/tests/test_rings.py)
+set_tests_properties(python_rings PROPERTIES PROCESSORS 2 ENVIRONMENT "${TIDESPH_TEST_ENV}")
 
 # A snapshot read with h5py the way GADGET-format readers read it, and its XDMF file.
 add_test(NAME snapshot_python
@@ -173,7 +178,7 @@ tidesph_label(mpi 300 domain_tests_np1 domain_tests_np2 diagnostics_tests_np1 di
               injected_fault python_package)
 tidesph_label(physics 600 physics_tests_np1 physics_tests_np2 physics_tests_tree_np2 stress_short plot
               threads_np1 threads_np2)
-tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 restart_np1 restart_np2 command_line_np1
+tidesph_label(long 1200 star_tests_np2 outcome_tests_np2 python_rings restart_np1 restart_np2 command_line_np1
               command_line_np2 faults_short)
 
 add_subdirectory(fuzz)

@@ -44,28 +44,78 @@ def test_r80_counts_particles_about_the_centre_of_mass():
     assert analysis.r80(x11, m11) == 8.0
 
 
-def test_ring_measures(rng):
-    # Points spread evenly in eccentric anomaly along an ellipse of eccentricity 0.6 about its
-    # focus: var x = a^2 / 2 and var y = b^2 / 2, so the second-moment ellipticity is e exactly;
-    # 4000 random points leave a sampling error of ~1/sqrt(4000) of the variances, so 0.02.
-    e_true, a = 0.6, 5.0
-    E = rng.uniform(0, 2 * math.pi, 4000)
-    x = np.stack([a * (np.cos(E) - e_true), a * math.sqrt(1 - e_true**2) * np.sin(E), np.zeros_like(E)], axis=1)
-    assert abs(analysis.ring_eccentricity(x, np.ones(len(x), bool)) - e_true) < 0.02
-    # An arc (a quarter of the circle) covers a quarter of the azimuths; the whole ellipse all.
-    arc = np.stack([3 * np.cos(E / 4), 3 * np.sin(E / 4), np.zeros_like(E)], axis=1)
-    assert abs(analysis.ring_coverage(arc, np.ones(len(E), bool)) - 0.25) < 0.03
-    assert analysis.ring_coverage(x, np.ones(len(E), bool)) == 1.0
-    # Points evenly spaced round a circle: equal variances, ellipticity 0 (to round-off).
-    ring = np.linspace(0, 2 * math.pi, 360, endpoint=False)
-    circle = np.stack([3 * np.cos(ring), 3 * np.sin(ring), np.zeros_like(ring)], axis=1)
-    assert analysis.ring_eccentricity(circle, np.ones(360, bool)) < 1e-6
-    # Random points on a circle read above 0 (sampling): the noise floor is the 95th percentile
-    # of that, which must lie above the median of fresh draws.
-    floor = analysis.circle_noise(257)
-    draws = [analysis.ring_eccentricity(np.stack([np.cos(p), np.sin(p), 0 * p], axis=1), np.ones(257, bool))
-             for p in (rng.uniform(0, 2 * math.pi, 257) for _ in range(50))]
+GM = 123.37  # the seed's point mass (docs/physics.md §7)
+
+
+def kepler_ellipse(rng, e, n, anomalies=(-math.pi, math.pi)):
+    """(x, v) of n particles on Kepler orbits of eccentricity e about G M = GM at the origin,
+    pericentre along +x, semi-major axes spread over a factor 4, filled evenly in time (uniform
+    mean anomaly within `anomalies`)."""
+    mean_anomaly = rng.uniform(*anomalies, n)
+    E = mean_anomaly.copy()
+    for _ in range(60):  # Kepler's equation by fixed-point iteration: converges for e < 1
+        E = mean_anomaly + e * np.sin(E)
+    a = rng.uniform(2.0, 8.0, n)
+    b = a * math.sqrt(1 - e * e)
+    E_dot = np.sqrt(GM / a**3) / (1 - e * np.cos(E))
+    x = np.stack([a * (np.cos(E) - e), b * np.sin(E), np.zeros(n)], axis=1)
+    v = np.stack([-a * np.sin(E) * E_dot, b * np.cos(E) * E_dot, np.zeros(n)], axis=1)
+    return x, v
+
+
+@pytest.mark.parametrize("e_true", [0.17, 0.6, 0.9])
+def test_kepler_ring_reads_the_eccentricity_of_a_filled_ellipse(rng, e_true):
+    # A time-filled Kepler ellipse has its centroid at -(3/2) a e from the focus and mean r
+    # a (1 + e^2 / 2): offset 3 e / (2 + e^2) however the semi-major axes spread. 4000 points put
+    # the centroid within ~2 / sqrt(4000) = 0.03 of the mean radius, an error of ~0.02 in e; a
+    # second-moment measure would read 0.17 as 0.03 to 0.4 with these points, and the ellipse's
+    # centre (not focus) as the reference would read 0.
+    x, v = kepler_ellipse(rng, e_true, 4000)
+    ring = analysis.kepler_ring(x, v, np.ones(4000, bool), GM)
+    assert abs(ring["offset"] - 3 * e_true / (2 + e_true**2)) < 0.03
+    assert abs(ring["eccentricity"] - e_true) < 0.03
+    # Every particle's eccentricity vector is the orbit's (to round-off and Kepler's equation's
+    # convergence), wherever it is along it.
+    assert abs(ring["orbit_eccentricity"] - e_true) < 1e-9
+    # Filled round its orbit: every sector of mean anomaly holds its share (~111 points each,
+    # a quarter of that is ten standard deviations below it).
+    assert ring["coverage"] == 1.0
+
+
+def test_kepler_ring_coverage_of_a_stream_is_its_share_of_the_orbit(rng):
+    # The same e = 0.9 orbits filled over a quarter of the mean anomaly only (a stream not yet
+    # wrapped round): 9 of 36 sectors, and one either side where the random draws leave an
+    # edge sector below or above a quarter of the mean. An azimuthal count reads otherwise:
+    # a quarter of the time about pericentre sweeps over most of the azimuths.
+    x, v = kepler_ellipse(rng, 0.9, 4000, anomalies=(-math.pi / 4, math.pi / 4))
+    ring = analysis.kepler_ring(x, v, np.ones(4000, bool), GM)
+    assert abs(ring["coverage"] - 0.25) < 1.5 / 36
+
+
+def test_a_circle_reads_circular_and_random_azimuths_stay_under_the_noise_floor(rng):
+    # Evenly spaced round a circle: centroid at the centre (to round-off), e = 0, all sectors.
+    # Circular velocities: every eccentricity vector 0, and the mean anomaly is the azimuth.
+    phi = np.linspace(0, 2 * math.pi, 360, endpoint=False)
+    circle = np.stack([3 * np.cos(phi), 3 * np.sin(phi), np.zeros_like(phi)], axis=1)
+    speed = math.sqrt(GM / 3)
+    circling = np.stack([-speed * np.sin(phi), speed * np.cos(phi), np.zeros_like(phi)], axis=1)
+    ring = analysis.kepler_ring(circle, circling, np.ones(360, bool), GM)
+    assert ring["offset"] < 1e-12 and ring["eccentricity"] < 1e-12 and ring["coverage"] == 1.0
+    assert ring["orbit_eccentricity"] < 1e-12
+    # Random azimuths: |mean of exp(i phi)| is Rayleigh distributed with sigma^2 = 1 / (2 n), so
+    # the 95th percentile is sqrt(-ln(0.05) / n) = 1.731 / sqrt(n); 2000 draws leave ~3 % error.
+    for n in (257, 2000):
+        floor = analysis.circle_offset_noise(n)
+        assert abs(floor * math.sqrt(n) / math.sqrt(-math.log(0.05)) - 1) < 0.05
+    floor = analysis.circle_offset_noise(257)
+    draws = []
+    for _ in range(50):
+        p = rng.uniform(0, 2 * math.pi, 257)
+        on_circle = np.stack([np.cos(p), np.sin(p), 0 * p], axis=1)
+        draws.append(analysis.kepler_ring(on_circle, 0 * on_circle, np.ones(257, bool), GM)["offset"])
     assert np.median(draws) < floor < 1
+    # Too few particles to judge: NaN, not a verdict.
+    assert math.isnan(analysis.kepler_ring(circle[:20], circling[:20], np.ones(20, bool), GM)["coverage"])
 
 
 def test_axis_ratio(rng):

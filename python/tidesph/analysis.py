@@ -17,8 +17,8 @@ Every function takes numpy arrays or a tidesph.io.Snapshot and knows nothing of 
   Paczynski-Wiita point mass); dM/deps in units of the frozen-in spread G M R / r_t^2; the
   fall-back rate, each bound particle returning one Kepler period 2 pi G M / (-2 eps)^(3/2)
   after the star's pericentre.
-- ring_eccentricity, circle_noise, ring_coverage, axis_ratio: the shape of debris rings and of
-  a distorted star.
+- kepler_ring, circle_offset_noise, axis_ratio: the shape of debris rings about the point mass
+  and of a distorted star.
 """
 import math
 
@@ -277,38 +277,56 @@ def disruption(snap, star_mass=1.0, star_radius=1.0, pericentre_time=None, bins=
     return out
 
 
-def ring_eccentricity(x, bound):
-    """Ellipticity of the debris in the orbital (x-y) plane from its second moments:
-    sqrt(1 - lambda_min / lambda_max) of the covariance of the bound particles' x, y. A circular
-    ring or annulus gives 0; points spread evenly in eccentric anomaly along an ellipse of
-    eccentricity e give e exactly (var x = a^2 / 2, var y = b^2 / 2)."""
-    xy = x[bound][:, :2]
-    if len(xy) < 10:
-        return float("nan")
-    w = np.linalg.eigvalsh(np.cov(xy.T))
-    return float(math.sqrt(max(0.0, 1.0 - w[0] / w[1])))
+def kepler_ring(x, v, bound, gm, sectors=36):
+    """The debris ring about the point mass at the origin (at rest), read as Kepler ellipses
+    with their focus there:
+    - offset: the distance of the bound particles' centroid (x, y) from the point mass over their
+      mean distance. A circular ring gives 0; a Kepler ellipse of eccentricity e filled evenly in
+      time gives 3 e / (2 + e^2) (its time averages are r = a (1 + e^2 / 2) and, from the focus,
+      -(3/2) a e along the major axis), whatever the spread of the semi-major axes. Second moments
+      about the centroid see only e^2 / 2 of the variance and cannot tell e = 0.17 from a circle
+      with a few hundred particles; the centroid can (circle_offset_noise).
+    - eccentricity: the ring's e from its offset (the root in [0, 1] of offset e^2 - 3 e +
+      2 offset = 0).
+    - orbit_eccentricity, coverage: the debris' mean orbit, from the mean of the particles'
+      eccentricity vectors (v x L / (G M) - x / r, which do not depend on where along its orbit
+      a particle is; Newtonian, so under another potential an osculating orbit), and the
+      fraction of `sectors` equal sectors of that orbit's mean anomaly (each particle's from its
+      azimuth) holding at least a quarter of the mean count: 1 for a closed ring (debris
+      phase-mixed round its orbit, however eccentric), the stream's share of the orbit before
+      it has wrapped round. For a circular orbit the mean anomaly is the azimuth; an azimuthal
+      count would read an eccentric ring's crowding at apocentre as gaps.
+    Returns a dict; NaN values with fewer particles than sectors."""
+    xy, w = x[bound][:, :2], v[bound][:, :2]
+    nan = dict(offset=math.nan, eccentricity=math.nan, orbit_eccentricity=math.nan, coverage=math.nan)
+    if len(xy) < sectors:
+        return nan
+    r = np.linalg.norm(xy, axis=1)
+    offset = float(np.linalg.norm(xy.mean(axis=0)) / r.mean())
+    if offset <= 0.0:
+        e_ring = 0.0
+    elif offset >= 1.0:  # a radial line's 1: read as the most eccentric ellipse
+        e_ring = 1.0
+    else:
+        e_ring = (3.0 - math.sqrt(9.0 - 8.0 * offset * offset)) / (2.0 * offset)
+    lz = xy[:, 0] * w[:, 1] - xy[:, 1] * w[:, 0]
+    e_vector = (np.stack([w[:, 1] * lz, -w[:, 0] * lz], axis=1) / gm - xy / r[:, None]).mean(axis=0)
+    e = min(float(np.linalg.norm(e_vector)), 0.999)
+    nu = np.arctan2(xy[:, 1], xy[:, 0]) - math.atan2(e_vector[1], e_vector[0])
+    anomaly = 2.0 * np.arctan2(math.sqrt(1.0 - e) * np.sin(nu / 2), math.sqrt(1.0 + e) * np.cos(nu / 2))
+    mean_anomaly = np.mod(anomaly - e * np.sin(anomaly) + math.pi, 2 * math.pi) - math.pi
+    counts, _ = np.histogram(mean_anomaly, bins=sectors, range=(-math.pi, math.pi))
+    return dict(offset=offset, eccentricity=float(e_ring), orbit_eccentricity=e,
+                coverage=float(np.mean(counts >= 0.25 * len(xy) / sectors)))
 
 
-def circle_noise(n):
-    """What a perfectly circular ring of n particles at random azimuths reads as ellipticity,
-    95th percentile (sampling alone: 0.43 for 257 particles, 0.27 for 2000). An ellipticity
-    under it cannot be told from a circle."""
+def circle_offset_noise(n):
+    """What a circular ring of n particles at random azimuths reads as kepler_ring's offset, 95th
+    percentile (sampling alone, about 1.73 / sqrt(n): 0.11 for 257 particles, 0.039 for 2000):
+    an offset under it cannot be told from a circle."""
     rng = np.random.default_rng(12345)
-    values = []
-    for _ in range(400):
-        phi = rng.uniform(0, 2 * math.pi, n)
-        values.append(ring_eccentricity(np.stack([np.cos(phi), np.sin(phi), 0 * phi], axis=1), np.ones(n, bool)))
-    return float(np.percentile(values, 95))
-
-
-def ring_coverage(x, bound):
-    """How evenly the debris goes round the point mass: the fraction of 36 sectors of azimuth
-    holding at least a quarter of the mean count (1 for a closed ring, ~0.3 for an arc)."""
-    phi = np.arctan2(x[bound][:, 1], x[bound][:, 0])
-    if len(phi) < 36:
-        return float("nan")
-    counts, _ = np.histogram(phi, bins=36, range=(-math.pi, math.pi))
-    return float(np.mean(counts >= 0.25 * len(phi) / 36))
+    phi = rng.uniform(0, 2 * math.pi, (2000, n))
+    return float(np.percentile(np.hypot(np.cos(phi).mean(axis=1), np.sin(phi).mean(axis=1)), 95))
 
 
 def axis_ratio(x):

@@ -25,8 +25,8 @@ import numpy as np
 
 from tidesph import io, plot
 from tidesph import run as launch
-from tidesph.analysis import (axis_ratio, bound_fraction, circle_noise, ring_coverage, ring_eccentricity,
-                              self_bound, specific_energy)
+from tidesph.analysis import (axis_ratio, bound_fraction, circle_offset_noise, kepler_ring, self_bound,
+                              specific_energy)
 
 ROOT = launch.repository()
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
@@ -115,9 +115,10 @@ def measure(ident, directory):
     m["bound"] = bound_fraction(s)
     if len(s["x"]):
         e = specific_energy(s)
-        m["ring_e"] = ring_eccentricity(s["x"], e < 0)
-        m["ring_cover"] = ring_coverage(s["x"], e < 0)
-        m["ring_floor"] = circle_noise(int(np.sum(e < 0))) if np.sum(e < 0) >= 10 else float("nan")
+        if s["hole_mass"] > 0:  # the debris ring about the point mass (tidesph.analysis.kepler_ring)
+            ring = kepler_ring(s["x"] - s["hole_x"], s["v"] - s["hole_v"], e < 0, s["G"] * s["hole_mass"])
+            m.update({"ring_" + k: v for k, v in ring.items()})
+            m["ring_floor"] = circle_offset_noise(int(np.sum(e < 0))) if np.sum(e < 0) >= 10 else float("nan")
         densest = s["x"][np.argmax(s["rho"])]
         m["core"] = float(np.mean(np.linalg.norm(s["x"] - densest, axis=1) < 0.5))
         m["axis_ratio"] = axis_ratio(s["x"])
@@ -168,14 +169,20 @@ def verdicts(m, spread):
                              status(a["binding"] > b["binding"], 1 - a["bound"] > 0.2))
     a = m["tidal-v0"]
     r["tidal-v0"] = ("absorbed %.3f by t = %.2f; half by t = %.3f" % (a["absorbed"], a["t_end"], a["t_half"]), status(a["absorbed"] > 0.99))
+    # A debris ring (tidesph.analysis.kepler_ring): closed where the bound debris fills over 0.8 of
+    # its mean orbit's mean anomaly (a stream not yet wrapped round fills its own share of it);
+    # elliptical where its centroid sits farther from the point mass than that of a circle of as
+    # many random particles (95th percentile), circular where not.
     def ring(a):
-        return ("debris ellipticity %.2f (a circle of as many random particles reads up to %.2f), "
-                "round %.0f %% of the azimuths" % (a["ring_e"], a["ring_floor"], 100 * a["ring_cover"]))
+        return ("debris ring of e %.2f from its centroid (offset %.2f of its mean radius; a circle of as many random "
+                "particles reads up to %.2f), filling %.0f %% of its mean orbit (e %.2f)"
+                % (a["ring_eccentricity"], a["ring_offset"], a["ring_floor"], 100 * a["ring_coverage"],
+                   a["ring_orbit_eccentricity"]))
 
     a = m["tidal-v3"]
     r["tidal-v3"] = ("absorbed %.3f; of the rest %.2f bound; %s" % (a["absorbed"], a["bound"], ring(a)),
                      status(a["absorbed"] < 0.99 and a["bound"] > 0.5,
-                            a["ring_cover"] > 0.8 and a["ring_e"] > a["ring_floor"]))
+                            a["ring_coverage"] > 0.8 and a["ring_offset"] > a["ring_floor"]))
     a = m["tidal-v6"]
     r["tidal-v6"] = ("absorbed %.3f; r80 at t = %.3g: %.2f; of the rest %.2f bound; %s"
                      % (a["absorbed"], a["t_end"], a["r80_end"], a["bound"], ring(a)),
@@ -201,11 +208,11 @@ def verdicts(m, spread):
     a, b = m["pw-v6"], m["tidal-v6"]
     # Circular "not elliptical" is decided only if the Newtonian ring of the same orbit reads
     # elliptical beyond the noise while this one does not.
-    decided = b["ring_e"] > b["ring_floor"]
-    r["pw-v6"] = ("absorbed %.3f; of the rest %.2f bound; %s; Newtonian tidal-v6 reads %.2f (floor %.2f)%s"
-                  % (a["absorbed"], a["bound"], ring(a), b["ring_e"], b["ring_floor"],
-                     "" if decided else ": at N = 400 the two cannot be told apart"),
-                  status(a["ring_cover"] > 0.8, decided and a["ring_e"] <= a["ring_floor"]))
+    decided = b["ring_offset"] > b["ring_floor"]
+    r["pw-v6"] = ("absorbed %.3f; of the rest %.2f bound; %s; Newtonian tidal-v6 reads offset %.2f (floor %.2f, "
+                  "e %.2f)%s" % (a["absorbed"], a["bound"], ring(a), b["ring_offset"], b["ring_floor"],
+                                 b["ring_eccentricity"], "" if decided else ": the two cannot be told apart"),
+                  status(a["ring_coverage"] > 0.8, decided and a["ring_offset"] <= a["ring_floor"]))
     for ident in COLLISIONS:
         values = [spread[ident][s]["r80_end"] for s in sorted(spread[ident])]
         text, ok = r[ident]
@@ -270,10 +277,10 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
         "bound to each other, start with E = %.2f, before the viscosity takes any."
         % (g2["binding"], sph["binding"], seeds["collision-gamma2"], g2["r80_min"], -g2["energy_change"],
            100 * (1 - g2["bound"]), g2["energy_0"]) + heated,
-        "tidal-v3": "The star is disrupted and %.0f %% of what the point mass does not take stays bound to it, but at "
-        "t = 25 the debris is a long eccentric stream (ellipticity %.2f) over %.0f %% of the azimuths, not yet a closed "
-        "ring: its orbits reach r ~ 30, with periods longer than the run. A ring at 20 t_ff needs the debris on shorter "
-        "orbits than these." % (100 * t3["bound"], t3["ring_e"], 100 * t3["ring_cover"]),
+        "tidal-v3": "The star is disrupted and %.0f %% of what the point mass does not take stays bound to it; at "
+        "t = %.3g the bound debris fills %.0f %% of its mean orbit (e %.2f), its ring's centroid %.2f of its mean radius "
+        "from the point mass (a circle of as many random particles: up to %.2f)." % (
+            100 * t3["bound"], t3["t_end"], 100 * t3["ring_coverage"], t3["ring_orbit_eccentricity"], t3["ring_offset"], t3["ring_floor"]),
         "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes (moving out at %.2f), "
         "its core %s by t = 10 (%.2f); %.0f %% of it is self-bound, and it has swollen (%.2f of the particles within "
         "2 R0 of its median, r80 about it %.1f R0 against 0.9 at the start)."
@@ -286,12 +293,10 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
         % (long_end, shapes, ", ".join("seed %d" % k for k, (late, first) in sorted(long_shapes.items())
                                        if max(late) >= first) or "no seed",
            min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())),
-        "pw-v6": "The debris fills all azimuths round the point mass (%.0f %%) with an ellipticity of %.2f, under what a "
-        "circle of as many random particles reads (%.2f): a ring, round within the noise. But the Newtonian tidal-v6 "
-        "reads %.2f, also within its noise (%.2f), and the Newtonian orbit of vy = 6 has e = 0.17 (docs/physics.md §7): with 400 "
-        "particles the measure cannot tell the circular ring of PW from the Newtonian one, so the claim's \"not "
-        "elliptical\" is not decided here. It is measured at t = 45, the run's end (the thesis: 40 t_ff)."
-        % (100 * p6["ring_cover"], p6["ring_e"], p6["ring_floor"], t6["ring_e"], t6["ring_floor"]),
+        "pw-v6": "The debris fills %.0f %% of its mean orbit, its centroid %.2f of its mean radius from the point "
+        "mass (a circle of as many random particles: up to %.2f); the Newtonian tidal-v6's, on the orbit of e = 0.17 "
+        "(docs/physics.md §7), %.2f (up to %.2f). Measured at t = %.3g, the run's end (the thesis: 40 t_ff)."
+        % (100 * p6["ring_coverage"], p6["ring_offset"], p6["ring_floor"], t6["ring_offset"], t6["ring_floor"], p6["t_end"]),
     }
 
 
