@@ -50,6 +50,14 @@ EXPERIMENTS = [
 COLLISIONS = [e[0] for e in EXPERIMENTS if e[0].startswith("collision")]
 SPREAD_SEEDS = [2, 3]
 LONG_END = 40  # tidal-v10's longer run (the differences section)
+# tidal-v10 again at N = 4000 on seeds 1 to 3: at N = 400 the random spheres start with core axis
+# ratios of 0.85 to 0.92 by sampling alone, as far from round as the claim's "round again"
+# margin, so the claim is also judged where sampling leaves the start round to ~0.03.
+LARGE_N = 3999
+LARGE = ["bodies.0.count=%d" % LARGE_N]
+# pw-v3 on seeds 2 and 3, with the seed's viscosity and without it: what keeps the particles
+# the point mass does not take from falling in.
+INVISCID = ["hydro.viscosity=none"]
 ADIABATIC = ["collision-sph", "collision-gamma5-3", "collision-gamma2"]
 ADIABATIC_GAS = ["hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan"]
 RANKS = int(os.environ.get("TIDESPH_RANKS", "2"))  # the report says 2
@@ -113,6 +121,7 @@ def measure(ident, directory):
     late = ts["time"] >= 0.5 * ts["time"][-1]
     m["r80_late_min"], m["r80_late_max"] = float(ts["r80"][late].min()), float(ts["r80"][late].max())
     m["bound"] = bound_fraction(s)
+    m["n_left"] = len(s["x"])
     if len(s["x"]):
         e = specific_energy(s)
         if s["hole_mass"] > 0:  # the debris ring about the point mass (tidesph.analysis.kepler_ring)
@@ -136,12 +145,29 @@ def measure(ident, directory):
     return m, ts
 
 
+def status(*parts):
+    """"yes" where every part of a claim holds, "partly" where some do, else "no"."""
+    return "yes" if all(parts) else ("partly" if any(parts) else "no")
+
+
+def receding_star(a):
+    """tidal-v10's claim, (text, verdict). "Not disrupted": the star still holds together, over
+    0.7 of it self-bound by the energy criterion (tidesph.analysis.self_bound); how far it has
+    swollen (the particles within 2 R0 of its median) is reported beside it, not judged: a bound
+    star puffed up by the tidal heating of its passage is distorted, not disrupted. "Round
+    again": the core's axis ratio at the end back to over 0.9 of its starting one."""
+    return ("absorbed %.3f; %.2f of the star self-bound at t = %.3g (%.2f of the particles within 2 R0 of its "
+            "median); at r = %.1f, moving out at %.2f; core axis ratio %.2f at t = 0, %.2f at its most "
+            "distorted, %.2f at the end"
+            % (a["absorbed"], a["self_bound"], a["t_end"], a["remnant"], a["distance"], a["radial_velocity"],
+               a["axis_ratio_0"], a["axis_ratio_min"], a["axis_ratio"]),
+            status(a["absorbed"] == 0 and a["self_bound"] > 0.7 and a["radial_velocity"] > 0,
+                   a["axis_ratio"] > 0.9 * a["axis_ratio_0"]))
+
+
 def verdicts(m, spread):
     """The measured figure that tests each claim, and whether it holds: "yes", "partly" (the
     claim has two parts and one holds) or "no"."""
-    def status(*parts):
-        return "yes" if all(parts) else ("partly" if any(parts) else "no")
-
     r = {}
     a = m["collision-sph"]
     flat = (a["r80_late_max"] - a["r80_late_min"]) / a["r80_late_max"]
@@ -187,18 +213,7 @@ def verdicts(m, spread):
     r["tidal-v6"] = ("absorbed %.3f; r80 at t = %.3g: %.2f; of the rest %.2f bound; %s"
                      % (a["absorbed"], a["t_end"], a["r80_end"], a["bound"], ring(a)),
                      status(a["r80_end"] > 3, a["bound"] > 0.5))
-    a = m["tidal-v10"]
-    # "Not disrupted": the star still holds together, over 0.7 of it self-bound by the energy
-    # criterion (tidesph.analysis.self_bound); how far it has swollen (the particles within 2 R0
-    # of its median) is reported beside it, not judged: a bound star puffed up by the tidal
-    # heating of its passage is distorted, not disrupted.
-    r["tidal-v10"] = ("absorbed %.3f; %.2f of the star self-bound at t = %.3g (%.2f of the particles within 2 R0 of its "
-                      "median); at r = %.1f, moving out at %.2f; core axis ratio %.2f at t = 0, %.2f at its most "
-                      "distorted, %.2f at the end"
-                      % (a["absorbed"], a["self_bound"], a["t_end"], a["remnant"], a["distance"], a["radial_velocity"],
-                         a["axis_ratio_0"], a["axis_ratio_min"], a["axis_ratio"]),
-                      status(a["absorbed"] == 0 and a["self_bound"] > 0.7 and a["radial_velocity"] > 0,
-                             a["axis_ratio"] > 0.9 * a["axis_ratio_0"]))
+    r["tidal-v10"] = receding_star(m["tidal-v10"])
     a, b = m["pw-v0"], m["tidal-v0"]
     r["pw-v0"] = ("half absorbed at t = %.3f (Newtonian %.3f); all (%.3f) by t = %.2f (Newtonian %.2f)"
                   % (a["t_half"], b["t_half"], a["absorbed"], a["t_end"], b["t_end"]), status(a["t_half"] < b["t_half"]))
@@ -221,7 +236,7 @@ def verdicts(m, spread):
 
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
-def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
+def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, plunges):
     """Why each result that differs from the thesis does, built from the measurements."""
     shapes = "; ".join("seed %d: %.2f at t = 0, %.2f to %.2f after t = %g" % (seed, first, min(late), max(late), long_from)
                        for seed, (late, first) in sorted(long_shapes.items()))
@@ -292,7 +307,29 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic):
         "ratio is decided by the seed's starting shape as much as by the star."
         % (long_end, shapes, ", ".join("seed %d" % k for k, (late, first) in sorted(long_shapes.items())
                                        if max(late) >= first) or "no seed",
-           min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())),
+           min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())) +
+        " At N = %d (`--set %s`, seeds %s), where the spheres start at %s: %s self-bound at t = 10, core axis ratio %s "
+        "at the end (%s by the same rule)%s." % (
+            LARGE_N + 1, " ".join(LARGE), ", ".join(str(k) for k in sorted(large)),
+            ", ".join("%.2f" % large[k]["axis_ratio_0"] for k in sorted(large)),
+            ", ".join("%.2f" % large[k]["self_bound"] for k in sorted(large)),
+            ", ".join("%.2f" % large[k]["axis_ratio"] for k in sorted(large)),
+            ", ".join(receding_star(large[k])[1] for k in sorted(large)),
+            ": the passage, at 0.86 of the tidal radius, strips more of the better-resolved star than at N = 400 (%.2f "
+            "self-bound on seed 1)" % t10["self_bound"] if max(large[k]["self_bound"] for k in large) < t10["self_bound"]
+            else ""),
+        "pw-v3": "On seeds %s the point mass takes %s by t = %.3g; of the %s particles it leaves, %s are bound "
+        "(to the point mass and the gas). Without viscosity (`--set %s`, the same seeds) it takes %s. The seed's viscosity (docs/"
+        "physics.md §4) has neither mass nor density in it: a particle left alone in the thin stream near the hole "
+        "(its h at `kernel.h_max`, its density near 0) is pushed by about v^2 / r by particles up to 4 h away that "
+        "close on it at orbital speed, and the push, one-sided where the other's flow expands, adds orbital energy "
+        "enough to fling it out at pericentre instead of letting it fall in." % (
+            ", ".join(str(k) for k in SPREAD_SEEDS),
+            ", ".join("%.3f" % plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS), plunges[(2, "")]["t_end"],
+            ", ".join("%d" % plunges[(k, "")]["n_left"] for k in SPREAD_SEEDS),
+            ", ".join("%d" % round(plunges[(k, "")]["bound"] * plunges[(k, "")]["n_left"]) for k in SPREAD_SEEDS),
+            " ".join(INVISCID),
+            ", ".join("%.3f" % plunges[(k, "-inviscid")]["absorbed"] for k in SPREAD_SEEDS)),
         "pw-v6": "The debris fills %.0f %% of its mean orbit, its centroid %.2f of its mean radius from the point "
         "mass (a circle of as many random particles: up to %.2f); the Newtonian tidal-v6's, on the orbit of e = 0.17 "
         "(docs/physics.md §7), %.2f (up to %.2f). Measured at t = %.3g, the run's end (the thesis: 40 t_ff)."
@@ -342,10 +379,14 @@ def main(argv=None):
     # LONG_END on seeds 1 to 3, its "round again" over a longer run than its verdict's (its
     # shape after t = 10: whether the passage's distortion relaxes at all); and the gas
     # collisions with an adiabatic gas, which the collision heats where the seed's barotropic
-    # gas is not: whether heating, not the starting energy, decides how bound the mergers are.
+    # gas is not: whether heating, not the starting energy, decides how bound the mergers are;
+    # tidal-v10 at N = 4000; pw-v3 on seeds 2 and 3, also without viscosity.
     supplementary = ([(ident, 15, seed, "", ()) for ident in COLLISIONS for seed in SPREAD_SEEDS]
                      + [("tidal-v10", LONG_END, seed, "-long", ()) for seed in [1] + SPREAD_SEEDS]
-                     + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC])
+                     + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC]
+                     + [("tidal-v10", 10, seed, "-n%d" % (LARGE_N + 1), tuple(LARGE)) for seed in [1] + SPREAD_SEEDS]
+                     + [("pw-v3", 10, seed, variant, sets) for seed in SPREAD_SEEDS
+                        for variant, sets in (("", ()), ("-inviscid", tuple(INVISCID)))])
     stamp = os.path.join(out_root, "supplementary-wall.txt")  # a redraw reports the real cost
     all_reused = args.reuse and os.path.exists(stamp) and all(
         launch.recorded(os.path.join(out_root, run_name(i, k, v))) for i, _, k, v, _ in supplementary)
@@ -366,10 +407,14 @@ def main(argv=None):
             f.write("%.1f" % supplementary_wall)
     spread = {ident: {1: measured[ident]} for ident in COLLISIONS}
     spread_series = {ident: {} for ident in COLLISIONS}
-    long_shapes, adiabatic = {}, {}
+    long_shapes, adiabatic, large, plunges = {}, {}, {}, {}
     for (ident, _, seed, variant, _), (d, w, c) in done.items():
         walls[run_name(ident, seed, variant)] = w
-        if variant == "":
+        if ident == "pw-v3":
+            plunges[(seed, variant)], _ = measure(ident, d)
+        elif ident == "tidal-v10" and variant.startswith("-n"):
+            large[seed], _ = measure(ident, d)
+        elif variant == "":
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
         elif variant == "-long":
             shapes = core_shapes(d)
@@ -444,7 +489,7 @@ def main(argv=None):
     line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
                 os.path.join(figures, "r80-rings.png"))
 
-    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic), version)
+    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic, large, plunges), version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
     print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (runs %.0f s + %.0f s)" % (
         len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total,
@@ -476,7 +521,11 @@ def scan_section(rel):
              "(the virial value, docs/physics.md, choices) and the point-mass scenes also with a = 0.24 and "
              "0.36 R0 (the scenes' 0.3 in the middle), on seeds 1 to 3, N = 400, and judges each grid point "
              "by the rules above (%s). A claim that holds across a row is robust to that parameter; one that "
-             "holds only in a window depends on it; \"stop\" is a run ended by a numerical failure." % wall, "",
+             "holds only in a window depends on it; \"stop\" is a run ended by a numerical failure. N = 4000 is "
+             "not in the grid: a run of the ring and plunge scenes takes 30 minutes to hours there on 2 cores (with "
+             "`--set bodies.0.count=3999 gravity.self=tree`, one rank, tidal-v3 reached t = 2.5 of its 25 in 201 s "
+             "and pw-v3 t = 1 of its 10 in 579 s), so the grid would take days; tidal-v10, the claim that needs it, "
+             "runs at 4000 in the report above." % wall, "",
              "| experiment | the scenes' values, seeds %s | holds (of its grid points) | partly | no | stopped |"
              % ", ".join(str(s) for s in scan.SEEDS),
              "|---|---|---|---|---|---|"]
