@@ -66,10 +66,10 @@ def kepler_ellipse(rng, e, n, anomalies=(-math.pi, math.pi)):
 @pytest.mark.parametrize("e_true", [0.17, 0.6, 0.9])
 def test_kepler_ring_reads_the_eccentricity_of_a_filled_ellipse(rng, e_true):
     # A time-filled Kepler ellipse has its centroid at -(3/2) a e from the focus and mean r
-    # a (1 + e^2 / 2): offset 3 e / (2 + e^2) however the semi-major axes spread. 4000 points put
-    # the centroid within ~2 / sqrt(4000) = 0.03 of the mean radius, an error of ~0.02 in e; a
-    # second-moment measure would read 0.17 as 0.03 to 0.4 with these points, and the ellipse's
-    # centre (not focus) as the reference would read 0.
+    # a (1 + e^2 / 2): offset 3 e / (2 + e^2) however the semi-major axes spread. With 4000
+    # points the e read from it scatters by 0.009 at e = 0.17 and less at larger e (20 draws:
+    # at most 0.022 off), so 0.03; the wrong root of the quadratic, or the centroid measured
+    # from the ellipse's centre, would be off by far more.
     x, v = kepler_ellipse(rng, e_true, 4000)
     ring = analysis.kepler_ring(x, v, np.ones(4000, bool), GM)
     assert abs(ring["offset"] - 3 * e_true / (2 + e_true**2)) < 0.03
@@ -78,18 +78,19 @@ def test_kepler_ring_reads_the_eccentricity_of_a_filled_ellipse(rng, e_true):
     # convergence), wherever it is along it.
     assert abs(ring["orbit_eccentricity"] - e_true) < 1e-9
     # Filled round its orbit: every sector of mean anomaly holds its share (~111 points each,
-    # a quarter of that is ten standard deviations below it).
+    # a quarter of that, 28, is eight standard deviations below it).
     assert ring["coverage"] == 1.0
 
 
 def test_kepler_ring_coverage_of_a_stream_is_its_share_of_the_orbit(rng):
     # The same e = 0.9 orbits filled over a quarter of the mean anomaly only (a stream not yet
-    # wrapped round): 9 of 36 sectors, and one either side where the random draws leave an
-    # edge sector below or above a quarter of the mean. An azimuthal count reads otherwise:
-    # a quarter of the time about pericentre sweeps over most of the azimuths.
+    # wrapped round, about pericentre): mean anomaly -45 to 45 degrees fills the 8 sectors
+    # between -40 and 40 and half of the two at its ends (~220 points each, far above a quarter
+    # of the mean, 28): 10 of 36. Counted by azimuth the same stream covers 16 of 36 sectors,
+    # more than the closed ring of this orbit would (about 12, its time crowded at apocentre).
     x, v = kepler_ellipse(rng, 0.9, 4000, anomalies=(-math.pi / 4, math.pi / 4))
     ring = analysis.kepler_ring(x, v, np.ones(4000, bool), GM)
-    assert abs(ring["coverage"] - 0.25) < 1.5 / 36
+    assert abs(ring["coverage"] - 10 / 36) < 1e-12
 
 
 def test_a_circle_reads_circular_and_random_azimuths_stay_under_the_noise_floor(rng):
@@ -114,8 +115,17 @@ def test_a_circle_reads_circular_and_random_azimuths_stay_under_the_noise_floor(
         on_circle = np.stack([np.cos(p), np.sin(p), 0 * p], axis=1)
         draws.append(analysis.kepler_ring(on_circle, 0 * on_circle, np.ones(257, bool), GM)["offset"])
     assert np.median(draws) < floor < 1
-    # Too few particles to judge: NaN, not a verdict.
+    # Random azimuths at spread radii: the centroid's spread grows by sqrt(<r^2>) / <r>, 1.0408
+    # for r uniform in [1, 3] (the floor of a thin ring would call such a circle elliptical 6 %
+    # of the time instead of 5 %). The same phases are drawn for both: 1 % is sampling's share.
+    radii = rng.uniform(1.0, 3.0, 500)
+    spread = math.sqrt(np.mean(radii**2)) / np.mean(radii)
+    assert abs(analysis.circle_offset_noise(radii) / analysis.circle_offset_noise(500) / spread - 1) < 0.01
+    # Too few particles to judge, or particles without a finite state: NaN, not a verdict.
     assert math.isnan(analysis.kepler_ring(circle[:20], circling[:20], np.ones(20, bool), GM)["coverage"])
+    broken = circle.copy()
+    broken[:340] = np.nan
+    assert math.isnan(analysis.kepler_ring(broken, circling, np.ones(360, bool), GM)["coverage"])
 
 
 def test_axis_ratio(rng):

@@ -284,8 +284,9 @@ def kepler_ring(x, v, bound, gm, sectors=36):
       mean distance. A circular ring gives 0; a Kepler ellipse of eccentricity e filled evenly in
       time gives 3 e / (2 + e^2) (its time averages are r = a (1 + e^2 / 2) and, from the focus,
       -(3/2) a e along the major axis), whatever the spread of the semi-major axes. Second moments
-      about the centroid see only e^2 / 2 of the variance and cannot tell e = 0.17 from a circle
-      with a few hundred particles; the centroid can (circle_offset_noise).
+      about the centroid see only e^2 / 2 of the variance, where the centroid moves by 3 e / 2.
+    - floor: what the same particles would read as offset at random azimuths, 95th percentile
+      (circle_offset_noise of their radii): an offset under it cannot be told from a circle.
     - eccentricity: the ring's e from its offset (the root in [0, 1] of offset e^2 - 3 e +
       2 offset = 0).
     - orbit_eccentricity, coverage: the debris' mean orbit, from the mean of the particles'
@@ -296,19 +297,20 @@ def kepler_ring(x, v, bound, gm, sectors=36):
       phase-mixed round its orbit, however eccentric), the stream's share of the orbit before
       it has wrapped round. For a circular orbit the mean anomaly is the azimuth; an azimuthal
       count would read an eccentric ring's crowding at apocentre as gaps.
+    Particles with a non-finite position or velocity, or at the point mass itself, are left out.
     Returns a dict; NaN values with fewer particles than sectors."""
-    xy, w = x[bound][:, :2], v[bound][:, :2]
-    nan = dict(offset=math.nan, eccentricity=math.nan, orbit_eccentricity=math.nan, coverage=math.nan)
-    if len(xy) < sectors:
-        return nan
+    xy, w = np.asarray(x)[bound][:, :2], np.asarray(v)[bound][:, :2]
     r = np.linalg.norm(xy, axis=1)
+    usable = np.isfinite(xy).all(axis=1) & np.isfinite(w).all(axis=1) & (r > 0)
+    xy, w, r = xy[usable], w[usable], r[usable]
+    if len(xy) < sectors:
+        return dict(offset=math.nan, floor=math.nan, eccentricity=math.nan, orbit_eccentricity=math.nan,
+                    coverage=math.nan)
     offset = float(np.linalg.norm(xy.mean(axis=0)) / r.mean())
-    if offset <= 0.0:
-        e_ring = 0.0
-    elif offset >= 1.0:  # a radial line's 1: read as the most eccentric ellipse
-        e_ring = 1.0
-    else:
-        e_ring = (3.0 - math.sqrt(9.0 - 8.0 * offset * offset)) / (2.0 * offset)
+    # The root of offset e^2 - 3 e + 2 offset = 0 in [0, 1], in the form without cancellation;
+    # an offset of 1 (a radial line) or more reads as the most eccentric ellipse.
+    o = min(offset, 1.0)
+    e_ring = 4.0 * o / (3.0 + math.sqrt(9.0 - 8.0 * o * o))
     lz = xy[:, 0] * w[:, 1] - xy[:, 1] * w[:, 0]
     e_vector = (np.stack([w[:, 1] * lz, -w[:, 0] * lz], axis=1) / gm - xy / r[:, None]).mean(axis=0)
     e = min(float(np.linalg.norm(e_vector)), 0.999)
@@ -316,17 +318,23 @@ def kepler_ring(x, v, bound, gm, sectors=36):
     anomaly = 2.0 * np.arctan2(math.sqrt(1.0 - e) * np.sin(nu / 2), math.sqrt(1.0 + e) * np.cos(nu / 2))
     mean_anomaly = np.mod(anomaly - e * np.sin(anomaly) + math.pi, 2 * math.pi) - math.pi
     counts, _ = np.histogram(mean_anomaly, bins=sectors, range=(-math.pi, math.pi))
-    return dict(offset=offset, eccentricity=float(e_ring), orbit_eccentricity=e,
+    return dict(offset=offset, floor=circle_offset_noise(r), eccentricity=float(e_ring), orbit_eccentricity=e,
                 coverage=float(np.mean(counts >= 0.25 * len(xy) / sectors)))
 
 
-def circle_offset_noise(n):
-    """What a circular ring of n particles at random azimuths reads as kepler_ring's offset, 95th
-    percentile (sampling alone, about 1.73 / sqrt(n): 0.11 for 257 particles, 0.039 for 2000):
-    an offset under it cannot be told from a circle."""
+def circle_offset_noise(radii, draws=1000):
+    """What particles at these distances from the point mass (or n of them on one circle, for an
+    integer n) read as kepler_ring's offset at random azimuths: the 95th percentile over `draws`
+    draws of |sum r_k exp(i phi_k)| / sum r_k. For one circle that is the Rayleigh distribution's,
+    sqrt(-ln(0.05) / n) = 1.73 / sqrt(n) (0.11 for 257 particles, 0.039 for 2000); a spread in
+    radius raises it by sqrt(<r^2>) / <r>."""
+    radii = np.ones(radii) if np.ndim(radii) == 0 else np.asarray(radii, float)
     rng = np.random.default_rng(12345)
-    phi = rng.uniform(0, 2 * math.pi, (2000, n))
-    return float(np.percentile(np.hypot(np.cos(phi).mean(axis=1), np.sin(phi).mean(axis=1)), 95))
+    offsets = []
+    for start in range(0, draws, 100):  # 100 draws at a time: 100 n numbers
+        phi = rng.uniform(0, 2 * math.pi, (min(100, draws - start), len(radii)))
+        offsets.append(np.hypot(np.cos(phi) @ radii, np.sin(phi) @ radii) / radii.sum())
+    return float(np.percentile(np.concatenate(offsets), 95))
 
 
 def axis_ratio(x):

@@ -2,7 +2,8 @@
 
 Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change), then the
 supplementary runs two at a time on one rank each (the collisions with two more random seeds,
-for the spread; tidal-v10 for longer; the gas collisions with an adiabatic gas), measures what
+for the spread; tidal-v10 for longer and at N = 4000; the gas collisions with an adiabatic gas;
+pw-v3 on two more seeds, with and without viscosity), measures what
 each of the thesis's claims says, draws the counterparts of its figures into docs/reproduction/
 and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
@@ -25,8 +26,7 @@ import numpy as np
 
 from tidesph import io, plot
 from tidesph import run as launch
-from tidesph.analysis import (axis_ratio, bound_fraction, circle_offset_noise, kepler_ring, self_bound,
-                              specific_energy)
+from tidesph.analysis import axis_ratio, bound_fraction, kepler_ring, self_bound, specific_energy
 
 ROOT = launch.repository()
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
@@ -52,7 +52,7 @@ SPREAD_SEEDS = [2, 3]
 LONG_END = 40  # tidal-v10's longer run (the differences section)
 # tidal-v10 again at N = 4000 on seeds 1 to 3: at N = 400 the random spheres start with core axis
 # ratios of 0.85 to 0.92 by sampling alone, as far from round as the claim's "round again"
-# margin, so the claim is also judged where sampling leaves the start round to ~0.03.
+# margin, so the claim is also judged where the spheres start at 0.95 to 0.97.
 LARGE_N = 3999
 LARGE = ["bodies.0.count=%d" % LARGE_N]
 # pw-v3 on seeds 2 and 3, with the seed's viscosity and without it: what keeps the particles
@@ -73,7 +73,7 @@ def git_describe():
 
 def run_name(scene, seed, variant=""):
     """A run's directory in output/reproduce and its key in the wall times: the scene, the
-    variant ("-long", "-adiabatic"), and the seed where it is not 1."""
+    variant ("-long", "-adiabatic", "-n4000", "-inviscid"), and the seed where it is not 1."""
     return scene + variant + ("" if seed == 1 else "-seed%d" % seed)
 
 
@@ -121,13 +121,12 @@ def measure(ident, directory):
     late = ts["time"] >= 0.5 * ts["time"][-1]
     m["r80_late_min"], m["r80_late_max"] = float(ts["r80"][late].min()), float(ts["r80"][late].max())
     m["bound"] = bound_fraction(s)
-    m["n_left"] = len(s["x"])
+    e = specific_energy(s)
+    m["n_left"], m["n_bound"] = len(s["x"]), int(np.sum(e < 0))
+    if s["hole_mass"] > 0:  # the debris ring about the point mass (NaN where too few are left)
+        ring = kepler_ring(s["x"] - s["hole_x"], s["v"] - s["hole_v"], e < 0, s["G"] * s["hole_mass"])
+        m.update({"ring_" + k: v for k, v in ring.items()})
     if len(s["x"]):
-        e = specific_energy(s)
-        if s["hole_mass"] > 0:  # the debris ring about the point mass (tidesph.analysis.kepler_ring)
-            ring = kepler_ring(s["x"] - s["hole_x"], s["v"] - s["hole_v"], e < 0, s["G"] * s["hole_mass"])
-            m.update({"ring_" + k: v for k, v in ring.items()})
-            m["ring_floor"] = circle_offset_noise(int(np.sum(e < 0))) if np.sum(e < 0) >= 10 else float("nan")
         densest = s["x"][np.argmax(s["rho"])]
         m["core"] = float(np.mean(np.linalg.norm(s["x"] - densest, axis=1) < 0.5))
         m["axis_ratio"] = axis_ratio(s["x"])
@@ -297,10 +296,11 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
         "from the point mass (a circle of as many random particles: up to %.2f)." % (
             100 * t3["bound"], t3["t_end"], 100 * t3["ring_coverage"], t3["ring_orbit_eccentricity"], t3["ring_offset"], t3["ring_floor"]),
         "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes (moving out at %.2f), "
-        "its core %s by t = 10 (%.2f); %.0f %% of it is self-bound, and it has swollen (%.2f of the particles within "
+        "its core %s by t = %.3g (%.2f); %.0f %% of it is self-bound, and it has swollen (%.2f of the particles within "
         "2 R0 of its median, r80 about it %.1f R0 against 0.9 at the start)."
         % (t10["axis_ratio_0"], t10["axis_ratio_min"], t10["radial_velocity"],
-           "round again" if t10["axis_ratio"] > 0.9 * t10["axis_ratio_0"] else "still flattened", t10["axis_ratio"],
+           "round again" if t10["axis_ratio"] > 0.9 * t10["axis_ratio_0"] else "still flattened", t10["t_end"],
+           t10["axis_ratio"],
            100 * t10["self_bound"], t10["remnant"], t10["r80_median"]) +
         " Run on to t = %g (the core axis ratio, as above; %s), it climbs back to its starting ratio on %s. "
         "The random spheres themselves start between %.2f and %.2f, so at N = 400 the rule's 0.9 of the starting "
@@ -308,28 +308,28 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
         % (long_end, shapes, ", ".join("seed %d" % k for k, (late, first) in sorted(long_shapes.items())
                                        if max(late) >= first) or "no seed",
            min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())) +
-        " At N = %d (`--set %s`, seeds %s), where the spheres start at %s: %s self-bound at t = 10, core axis ratio %s "
-        "at the end (%s by the same rule)%s." % (
+        " At N = %d (`--set %s`, seeds %s), where the spheres start at core axis ratios %s: %s of the star "
+        "self-bound at t = %.3g (N = 400, seed 1: %.2f), core axis ratio %s at the end: %s by the same rule." % (
             LARGE_N + 1, " ".join(LARGE), ", ".join(str(k) for k in sorted(large)),
             ", ".join("%.2f" % large[k]["axis_ratio_0"] for k in sorted(large)),
-            ", ".join("%.2f" % large[k]["self_bound"] for k in sorted(large)),
+            ", ".join("%.2f" % large[k]["self_bound"] for k in sorted(large)), large[1]["t_end"], t10["self_bound"],
             ", ".join("%.2f" % large[k]["axis_ratio"] for k in sorted(large)),
-            ", ".join(receding_star(large[k])[1] for k in sorted(large)),
-            ": the passage, at 0.86 of the tidal radius, strips more of the better-resolved star than at N = 400 (%.2f "
-            "self-bound on seed 1)" % t10["self_bound"] if max(large[k]["self_bound"] for k in large) < t10["self_bound"]
-            else ""),
-        "pw-v3": "On seeds %s the point mass takes %s by t = %.3g; of the %s particles it leaves, %s are bound "
-        "(to the point mass and the gas). Without viscosity (`--set %s`, the same seeds) it takes %s. The seed's viscosity (docs/"
-        "physics.md §4) has neither mass nor density in it: a particle left alone in the thin stream near the hole "
-        "(its h at `kernel.h_max`, its density near 0) is pushed by about v^2 / r by particles up to 4 h away that "
-        "close on it at orbital speed, and the push, one-sided where the other's flow expands, adds orbital energy "
-        "enough to fling it out at pericentre instead of letting it fall in." % (
+            ", ".join(receding_star(large[k])[1] for k in sorted(large))),
+        "pw-v3": "On seeds %s the point mass takes %s of the gas (the runs end at t = %s); of the %s particles it "
+        "leaves, %s are bound (to the point mass and the gas). Without viscosity (`--set %s`, the same seeds) it takes "
+        "%s%s" % (
             ", ".join(str(k) for k in SPREAD_SEEDS),
-            ", ".join("%.3f" % plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS), plunges[(2, "")]["t_end"],
+            ", ".join("%.3f" % plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS),
+            ", ".join("%.3g" % plunges[(k, "")]["t_end"] for k in SPREAD_SEEDS),
             ", ".join("%d" % plunges[(k, "")]["n_left"] for k in SPREAD_SEEDS),
-            ", ".join("%d" % round(plunges[(k, "")]["bound"] * plunges[(k, "")]["n_left"]) for k in SPREAD_SEEDS),
-            " ".join(INVISCID),
-            ", ".join("%.3f" % plunges[(k, "-inviscid")]["absorbed"] for k in SPREAD_SEEDS)),
+            ", ".join("%d" % plunges[(k, "")]["n_bound"] for k in SPREAD_SEEDS), " ".join(INVISCID),
+            ", ".join("%.3f" % plunges[(k, "-inviscid")]["absorbed"] for k in SPREAD_SEEDS),
+            ": it is the viscosity that flings them out. The seed's (docs/physics.md §4) has neither mass nor density "
+            "in it, so a particle left alone in the thin stream near the hole (its h at `kernel.h_max`, its density "
+            "near 0) is still pushed by about v^2 / r by particles up to 4 h away that close on it at orbital speed, "
+            "and the push, one-sided where the other's flow expands, can add orbital energy instead of taking it."
+            if all(plunges[(k, "-inviscid")]["absorbed"] > plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS)
+            else ": no more, so the viscosity is not what keeps them out."),
         "pw-v6": "The debris fills %.0f %% of its mean orbit, its centroid %.2f of its mean radius from the point "
         "mass (a circle of as many random particles: up to %.2f); the Newtonian tidal-v6's, on the orbit of e = 0.17 "
         "(docs/physics.md §7), %.2f (up to %.2f). Measured at t = %.3g, the run's end (the thesis: 40 t_ff)."
@@ -522,10 +522,11 @@ def scan_section(rel):
              "0.36 R0 (the scenes' 0.3 in the middle), on seeds 1 to 3, N = 400, and judges each grid point "
              "by the rules above (%s). A claim that holds across a row is robust to that parameter; one that "
              "holds only in a window depends on it; \"stop\" is a run ended by a numerical failure. N = 4000 is "
-             "not in the grid: a run of the ring and plunge scenes takes 30 minutes to hours there on 2 cores (with "
-             "`--set bodies.0.count=3999 gravity.self=tree`, one rank, tidal-v3 reached t = 2.5 of its 25 in 201 s "
-             "and pw-v3 t = 1 of its 10 in 579 s), so the grid would take days; tidal-v10, the claim that needs it, "
-             "runs at 4000 in the report above." % wall, "",
+             "not in the grid: there a run of the ring and plunge scenes takes from a quarter of an hour to an hour "
+             "on this machine (with `--set bodies.0.count=3999 gravity.self=tree`, one rank, at commit e1ee994, four "
+             "runs sharing the 2 cores: tidal-v3 reached t = 2.5 of its 25 in 201 s, pw-v3 t = 1 of its 10 in 579 s), "
+             "so the grid would take days; tidal-v10, whose claim the sampling of 400 particles blurs, runs at 4000 "
+             "in the report above." % wall, "",
              "| experiment | the scenes' values, seeds %s | holds (of its grid points) | partly | no | stopped |"
              % ", ".join(str(s) for s in scan.SEEDS),
              "|---|---|---|---|---|---|"]
@@ -555,7 +556,8 @@ def write_report(args, results, walls, commands, total, supplementary_wall, figu
         "Python %s, numpy %s. Every experiment runs on %d ranks with its shipped scene (`run/scenes/ID.yaml`: N = 400 "
         "for the collisions, 399 for the tidal runs, as in the thesis, where the heavy star was the 400th body), "
         "seed 1; the collisions again with `particles.seed=2` and `3` (same commands otherwise, on one rank each, "
-        "two at a time, as are the comparison runs below: the same bits as on %d ranks). The twelve took %.0f s of "
+        "two at a time, as are the comparison runs below; at N = 400 the direct sums give the same bits as on %d "
+        "ranks). The twelve took %.0f s of "
         "wall time, the supplementary runs %.0f s. Each claim is tested by the numbers in the column \"measured\"; the rules are in "
         "`python/tidesph/studies/reproduce.py` (`verdicts`): \"partly\" where a claim has two parts and one holds. The particle "
         "figures are coloured by log10 density."
@@ -571,8 +573,9 @@ def write_report(args, results, walls, commands, total, supplementary_wall, figu
         text = text.replace("|", "\\|")  # a table cell: |W(0)| must not end it
         lines.append("| [%s](#%s) | %s | %s | %s | %s | %.0f s |" % (ident, ident, section, claim, text,
                                                                  ok if ok == "yes" else "**%s**" % ok, wall))
-    lines += ["", "The seeds' runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items() if "-seed" in k
-                                                   and "-long" not in k) + " (one rank each).", ""]
+    main_runs = {ident for ident, *_ in EXPERIMENTS}
+    lines += ["", "The supplementary runs took " + ", ".join("%s %.0f s" % (k, v) for k, v in walls.items()
+                                                          if k not in main_runs) + " (one rank each).", ""]
     lines += ["## Where the result differs, and why", ""]
     # Also the claims that hold on seed 1 but not on every seed at the scenes' values (the scan).
     from tidesph.studies import scan
