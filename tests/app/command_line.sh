@@ -127,11 +127,18 @@ if [ "$status" -eq 3 ] && [ "$before" -eq 2 ] && [ "$after" -eq 2 ] && [ "$(ls "
   passed=$((passed + 1)); else echo "FAIL: kept checkpoints $before -> $after, exit $status"; failures=$((failures + 1)); fi
 # A leapfrog checkpoint holds velocities between kicks that did or did not take the point mass's
 # pull on substeps: a restart that switches them on or off is refused, one that keeps them goes on.
-"${mpirun[@]}" "$tidesph" "$scenes/tidal-v3.yaml" -q --set bodies.0.count=50 time.integrator=leapfrog time.end=0.02 \
-  output.dir="$work/substeps" >/dev/null 2>&1
-expect 2 "a restart cannot switch the point mass's substeps on or off" --restart "$work/substeps" --set time.external_substep=0
-if "${mpirun[@]}" "$tidesph" -q --restart "$work/substeps" --set time.end=0.04 >/dev/null 2>&1; then
-  passed=$((passed + 1)); else echo "FAIL: a leapfrog run with substeps does not restart"; failures=$((failures + 1)); fi
+for substep in 0.0005 0; do
+  if ! "${mpirun[@]}" "$tidesph" "$scenes/tidal-v3.yaml" -q --set bodies.0.count=50 time.integrator=leapfrog \
+       time.end=0.02 time.external_substep=$substep output.dir="$work/substeps$substep" >/dev/null 2>&1; then
+    echo "FAIL: the leapfrog run with time.external_substep=$substep"; failures=$((failures + 1)); continue
+  fi
+  other=$([ "$substep" = 0 ] && echo 0.0005 || echo 0)
+  expect 2 "a restart cannot switch the point mass's substeps on or off" --restart "$work/substeps$substep" \
+    --set time.external_substep=$other
+  if "${mpirun[@]}" "$tidesph" -q --restart "$work/substeps$substep" --set time.end=0.04 >/dev/null 2>&1; then
+    passed=$((passed + 1)); else echo "FAIL: a leapfrog run with time.external_substep=$substep does not restart"
+    failures=$((failures + 1)); fi
+done
 
 # --help works and exits 0.
 if "${mpirun[@]}" "$tidesph" --help | grep -q -- "--set"; then passed=$((passed + 1)); else
