@@ -257,13 +257,15 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
         "size: it falls into a dense core (r80 %.2f at t = %.1f) and re-expands for the rest of the run, still growing at "
-        "t = 15 (fig. r80-gamma). Its stars start in virial equilibrium (c_s0 by docs/physics.md's principle), but a "
-        "barotropic gas is not heated by the collision's compression, so the merged star's pressure does not stop the "
-        "infall at once (the seed's viscosity also takes %.2f |W(0)| by t = 15). The merged star also drifts (its "
-        "median to x = %.1f by t = 15, so the figure follows it): the seed's force forms do not conserve momentum (|P| "
-        "reaches %.2f; `hydro.formulation: conservative` conserves it)." % (
-            sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"], -sph["energy_change"],
-            sph["median_x"], sph["largest_momentum"]),
+        "t = 15 (fig. r80-gamma). A gamma = 4/3 star in equilibrium has E = (3 gamma - 4) W / (3 (gamma - 1)) = 0 "
+        "whatever its radius, so a gamma = 4/3 gas of negative energy has no equilibrium to settle into: each star "
+        "starts in virial equilibrium (c_s0 by docs/physics.md's principle), with E = 0, and the pair, bound to each "
+        "other, with E = %.2f, from which the seed's viscosity takes %.2f |W(0)| more by t = 15 without heating the "
+        "barotropic gas. The merger collapses until the kernel's resolution halts it and rebounds. The merged star "
+        "also drifts (its median to x = %.1f by t = 15, so the figure follows it): the seed's force forms do not "
+        "conserve momentum (|P| reaches %.2f; `hydro.formulation: conservative` conserves it)." % (
+            sph["r80_0"], seeds["collision-sph"], sph["r80_min"], sph["t_r80_min"], sph["energy_0"],
+            -sph["energy_change"], sph["median_x"], sph["largest_momentum"]),
         "collision-nbody": "r80 grows (to %.2f, and %s over seeds 1-3) with the energy kept to %.3f |W(0)|, but %.0f %% of the "
         "particles are bound at t = 15: what docs/physics.md §8's note expects of an exact integration, a bound, virialising merger "
         "that loses some particles. r80 keeps growing over the run because the bound halo is still moving out and the "
