@@ -196,11 +196,11 @@ def verdicts(m, spread):
     r["tidal-v0"] = ("absorbed %.3f by t = %.2f; half by t = %.3f" % (a["absorbed"], a["t_end"], a["t_half"]), status(a["absorbed"] > 0.99))
     # A debris ring (tidesph.analysis.kepler_ring): closed where the bound debris fills over 0.8 of
     # its mean orbit's mean anomaly (a stream not yet wrapped round fills its own share of it);
-    # elliptical where its centroid sits farther from the point mass than that of a circle of as
-    # many random particles (95th percentile), circular where not.
+    # elliptical where its centroid sits farther from the point mass than the same particles' would
+    # at random azimuths (95th percentile), circular where not.
     def ring(a):
-        return ("debris ring of e %.2f from its centroid (offset %.2f of its mean radius; a circle of as many random "
-                "particles reads up to %.2f), filling %.0f %% of its mean orbit (e %.2f)"
+        return ("debris ring of e %.2f from its centroid (offset %.2f of its mean radius; the same particles at random "
+                "azimuths read up to %.2f), filling %.0f %% of its mean orbit (e %.2f)"
                 % (a["ring_eccentricity"], a["ring_offset"], a["ring_floor"], 100 * a["ring_coverage"],
                    a["ring_orbit_eccentricity"]))
 
@@ -295,7 +295,7 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
            100 * (1 - g2["bound"]), g2["energy_0"]) + heated,
         "tidal-v3": "The star is disrupted and %.0f %% of what the point mass does not take stays bound to it; at "
         "t = %.3g the bound debris fills %.0f %% of its mean orbit (e %.2f), its ring's centroid %.2f of its mean radius "
-        "from the point mass (a circle of as many random particles: up to %.2f)." % (
+        "from the point mass (at random azimuths: up to %.2f)." % (
             100 * t3["bound"], t3["t_end"], 100 * t3["ring_coverage"], t3["ring_orbit_eccentricity"], t3["ring_offset"], t3["ring_floor"]),
         "tidal-v10": "The star passes, is stretched (core axis ratio %.2f -> %.2f) and recedes (moving out at %.2f), "
         "its core %s by t = %.3g (%.2f); %.0f %% of it is self-bound, and it has swollen (%.2f of the particles within "
@@ -333,7 +333,7 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
             if all(plunges[(k, "-inviscid")]["absorbed"] > plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS)
             else ": no more, so the viscosity is not what keeps them out."),
         "pw-v6": "The debris fills %.0f %% of its mean orbit, its centroid %.2f of its mean radius from the point "
-        "mass (a circle of as many random particles: up to %.2f); the Newtonian tidal-v6's, on the orbit of e = 0.17 "
+        "mass (at random azimuths: up to %.2f); the Newtonian tidal-v6's, on the orbit of e = 0.17 "
         "(docs/physics.md §7), %.2f (up to %.2f). Measured at t = %.3g, the run's end (the thesis: 40 t_ff)."
         % (100 * p6["ring_coverage"], p6["ring_offset"], p6["ring_floor"], t6["ring_offset"], t6["ring_floor"], p6["t_end"]),
     }
