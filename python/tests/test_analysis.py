@@ -166,6 +166,36 @@ def test_flung_envelope_leaves_the_remnant(star):
     assert not (mask & outer).any()
 
 
+def test_member_potential_is_the_softened_pairwise_sum(rng):
+    # Against the sum written out pair by pair: the matrix form's rounding (~1e-16 |y|^2 against
+    # h^2 ~ 1e-2 here, with the cloud 30 from the origin) leaves ~1e-13 of phi.
+    x = 30.0 + rng.normal(size=(300, 3))
+    m, h = rng.uniform(0.5, 1.5, 300), rng.uniform(0.05, 0.2, 300)
+    members = np.sort(rng.choice(300, 120, replace=False))
+    phi = analysis.member_potential(x, members, m, h, 0.7)
+    by_hand = np.array([-0.7 * sum(m[j] / math.sqrt(np.sum((x[i] - x[j]) ** 2) + h[j] ** 2)
+                                   for j in members if j != i) for i in range(300)])
+    assert np.max(np.abs(phi / by_hand - 1)) < 1e-12
+
+
+def test_sampling_the_members_reaches_the_same_remnant(star, rng):
+    # The outer half of the star kicked outwards at 0.5 to 1.5 times sqrt(2 G M / R), each its
+    # own: some stay, some leave (0.78 of the star stays, an edge among the particles). With its
+    # first passes pulled by 1000 of the members drawn at random, the remnant is the exact pull's
+    # fixed point all the same, the same particles to the last; a sampling that decided the
+    # answer would leave its noise, ~3 % of phi, on the edge.
+    kicked = copy.deepcopy(star)
+    _, centre, _ = analysis.self_bound(star)
+    r = np.linalg.norm(kicked["x"] - centre, axis=1)
+    outer = r > np.quantile(r, 0.5)
+    speed = math.sqrt(2.0) * rng.uniform(0.5, 1.5, outer.sum())
+    kicked["v"][outer] += speed[:, None] * (kicked["x"][outer] - centre) / r[outer, None]
+    exact, _, _ = analysis.self_bound(kicked)
+    sampled, _, _ = analysis.self_bound(kicked, sample=1000)
+    assert 0.6 < exact.mean() < 0.95
+    assert np.array_equal(exact, sampled)
+
+
 def test_orbital_energy_and_return_period(star):
     # The star's particles at rest at r ~ 100 from a hole of G M = 1e4 (G = 1 here): each has
     # eps = -G M / r_i exactly, and returns one Kepler period 2 pi sqrt(a^3 / G M) with

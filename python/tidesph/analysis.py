@@ -10,8 +10,9 @@ Every function takes numpy arrays or a tidesph.io.Snapshot and knows nothing of 
   densest particles; the remnant's centre of mass and velocity are those of its members; a
   particle belongs if 1/2 |v - v_c|^2 + phi_c < 0, phi_c the members' own gravity (internal
   energy left out, as in Guillochon & Ramirez-Ruiz 2013); repeat until the membership no longer
-  changes. phi_c is Plummer-softened with each member's h (the code's erf softening has the
-  same reach; only the sign of the energy is used).
+  changes (past 2 x 10^4 members, the first passes pulled by a random sample of them, which
+  reaches the same fixed point sooner). phi_c is Plummer-softened with each member's h (the
+  code's erf softening has the same reach; only the sign of the energy is used).
 - orbital_energy, return_period, dmde, fallback_rate, disruption: the debris of a tidal
   disruption. Specific orbital energy about the point mass eps = v^2 / 2 - G M / r (r - a for a
   Paczynski-Wiita point mass); dM/deps in units of the frozen-in spread G M R / r_t^2; the
@@ -68,36 +69,63 @@ def distances_by_id(ids_a, x_a, ids_b, x_b):
     return d, len(common)
 
 
-def member_potential(x, members, m, h, G):
-    """phi_i = -G sum_{j in members, j != i} m_j / sqrt(r_ij^2 + h_j^2), for every particle i."""
-    xs, ms, hs = x[members], m[members], h[members]
+def member_potential(x, members, m, h, G, weight=1.0):
+    """phi_i = -G weight sum_{j in members, j != i} m_j / sqrt(r_ij^2 + h_j^2), for every particle
+    i. r_ij^2 + h_j^2 is |y_i|^2 + (|y_j|^2 + h_j^2) - 2 y_i . y_j with y the positions about the
+    members' mean, so that a block of pairs costs one matrix product and a square root (the
+    rounding, ~1e-16 |y|^2, stays far under h_j^2)."""
+    y = x - x[members].mean(axis=0)
+    ys, ms = y[members], m[members]
+    y2 = np.einsum("ij,ij->i", y, y)
+    ys2 = y2[members] + h[members] ** 2
     phi = np.zeros(len(x))
-    chunk = max(1, 2_000_000 // max(1, len(members)))  # ~50 MB of separations at a time
+    chunk = max(1, 4_000_000 // max(1, len(members)))  # ~32 MB of pairs at a time
     for start in range(0, len(x), chunk):
-        d = x[start:start + chunk, None, :] - xs[None, :, :]
-        r2 = np.einsum("ijk,ijk->ij", d, d)
-        phi[start:start + chunk] = -G * np.sum(ms[None, :] / np.sqrt(r2 + hs[None, :] ** 2), axis=1)
+        block = y[start:start + chunk] @ ys.T
+        block *= -2.0
+        block += y2[start:start + chunk, None]
+        block += ys2[None, :]
+        np.sqrt(block, out=block)
+        phi[start:start + chunk] = -G * weight * (ms / block).sum(axis=1)
     # each member's own term, -G m_i / h_i, is not a pull on itself
-    phi[members] += G * ms / hs
+    phi[members] += G * weight * ms / h[members]
     return phi
 
 
-def self_bound(snap, max_iterations=100):
+def self_bound(snap, max_iterations=100, sample=20000, seed=1):
     """(mask of the remnant's members, its centre of mass, its velocity); an empty mask where
-    nothing holds together."""
+    nothing holds together. Where the members number more than `sample`, the iteration first
+    runs on the pull of `sample` of them drawn at random (each weighted by members / sample),
+    until the membership changes by under 0.5 % from one pass to the next: near the fixed point
+    at a fraction of the cost (at 10^5 particles a pass over every member takes a minute). From
+    there every member pulls, until the membership no longer changes (or flips between the same
+    two sets, where the last is kept): the same fixed point as without the sampling."""
     x, v, m, h, G = snap["x"], snap["v"], snap["m"], snap["h"], snap["G"]
     members = np.argsort(-snap["rho"])[: max(1, len(m) // 10)]
+    rng = np.random.default_rng(seed)
+    sampling = len(m) // 2 > sample
+    before = None
     for _ in range(max_iterations):
         mass = m[members].sum()
         centre = (m[members, None] * x[members]).sum(0) / mass
         velocity = (m[members, None] * v[members]).sum(0) / mass
-        energy = 0.5 * ((v - velocity) ** 2).sum(1) + member_potential(x, members, m, h, G)
+        if sampling and len(members) > sample:
+            pulling = np.sort(rng.choice(members, sample, replace=False))
+            phi = member_potential(x, pulling, m, h, G, weight=mass / m[pulling].sum())
+        else:
+            pulling, phi = members, member_potential(x, members, m, h, G)
+        energy = 0.5 * ((v - velocity) ** 2).sum(1) + phi
         new = np.flatnonzero(energy < 0.0)
         if len(new) < 2:  # nothing holds together: a full disruption
             return np.zeros(len(m), bool), centre, velocity
-        if np.array_equal(new, members):
+        if pulling is not members:  # sampled: go on to every member once it has settled
+            sampling = len(np.setxor1d(new, members, assume_unique=True)) > 0.005 * len(members)
+            before, members = None, new
+            continue
+        if np.array_equal(new, members) or (before is not None and np.array_equal(new, before)):
+            members = new
             break
-        members = new
+        before, members = members, new
     mask = np.zeros(len(m), bool)
     mask[members] = True
     return mask, centre, velocity
