@@ -11,14 +11,7 @@ from tidesph import analysis, io
 from tidesph import run as launch
 
 
-def built():
-    try:
-        return launch.binary()
-    except FileNotFoundError:
-        return None
-
-
-pytestmark = pytest.mark.skipif(built() is None, reason="tidesph is not built (run/tests builds it)")
+pytestmark = pytest.mark.skipif(launch.built() is None, reason="tidesph is not built (run/tests builds it)")
 
 
 @pytest.fixture(scope="module")

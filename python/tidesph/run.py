@@ -64,6 +64,14 @@ def binary(name="tidesph"):
     return path
 
 
+def built(name="tidesph"):
+    """binary(name), or None where it is not built (what tests that run it skip on)."""
+    try:
+        return binary(name)
+    except FileNotFoundError:
+        return None
+
+
 def mpirun(ranks=None, launcher=None, threads=1):
     """The launcher's words (`launcher`, else TIDESPH_MPIRUN, else "mpirun"), with -np `ranks`
     when given. With threads > 1, each rank gets that many cores (Open MPI binds a rank to one
