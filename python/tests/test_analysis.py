@@ -294,6 +294,23 @@ def test_virial_sound_speed_by_hand(gamma, expected):
     assert abs(analysis.virial_sound_speed(4.0 / 3.0, G, 2 * mass, 1.0) - 0.57358) < 1e-5
 
 
+def test_virial_of_forces_is_the_potential_energy_for_pair_gravity():
+    # For forces between pairs that fall as 1/r^2, sum_i m_i x_i . a_i equals the potential
+    # energy W = -sum_(i<j) G m_i m_j / r_ij (Clausius), about any centre, since the forces sum
+    # to zero. The masses are unequal, so a sum not weighted by them misses W by their spread
+    # (it reads 0.78 W here, one weighted by m^2 1.40 W).
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(60, 3)) + np.array([5.0, -2.0, 1.0])
+    m = rng.uniform(0.5, 2.0, 60)
+    G = 0.7
+    d = x[:, None, :] - x[None, :, :]
+    r = np.linalg.norm(d, axis=2)
+    np.fill_diagonal(r, np.inf)
+    a = -G * np.einsum("j,ijk->ik", m, d / r[:, :, None] ** 3)
+    W = -0.5 * G * np.sum(m[:, None] * m[None, :] / r)
+    assert abs(analysis.virial_of_forces({"m": m, "x": x, "a": a}) / W - 1) < 1e-12
+
+
 def test_apsidal_advance_near_parabolic_is_the_parabolic_shift():
     # A barely bound orbit of pericentre 10 a advances as the parabolic one: 30.729 degrees
     # under the generalized Newtonian potential (Schwarzschild's geodesic integral), 20.622

@@ -4,6 +4,8 @@ Every function takes numpy arrays or a tidesph.io.Snapshot and knows nothing of 
 
 - r80: the radius about the centre of mass holding 80 % of the particles, as timeseries.csv's
   r80 column (the C++ diagnostics compute the same number).
+- virial_of_forces: sum m (x - x_cm) . a, zero for a gas at rest whose forces start neither a
+  collapse nor an expansion (what virial_sound_speed aims at, for the code's own particles).
 - specific_energy, bound_fraction: v^2 / 2 + phi of each particle (phi: self-gravity and point
   mass, the snapshot's Potential), and the mass with a negative one.
 - self_bound: the self-bound remnant, by the iterative energy criterion. Start from the 10 %
@@ -44,6 +46,16 @@ def virial_sound_speed(gamma, G, mass, radius):
     seed scenes' hydro.sound_speed is chosen (docs/reproduction.md)."""
     rho = 3.0 * mass / (4.0 * math.pi * radius**3)
     return math.sqrt(gamma * G * mass / (5.0 * radius * rho ** (gamma - 1.0)))
+
+
+def virial_of_forces(snap):
+    """sum_i m_i (x_i - x_cm) . a_i: half the second time derivative of the moment of inertia
+    about the centre of mass of a gas at rest (plus sum m v^2 where it moves). Zero where the
+    forces, as the code evaluates them on these particles, neither start a collapse nor an
+    expansion: the discrete form of 3 (integral of P dV) + W = 0."""
+    m = snap["m"]
+    d = snap["x"] - (m[:, None] * snap["x"]).sum(axis=0) / m.sum()
+    return float(np.sum(m * np.einsum("ij,ij->i", d, snap["a"])))
 
 
 def specific_energy(snap):
@@ -374,4 +386,6 @@ def axis_ratio(x):
     d = np.linalg.norm(x - c, axis=1)
     inner = x[d <= np.percentile(d, 50)] - c
     w = np.linalg.eigvalsh(inner.T @ inner / len(inner))
+    if w[-1] <= 0:  # one particle, or all at one point: no shape
+        return float("nan")
     return float(math.sqrt(max(w[0], 0) / w[-1]))
