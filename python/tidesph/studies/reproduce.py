@@ -3,8 +3,9 @@
 Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change), then the
 supplementary runs two at a time on one rank each (the collisions with two more random seeds,
 for the spread; tidal-v10 for longer and at N = 4000; the gas collisions with an adiabatic gas;
-pw-v3 on two more seeds, with and without viscosity), measures what
-each of the thesis's claims says, draws the counterparts of its figures into docs/reproduction/
+pw-v3 on two more seeds, with and without viscosity, and with a finer step; collision-nbody with
+its softening floor halved and doubled; each star alone at t = 0, its forces' virial), measures
+what each of the thesis's claims says, draws the counterparts of its figures into docs/reproduction/
 and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
 --quick runs every experiment to a tenth of its time, for trying the pipeline (its report says
@@ -26,7 +27,7 @@ import numpy as np
 
 from tidesph import io, plot
 from tidesph import run as launch
-from tidesph.analysis import axis_ratio, bound_fraction, kepler_ring, self_bound, specific_energy
+from tidesph.analysis import axis_ratio, bound_fraction, kepler_ring, self_bound, specific_energy, virial_of_forces
 
 ROOT = launch.repository()
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
@@ -58,6 +59,16 @@ LARGE = ["bodies.0.count=%d" % LARGE_N]
 # pw-v3 on seeds 2 and 3, with the seed's viscosity and without it: what keeps the particles
 # the point mass does not take from falling in.
 INVISCID = ["hydro.viscosity=none"]
+# pw-v3 on seeds 2 and 3 again with time.fext a quarter of the scene's: whether the particles
+# that escape are a time-step error.
+FINER_STEP = 0.25
+# collision-nbody on seeds 1 to 3 with its softening floor halved and doubled: how many particles
+# the collapse frees as the floor changes, and what the integration's energy does meanwhile.
+FLOORS = (0.025, 0.1)
+# The stars whose c_s0 the code's own forces are checked against (discrete_virial): one of the
+# collisions for each gamma, and the tidal scenes' star (tidal-v0's stands for all six).
+VIRIAL_STARS = ["collision-gamma1", "collision-sph", "collision-gamma5-3", "collision-gamma2", "tidal-v0"]
+VIRIAL_SEEDS = (1, 2, 3, 4, 5)
 ADIABATIC = ["collision-sph", "collision-gamma5-3", "collision-gamma2"]
 ADIABATIC_GAS = ["hydro.eos=adiabatic", "hydro.formulation=conservative", "hydro.viscosity=monaghan"]
 RANKS = int(os.environ.get("TIDESPH_RANKS", "2"))  # the report says 2
@@ -98,6 +109,42 @@ def run(binary, out_root, scene, end, seed, reuse, variant="", extra=(), ranks=R
     return directory, wall, command
 
 
+def discrete_virial(binary, out_root, reuse):
+    """{ident: [c_s0 factor per seed]}: the c_s0, over the scene's, at which the code's own forces
+    on the scene's first star, alone and at rest, balance at t = 0 (virial_of_forces zero). The
+    pressure's part of that sum goes as c_s0^2 and gravity's not at all, so one run with the
+    scene's c_s0 and one with c_s0 near zero give the factor sqrt(-gravity's / pressure's)."""
+    import yaml
+    factors = {}
+    for ident in VIRIAL_STARS:
+        with open(launch.scene_path(ident)) as f:
+            scene = yaml.safe_load(f)
+        star = dict(scene["bodies"][0], center=[0, 0, 0], velocity=[0, 0, 0])
+        scene.update(name=ident + "-star", bodies=[star])
+        scene.pop("black_hole", None)
+        folder = os.path.join(out_root, "virial")
+        os.makedirs(folder, exist_ok=True)
+        path = os.path.join(folder, ident + ".yaml")
+        with open(path, "w") as f:
+            yaml.safe_dump(scene, f)
+        c = scene["hydro"]["sound_speed"]
+        factors[ident] = []
+        for seed in VIRIAL_SEEDS:
+            sums = []
+            for tag, speed in (("gravity", 1e-9 * c), ("both", c)):
+                directory = os.path.join(folder, "%s-%s-seed%d" % (ident, tag, seed))
+                sets = ["time.end=1e-3", "particles.seed=%d" % seed, "hydro.sound_speed=%.9g" % speed,
+                        "output.checkpoint_wall=0"]
+                ok, _, message = launch.run_recorded(launch.command(path, sets, directory, ranks=1, tidesph=binary),
+                                                     directory, reuse, env=launch.side_by_side())
+                if not ok:
+                    sys.exit("run/reproduce: %s failed: %s" % (directory, message))
+                sums.append(virial_of_forces(io.read_snapshot(io.snapshot_files(directory)[0])))
+            gravity, both = sums
+            factors[ident].append(float(np.sqrt(-gravity / (both - gravity))))
+    return factors
+
+
 def final_snapshot(directory):
     return io.read_snapshot(io.snapshot_files(directory)[-1])
 
@@ -107,6 +154,7 @@ def measure(ident, directory):
     s = final_snapshot(directory)
     m = {"t_end": float(ts["time"][-1]), "r80_0": float(ts["r80"][0]), "r80_end": float(ts["r80"][-1])}
     m["energy_0"] = float(ts["e_tot"][0])
+    m["steps"], m["n_0"] = int(ts["step"][-1]), int(ts["n_gas"][0])
     m["largest_momentum"] = float(np.sqrt(ts["px"] ** 2 + ts["py"] ** 2 + ts["pz"] ** 2).max())
     conserved = ts["e_tot"] + ts["e_absorbed"]
     m["energy_change"] = float((conserved[-1] - conserved[0]) / abs(ts["e_grav"][0]))
@@ -235,7 +283,23 @@ def verdicts(m, spread):
 
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
-def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, plunges):
+def freed_with_energy(floors):
+    """What collision-nbody's runs at the other softening floors say (a sentence, or ""): whether
+    the floor that frees more particles is also the one whose integration loses more energy."""
+    def mean(floor, f):
+        return np.mean([f(m) for (x, _), m in floors.items() if x == floor])
+    small, large = min(FLOORS), max(FLOORS)
+    freer = mean(small, lambda m: 1 - m["bound"]) > mean(large, lambda m: 1 - m["bound"])
+    worse = mean(small, lambda m: abs(m["energy_change"])) > mean(large, lambda m: abs(m["energy_change"]))
+    most = max(1 - m["bound"] for m in floors.values())
+    if freer and worse:
+        return (" The smaller floor frees more particles only as the integration stops keeping its energy, and "
+                "none of these runs frees over 0.2 (the most, %.3f)." % most if most <= 0.2 else
+                " The smaller floor frees more particles, as the integration stops keeping its energy.")
+    return ""
+
+
+def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, plunges, floors):
     """Why each result that differs from the thesis does, built from the measurements."""
     shapes = "; ".join("seed %d: %.2f at t = 0, %.2f to %.2f after t = %g" % (seed, first, min(late), max(late), long_from)
                        for seed, (late, first) in sorted(long_shapes.items()))
@@ -270,8 +334,15 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
         "particles are bound at t = 15: what docs/physics.md §8's note expects of an exact integration, a bound, virialising merger "
         "that loses some particles. r80 keeps growing over the run because the bound halo is still moving out and the "
         "unbound %.0f %% leave; it cannot grow without bound. (With `kernel.h_min` = 0.05: without it the cold collapse is "
-        "singular, docs/physics.md §8.)" % (nb["r80_end"], seeds["collision-nbody"], nb["energy_change"], 100 * nb["bound"],
-                                 100 * (1 - nb["bound"])),
+        "singular, docs/physics.md §8.) %s.%s" % (
+            nb["r80_end"], seeds["collision-nbody"], nb["energy_change"], 100 * nb["bound"], 100 * (1 - nb["bound"]),
+            "; ".join("%s at %g (`--set kernel.h_min=%g`, seeds 1-3) %s of the particles are unbound and the "
+                      "energy changes by %s |W(0)|" % (
+                          "With the floor" if floor == FLOORS[0] else "with it", floor, floor,
+                          ", ".join("%.2f" % (1 - floors[(floor, k)]["bound"]) for k in [1] + SPREAD_SEEDS),
+                          ", ".join("%.3f" % floors[(floor, k)]["energy_change"] for k in [1] + SPREAD_SEEDS))
+                      for floor in FLOORS),
+            freed_with_energy(floors)),
         "collision-gamma1": "Its scene differs from the other gammas besides gamma: the stars approach at vx = -+0.5, "
         "`kernel.h_min` = 0.05 (without a floor the isothermal clump's dT1 falls to 1e-6 by t = 3) and half the default "
         "step constants (with the defaults, seeds 2 and 3 stop on the energy guard at t = 2.1-2.2 as the clump's pairs "
@@ -326,7 +397,15 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
             ", ".join("%d" % plunges[(k, "")]["n_left"] for k in SPREAD_SEEDS),
             ", ".join("%d" % plunges[(k, "")]["n_bound"] for k in SPREAD_SEEDS), " ".join(INVISCID),
             ", ".join("%.3f" % plunges[(k, "-inviscid")]["absorbed"] for k in SPREAD_SEEDS),
-            ": it is the viscosity that flings them out. The seed's (docs/physics.md §4) has neither mass nor density "
+            ", and with the viscosity and time.fext %g times the scene's (`--set %s`, %s times the steps) "
+            "%s: %s" % (
+                FINER_STEP, plunges[(SPREAD_SEEDS[0], "-finer")]["sets"],
+                ", ".join("%.1f" % (plunges[(k, "-finer")]["steps"] / plunges[(k, "")]["steps"]) for k in SPREAD_SEEDS),
+                ", ".join("%.3f" % plunges[(k, "-finer")]["absorbed"] for k in SPREAD_SEEDS),
+                "the escape is no time-step error" if all(
+                    abs(plunges[(k, "-finer")]["absorbed"] - plunges[(k, "")]["absorbed"]) < 0.5 / plunges[(k, "")]["n_0"]
+                    for k in SPREAD_SEEDS) else "the step changes how many escape") +
+            ". It is the viscosity that flings them out. The seed's (docs/physics.md §4) has neither mass nor density "
             "in it, so a particle left alone in the thin stream near the hole (its h at `kernel.h_max`, its density "
             "near 0) is still pushed by about v^2 / r by particles up to 4 h away that close on it at orbital speed, "
             "and the push, one-sided where the other's flow expands, can add orbital energy instead of taking it."
@@ -382,13 +461,19 @@ def main(argv=None):
     # shape after t = 10: whether the passage's distortion relaxes at all); and the gas
     # collisions with an adiabatic gas, which the collision heats where the seed's barotropic
     # gas is not: whether heating, not the starting energy, decides how bound the mergers are;
-    # tidal-v10 at N = 4000; pw-v3 on seeds 2 and 3, also without viscosity.
+    # tidal-v10 at N = 4000; pw-v3 on seeds 2 and 3, also without viscosity and with a finer step;
+    # collision-nbody at two other softening floors. Then each star alone at t = 0: the c_s0 at
+    # which the code's forces on it balance.
+    pw_fext = launch.resolved_scene("pw-v3", binary)["time"]["fext"]
     supplementary = ([(ident, 15, seed, "", ()) for ident in COLLISIONS for seed in SPREAD_SEEDS]
                      + [("tidal-v10", LONG_END, seed, "-long", ()) for seed in [1] + SPREAD_SEEDS]
                      + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC]
                      + [("tidal-v10", 10, seed, "-n%d" % (LARGE_N + 1), tuple(LARGE)) for seed in [1] + SPREAD_SEEDS]
                      + [("pw-v3", 10, seed, variant, sets) for seed in SPREAD_SEEDS
-                        for variant, sets in (("", ()), ("-inviscid", tuple(INVISCID)))])
+                        for variant, sets in (("", ()), ("-inviscid", tuple(INVISCID)),
+                                              ("-finer", ("time.fext=%g" % (FINER_STEP * pw_fext),)))]
+                     + [("collision-nbody", 15, seed, "-floor%g" % floor, ("kernel.h_min=%g" % floor,))
+                        for seed in [1] + SPREAD_SEEDS for floor in FLOORS])
     stamp = os.path.join(out_root, "supplementary-wall.txt")  # a redraw reports the real cost
     all_reused = args.reuse and os.path.exists(stamp) and all(
         launch.recorded(os.path.join(out_root, run_name(i, k, v))) for i, _, k, v, _ in supplementary)
@@ -401,6 +486,7 @@ def main(argv=None):
         except SystemExit:  # a run failed: the queued ones are not started
             pool.shutdown(wait=False, cancel_futures=True)
             raise
+    virial = discrete_virial(binary, out_root, args.reuse)
     supplementary_wall = time.monotonic() - began
     if all_reused:
         supplementary_wall = float(open(stamp).read())
@@ -409,11 +495,14 @@ def main(argv=None):
             f.write("%.1f" % supplementary_wall)
     spread = {ident: {1: measured[ident]} for ident in COLLISIONS}
     spread_series = {ident: {} for ident in COLLISIONS}
-    long_shapes, adiabatic, large, plunges = {}, {}, {}, {}
-    for (ident, _, seed, variant, _), (d, w, c) in done.items():
+    long_shapes, adiabatic, large, plunges, floors = {}, {}, {}, {}, {}
+    for (ident, _, seed, variant, sets), (d, w, c) in done.items():
         walls[run_name(ident, seed, variant)] = w
         if ident == "pw-v3":
             plunges[(seed, variant)], _ = measure(ident, d)
+            plunges[(seed, variant)]["sets"] = " ".join(sets)
+        elif variant.startswith("-floor"):
+            floors[(float(variant[len("-floor"):]), seed)], _ = measure(ident, d)
         elif ident == "tidal-v10" and variant.startswith("-n"):
             large[seed], _ = measure(ident, d)
         elif variant == "":
@@ -491,7 +580,7 @@ def main(argv=None):
     line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
                 os.path.join(figures, "r80-rings.png"))
 
-    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic, large, plunges), version)
+    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic, large, plunges, floors), virial, version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
     print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (runs %.0f s + %.0f s)" % (
         len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total,
@@ -545,7 +634,45 @@ def scan_section(rel):
     return lines
 
 
-def write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, notes, version):
+def virial_section(virial):
+    """The scenes' c_s0 (the continuum sphere's virial value) against the one at which the code's
+    own forces on their random spheres balance (discrete_virial), and what the verdict maps say
+    at that c_s0 where the scan has been run."""
+    from tidesph.studies import scan
+    lines = ["", "## The virial c_s0 against the code's own forces", "",
+             "The scenes' c_s0 puts a uniform sphere in virial equilibrium. The code's own forces on the random "
+             "spheres (each scene's first star alone, at rest, at t = 0; `tidesph.analysis.virial_of_forces`, "
+             "sum m (x - x_cm) . a, zero in equilibrium; seeds %s) balance at c_s0 %s times the scenes' (%s), "
+             "each within %.3f of its mean over the seeds. The kernel spreads the spheres' surfaces (their edge "
+             "particles read a lower density, and the fewer the particles the wider the kernel) and softens their "
+             "gravity, and the two do not cancel%s."
+             % (", ".join(str(k) for k in VIRIAL_SEEDS),
+                ", ".join("%.3f" % np.mean(virial[i]) for i in VIRIAL_STARS),
+                ", ".join("the %s star" % ("tidal" if i.startswith("tidal") else i) for i in VIRIAL_STARS),
+                max(abs(f - np.mean(seeds)) for seeds in virial.values() for f in seeds),
+                ": by the code's own forces every one of these stars starts with less pressure than its weight needs"
+                if all(np.mean(seeds) > 1 for seeds in virial.values()) else "")]
+    if os.path.exists(scan.CSV):
+        rows = scan.read_rows()
+
+        def star(ident):  # the star whose factor applies to an experiment (None: no pressure)
+            return ident if ident in virial else "tidal-v0" if ident.startswith(("tidal", "pw")) else None
+
+        def holds(ident, factor):
+            return all(r["verdict"] == "yes" for r in rows if r["experiment"] == ident and r["parameter"] == "c_s0"
+                       and abs(r["value"] - factor) < 1e-9)
+        # Each experiment at the grid's column nearest its own star's factor (the grid ends at 1.4).
+        column = {i: min(scan.FACTORS, key=lambda f: abs(f - np.mean(virial[star(i)]))) if star(i) else 1.0
+                  for i, *_ in EXPERIMENTS}
+        there = [i for i, *_ in EXPERIMENTS if holds(i, column[i])]
+        lines[-1] += (" Read at the column of the verdict maps below nearest each experiment's own factor (the grid ends at 1.4: %s), "
+                      "%d claims hold on every seed (%s), against %d at the scenes' values."
+                      % (", ".join("%s %g" % (i, column[i]) for i, *_ in EXPERIMENTS if star(i)), len(there),
+                         ", ".join(there), sum(holds(i, 1.0) for i, *_ in EXPERIMENTS)))
+    return lines
+
+
+def write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, notes, virial, version):
     rel = os.path.relpath(figures, os.path.dirname(REPORT))
     versions = sorted({run_version(d) for d in dirs.values()})
     lines = ["# Reproduction of the thesis (docs/physics.md §8)", ""]
@@ -592,6 +719,7 @@ def write_report(args, results, walls, commands, total, supplementary_wall, figu
             lines += ["- **%s** (holds on seed 1, not on every seed: the scan below)%s" % (
                 ident, ": " + notes[ident] if ident in notes else "; its verdict map there shows the seeds and the "
                 "parameters where it holds.")]
+    lines += virial_section(virial)
     lines += scan_section(rel)
     lines += ["", "## Figures", ""]
     lines += ["![r80 SPH vs N-body](%s/r80-sph-vs-nbody.png) ![r80 gamma sweep](%s/r80-gamma.png)" % (rel, rel), "",
