@@ -33,7 +33,16 @@ tidesph_build() {
     # shellcheck disable=SC2086  # TIDESPH_CMAKE_ARGS: extra configure options, split on spaces
     cmake -S "$TIDESPH_ROOT" -B "$TIDESPH_BUILD" -DCMAKE_BUILD_TYPE=Release ${TIDESPH_CMAKE_ARGS:-} >&2 || exit 1
   fi
-  cmake --build "$TIDESPH_BUILD" -j "$(nproc)" >&2 || { echo "run: build failed" >&2; exit 1; }
+  # TIDESPH_BUILD_TARGETS: only these targets (space-separated), where a caller needs no more.
+  # The build system is regenerated first: make reads the Makefile before it regenerates it,
+  # and an older one may not know a target that the sources now have.
+  local targets=()
+  for t in ${TIDESPH_BUILD_TARGETS:-}; do targets+=(--target "$t"); done
+  if [ ${#targets[@]} -gt 0 ]; then cmake "$TIDESPH_BUILD" >/dev/null || exit 1; fi
+  cmake --build "$TIDESPH_BUILD" -j "$(nproc)" ${targets[@]+"${targets[@]}"} >&2 || {
+    echo "run: build failed" >&2
+    exit 1
+  }
 }
 
 # `import tidesph` for Debian's python3, from anywhere: a tidesph.pth file naming this checkout's

@@ -19,6 +19,7 @@ gravity:
   self: tree
 time:
   integrator: leapfrog
+  step_levels: 8
   end: 10
 output:
   snapshot_every: 1

@@ -89,14 +89,17 @@ void check_star(const char* gamma, const char* file, double profile_tolerance) {
   EXPECT_LT(worst, 0.02);  // r80's bound (below)
 }
 
-// The relaxed stars of run/stars/ (N = 10^4) with the options docs/physics.md recommends, for 10
-// dynamical times. The profile's bound, 5 %: at t = 0 the shells lie within 0.7 % of Lane-Emden
-// (the relaxation's residual and the kernel's smoothing bias, ~(h/L)^2 with h ~ 0.06 and the
-// density's scale L ~ 0.5 inside 85 % of the mass); in 10 dynamical times the outer shells
-// (65-85 % of the mass, where h reaches 0.1 R) settle by 2.6-3.1 %, the inner ones stay within
-// 1 %. r80's bound is 2 %, 1.4 to 2.3 times the change measured (0.9 % for n = 1.5 and
-// 1.4 % for n = 1); a star out of equilibrium moves it by far more (the slightly unbound
-// n = 3 star of gamma = 4/3 gas in docs/tde.md doubled its r80 in 6 dynamical times).
+// The relaxed stars of run/stars/ (N = 10^4) with the options docs/physics.md recommends
+// (run/scenes/star-isolated.yaml, individual time steps included), for 10 dynamical times. The
+// profile's bound, 5 %: at t = 0 the shells lie within 0.7 % of Lane-Emden (the relaxation's
+// residual and the kernel's smoothing bias, ~(h/L)^2 with h ~ 0.06 and the density's scale
+// L ~ 0.5 inside 85 % of the mass). The files were relaxed without the softening correction
+// (docs/physics.md §3), which the scene has on, so the stars settle a little: in 10 dynamical
+// times, measured, the n = 1.5 star's worst shell moves to 3.4 % (its centre gains 2 % in
+// density), the n = 1 star's to 2.4 %. r80's bound is 2 %, 1.3 and 1.5 times the change measured
+// (1.57 % for n = 1.5, 1.34 % for n = 1); a star out of equilibrium moves it by far more (the
+// slightly unbound n = 3 star of gamma = 4/3 gas in docs/tde.md doubled its r80 in 6 dynamical
+// times).
 TEST(RelaxedStar, PolytropeN1p5KeepsItsProfileAndSize) {
   check_star("5/3", "polytrope-g5_3-n10000.h5", 0.05);
 }
@@ -106,10 +109,11 @@ TEST(RelaxedStar, PolytropeN1KeepsItsProfileAndSize) {
 
 // A star from a MESA-format profile (the n = 3 polytrope of M_sun and R_sun, gamma = 5/3 gas,
 // N = 10^4), relaxed as run/stars/make relaxes one (damped by -v / 0.1 for 5 dynamical times),
-// then left alone for 10: its shells stay on the profile's density within 3 % between 5 % and
-// 85 % of the mass, and r80 within 2 %. Measured (2 ranks): 2.7 % at t = 0 and at t = 10, all
-// of it in the outermost shell (the kernel's smoothing bias there, as for the polytropes above;
-// the inner shells within 1.4 %), r80 moving by 0.96 %. A gas that did not carry the profile's
+// then left alone for 10 (with individual time steps, as the polytropes above): its shells stay
+// on the profile's density within 3 % between 5 % and 85 % of the mass, and r80 within 2 %.
+// Measured (2 ranks): 2.0 % at t = 0 and 1.7 % at t = 10, all of it in the outermost shell (the
+// kernel's smoothing bias there, as for the polytropes above; the inner shells within 1.1 %),
+// r80 moving by 0.92 %. A gas that did not carry the profile's
 // entropy (u from a wrong pressure unit, or the polytropic relation) would be out of
 // equilibrium by the unit's error and collapse or expand by tens of per cent in a dynamical time.
 TEST(RelaxedStar, FromAMesaProfileKeepsItsProfileAndSize) {
@@ -151,7 +155,8 @@ TEST(RelaxedStar, FromAMesaProfileKeepsItsProfileAndSize) {
                      Vec3(fields[k + 3], fields[k + 4], fields[k + 5]), fields[k + 6],
                      fields[k + 7], fields[k + 8]});
   const scene::Scene alone = scene::parse_scene(
-      units + physics + "bodies:\n  - {count: 10000}\ntime: {integrator: leapfrog, end: 10}\n",
+      units + physics +
+          "bodies:\n  - {count: 10000}\ntime: {integrator: leapfrog, step_levels: 8, end: 10}\n",
       "profile-star.yaml");
   const scene::LaneEmden solution(3.0);
   const scene::Polytrope star = polytrope_of_mass_and_radius(solution, 1.0, 1.0, 1.0);
