@@ -37,7 +37,9 @@ tidesph_build() {
   # The build system is regenerated first: make reads the Makefile before it regenerates it,
   # and an older one may not know a target that the sources now have.
   local targets=()
-  for t in ${TIDESPH_BUILD_TARGETS:-}; do targets+=(--target "$t"); done
+  local names=()
+  read -r -a names <<<"${TIDESPH_BUILD_TARGETS:-}"
+  for t in ${names[@]+"${names[@]}"}; do targets+=(--target "$t"); done
   if [ ${#targets[@]} -gt 0 ]; then cmake "$TIDESPH_BUILD" >/dev/null || exit 1; fi
   cmake --build "$TIDESPH_BUILD" -j "$(nproc)" ${targets[@]+"${targets[@]}"} >&2 || {
     echo "run: build failed" >&2

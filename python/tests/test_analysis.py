@@ -309,6 +309,11 @@ def test_virial_of_forces_is_the_potential_energy_for_pair_gravity():
     a = -G * np.einsum("j,ijk->ik", m, d / r[:, :, None] ** 3)
     W = -0.5 * G * np.sum(m[:, None] * m[None, :] / r)
     assert abs(analysis.virial_of_forces({"m": m, "x": x, "a": a}) / W - 1) < 1e-12
+    # A uniform pull on every particle moves the centre of mass but does not deform the cloud:
+    # about the centre of mass it adds nothing. About the origin it would add sum m x . g,
+    # 1.2 |W| here (the cloud sits 5.5 from the origin).
+    g = np.array([3.0, -1.0, 0.5])
+    assert abs(analysis.virial_of_forces({"m": m, "x": x, "a": a + g}) / W - 1) < 1e-12
 
 
 def test_apsidal_advance_near_parabolic_is_the_parabolic_shift():

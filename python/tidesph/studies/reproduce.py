@@ -84,7 +84,8 @@ def git_describe():
 
 def run_name(scene, seed, variant=""):
     """A run's directory in output/reproduce and its key in the wall times: the scene, the
-    variant ("-long", "-adiabatic", "-n4000", "-inviscid"), and the seed where it is not 1."""
+    variant ("-long", "-adiabatic", "-n4000", "-inviscid", "-finer", "-floor0.025"), and the
+    seed where it is not 1."""
     return scene + variant + ("" if seed == 1 else "-seed%d" % seed)
 
 
@@ -141,6 +142,9 @@ def discrete_virial(binary, out_root, reuse):
                     sys.exit("run/reproduce: %s failed: %s" % (directory, message))
                 sums.append(virial_of_forces(io.read_snapshot(io.snapshot_files(directory)[0])))
             gravity, both = sums
+            if not (gravity < 0 < both - gravity):
+                sys.exit("run/reproduce: %s seed %d: no c_s0 balances its forces (gravity's part %g, pressure's %g)"
+                         % (ident, seed, gravity, both - gravity))
             factors[ident].append(float(np.sqrt(-gravity / (both - gravity))))
     return factors
 
@@ -283,20 +287,21 @@ def verdicts(m, spread):
 
 
 # Why a result differs from the thesis, where it does (written from the measurements above).
-def freed_with_energy(floors):
-    """What collision-nbody's runs at the other softening floors say (a sentence, or ""): whether
-    the floor that frees more particles is also the one whose integration loses more energy."""
-    def mean(floor, f):
-        return np.mean([f(m) for (x, _), m in floors.items() if x == floor])
-    small, large = min(FLOORS), max(FLOORS)
-    freer = mean(small, lambda m: 1 - m["bound"]) > mean(large, lambda m: 1 - m["bound"])
-    worse = mean(small, lambda m: abs(m["energy_change"])) > mean(large, lambda m: abs(m["energy_change"]))
-    most = max(1 - m["bound"] for m in floors.values())
-    if freer and worse:
-        return (" The smaller floor frees more particles only as the integration stops keeping its energy, and "
-                "none of these runs frees over 0.2 (the most, %.3f)." % most if most <= 0.2 else
-                " The smaller floor frees more particles, as the integration stops keeping its energy.")
-    return ""
+def freed_with_energy(floors, scene_runs, scene_floor):
+    """collision-nbody over its softening floors (FLOORS' runs and the scene's own, seeds 1 to 3):
+    the mean unbound fraction and the largest energy change at each, and the most any run frees."""
+    runs = {scene_floor: list(scene_runs)}
+    for (floor, _), m in floors.items():
+        runs.setdefault(floor, []).append(m)
+    order = sorted(runs)
+    most = max(1 - m["bound"] for ms in runs.values() for m in ms)
+    return (" Over the floors %s (the scene's %g) the mean unbound fraction is %s and the largest energy change "
+            "%s |W(0)|: %s." % (
+                ", ".join("%g" % f for f in order), scene_floor,
+                ", ".join("%.2f" % np.mean([1 - m["bound"] for m in runs[f]]) for f in order),
+                ", ".join("%.3f" % max(abs(m["energy_change"]) for m in runs[f]) for f in order),
+                "none of these runs frees over 0.2 (the most, %.3f)" % most if most <= 0.2 else
+                "the most, %.3f, is over 0.2" % most))
 
 
 def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, plunges, floors):
@@ -318,12 +323,15 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
                   " ".join(ADIABATIC_GAS), ", ".join("%.3f at gamma %s" % (adiabatic[i]["binding"], gammas[i]) for i in ADIABATIC),
                   ", ".join("%.2f" % (1 - adiabatic[i]["bound"]) for i in ADIABATIC), order))
     t3, t6, t10, p6 = m["tidal-v3"], m["tidal-v6"], m["tidal-v10"], m["pw-v6"]
+    import yaml
+    with open(launch.scene_path("collision-nbody")) as f:
+        nbody_floor = yaml.safe_load(f)["kernel"]["h_min"]
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
         "size: it falls into a dense core (r80 %.2f at t = %.1f) and re-expands for the rest of the run, still growing at "
         "t = 15 (fig. r80-gamma). A gamma = 4/3 star in equilibrium has E = (3 gamma - 4) W / (3 (gamma - 1)) = 0 "
         "whatever its radius, so a gamma = 4/3 gas of negative energy has no equilibrium to settle into: each star "
-        "starts in virial equilibrium (c_s0 by docs/physics.md's principle), with E = 0, and the pair, bound to each "
+        "starts in the continuum sphere's virial equilibrium (c_s0 by docs/physics.md's principle), with E = 0, and the pair, bound to each "
         "other, with E = %.2f, from which the seed's viscosity takes %.2f |W(0)| more by t = 15 without heating the "
         "barotropic gas. The merger collapses until the kernel's resolution halts it and rebounds. The merged star "
         "also drifts (its median to x = %.1f by t = 15, so the figure follows it): the seed's force forms do not "
@@ -342,7 +350,7 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
                           ", ".join("%.2f" % (1 - floors[(floor, k)]["bound"]) for k in [1] + SPREAD_SEEDS),
                           ", ".join("%.3f" % floors[(floor, k)]["energy_change"] for k in [1] + SPREAD_SEEDS))
                       for floor in FLOORS),
-            freed_with_energy(floors)),
+            freed_with_energy(floors, spread["collision-nbody"].values(), nbody_floor)),
         "collision-gamma1": "Its scene differs from the other gammas besides gamma: the stars approach at vx = -+0.5, "
         "`kernel.h_min` = 0.05 (without a floor the isothermal clump's dT1 falls to 1e-6 by t = 3) and half the default "
         "step constants (with the defaults, seeds 2 and 3 stop on the energy guard at t = 2.1-2.2 as the clump's pairs "
@@ -350,7 +358,7 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
         "(r80 %s over seeds 1-3) and the floor keeps the core finite: %.0f %% of the particles lie within 0.5 R0 of the "
         "densest one at t = 15." % (seeds["collision-gamma1"], 100 * g1["core"]),
         "collision-gamma5-3": "The merger is bound, but more tightly than at gamma = 4/3 (energy per unit mass %.3f against "
-        "%.3f; r80 %s against %s over seeds 1-3). Both start in virial equilibrium for their own gamma, so the stiffer "
+        "%.3f; r80 %s against %s over seeds 1-3). Both start in the continuum sphere's virial equilibrium for their own gamma, so the stiffer "
         "stars hold less internal energy (3 M c_s^2 / gamma, the same pressure support) and the merger falls less deep "
         "(smallest r80 %.2f against %.2f) and does not rebound: the gamma = 4/3 merger re-expands after its deeper "
         "collapse while this one settles. Its run loses %.2f |W(0)| of energy to the seed's viscosity, which with a "
@@ -402,7 +410,7 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
                 FINER_STEP, plunges[(SPREAD_SEEDS[0], "-finer")]["sets"],
                 ", ".join("%.1f" % (plunges[(k, "-finer")]["steps"] / plunges[(k, "")]["steps"]) for k in SPREAD_SEEDS),
                 ", ".join("%.3f" % plunges[(k, "-finer")]["absorbed"] for k in SPREAD_SEEDS),
-                "the escape is no time-step error" if all(
+                "the escape does not depend on the step" if all(
                     abs(plunges[(k, "-finer")]["absorbed"] - plunges[(k, "")]["absorbed"]) < 0.5 / plunges[(k, "")]["n_0"]
                     for k in SPREAD_SEEDS) else "the step changes how many escape") +
             ". It is the viscosity that flings them out. The seed's (docs/physics.md §4) has neither mass nor density "
@@ -658,9 +666,10 @@ def virial_section(virial):
         def star(ident):  # the star whose factor applies to an experiment (None: no pressure)
             return ident if ident in virial else "tidal-v0" if ident.startswith(("tidal", "pw")) else None
 
-        def holds(ident, factor):
-            return all(r["verdict"] == "yes" for r in rows if r["experiment"] == ident and r["parameter"] == "c_s0"
-                       and abs(r["value"] - factor) < 1e-9)
+        def holds(ident, factor):  # on every seed of the scan (none missing)
+            found = [r["verdict"] for r in rows if r["experiment"] == ident and r["parameter"] == "c_s0"
+                     and abs(r["value"] - factor) < 1e-9]
+            return len(found) == len(scan.SEEDS) and all(v == "yes" for v in found)
         # Each experiment at the grid's column nearest its own star's factor (the grid ends at 1.4).
         column = {i: min(scan.FACTORS, key=lambda f: abs(f - np.mean(virial[star(i)]))) if star(i) else 1.0
                   for i, *_ in EXPERIMENTS}
