@@ -33,12 +33,13 @@ tidesph_build() {
     # shellcheck disable=SC2086  # TIDESPH_CMAKE_ARGS: extra configure options, split on spaces
     cmake -S "$TIDESPH_ROOT" -B "$TIDESPH_BUILD" -DCMAKE_BUILD_TYPE=Release ${TIDESPH_CMAKE_ARGS:-} >&2 || exit 1
   fi
-  # TIDESPH_BUILD_TARGETS: only these targets (space-separated), where a caller needs no more.
+  # TIDESPH_BUILD_TARGETS: only these targets (separated by spaces or lines), where a caller needs
+  # no more.
   # The build system is regenerated first: make reads the Makefile before it regenerates it,
   # and an older one may not know a target that the sources now have.
   local targets=()
   local names=()
-  read -r -a names <<<"${TIDESPH_BUILD_TARGETS:-}"
+  read -r -d '' -a names <<<"${TIDESPH_BUILD_TARGETS:-}" || true  # every line; ends at EOF
   for t in ${names[@]+"${names[@]}"}; do targets+=(--target "$t"); done
   if [ ${#targets[@]} -gt 0 ]; then cmake "$TIDESPH_BUILD" >/dev/null || exit 1; fi
   cmake --build "$TIDESPH_BUILD" -j "$(nproc)" ${targets[@]+"${targets[@]}"} >&2 || {
