@@ -8,8 +8,10 @@
 # run/tests --quick runs the unit and mpi labels.
 set(TIDESPH_MPIEXEC ${MPIEXEC_EXECUTABLE})
 # PYTHONPATH: the Python tests and studies import this checkout's package (python/tidesph);
-# TIDESPH_BUILD: tidesph.run finds this build's binaries.
-set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;TIDESPH_BUILD=${CMAKE_BINARY_DIR}")
+# TIDESPH_BUILD: tidesph.run finds this build's binaries. odls_base_sigkill_timeout=0: where a
+# rank exits with a non-zero status (every bad-input case) mpirun otherwise waits 2 s before
+# it returns that status, which made up two thirds of the command-line tests' time.
+set(TIDESPH_TEST_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_odls_base_sigkill_timeout=0;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;TIDESPH_BUILD=${CMAKE_BINARY_DIR}")
 
 add_executable(tidesph_unit_tests
   sph/test_kernel.cpp
@@ -57,11 +59,13 @@ tidesph_mpi_test(physics_tests app/test_free_fall.cpp app/test_collision.cpp app
                  app/test_individual_steps.cpp
                  external/test_orbits.cpp)
 tidesph_mpi_test(io_tests io/test_snapshot.cpp)
-# The physics tests again with tree gravity in place of the direct sum, at the same tolerances.
+# The physics tests again with tree gravity in place of the direct sum, at the same tolerances,
+# without the test-particle orbits of the generalized Newtonian potential: they have no
+# self-gravity for the tree to change, and took three quarters of the run.
 add_test(NAME physics_tests_tree_np2
          COMMAND ${TIDESPH_MPIEXEC} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:physics_tests>)
 set_tests_properties(physics_tests_tree_np2 PROPERTIES PROCESSORS 2
-                     ENVIRONMENT "${TIDESPH_TEST_ENV};TIDESPH_TEST_GRAVITY=tree")
+                     ENVIRONMENT "${TIDESPH_TEST_ENV};TIDESPH_TEST_GRAVITY=tree;GTEST_FILTER=-GeneralizedNewtonian.*")
 target_compile_definitions(io_tests PRIVATE TIDESPH_SCENES_DIR="${PROJECT_SOURCE_DIR}/run/scenes")
 # Relaxed stars held for 10 dynamical times at N = 10^4: the suite's longest physics, on 2 ranks only.
 add_executable(star_tests app/test_stars.cpp)
