@@ -40,7 +40,9 @@ if(TIDESPH_NATIVE)
   target_compile_definitions(tidesph_warnings INTERFACE TIDESPH_NATIVE_ARCH)
 endif()
 if(TIDESPH_SANITIZE)
-  target_compile_options(tidesph_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -O1 (after the build type's -O3, so it wins): half the compile time, and the sanitizers
+  # find the same faults.
+  target_compile_options(tidesph_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -O1)
   target_link_options(tidesph_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
