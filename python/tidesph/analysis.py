@@ -64,6 +64,21 @@ def specific_energy(snap):
     return 0.5 * np.sum(snap["v"] ** 2, axis=1) + snap["phi"]
 
 
+def gas_energy(snap):
+    """(K, U, W) of the gas about its own centre of mass: K = sum m |v - v_cm|^2 / 2, U = sum m u,
+    W = (1/2) sum m phi_self, phi_self the snapshot's potential less the point mass's
+    (-G M / (r - a_PW), docs/physics.md §7). K + U + W is the gas's own energy, which the point
+    mass's tides change: a self-gravitating gas with K + U + W > 0 has no equilibrium that holds
+    all of it together."""
+    m = snap["m"]
+    v = snap["v"] - (m[:, None] * snap["v"]).sum(axis=0) / m.sum()
+    phi = snap["phi"]
+    if snap.get("hole_mass", 0.0) > 0:
+        r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1)
+        phi = phi + snap["G"] * snap["hole_mass"] / (r - snap["hole_pw_radius"])
+    return float(0.5 * np.sum(m * np.sum(v ** 2, axis=1))), float(np.sum(m * snap["u"])), float(0.5 * np.sum(m * phi))
+
+
 def bound_fraction(snap):
     """The fraction of the gas mass with negative specific energy (nan without gas; needs the
     potential, which a snapshot has and a star file of run/stars does not)."""

@@ -3,10 +3,10 @@
 Runs the twelve experiments of docs/physics.md §8 on 2 ranks (TIDESPH_RANKS to change), then the
 supplementary runs two at a time on one rank each (the collisions with two more random seeds,
 for the spread; tidal-v10 for longer and at N = 4000; the gas collisions with an adiabatic gas;
-pw-v3 on two more seeds, with and without viscosity, and with a finer step; collision-nbody with
-its softening floor halved and doubled; each star alone at t = 0, its forces' virial), measures
-what each of the thesis's claims says, draws the counterparts of its figures into docs/reproduction/
-and writes docs/reproduction.md.
+pw-v3 on two more seeds, with and without viscosity, with the conservative formulation, and with
+a finer step; collision-nbody with its softening floor halved and doubled; each star alone at
+t = 0, its forces' virial), measures what each of the thesis's claims says, draws the
+counterparts of its figures into docs/reproduction/ and writes docs/reproduction.md.
 --reuse keeps runs already complete in output/reproduce (to redraw without rerunning);
 --quick runs every experiment to a tenth of its time, for trying the pipeline (its report says
 so and is not the reproduction). --scan runs the verdicts over a grid of the open parameters
@@ -27,7 +27,8 @@ import numpy as np
 
 from tidesph import io, plot
 from tidesph import run as launch
-from tidesph.analysis import axis_ratio, bound_fraction, kepler_ring, self_bound, specific_energy, virial_of_forces
+from tidesph.analysis import (axis_ratio, bound_fraction, gas_energy, kepler_ring, self_bound, specific_energy,
+                              virial_of_forces)
 
 ROOT = launch.repository()
 FIGURES = os.path.join(ROOT, "docs", "reproduction")
@@ -51,14 +52,18 @@ EXPERIMENTS = [
 COLLISIONS = [e[0] for e in EXPERIMENTS if e[0].startswith("collision")]
 SPREAD_SEEDS = [2, 3]
 LONG_END = 40  # tidal-v10's longer run (the differences section)
-# tidal-v10 again at N = 4000 on seeds 1 to 3: at N = 400 the random spheres start with core axis
-# ratios of 0.85 to 0.92 by sampling alone, as far from round as the claim's "round again"
-# margin, so the claim is also judged where the spheres start at 0.95 to 0.97.
+# tidal-v10 again at N = 4000 on seeds 1 to 3, to LONG_END: at N = 400 the random spheres start
+# with core axis ratios of 0.85 to 0.92 by sampling alone, as far from round as the claim's
+# "round again" margin, so the claim is also judged where the spheres start at 0.95 to 0.97,
+# at t = 10 as the scene's run and at LONG_END, the time its core needs to round.
 LARGE_N = 3999
 LARGE = ["bodies.0.count=%d" % LARGE_N]
 # pw-v3 on seeds 2 and 3, with the seed's viscosity and without it: what keeps the particles
 # the point mass does not take from falling in.
 INVISCID = ["hydro.viscosity=none"]
+# pw-v3 on seeds 2 and 3 with the momentum-conserving formulation and its viscosity in place of
+# the seed's: whether the escape belongs to the seed's force forms or to any viscosity.
+CONSERVATIVE = ["hydro.formulation=conservative", "hydro.viscosity=monaghan"]
 # pw-v3 on seeds 2 and 3 again with time.fext a quarter of the scene's: whether the particles
 # that escape are a time-step error.
 FINER_STEP = 0.25
@@ -84,7 +89,7 @@ def git_describe():
 
 def run_name(scene, seed, variant=""):
     """A run's directory in output/reproduce and its key in the wall times: the scene, the
-    variant ("-long", "-adiabatic", "-n4000", "-inviscid", "-finer", "-floor0.025"), and the
+    variant ("-long", "-adiabatic", "-n4000", "-inviscid", "-conservative", "-finer", "-floor0.025"), and the
     seed where it is not 1."""
     return scene + variant + ("" if seed == 1 else "-seed%d" % seed)
 
@@ -194,6 +199,19 @@ def measure(ident, directory):
         m["distance"] = float(np.linalg.norm(centre))
         m["radial_velocity"] = float(np.dot(s["v"].mean(axis=0), centre) / max(np.linalg.norm(centre), 1e-300))
     return m, ts
+
+
+def large_star(directory, verdict_time):
+    """tidal-v10's run at N = 4000 measured at its end (measure), with its self-bound fraction
+    also at the snapshot nearest `verdict_time` (the scene's own end), and the gas's own energy
+    K + U + W (tidesph.analysis.gas_energy) at the start and at the end, in units of |W(0)|."""
+    m, _ = measure("tidal-v10", directory)
+    first, at_verdict = io.nearest_snapshots(directory, [0.0, verdict_time])
+    m["self_bound_verdict"], m["t_verdict"] = float(np.mean(self_bound(at_verdict)[0])), float(at_verdict["time"])
+    k0, u0, w0 = gas_energy(first)
+    m["gas_energy_0"] = (k0 + u0 + w0) / abs(w0)
+    m["gas_energy_end"] = sum(gas_energy(final_snapshot(directory))) / abs(w0)
+    return m
 
 
 def status(*parts):
@@ -389,13 +407,21 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
         % (long_end, shapes, ", ".join("seed %d" % k for k, (late, first) in sorted(long_shapes.items())
                                        if max(late) >= first) or "no seed",
            min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())) +
-        " At N = %d (`--set %s`, seeds %s), where the spheres start at core axis ratios %s: %s of the star "
-        "self-bound at t = %.3g (N = 400, seed 1: %.2f), core axis ratio %s at the end: %s by the same rule." % (
-            LARGE_N + 1, " ".join(LARGE), ", ".join(str(k) for k in sorted(large)),
+        " At N = %d (`--set %s`, seeds %s, run to t = %.3g), where the spheres start at core axis ratios %s: "
+        "%s of the star self-bound at t = %.3g (N = 400, seed 1: %.2f) and %s at t = %.3g, core axis ratio %s at "
+        "the end: %s by the same rule at t = %.3g. The core rounds, but the star comes apart: the passage raises "
+        "the gas's own energy (K + U + W about its centre of mass) from %s to %s |W(0)|, and a gamma = 4/3 star "
+        "in equilibrium has E = (3 gamma - 4) W / (3 (gamma - 1)) = 0 whatever its radius, so with positive "
+        "energy it has no equilibrium that holds all of it." % (
+            LARGE_N + 1, " ".join(LARGE), ", ".join(str(k) for k in sorted(large)), large[1]["t_end"],
             ", ".join("%.2f" % large[k]["axis_ratio_0"] for k in sorted(large)),
-            ", ".join("%.2f" % large[k]["self_bound"] for k in sorted(large)), large[1]["t_end"], t10["self_bound"],
+            ", ".join("%.2f" % large[k]["self_bound_verdict"] for k in sorted(large)), large[1]["t_verdict"],
+            t10["self_bound"],
+            ", ".join("%.2f" % large[k]["self_bound"] for k in sorted(large)), large[1]["t_end"],
             ", ".join("%.2f" % large[k]["axis_ratio"] for k in sorted(large)),
-            ", ".join(receding_star(large[k])[1] for k in sorted(large))),
+            ", ".join(receding_star(large[k])[1] for k in sorted(large)), large[1]["t_end"],
+            ", ".join("%+.2f" % large[k]["gas_energy_0"] for k in sorted(large)),
+            ", ".join("%+.2f" % large[k]["gas_energy_end"] for k in sorted(large))),
         "pw-v3": "On seeds %s the point mass takes %s of the gas (the runs end at t = %s); of the %s particles it "
         "leaves, %s are bound (to the point mass and the gas). Without viscosity (`--set %s`, the same seeds) it takes "
         "%s%s" % (
@@ -416,7 +442,11 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
             ". It is the viscosity that flings them out. The seed's (docs/physics.md §4) has neither mass nor density "
             "in it, so a particle left alone in the thin stream near the hole (its h at `kernel.h_max`, its density "
             "near 0) is still pushed by about v^2 / r by particles up to 4 h away that close on it at orbital speed, "
-            "and the push, one-sided where the other's flow expands, can add orbital energy instead of taking it."
+            "and the push, one-sided where the other's flow expands, can add orbital energy instead of taking it. "
+            "With the momentum-conserving formulation and Monaghan's viscosity in their place (`--set %s`, the same "
+            "seeds), which weigh each neighbour's push by its mass and density, it takes %s (the claim's rule: over "
+            "0.99)." % (" ".join(CONSERVATIVE),
+                        ", ".join("%.3f" % plunges[(k, "-conservative")]["absorbed"] for k in SPREAD_SEEDS))
             if all(plunges[(k, "-inviscid")]["absorbed"] > plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS)
             else ": no more, so the viscosity is not what keeps them out."),
         "pw-v6": "The debris fills %.0f %% of its mean orbit, its centroid %.2f of its mean radius from the point "
@@ -469,16 +499,17 @@ def main(argv=None):
     # shape after t = 10: whether the passage's distortion relaxes at all); and the gas
     # collisions with an adiabatic gas, which the collision heats where the seed's barotropic
     # gas is not: whether heating, not the starting energy, decides how bound the mergers are;
-    # tidal-v10 at N = 4000; pw-v3 on seeds 2 and 3, also without viscosity and with a finer step;
+    # tidal-v10 at N = 4000; pw-v3 on seeds 2 and 3, also without viscosity, with the conservative
+    # formulation and with a finer step;
     # collision-nbody at two other softening floors. Then each star alone at t = 0: the c_s0 at
     # which the code's forces on it balance.
     pw_fext = launch.resolved_scene("pw-v3", binary)["time"]["fext"]
     supplementary = ([(ident, 15, seed, "", ()) for ident in COLLISIONS for seed in SPREAD_SEEDS]
                      + [("tidal-v10", LONG_END, seed, "-long", ()) for seed in [1] + SPREAD_SEEDS]
                      + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC]
-                     + [("tidal-v10", 10, seed, "-n%d" % (LARGE_N + 1), tuple(LARGE)) for seed in [1] + SPREAD_SEEDS]
+                     + [("tidal-v10", LONG_END, seed, "-n%d" % (LARGE_N + 1), tuple(LARGE)) for seed in [1] + SPREAD_SEEDS]
                      + [("pw-v3", 10, seed, variant, sets) for seed in SPREAD_SEEDS
-                        for variant, sets in (("", ()), ("-inviscid", tuple(INVISCID)),
+                        for variant, sets in (("", ()), ("-inviscid", tuple(INVISCID)), ("-conservative", tuple(CONSERVATIVE)),
                                               ("-finer", ("time.fext=%g" % (FINER_STEP * pw_fext),)))]
                      + [("collision-nbody", 15, seed, "-floor%g" % floor, ("kernel.h_min=%g" % floor,))
                         for seed in [1] + SPREAD_SEEDS for floor in FLOORS])
@@ -512,7 +543,7 @@ def main(argv=None):
         elif variant.startswith("-floor"):
             floors[(float(variant[len("-floor"):]), seed)], _ = measure(ident, d)
         elif ident == "tidal-v10" and variant.startswith("-n"):
-            large[seed], _ = measure(ident, d)
+            large[seed] = large_star(d, 10 * scale)
         elif variant == "":
             spread[ident][seed], spread_series[ident][seed] = measure(ident, d)
         elif variant == "-long":
