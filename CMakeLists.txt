@@ -40,8 +40,8 @@ if(TIDESPH_NATIVE)
   target_compile_definitions(tidesph_warnings INTERFACE TIDESPH_NATIVE_ARCH)
 endif()
 if(TIDESPH_SANITIZE)
-  # -O1 (after the build type's -O3, so it wins): half the compile time, and the sanitizers
-  # find the same faults.
+  # -O1 (after the build type's -O3 on the command line, so it wins): the level AddressSanitizer
+  # is documented for, at about half the compile time of -O3.
   target_compile_options(tidesph_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -O1)
   target_link_options(tidesph_warnings INTERFACE -fsanitize=address,undefined)
 endif()

@@ -40,7 +40,7 @@ endif()
 add_test(NAME unit COMMAND tidesph_unit_tests)
 
 add_library(tidesph_mpi_main STATIC mpi_main.cpp)
-target_link_libraries(tidesph_mpi_main PUBLIC tidesph_lib GTest::gtest)
+target_link_libraries(tidesph_mpi_main PUBLIC tidesph_lib GTest::gtest PRIVATE tidesph_warnings)
 
 # An MPI test binary, registered once per rank count.
 function(tidesph_mpi_test name)

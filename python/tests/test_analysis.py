@@ -318,21 +318,25 @@ def test_virial_of_forces_is_the_potential_energy_for_pair_gravity():
 
 @pytest.mark.parametrize("pw_radius", [0.0, 0.3])
 def test_gas_energy_by_hand(pw_radius):
-    # Two particles of masses 1 and 3, at rest about each other but moving together at
-    # (2, 0, 0), beside a point mass of G M = 5 at the origin (Newtonian, or Paczynski-Wiita of
-    # a = 0.3). Their own pair energy is -0.8 (so phi_self_i = -0.8 / m_i), their u 0.5 and
-    # 0.25. By hand: K = 0 (the common motion is the centre of mass's), U = 0.5 + 0.75 = 1.25,
-    # W = (1/2)(1 (-0.8) + 3 (-0.8 / 3)) = -0.8, the pair counted once. A K about the origin
-    # would read 8, a point mass left in W adds -(1/2)(5 / r1 + 15 / r2), -3.75 or more.
+    # Two particles of masses 1 and 3 moving at (2, 0, 0) and (2, 1, 0), beside a point mass of
+    # G M = 5 at (1, 1, 0) (Newtonian, or Paczynski-Wiita of a = 0.3). Their own pair energy is
+    # -0.8 (so phi_self_i = -0.8 / m_i), their u 0.5 and 0.25. By hand: the centre of mass moves
+    # at (2, 0.75, 0), so K = (1/2)(1 (0.75)^2 + 3 (0.25)^2) = 0.375; U = 0.5 + 0.75 = 1.25;
+    # W = (1/2)(1 (-0.8) + 3 (-0.8 / 3)) = -0.8, the pair counted once. K in the frame of the
+    # point mass reads 9.5, about the unweighted mean velocity 0.5; a point mass left in W adds
+    # -(1/2)(5 / r1 + 15 / r2), -5.1 or more; one taken as at the origin gives W = -2.2 (a = 0).
     m = np.array([1.0, 3.0])
     x = np.array([[2.0, 0.0, 0.0], [0.0, 3.0, 0.0]])
-    r = np.linalg.norm(x, axis=1)
+    hole = np.array([1.0, 1.0, 0.0])
+    r = np.linalg.norm(x - hole, axis=1)
     self_phi = np.array([-0.8 / 1.0, -0.8 / 3.0])
-    snap = {"m": m, "x": x, "v": np.tile([2.0, 0.0, 0.0], (2, 1)), "u": np.array([0.5, 0.25]),
+    snap = {"m": m, "x": x, "v": np.array([[2.0, 0.0, 0.0], [2.0, 1.0, 0.0]]), "u": np.array([0.5, 0.25]),
             "phi": self_phi - 5.0 / (r - pw_radius), "G": 1.0, "hole_mass": 5.0,
-            "hole_x": np.zeros(3), "hole_pw_radius": pw_radius}
+            "hole_x": hole, "hole_pw_radius": pw_radius, "hole_potential": "newtonian"}
     K, U, W = analysis.gas_energy(snap)
-    assert abs(K) < 1e-12 and abs(U - 1.25) < 1e-12 and abs(W + 0.8) < 1e-12
+    assert abs(K - 0.375) < 1e-12 and abs(U - 1.25) < 1e-12 and abs(W + 0.8) < 1e-12
+    with pytest.raises(ValueError, match="generalized_newtonian"):
+        analysis.gas_energy(dict(snap, hole_potential="generalized_newtonian"))
 
 
 def test_apsidal_advance_near_parabolic_is_the_parabolic_shift():

@@ -69,7 +69,10 @@ def gas_energy(snap):
     W = (1/2) sum m phi_self, phi_self the snapshot's potential less the point mass's
     (-G M / (r - a_PW), docs/physics.md §7). K + U + W is the gas's own energy, which the point
     mass's tides change: a self-gravitating gas with K + U + W > 0 has no equilibrium that holds
-    all of it together."""
+    all of it together. Not for a generalized_newtonian point mass, whose share of phi depends on
+    each particle's velocity (ValueError)."""
+    if snap.get("hole_potential") == "generalized_newtonian":
+        raise ValueError("gas_energy: the generalized_newtonian potential's share of phi is velocity-dependent")
     m = snap["m"]
     v = snap["v"] - (m[:, None] * snap["v"]).sum(axis=0) / m.sum()
     phi = snap["phi"]

@@ -408,11 +408,12 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
                                        if max(late) >= first) or "no seed",
            min(first for _, first in long_shapes.values()), max(first for _, first in long_shapes.values())) +
         " At N = %d (`--set %s`, seeds %s, run to t = %.3g), where the spheres start at core axis ratios %s: "
-        "%s of the star self-bound at t = %.3g (N = 400, seed 1: %.2f) and %s at t = %.3g, core axis ratio %s at "
-        "the end: %s by the same rule at t = %.3g. The core rounds, but the star comes apart: the passage raises "
-        "the gas's own energy (K + U + W about its centre of mass) from %s to %s |W(0)|, and a gamma = 4/3 star "
-        "in equilibrium has E = (3 gamma - 4) W / (3 (gamma - 1)) = 0 whatever its radius, so with positive "
-        "energy it has no equilibrium that holds all of it." % (
+        "%s of the star self-bound at t = %.3g (the snapshot nearest the scene's end; N = 400, seed 1: %.2f) and %s "
+        "at t = %.3g, core axis ratio %s at the end: %s by the same rule at t = %.3g. The core rounds, but the star "
+        "comes apart: the gas's own energy (K + U + W about its centre of mass) is about 0 at the start (%s |W(0)|, "
+        "the sampled spheres) and %s |W(0)| at the end, after the passage; a gamma = 4/3 gas in equilibrium has "
+        "E = -T by the virial theorem (2 T + U + W = 0, T the kinetic energy of its spin: 0 at rest), never above "
+        "0, so the excess leaves with the gas that is no longer bound." % (
             LARGE_N + 1, " ".join(LARGE), ", ".join(str(k) for k in sorted(large)), large[1]["t_end"],
             ", ".join("%.2f" % large[k]["axis_ratio_0"] for k in sorted(large)),
             ", ".join("%.2f" % large[k]["self_bound_verdict"] for k in sorted(large)), large[1]["t_verdict"],
@@ -443,9 +444,9 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
             "in it, so a particle left alone in the thin stream near the hole (its h at `kernel.h_max`, its density "
             "near 0) is still pushed by about v^2 / r by particles up to 4 h away that close on it at orbital speed, "
             "and the push, one-sided where the other's flow expands, can add orbital energy instead of taking it. "
-            "With the momentum-conserving formulation and Monaghan's viscosity in their place (`--set %s`, the same "
-            "seeds), which weigh each neighbour's push by its mass and density, it takes %s (the claim's rule: over "
-            "0.99)." % (" ".join(CONSERVATIVE),
+            "With the momentum-conserving formulation and Monaghan's viscosity, with its Balsara switch (on by "
+            "default), in their place (`--set %s`, the same seeds), which weigh each neighbour's push by its mass "
+            "and density, it takes %s (the claim's rule: over 0.99)." % (" ".join(CONSERVATIVE),
                         ", ".join("%.3f" % plunges[(k, "-conservative")]["absorbed"] for k in SPREAD_SEEDS))
             if all(plunges[(k, "-inviscid")]["absorbed"] > plunges[(k, "")]["absorbed"] for k in SPREAD_SEEDS)
             else ": no more, so the viscosity is not what keeps them out."),
