@@ -64,10 +64,20 @@ def specific_energy(snap):
     return 0.5 * np.sum(snap["v"] ** 2, axis=1) + snap["phi"]
 
 
+def point_mass_potential(snap):
+    """The point mass's share of each gas particle's phi, -G M / (r - a_PW) (docs/physics.md §7:
+    a_PW the Schwarzschild radius under paczynski_wiita, 0 under the other potentials); zeros
+    without a point mass."""
+    if snap.get("hole_mass", 0.0) <= 0:
+        return np.zeros(len(snap["m"]))
+    r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1)
+    return -(snap["G"] * snap["hole_mass"]) / (r - snap["hole_pw_radius"])
+
+
 def gas_energy(snap):
     """(K, U, W) of the gas about its own centre of mass: K = sum m |v - v_cm|^2 / 2, U = sum m u,
     W = (1/2) sum m phi_self, phi_self the snapshot's potential less the point mass's
-    (-G M / (r - a_PW), docs/physics.md §7). K + U + W is the gas's own energy, which the point
+    (point_mass_potential). K + U + W is the gas's own energy, which the point
     mass's tides change: a self-gravitating gas with K + U + W > 0 has no equilibrium that holds
     all of it together. Not for a generalized_newtonian point mass, whose share of phi depends on
     each particle's velocity (ValueError)."""
@@ -75,10 +85,7 @@ def gas_energy(snap):
         raise ValueError("gas_energy: the generalized_newtonian potential's share of phi is velocity-dependent")
     m = snap["m"]
     v = snap["v"] - (m[:, None] * snap["v"]).sum(axis=0) / m.sum()
-    phi = snap["phi"]
-    if snap.get("hole_mass", 0.0) > 0:
-        r = np.linalg.norm(snap["x"] - snap["hole_x"], axis=1)
-        phi = phi + snap["G"] * snap["hole_mass"] / (r - snap["hole_pw_radius"])
+    phi = snap["phi"] - point_mass_potential(snap)
     return float(0.5 * np.sum(m * np.sum(v ** 2, axis=1))), float(np.sum(m * snap["u"])), float(0.5 * np.sum(m * phi))
 
 
@@ -169,14 +176,13 @@ def orbit_constants(snap):
     x = snap["x"] - snap["hole_x"]
     w = snap["v"] - snap["hole_v"]
     r = np.linalg.norm(x, axis=1)
-    gm = snap["G"] * snap["hole_mass"]
     h = np.linalg.norm(np.cross(x, w), axis=1)
     if snap.get("hole_potential") == "generalized_newtonian":
         f = r / (r - snap["hole_radius"])
         r_dot = (x * w).sum(1) / r
         tangential2 = (w ** 2).sum(1) - r_dot ** 2
-        return 0.5 * f * f * r_dot ** 2 + 0.5 * f * tangential2 - gm / r, f * h
-    return 0.5 * (w ** 2).sum(1) - gm / (r - snap["hole_pw_radius"]), h
+        return 0.5 * f * f * r_dot ** 2 + 0.5 * f * tangential2 + point_mass_potential(snap), f * h
+    return 0.5 * (w ** 2).sum(1) + point_mass_potential(snap), h
 
 
 def orbital_energy(snap):

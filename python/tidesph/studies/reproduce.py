@@ -122,14 +122,14 @@ def discrete_virial(binary, out_root, reuse):
     scene's c_s0 and one with c_s0 near zero give the factor sqrt(-gravity's / pressure's)."""
     import yaml
     factors = {}
+    folder = os.path.join(out_root, "virial")
+    os.makedirs(folder, exist_ok=True)
     for ident in VIRIAL_STARS:
         with open(launch.scene_path(ident)) as f:
             scene = yaml.safe_load(f)
         star = dict(scene["bodies"][0], center=[0, 0, 0], velocity=[0, 0, 0])
         scene.update(name=ident + "-star", bodies=[star])
         scene.pop("black_hole", None)
-        folder = os.path.join(out_root, "virial")
-        os.makedirs(folder, exist_ok=True)
         path = os.path.join(folder, ident + ".yaml")
         with open(path, "w") as f:
             yaml.safe_dump(scene, f)
@@ -322,7 +322,7 @@ def freed_with_energy(floors, scene_runs, scene_floor):
                 "the most, %.3f, is over 0.2" % most))
 
 
-def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, plunges, floors):
+def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, plunges, floors, nbody_floor):
     """Why each result that differs from the thesis does, built from the measurements."""
     shapes = "; ".join("seed %d: %.2f at t = 0, %.2f to %.2f after t = %g" % (seed, first, min(late), max(late), long_from)
                        for seed, (late, first) in sorted(long_shapes.items()))
@@ -341,9 +341,6 @@ def differences(m, spread, long_shapes, long_end, long_from, adiabatic, large, p
                   " ".join(ADIABATIC_GAS), ", ".join("%.3f at gamma %s" % (adiabatic[i]["binding"], gammas[i]) for i in ADIABATIC),
                   ", ".join("%.2f" % (1 - adiabatic[i]["bound"]) for i in ADIABATIC), order))
     t3, t6, t10, p6 = m["tidal-v3"], m["tidal-v6"], m["tidal-v10"], m["pw-v6"]
-    import yaml
-    with open(launch.scene_path("collision-nbody")) as f:
-        nbody_floor = yaml.safe_load(f)["kernel"]["h_min"]
     return {
         "collision-sph": "The stars merge (r80 from %.2f to %s at t = 15 over seeds 1-3), but the merger is not of constant "
         "size: it falls into a dense core (r80 %.2f at t = %.1f) and re-expands for the rest of the run, still growing at "
@@ -505,6 +502,7 @@ def main(argv=None):
     # collision-nbody at two other softening floors. Then each star alone at t = 0: the c_s0 at
     # which the code's forces on it balance.
     pw_fext = launch.resolved_scene("pw-v3", binary)["time"]["fext"]
+    nbody_floor = launch.resolved_scene("collision-nbody", binary)["kernel"]["h_min"]
     supplementary = ([(ident, 15, seed, "", ()) for ident in COLLISIONS for seed in SPREAD_SEEDS]
                      + [("tidal-v10", LONG_END, seed, "-long", ()) for seed in [1] + SPREAD_SEEDS]
                      + [(ident, 15, 1, "-adiabatic", tuple(ADIABATIC_GAS)) for ident in ADIABATIC]
@@ -620,7 +618,7 @@ def main(argv=None):
     line_figure(curves, "r80 [R0]", "r80 of the debris: Newtonian and PW at vy = 6, and tidal-v3",
                 os.path.join(figures, "r80-rings.png"))
 
-    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic, large, plunges, floors), virial, version)
+    write_report(args, results, walls, commands, total, supplementary_wall, figures, dirs, differences(measured, spread, long_shapes, LONG_END * scale, 10 * scale, adiabatic, large, plunges, floors, nbody_floor), virial, version)
     count = {k: sum(v == k for _, v in results.values()) for k in ("yes", "partly", "no")}
     print("run/reproduce: of %d claims %d hold, %d partly, %d do not; report %s (runs %.0f s + %.0f s)" % (
         len(results), count["yes"], count["partly"], count["no"], REPORT if not args.quick else figures, total,
